@@ -1,0 +1,40 @@
+"""One exception tree for everything motorsel reports to a user.
+
+Every message is meant to be read by an engineer: it names the file, row, column, key or value at
+fault and says what was expected. The CLI prints the message on one line and exits with code 2.
+"""
+
+from __future__ import annotations
+
+
+class MotorselError(Exception):
+    """Base of every error motorsel raises on bad input."""
+
+
+class CatalogError(MotorselError):
+    """A catalogue file is malformed or contradicts itself.
+
+    `problems` holds every problem found, one line each, as `FILE:ROW:COLUMN: message`.
+    """
+
+    def __init__(self, problems: list[str] | str):
+        self.problems = [problems] if isinstance(problems, str) else list(problems)
+        super().__init__("\n".join(self.problems))
+
+
+class UnknownPart(MotorselError):
+    """A part id that is not in the catalogue; lists the closest known ids."""
+
+    def __init__(self, part_id: str, known: list[str], what: str = "part"):
+        self.part_id = part_id
+        self.known = known
+        hint = f"; did you mean {', '.join(known)}?" if known else ""
+        super().__init__(f"unknown {what} id {part_id!r}{hint}")
+
+
+class IncompatibleParts(MotorselError):
+    """A gearhead that does not mount on the motor it was paired with."""
+
+
+class EnvelopeError(MotorselError):
+    """A drive's torque-speed envelope cannot be built from the data given."""
