@@ -1,0 +1,1 @@
+"""Reports: plots (matplotlib), HTML (jinja2) and Excel (openpyxl). The only importers of those."""
