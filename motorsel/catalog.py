@@ -11,6 +11,7 @@ expected``; ROW counts like a spreadsheet does (the header is row 1).
 
 from __future__ import annotations
 
+import bisect
 import csv
 import difflib
 import math
@@ -19,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import CatalogError, IncompatibleParts, UnknownPart
-from .units import RPM, column_unit, factor
+from .units import column_unit, factor
 
 KINDS = ("motor", "gear", "actuator", "compatibility")
 
@@ -53,7 +54,9 @@ _COMMON_HEAD = [
     Column("type", "text"),
 ]
 _COMMON_TAIL = [
-    Column("source", "text", True, doc="where the numbers come from (datasheet, compilation, commit)"),
+    Column(
+        "source", "text", True, doc="where the numbers come from (datasheet, compilation, commit)"
+    ),
     Column("source_license", "text"),
     Column("trust", "text", doc="how far the source was checked"),
     Column("notes", "text"),
@@ -94,7 +97,9 @@ SCHEMA: dict[str, list[Column]] = {
     + _COMMON_TAIL,
     "gear": _COMMON_HEAD
     + [
-        Column("reduction", required=True, check="ratio", doc="absolute reduction i = n_in / n_out"),
+        Column(
+            "reduction", required=True, check="ratio", doc="absolute reduction i = n_in / n_out"
+        ),
         Column("reduction_nominal", check="ratio", doc="catalogue label, e.g. 370 for 369.59"),
         Column("stages", "int", check="positive"),
         Column("max_continuous_torque_Nm", check="positive", doc="at the output"),
@@ -213,12 +218,23 @@ def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
     if kind in ("motor", "gear", "actuator"):
         pid = values.get("id")
         if isinstance(pid, str) and "+" in pid:
-            problems.append(("id", f"{pid!r} contains '+', which joins motor and gear ids in a drive"))
+            problems.append(
+                ("id", f"{pid!r} contains '+', which joins motor and gear ids in a drive")
+            )
     return problems
 
 
 def _rel(a: float, b: float) -> float:
     return abs(a - b) / abs(b)
+
+
+_UNIT_LABEL = {
+    "no_load_speed_rpm": "rpm",
+    "speed_constant_rpm_per_V": "rpm/V",
+    "stall_torque_mNm": "mNm",
+    "stall_current_A": "A",
+    "speed_torque_gradient_rpm_per_mNm": "rpm/mNm",
+}
 
 
 def motor_consistency(v: Mapping[str, Value]) -> list[tuple[str, str]]:
@@ -238,56 +254,50 @@ def motor_consistency(v: Mapping[str, Value]) -> list[tuple[str, str]]:
         qu = column_unit(name)
         return float(x) * (factor(*qu) if qu else 1.0)
 
-    U, w0 = si("nominal_voltage_V"), si("no_load_speed_rpm")
-    R, kt, kn = si("terminal_resistance_ohm"), si("torque_constant_mNm_per_A"), si(
-        "speed_constant_rpm_per_V"
-    )
+    def compare(column: str, model: str, predicted: float | None, tolerance: float) -> None:
+        """One check: the column's value against the model's prediction (both SI)."""
+        given = si(column)
+        if given is None or predicted is None or _rel(given, predicted) <= tolerance:
+            return
+        to_column = 1.0 / factor(*column_unit(column))
+        out.append(
+            (
+                column,
+                f"{_fmt(given * to_column)} disagrees with {model} = {_fmt(predicted * to_column)} "
+                f"{_UNIT_LABEL[column]} by {100 * _rel(given, predicted):.1f} %, "
+                f"expected within {100 * tolerance:.0f} %",
+            )
+        )
+
+    U = si("nominal_voltage_V")
+    R, kt = si("terminal_resistance_ohm"), si("torque_constant_mNm_per_A")
     I0 = si("no_load_current_mA") or 0.0
-    stall, istall = si("stall_torque_mNm"), si("stall_current_A")
-    grad = si("speed_torque_gradient_rpm_per_mNm")
-    if U and w0 and R and kt:
-        pred = (U - R * I0) / kt
-        if _rel(w0, pred) > NO_LOAD_SPEED_TOLERANCE:
-            out.append((
-                "no_load_speed_rpm",
-                f"{_fmt(w0 / RPM)} disagrees with (U - R*I0)/k_t = {_fmt(pred / RPM)} rpm by "
-                f"{100 * _rel(w0, pred):.1f} %, expected within "
-                f"{100 * NO_LOAD_SPEED_TOLERANCE:.0f} %",
-            ))
-    if kt and kn and _rel(kn * kt, 1.0) > CONSTANTS_TOLERANCE:
-        out.append((
-            "speed_constant_rpm_per_V",
-            f"{_fmt(kn / RPM)} disagrees with 1/k_t = {_fmt(1 / kt / RPM)} rpm/V by "
-            f"{100 * _rel(kn, 1 / kt):.1f} %, expected within {100 * CONSTANTS_TOLERANCE:.0f} %",
-        ))
-    if stall and kt and U and R and _rel(stall, kt * U / R) > CONSTANTS_TOLERANCE:
-        out.append((
-            "stall_torque_mNm",
-            f"{_fmt(stall * 1e3)} disagrees with k_t*U/R = {_fmt(kt * U / R * 1e3)} mNm by "
-            f"{100 * _rel(stall, kt * U / R):.1f} %, expected within "
-            f"{100 * CONSTANTS_TOLERANCE:.0f} %",
-        ))
-    if istall and U and R and _rel(istall, U / R) > CONSTANTS_TOLERANCE:
-        out.append((
-            "stall_current_A",
-            f"{_fmt(istall)} disagrees with U/R = {_fmt(U / R)} A by "
-            f"{100 * _rel(istall, U / R):.1f} %, expected within {100 * CONSTANTS_TOLERANCE:.0f} %",
-        ))
-    if grad and R and kt and _rel(grad, R / kt**2) > CONSTANTS_TOLERANCE:
-        g = factor("gradient", "rpm/mnm")
-        out.append((
-            "speed_torque_gradient_rpm_per_mNm",
-            f"{_fmt(grad / g)} disagrees with R/k_t^2 = {_fmt(R / kt**2 / g)} rpm/mNm by "
-            f"{100 * _rel(grad, R / kt**2):.1f} %, expected within "
-            f"{100 * CONSTANTS_TOLERANCE:.0f} %",
-        ))
+    stall, grad = si("stall_torque_mNm"), si("speed_torque_gradient_rpm_per_mNm")
+    ok = bool(U and R and kt)
+    compare(
+        "no_load_speed_rpm",
+        "(U - R*I0)/k_t",
+        (U - R * I0) / kt if ok else None,
+        NO_LOAD_SPEED_TOLERANCE,
+    )
+    compare("speed_constant_rpm_per_V", "1/k_t", 1 / kt if kt else None, CONSTANTS_TOLERANCE)
+    compare("stall_torque_mNm", "k_t*U/R", kt * U / R if ok else None, CONSTANTS_TOLERANCE)
+    compare("stall_current_A", "U/R", U / R if U and R else None, CONSTANTS_TOLERANCE)
+    compare(
+        "speed_torque_gradient_rpm_per_mNm",
+        "R/k_t^2",
+        R / kt**2 if R and kt else None,
+        CONSTANTS_TOLERANCE,
+    )
     if not (grad or stall or (R and kt)):
-        out.append((
-            "stall_torque_mNm",
-            "empty, and no other way to the speed-torque line: expected stall_torque_mNm, "
-            "speed_torque_gradient_rpm_per_mNm, or terminal_resistance_ohm with "
-            "torque_constant_mNm_per_A",
-        ))
+        out.append(
+            (
+                "stall_torque_mNm",
+                "empty, and no other way to the speed-torque line: expected stall_torque_mNm, "
+                "speed_torque_gradient_rpm_per_mNm, or terminal_resistance_ohm with "
+                "torque_constant_mNm_per_A",
+            )
+        )
     return out
 
 
@@ -334,8 +344,11 @@ class Part:
 
     @property
     def label(self) -> str:
-        bits = [self.manufacturer, str(self.values.get("series") or ""), str(
-            self.values.get("part_number") or "")]
+        bits = [
+            self.manufacturer,
+            str(self.values.get("series") or ""),
+            str(self.values.get("part_number") or ""),
+        ]
         return " ".join(b for b in bits if b)
 
 
@@ -537,8 +550,10 @@ class Catalog:
     def check_compatible(self, motor_id: str, gear_id: str) -> None:
         if gear_id not in self.compatibility.get(motor_id, ()):
             fits = self.gears_for(motor_id)
-            listed = f"; {len(fits)} gearheads do, e.g. {', '.join(fits[:5])}" if fits else (
-                "; the catalogue lists no gearhead for it"
+            listed = (
+                f"; {len(fits)} gearheads do, e.g. {', '.join(fits[:5])}"
+                if fits
+                else ("; the catalogue lists no gearhead for it")
             )
             raise IncompatibleParts(
                 f"gearhead {gear_id!r} does not mount on motor {motor_id!r} according to the "
@@ -551,11 +566,18 @@ class Catalog:
         return pairs + sorted(self.actuators)
 
 
-def _expand(pattern: str, gear_ids: list[str]) -> list[str]:
+def _expand(pattern: str, gear_ids: list[str], gear_set: set[str]) -> list[str]:
+    """Gear ids a compatibility entry names: itself, or all ids with a prefix ending in '*'."""
     if pattern.endswith("*"):
         prefix = pattern[:-1]
-        return [g for g in gear_ids if g.startswith(prefix)]
-    return [pattern] if pattern in gear_ids else []
+        start = bisect.bisect_left(gear_ids, prefix)
+        out = []
+        for g in gear_ids[start:]:
+            if not g.startswith(prefix):
+                break
+            out.append(g)
+        return out
+    return [pattern] if pattern in gear_set else []
 
 
 def _display(path: Path) -> str:
@@ -600,10 +622,11 @@ def validate(paths: Iterable[str | Path] | None = None) -> tuple[list[str], Cata
                 continue
             first_seen[pid] = where
             part = _PART_CLASS[table.kind](table.kind, values, shown, i)
-            {"motor": cat.motors, "gear": cat.gears, "actuator": cat.actuators}[table.kind][
-                pid
-            ] = part
+            {"motor": cat.motors, "gear": cat.gears, "actuator": cat.actuators}[table.kind][pid] = (
+                part
+            )
     gear_ids = sorted(cat.gears)
+    gear_set = set(gear_ids)
     for shown, i, values in compat_rows:
         mid, gid = str(values["motor_id"]), str(values["gear_id"])
         ok = True
@@ -612,7 +635,7 @@ def validate(paths: Iterable[str | Path] | None = None) -> tuple[list[str], Cata
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             problems.append(f"{shown}:{i}:motor_id: {mid!r} names no motor in the catalogue{hint}")
             ok = False
-        matched = _expand(gid, gear_ids)
+        matched = _expand(gid, gear_ids, gear_set)
         if not matched:
             what = "matches no gearhead" if gid.endswith("*") else "names no gearhead"
             problems.append(f"{shown}:{i}:gear_id: {gid!r} {what} in the catalogue")
@@ -638,7 +661,9 @@ def default_catalog_dirs() -> list[Path]:
     for candidate in (here / "_data" / "catalogs", here.parent / "catalogs"):
         if candidate.is_dir():
             return [candidate]
-    raise CatalogError("shipped catalogues not found: expected motorsel/_data/catalogs or catalogs/")
+    raise CatalogError(
+        "shipped catalogues not found: expected motorsel/_data/catalogs or catalogs/"
+    )
 
 
 def templates_dir() -> Path:

@@ -3,9 +3,10 @@
 The vendor's own headers are recognised ("No load speed [rpm]", "Nominal torque (max. continuous
 torque) [mNm]", "Weight [g]", MGDB's SI columns ``omega_nl``, ``k_t``, ...), with their units
 (mNm / Nm / oz-in, rpm / rad/s, g / kg, gcm2 / kgm2, % / fraction, ...). A map file (TOML) overrides
-the guess, sets constants and id templates, filters rows, corrects or leaves out rows with the reason
-written down. Every row is converted and validated; on any invalid row nothing is written and every
-problem is listed. The output is written atomically and never over an existing file unless forced.
+the guess, sets constants and id templates, filters rows, corrects or leaves out rows with the
+reason written down. Every row is converted and validated; on any invalid row nothing is written
+and every problem is listed. The output is written atomically, never over an existing file
+unless forced.
 """
 
 from __future__ import annotations
@@ -207,11 +208,26 @@ def load_map(path: str | Path) -> ImportMap:
     except tomllib.TOMLDecodeError as e:
         raise MotorselError(f"{p}: not valid TOML ({e})") from None
     m = ImportMap(path=str(p))
-    known = {"kind", "sheet", "format", "id", "constants", "columns", "ignore", "where", "values",
-             "exclude", "exclude_rows", "fix", "keys"}
+    known = {
+        "kind",
+        "sheet",
+        "format",
+        "id",
+        "constants",
+        "columns",
+        "ignore",
+        "where",
+        "values",
+        "exclude",
+        "exclude_rows",
+        "fix",
+        "keys",
+    }
     for k in data:
         if k not in known:
-            raise MotorselError(f"{p}: unknown key {k!r}, expected one of {', '.join(sorted(known))}")
+            raise MotorselError(
+                f"{p}: unknown key {k!r}, expected one of {', '.join(sorted(known))}"
+            )
     m.kind = data.get("kind")
     m.sheet = data.get("sheet")
     m.format = data.get("format", "table")
@@ -230,7 +246,9 @@ def load_map(path: str | Path) -> ImportMap:
             )
     m.ignore = list(data.get("ignore", []))
     m.where = {k: [str(x) for x in v] for k, v in data.get("where", {}).items()}
-    m.values = {k: {str(a): str(b) for a, b in v.items()} for k, v in data.get("values", {}).items()}
+    m.values = {
+        k: {str(a): str(b) for a, b in v.items()} for k, v in data.get("values", {}).items()
+    }
     m.exclude = {str(k): str(v) for k, v in data.get("exclude", {}).items()}
     m.exclude_rows = list(data.get("exclude_rows", []))
     for i, ex in enumerate(m.exclude_rows):
@@ -291,7 +309,9 @@ def _read_xlsx(path: Path, sheet: str | None) -> tuple[list[str], list[list[str]
             raise MotorselError(
                 f"{path}: no sheet {sheet!r}, expected one of {', '.join(wb.sheetnames)}"
             )
-        rows = [["" if c is None else _cell_text(c) for c in r] for r in ws.iter_rows(values_only=True)]
+        rows = [
+            ["" if c is None else _cell_text(c) for c in r] for r in ws.iter_rows(values_only=True)
+        ]
     finally:
         wb.close()
     if not rows:
@@ -299,7 +319,9 @@ def _read_xlsx(path: Path, sheet: str | None) -> tuple[list[str], list[list[str]
     width = len(rows[0])
     while width and rows[0][width - 1] == "":
         width -= 1
-    return [h.strip() for h in rows[0][:width]], [r[:width] + [""] * (width - len(r)) for r in rows[1:]]
+    return [h.strip() for h in rows[0][:width]], [
+        r[:width] + [""] * (width - len(r)) for r in rows[1:]
+    ]
 
 
 def _cell_text(c: object) -> str:
@@ -311,7 +333,9 @@ def _cell_text(c: object) -> str:
 # ----------------------------------------------------------------------------- mapping
 
 
-def guess_columns(kind: str, header: list[str], m: ImportMap) -> tuple[list[SourceColumn], list[str]]:
+def guess_columns(
+    kind: str, header: list[str], m: ImportMap
+) -> tuple[list[SourceColumn], list[str]]:
     """The mapping of each source header (map file first, then the catalogue's own names, then
     vendor spellings), and the headers left unmapped."""
     cols = columns(kind)
@@ -322,10 +346,13 @@ def guess_columns(kind: str, header: list[str], m: ImportMap) -> tuple[list[Sour
         if h in m.ignore or h == "":
             continue
         if h in m.columns:
-            out.append(m.columns[h])
+            sc = m.columns[h]
+            if sc.unit is None and column_unit(h):  # "weight_g": the unit is in the header
+                sc = SourceColumn(h, sc.column, column_unit(h)[1])
+            out.append(sc)
             continue
         if h in cols:
-            out.append(SourceColumn(h, h, None))
+            out.append(SourceColumn(h, h, column_unit(h)[1] if column_unit(h) else None))
             continue
         name, unit = split_header(h)
         target = aliases.get(name)
@@ -374,7 +401,10 @@ def _convert(col: Column, src: SourceColumn, text: str) -> tuple[Value, str | No
         f_src = factor(quantity, src.unit)
     except KeyError:
         known = ", ".join(k for k in QUANTITY_UNITS[quantity] if k)
-        return None, f"unit {src.unit!r} is not a {quantity.replace('_', ' ')} unit, expected {known}"
+        return (
+            None,
+            f"unit {src.unit!r} is not a {quantity.replace('_', ' ')} unit, expected {known}",
+        )
     return x * f_src / factor(quantity, col_unit), None
 
 
@@ -382,7 +412,7 @@ _FIELD = re.compile(r"\{([^{}|]+)(?:\|(slug))?\}")
 
 
 def _template(tpl: str, row: Mapping[str, str], where: str) -> str:
-    """Fill ``{Header}`` from the source row; ``{Header|slug}`` lower-cases to letters and digits."""
+    """Fill ``{Header}`` from the source row; ``{Header|slug}`` keeps lower-case letters, digits."""
 
     def field_value(match: re.Match) -> str:
         name, flt = match.group(1), match.group(2)
@@ -409,6 +439,7 @@ class ImportResult:
     excluded: list[tuple[int, str, str]]  # (source row, id, reason)
     fixed: list[tuple[int, str, str]]
     filtered: int
+    assumed_units: list[str] = field(default_factory=list)
 
 
 def convert(
@@ -440,10 +471,26 @@ def convert(
         if targets.count(c) > 1:
             hs = [sc.header for sc in mapping if sc.column == c]
             problems.append(f"{shown}:1:{hs[1]}: {hs} all map to {c!r}; map one in a map file")
+    assumed: list[str] = []
+    for sc in mapping:
+        qu = column_unit(sc.column) if sc.column in cols else None
+        if qu is None or cols[sc.column].check == "fraction":
+            continue
+        if not sc.unit:
+            assumed.append(f"{sc.header} -> {sc.column.rsplit('_', 1)[-1]}")
+            continue
+        try:
+            factor(qu[0], sc.unit)
+        except KeyError:
+            known = ", ".join(k for k in QUANTITY_UNITS[qu[0]] if k)
+            problems.append(
+                f"{shown}:1:{sc.header}: unit {sc.unit!r} is not a {qu[0].replace('_', ' ')} "
+                f"unit, expected one of {known}"
+            )
     if problems:
         raise CatalogError(problems)
     index = {h: i for i, h in enumerate(header)}
-    result = ImportResult(kind, [c.name for c in SCHEMA[kind]], [], unmapped, [], [], 0)
+    result = ImportResult(kind, [c.name for c in SCHEMA[kind]], [], unmapped, [], [], 0, assumed)
     ids_seen: dict[str, int] = {}
     for r, raw in enumerate(rows, start=2):
         if not any(str(c).strip() for c in raw):
@@ -460,8 +507,14 @@ def convert(
         if any(srow.get(k) not in allowed for k, allowed in m.where.items()):
             result.filtered += 1
             continue
-        dropped = next((ex for ex in m.exclude_rows
-                        if all(srow.get(k) == str(v) for k, v in ex["match"].items())), None)
+        dropped = next(
+            (
+                ex
+                for ex in m.exclude_rows
+                if all(srow.get(k) == str(v) for k, v in ex["match"].items())
+            ),
+            None,
+        )
         if dropped:
             result.excluded.append((r, str(dropped["match"]), dropped["reason"]))
             continue
@@ -489,8 +542,8 @@ def convert(
         elif values.get("id") is None and values.get("manufacturer") and values.get("part_number"):
             values["id"] = f"{_maker_slug(str(values['manufacturer']))}-{values['part_number']}"
         if values.get("source") is None and "source" in cols:
-            values["source"] = f"imported from {shown}" + (f" sheet {sheet}" if sheet else "") + (
-                f" row {r}"
+            values["source"] = (
+                f"imported from {shown}" + (f" sheet {sheet}" if sheet else "") + (f" row {r}")
             )
         pid = str(values.get("id") or values.get("motor_id") or "")
         if pid in m.exclude:
@@ -504,7 +557,9 @@ def convert(
             bad = True
         if kind != "compatibility" and pid:
             if pid in ids_seen:
-                problems.append(f"{shown}:{r}:id: duplicate id {pid!r}, first at row {ids_seen[pid]}")
+                problems.append(
+                    f"{shown}:{r}:id: duplicate id {pid!r}, first at row {ids_seen[pid]}"
+                )
                 bad = True
             ids_seen[pid] = r
         if not bad:
@@ -535,7 +590,7 @@ def _convert_wide(src: Path, kind: str, m: ImportMap) -> ImportResult:
     def to_id(key: str) -> str:
         key = key.strip()
         if m.key_strip and key.startswith(m.key_strip):
-            key = key[len(m.key_strip):]
+            key = key[len(m.key_strip) :]
         return m.key_prefix + key
 
     source = m.constants.get("source", f"imported from {src.name}")

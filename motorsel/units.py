@@ -14,14 +14,39 @@ RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 
 # quantity -> {unit spelling (normalised) -> factor to SI}
 QUANTITY_UNITS: dict[str, dict[str, float]] = {
-    "torque": {"mnm": 1e-3, "nm": 1.0, "ncm": 1e-2, "oz-in": 7.0615518e-3, "ozin": 7.0615518e-3,
-               "ozf-in": 7.0615518e-3, "lbf-in": 0.112984829, "lb-in": 0.112984829},
-    "speed": {"rpm": RPM, "min-1": RPM, "1/min": RPM, "rad/s": 1.0, "rps": 2.0 * math.pi,
-              "deg/s": math.pi / 180.0},
+    "torque": {
+        "mnm": 1e-3,
+        "nm": 1.0,
+        "ncm": 1e-2,
+        "oz-in": 7.0615518e-3,
+        "ozin": 7.0615518e-3,
+        "ozf-in": 7.0615518e-3,
+        "lbf-in": 0.112984829,
+        "lb-in": 0.112984829,
+    },
+    "speed": {
+        "rpm": RPM,
+        "min-1": RPM,
+        "1/min": RPM,
+        "rad/s": 1.0,
+        "rps": 2.0 * math.pi,
+        "deg/s": math.pi / 180.0,
+    },
     "mass": {"g": 1e-3, "kg": 1.0, "lb": 0.45359237, "oz": 0.028349523125},
-    "inertia": {"gcm2": 1e-7, "gcm^2": 1e-7, "g*cm2": 1e-7, "g*cm^2": 1e-7, "g cm2": 1e-7,
-                "kgm2": 1.0, "kgm^2": 1.0, "kg*m2": 1.0, "kg*m^2": 1.0, "kgcm2": 1e-4,
-                "kg*cm2": 1e-4, "kgcm^2": 1e-4},
+    "inertia": {
+        "gcm2": 1e-7,
+        "gcm^2": 1e-7,
+        "g*cm2": 1e-7,
+        "g*cm^2": 1e-7,
+        "g cm2": 1e-7,
+        "kgm2": 1.0,
+        "kgm^2": 1.0,
+        "kg*m2": 1.0,
+        "kg*m^2": 1.0,
+        "kgcm2": 1e-4,
+        "kg*cm2": 1e-4,
+        "kgcm^2": 1e-4,
+    },
     "current": {"a": 1.0, "ma": 1e-3},
     "voltage": {"v": 1.0},
     "resistance": {"ohm": 1.0, "ω": 1.0, "mohm": 1e-3, "mω": 1e-3},
@@ -29,8 +54,12 @@ QUANTITY_UNITS: dict[str, dict[str, float]] = {
     "fraction": {"fraction": 1.0, "%": 0.01, "pct": 0.01},
     "torque_constant": {"mnm/a": 1e-3, "nm/a": 1.0},
     "speed_constant": {"rpm/v": RPM, "min-1/v": RPM, "rad/s/v": 1.0, "rad/(s*v)": 1.0},
-    "gradient": {"rpm/mnm": RPM / 1e-3, "min-1/mnm": RPM / 1e-3, "rad/s/nm": 1.0,
-                 "rad/(s*nm)": 1.0},
+    "gradient": {
+        "rpm/mnm": RPM / 1e-3,
+        "min-1/mnm": RPM / 1e-3,
+        "rad/s/nm": 1.0,
+        "rad/(s*nm)": 1.0,
+    },
     "length": {"mm": 1e-3, "m": 1.0, "cm": 1e-2},
     "time": {"ms": 1e-3, "s": 1.0},
     "thermal_resistance": {"k/w": 1.0},
@@ -99,12 +128,18 @@ def split_header(header: str) -> tuple[str, str | None]:
 
     ``"No load speed [rpm]"`` -> ``("no load speed", "rpm")``;
     ``"Nominal torque (max. continuous torque) [mNm]"`` -> ``("nominal torque", "mNm")``.
-    The unit is the last bracketed part that is a known unit; other bracketed text is dropped.
+    The unit is the last bracketed part that is a known unit; other bracketed text is dropped,
+    except that a square-bracketed part is always taken as the unit (known or not), so that an
+    unknown unit is reported rather than ignored.
     """
     unit = None
     for inner in _BRACKETS.findall(header):
         if quantity_of_unit(inner):
             unit = inner.strip()
+    if unit is None:
+        square = re.findall(r"\[([^\[\]]*)\]", header)
+        if square and square[-1].strip():
+            unit = square[-1].strip()
     name = _BRACKETS.sub(" ", header)
     name = re.sub(r"[^0-9a-zA-Z%]+", " ", name).strip().lower()
     return name, unit

@@ -1,0 +1,205 @@
+"""The ``motorsel`` command: parses arguments, calls the library, prints. Nothing else.
+
+Bad input ends in one line per problem on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+from . import __version__
+from .catalog import load_catalog, validate
+from .envelope import MODES, drive_from_id
+from .errors import CatalogError, MotorselError
+from .importer import import_file
+from .units import RPM
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # argparse's own errors: one line, exit 2
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="motorsel", description="Pick the lightest motors and gearheads for a robot.")
+    p.add_argument("--version", action="version", version=f"motorsel {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    cat = sub.add_parser("catalog", help="validate, import and browse catalogues")
+    csub = cat.add_subparsers(dest="catalog_command", required=True, parser_class=_Parser)
+    v = csub.add_parser("validate", help="check catalogue files (default: the shipped ones)")
+    v.add_argument("paths", nargs="*", metavar="PATH", help="catalogue files or directories")
+    v.set_defaults(func=cmd_validate)
+    im = csub.add_parser("import", help="convert a vendor spreadsheet into a catalogue file")
+    im.add_argument("file", metavar="FILE", help=".xlsx or .csv")
+    im.add_argument("--kind", required=True, choices=["motor", "gear", "actuator", "compatibility"])
+    im.add_argument("--sheet", help="worksheet name (.xlsx; default: the first)")
+    im.add_argument("--map", dest="map_file", metavar="MAP.toml", help="column map and row rules")
+    im.add_argument("-o", "--output", required=True, metavar="OUT.csv")
+    im.add_argument("--force", action="store_true", help="overwrite OUT.csv if it exists")
+    im.set_defaults(func=cmd_import)
+    ls = csub.add_parser("list", help="list parts or drives")
+    ls.add_argument("what", choices=["motors", "gears", "actuators", "drives"])
+    ls.add_argument("--catalog", action="append", metavar="DIR")
+    ls.add_argument("--grep", default="", help="only ids or labels containing this text")
+    ls.set_defaults(func=cmd_list)
+    sh = csub.add_parser("show", help="datasheet values of one part, with their source")
+    sh.add_argument("part_id", metavar="ID")
+    sh.add_argument("--catalog", action="append", metavar="DIR")
+    sh.set_defaults(func=cmd_show)
+
+    env = sub.add_parser("envelope", help="a drive's torque-speed envelope at the joint")
+    env.add_argument("drive", metavar="DRIVE", help="MOTOR_ID+GEAR_ID, MOTOR_ID or ACTUATOR_ID")
+    env.add_argument(
+        "--catalog",
+        action="append",
+        metavar="DIR",
+        help="catalogue file or directory (repeatable; default: the shipped ones)",
+    )
+    env.add_argument("--mode", choices=MODES, default="continuous")
+    env.add_argument("--voltage", type=float, metavar="V", help="supply voltage (default: nominal)")
+    env.add_argument("--current-limit", type=float, metavar="A", help="controller current limit")
+    env.add_argument("--json", action="store_true", help="print one JSON object")
+    env.add_argument("--plot", metavar="F.png", help="draw the operating range")
+    env.set_defaults(func=cmd_envelope)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as e:  # --help, --version, or a usage error (already printed)
+        return int(e.code or 0)
+    try:
+        return args.func(args)
+    except CatalogError as e:
+        for line in e.problems:
+            print(line, file=sys.stderr)
+        return 2
+    except MotorselError as e:
+        print(f"motorsel: error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        print(f"motorsel: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
+        return 2
+
+
+# ----------------------------------------------------------------------------- commands
+
+
+def cmd_validate(args) -> int:
+    problems, cat = validate(args.paths or None)
+    for line in problems:
+        print(line)
+    n_pairs = sum(len(v) for v in cat.compatibility.values())
+    summary = (
+        f"{len(cat.files)} files: {len(cat.motors)} motors, {len(cat.gears)} gearheads, "
+        f"{len(cat.actuators)} actuators, {n_pairs} motor-gearhead pairs"
+    )
+    if problems:
+        print(f"{len(problems)} problems; {summary}", file=sys.stderr)
+        return 2
+    print(f"ok: {summary}")
+    return 0
+
+
+def cmd_import(args) -> int:
+    r = import_file(
+        args.file,
+        args.kind,
+        args.output,
+        sheet=args.sheet,
+        map_file=args.map_file,
+        force=args.force,
+    )
+    msg = [f"wrote {args.output}: {len(r.rows)} {args.kind} rows"]
+    if r.filtered:
+        msg.append(f"{r.filtered} rows filtered out by the map's 'where'")
+    if r.excluded:
+        msg.append(f"{len(r.excluded)} rows left out (reasons in the map's 'exclude')")
+    if r.fixed:
+        msg.append(f"{len(r.fixed)} rows corrected (reasons in the map's 'fix')")
+    if r.assumed_units:
+        msg.append(f"no unit in the header, the catalogue's assumed: {', '.join(r.assumed_units)}")
+    if r.unmapped:
+        msg.append(f"columns not imported: {', '.join(r.unmapped)}")
+    print("; ".join(msg), file=sys.stderr)
+    return 0
+
+
+def cmd_list(args) -> int:
+    cat = load_catalog(args.catalog)
+    g = args.grep.lower()
+    if args.what == "drives":
+        for d in cat.drive_ids():
+            if g in d.lower():
+                print(d)
+        return 0
+    table = {"motors": cat.motors, "gears": cat.gears, "actuators": cat.actuators}[args.what]
+    for pid, part in sorted(table.items()):
+        line = f"{pid}\t{part.label}\t{part.mass_kg * 1e3:g} g"
+        if g in line.lower():
+            print(line)
+    return 0
+
+
+def cmd_show(args) -> int:
+    cat = load_catalog(args.catalog)
+    part = cat.part(args.part_id)
+    print(f"{part.id} ({part.kind}, {part.file} row {part.row})")
+    for k, v in part.values.items():
+        if v is not None and k not in ("id",):
+            print(f"  {k:45s} {v}")
+    if part.kind == "motor":
+        gears = cat.gears_for(part.id)
+        print(
+            f"  {len(gears)} compatible gearheads"
+            + (f": {', '.join(gears[:8])} ..." if gears else "")
+        )
+    return 0
+
+
+def cmd_envelope(args) -> int:
+    cat = load_catalog(args.catalog)
+    drive = drive_from_id(cat, args.drive)
+    env = drive.envelope(args.mode, voltage_V=args.voltage, current_limit_A=args.current_limit)
+    if args.plot:
+        from .report.plots import envelope_figure, save_figure
+
+        save_figure(
+            envelope_figure(drive, voltage_V=args.voltage, current_limit_A=args.current_limit),
+            args.plot,
+        )
+    if args.json:
+        out = {
+            "drive": drive.id,
+            **env.to_dict(),
+            "mass_kg": drive.mass_kg,
+            "parts": [
+                {"id": p.id, "kind": p.kind, "mass_kg": p.mass_kg, "source": p.source}
+                for p in drive.parts
+            ],
+        }
+        if args.plot:
+            out["plot"] = args.plot
+        print(json.dumps(out))
+        return 0
+    print(f"{drive.id}: {args.mode} envelope at the joint, drive mass {drive.mass_kg * 1e3:.1f} g")
+    for p in drive.parts:
+        print(f"  {p.kind:8s} {p.id:28s} {p.label}  [{p.source}]")
+    print(f"  {'torque [N*m]':>14s} {'speed [rad/s]':>14s} {'speed [rpm]':>12s}")
+    for t, w in env.vertices:
+        print(f"  {t:14.5g} {w:14.5g} {w / RPM:12.5g}")
+    print(f"  max torque {env.max_torque:.5g} N*m, max speed {env.max_speed:.5g} rad/s")
+    for n in env.notes:
+        print(f"  note: {n}")
+    if args.plot:
+        print(f"  plot: {args.plot}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

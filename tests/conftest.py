@@ -1,0 +1,125 @@
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from motorsel.catalog import SCHEMA
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def shipped():
+    from motorsel import load_catalog
+
+    return load_catalog()
+
+
+def write_csv(path: Path, header: list[str], rows: list[list[object]]) -> Path:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(header)
+        w.writerows(rows)
+    return path
+
+
+# A small, self-consistent catalogue written into a temporary directory: the RE 25 118752 datasheet
+# numbers and a GP 32 A 166167, plus one servo.
+MOTOR_HEADER = [
+    "id",
+    "manufacturer",
+    "part_number",
+    "type",
+    "nominal_voltage_V",
+    "no_load_speed_rpm",
+    "no_load_current_mA",
+    "nominal_torque_mNm",
+    "nominal_current_A",
+    "stall_torque_mNm",
+    "terminal_resistance_ohm",
+    "torque_constant_mNm_per_A",
+    "speed_constant_rpm_per_V",
+    "speed_torque_gradient_rpm_per_mNm",
+    "max_speed_rpm",
+    "mass_g",
+    "source",
+]
+RE25 = [
+    "maxon-118752",
+    "maxon",
+    "118752",
+    "brushed_dc",
+    24,
+    9560,
+    36.9,
+    26.3,
+    1.16,
+    243,
+    2.32,
+    23.4,
+    408,
+    40.3,
+    14000,
+    130,
+    "maxon datasheet 118752",
+]
+GEAR_HEADER = [
+    "id",
+    "manufacturer",
+    "part_number",
+    "reduction",
+    "efficiency",
+    "max_continuous_torque_Nm",
+    "max_intermittent_torque_Nm",
+    "max_continuous_input_speed_rpm",
+    "max_intermittent_input_speed_rpm",
+    "mass_g",
+    "source",
+]
+GP32A = [
+    "maxon-166167",
+    "maxon",
+    "166167",
+    85.57714,
+    0.70,
+    4.5,
+    6.5,
+    6000,
+    6000,
+    190,
+    "maxon datasheet 166167",
+]
+
+
+@pytest.fixture()
+def small_catalog(tmp_path: Path) -> Path:
+    d = tmp_path / "cat"
+    d.mkdir()
+    write_csv(d / "test-motors.csv", MOTOR_HEADER, [RE25])
+    write_csv(d / "test-gears.csv", GEAR_HEADER, [GP32A])
+    write_csv(
+        d / "test-compatibility.csv",
+        ["motor_id", "gear_id", "source"],
+        [["maxon-118752", "maxon-166167", "maxon combination table"]],
+    )
+    write_csv(
+        d / "test-actuators.csv",
+        [
+            "id",
+            "manufacturer",
+            "part_number",
+            "nominal_voltage_V",
+            "output_stall_torque_Nm",
+            "output_no_load_speed_rpm",
+            "mass_g",
+            "source",
+        ],
+        [["robotis-XM430-W350", "ROBOTIS", "XM430-W350", 12, 4.1, 46, 82, "ROBOTIS e-manual"]],
+    )
+    return d
+
+
+def all_columns(kind: str) -> list[str]:
+    return [c.name for c in SCHEMA[kind]]
