@@ -1,0 +1,37 @@
+# motorsel: `make demo` runs the shipped example, `make test` runs the tests.
+# Both create the virtual environment .venv and install motorsel into it first.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+OUT    := out/demo
+
+.PHONY: demo test catalogs lint clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+$(VENV)/.installed: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	touch $@
+
+demo: $(VENV)/.installed
+	$(BIN)/motorsel catalog validate
+	$(BIN)/motorsel envelope maxon-110064+maxon-110324 --mode line \
+		--plot $(OUT)/amax16-gp16a-envelope.png
+	$(BIN)/motorsel envelope maxon-110064+maxon-110324 --mode line --json \
+		> $(OUT)/amax16-gp16a-envelope.json
+	@echo "report written: $(OUT)/amax16-gp16a-envelope.png (and .json beside it)"
+
+test: $(VENV)/.installed
+	$(BIN)/python -m pytest
+
+catalogs: $(VENV)/.installed
+	PATH="$(abspath $(BIN)):$$PATH" bash catalogs/build.sh
+
+lint: $(VENV)/.installed
+	$(BIN)/python -m pip install --quiet ruff
+	$(BIN)/ruff check motorsel tests
+
+clean:
+	rm -rf $(VENV) out build dist *.egg-info
