@@ -1,0 +1,135 @@
+"""A small LP / MILP wrapper around HiGHS: the only module that imports highspy.
+
+Problem and result are separate objects; infeasible is a status, never None or a print. HiGHS's
+own output (its banner included) is switched off, so stdout stays clean for ``--json``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+INF = np.inf
+
+
+@dataclass(frozen=True)
+class LPResult:
+    """status: 'optimal', 'infeasible', 'unbounded' or another HiGHS model status (lower case)."""
+
+    status: str
+    x: np.ndarray | None
+    objective: float | None
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "optimal"
+
+
+def solve(
+    c,
+    *,
+    A_ub=None,
+    b_ub=None,
+    A_eq=None,
+    b_eq=None,
+    lower=None,
+    upper=None,
+    integer=None,
+    maximize: bool = False,
+    time_limit_s: float | None = None,
+) -> LPResult:
+    """min (or max) c @ x  s.t.  A_ub x <= b_ub, A_eq x = b_eq, lower <= x <= upper.
+
+    `lower`/`upper` default to -inf/+inf; `integer` is a boolean mask of integer variables.
+    """
+    import highspy
+
+    c = np.asarray(c, float).ravel()
+    n = c.size
+    lo = np.full(n, -INF) if lower is None else np.asarray(lower, float).ravel()
+    up = np.full(n, INF) if upper is None else np.asarray(upper, float).ravel()
+    rows_A, rows_lo, rows_up = [], [], []
+    if A_ub is not None and len(b_ub):
+        rows_A.append(np.asarray(A_ub, float).reshape(-1, n))
+        rows_lo.append(np.full(len(b_ub), -INF))
+        rows_up.append(np.asarray(b_ub, float).ravel())
+    if A_eq is not None and len(b_eq):
+        rows_A.append(np.asarray(A_eq, float).reshape(-1, n))
+        rows_lo.append(np.asarray(b_eq, float).ravel())
+        rows_up.append(np.asarray(b_eq, float).ravel())
+    A = np.vstack(rows_A) if rows_A else np.zeros((0, n))
+    rlo = np.concatenate(rows_lo) if rows_lo else np.zeros(0)
+    rup = np.concatenate(rows_up) if rows_up else np.zeros(0)
+
+    with _stdout_silenced():  # HiGHS prints a banner on the first Highs() of a process
+        h = highspy.Highs()
+        h.setOptionValue("output_flag", False)
+    if time_limit_s is not None:
+        h.setOptionValue("time_limit", float(time_limit_s))
+    lp = highspy.HighsLp()
+    lp.num_col_ = n
+    lp.num_row_ = A.shape[0]
+    lp.col_cost_ = -c if maximize else c
+    lp.col_lower_ = lo
+    lp.col_upper_ = up
+    lp.row_lower_ = rlo
+    lp.row_upper_ = rup
+    # column-wise sparse matrix
+    csc = _to_csc(A)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = csc[0]
+    lp.a_matrix_.index_ = csc[1]
+    lp.a_matrix_.value_ = csc[2]
+    if integer is not None and np.any(integer):
+        lp.integrality_ = [
+            highspy.HighsVarType.kInteger if flag else highspy.HighsVarType.kContinuous
+            for flag in np.asarray(integer, bool)
+        ]
+    h.passModel(lp)
+    h.run()
+    status = h.modelStatusToString(h.getModelStatus()).lower()
+    if status == "optimal":
+        x = np.array(h.getSolution().col_value)
+        obj = float(c @ x)
+        return LPResult("optimal", x, obj)
+    if "infeasible" in status and "unbounded" not in status:
+        return LPResult("infeasible", None, None)
+    if "unbounded" in status:
+        return LPResult("unbounded", None, None)
+    return LPResult(status, None, None)
+
+
+@contextlib.contextmanager
+def _stdout_silenced():
+    """Point file descriptor 1 at /dev/null for the duration (C++ output bypasses sys.stdout)."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # pytest capture, no real stdout
+        fd = 1
+    sys.stdout.flush()
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), fd)
+            yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
+
+
+def _to_csc(A: np.ndarray):
+    starts, index, value = [0], [], []
+    for j in range(A.shape[1]):
+        nz = np.nonzero(A[:, j])[0]
+        index.extend(nz.tolist())
+        value.extend(A[nz, j].tolist())
+        starts.append(len(index))
+    return (
+        np.array(starts, dtype=np.int32),
+        np.array(index, dtype=np.int32),
+        np.array(value, dtype=float),
+    )
