@@ -5,14 +5,14 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    := out/demo
 
-.PHONY: demo test catalogs lint clean
+.PHONY: demo test catalogs lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 $(VENV)/.installed: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet -e ".[test,robots]"
 	touch $@
 
 demo: $(VENV)/.installed
@@ -35,3 +35,7 @@ lint: $(VENV)/.installed
 
 clean:
 	rm -rf $(VENV) out build dist *.egg-info
+
+bench: $(VENV)/.installed
+	$(BIN)/python -m pip install --quiet pycapacity
+	$(BIN)/python benchmarks/bench_measures.py

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Sequence
 
@@ -65,6 +66,17 @@ def build_parser() -> argparse.ArgumentParser:
     env.add_argument("--json", action="store_true", help="print one JSON object")
     env.add_argument("--plot", metavar="F.png", help="draw the operating range")
     env.set_defaults(func=cmd_envelope)
+
+    ev = sub.add_parser("evaluate", help="evaluate a robot with given drives along a task")
+    ev.add_argument("task", metavar="TASK.toml")
+    ev.add_argument(
+        "--catalog",
+        action="append",
+        metavar="DIR",
+        help="catalogue file or directory (repeatable; default: the shipped ones)",
+    )
+    ev.add_argument("--json", action="store_true", help="print one JSON object")
+    ev.set_defaults(func=cmd_evaluate)
     return p
 
 
@@ -185,7 +197,7 @@ def cmd_envelope(args) -> int:
         }
         if args.plot:
             out["plot"] = args.plot
-        print(json.dumps(out))
+        print_json(out)
         return 0
     print(f"{drive.id}: {args.mode} envelope at the joint, drive mass {drive.mass_kg * 1e3:.1f} g")
     for p in drive.parts:
@@ -199,6 +211,71 @@ def cmd_envelope(args) -> int:
     if args.plot:
         print(f"  plot: {args.plot}")
     return 0
+
+
+def _finite(x):
+    """JSON has no inf or NaN: those become null."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_finite(v) for v in x]
+    return x
+
+
+def print_json(obj) -> None:
+    print(json.dumps(_finite(obj), allow_nan=False))
+
+
+def cmd_evaluate(args) -> int:
+    from .evaluate import evaluate
+    from .task import load_task
+
+    cat = load_catalog(args.catalog) if args.catalog else None
+    task = load_task(args.task, cat)
+    result = evaluate(task)
+    if args.json:
+        print_json(result)
+        return 0
+    print(
+        f"{args.task}: {len(task.robot.joints)} joints ({', '.join(task.robot.joints)}), "
+        f"tip {task.robot.tip}, space {'/'.join(task.space)}, payload {task.payload_kg:g} kg"
+    )
+    for j, d in result["drives"].items():
+        print(
+            f"  {j}: {d['drive'] or 'given envelope'} ({d['mode']}), {d['mass_kg'] * 1e3:.1f} g, "
+            f"max {d['max_torque_Nm']:.4g} N*m / {d['max_speed_rad_s']:.4g} rad/s"
+        )
+    force = task.has_rvs
+    head = (
+        f"  {'#':>3s} {'tip position [m]':>26s} {'ok':>3s} {'vol':>10s} {'iso [m/s]':>10s} "
+        f"{'peak [m/s]':>10s} {'Yoshikawa':>10s}"
+    )
+    if force:
+        head += f" {'F vol':>10s} {'F iso [N]':>10s} {'F peak [N]':>10s}"
+    print(head)
+    for k, c in enumerate(result["configurations"]):
+        v = c["velocity"]
+        pos = " ".join(f"{x:8.4f}" for x in c["tip_position_m"])
+        line = (
+            f"  {k:3d} {pos:>26s} {'yes' if c['feasible'] else 'NO':>3s} {v['volume']:10.4g} "
+            f"{v['isotropic']:10.4g} {v['peak']:10.4g} {c['yoshikawa']['measure']:10.4g}"
+        )
+        if force:
+            f = c["force"]
+            line += " " + " ".join(_num(f.get(x)) for x in ("volume", "isotropic", "peak"))
+        print(line)
+        for bad in c["infeasible_joints"]:
+            print(
+                f"        {bad['joint']} cannot hold {bad['torque_required_Nm']:.4g} N*m "
+                f"(has {bad['torque_available_Nm']:.4g}, short by {bad['shortfall_Nm']:.4g})"
+            )
+    return 0
+
+
+def _num(x) -> str:
+    return f"{x:10.4g}" if isinstance(x, int | float) else f"{'unbounded':>10s}"
 
 
 if __name__ == "__main__":  # pragma: no cover

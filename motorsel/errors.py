@@ -38,3 +38,7 @@ class IncompatibleParts(MotorselError):
 
 class EnvelopeError(MotorselError):
     """A drive's torque-speed envelope cannot be built from the data given."""
+
+
+class TaskError(MotorselError):
+    """A task file (robot, task, drives, targets) is malformed or names something unknown."""

@@ -112,3 +112,87 @@ def save_figure(fig, path: str | Path) -> None:
     fig.savefig(buf, format="png")
     plt.close(fig)
     atomic_write_bytes(path, buf.getvalue())
+
+
+_PANELS = {
+    "velocity": [
+        ("volume", "TVMP volume α_v"),
+        ("isotropic", "isotropic speed α_max^all [m/s]"),
+        ("peak", "peak speed α_max [m/s]"),
+        ("yoshikawa", "Yoshikawa measure w"),
+    ],
+    "force": [
+        ("volume", "force polytope volume β_v"),
+        ("isotropic", "isotropic force β_max^all [N]"),
+        ("peak", "peak force β_max [N]"),
+    ],
+}
+
+
+def measures_figure(
+    series: dict[str, dict[str, list[float]]],
+    x: list[float],
+    *,
+    xlabel: str = "tip x [m]",
+    title: str = "",
+    kind: str = "velocity",
+):
+    """Measures along a task (the paper's Fig. 3, 6, 8): one panel per measure present in the
+    series, one line per series. `series`: label -> {"volume": [...], "isotropic": [...], ...}."""
+    plt = _figure()
+    panels = [(k, lab) for k, lab in _PANELS[kind] if any(k in s for s in series.values())]
+    fig, axes = plt.subplots(
+        1, len(panels), figsize=(3.5 * len(panels), 3.6), dpi=100, squeeze=False
+    )
+    for ax, (key, label) in zip(axes[0], panels, strict=True):
+        for name, s in series.items():
+            if key in s:
+                ys = [np.nan if y is None else y for y in s[key]]
+                ax.plot(x, ys, marker=".", ms=3, lw=1.2, label=name)
+        ax.set_xlabel(xlabel)
+        ax.set_title(label, fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.set_ylim(bottom=0)
+    axes[0][0].legend(fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def polygons_figure(
+    polys: dict[str, np.ndarray],
+    *,
+    ellipse_axes=None,
+    title: str = "",
+    labels=("v_x [m/s]", "v_y [m/s]"),
+):
+    """2-D TVMPs (the paper's Fig. 2): polygons centred on the origin, optionally beside the
+    classic manipulability ellipse (`ellipse_axes`: 2 x 2, the principal semi-axes as rows)."""
+    plt = _figure()
+    fig, ax = plt.subplots(figsize=(5.2, 5.0), dpi=100)
+    if ellipse_axes is not None:
+        t = np.linspace(0, 2 * np.pi, 200)
+        a = np.asarray(ellipse_axes, float)
+        pts = np.outer(np.cos(t), a[0]) + np.outer(np.sin(t), a[1])
+        ax.plot(pts[:, 0], pts[:, 1], "k--", lw=1, label="manipulability ellipse (|q̇| ≤ 1 rad/s)")
+    for name, v in polys.items():
+        v = np.asarray(v, float)
+        if len(v) >= 3:
+            c = v.mean(axis=0)
+            order = np.argsort(np.arctan2(v[:, 1] - c[1], v[:, 0] - c[0]))
+            v = v[order]
+            ax.fill(v[:, 0], v[:, 1], alpha=0.25, label=name)
+            ax.plot(np.r_[v[:, 0], v[0, 0]], np.r_[v[:, 1], v[0, 1]], lw=1)
+        elif len(v):
+            ax.plot(v[:, 0], v[:, 1], lw=2, label=f"{name} (flat)")
+    ax.axhline(0, color="#999", lw=0.5)
+    ax.axvline(0, color="#999", lw=0.5)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return fig

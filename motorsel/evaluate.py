@@ -1,0 +1,168 @@
+"""Evaluate a robot with given drives along a task: everything the manipulator paper defines.
+
+Per configuration (MATH.md sections 2-4):
+- holding torque b = g_m + sum_k m_k G_k - J_p^T m_p g (links, drives' own masses, payload; M-7)
+- required torque with the REFS (M-19..M-24): tau_r,i = max_v |b_i - (J^T f_v)_i| + ||(J^T L)_i||,
+  the REFS being the Minkowski sum of the polytope conv{f_v} and the ellipsoid {L u : |u| <= 1}
+- usable speed qdot_U,i = xi_i(tau_r,i) (M-8); a drive that cannot hold tau_r is reported
+- TVMP (M-9) and its measures in the weighted task space M J (closed forms, measures.py)
+- with an RVS: required joint speeds qdot_r (pseudo-inverse, M-27/M-28 with k_q = 0), usable
+  torques tau_U,i = xi^-1(qdot_r,i), force polytope (M-34) and its measures
+- the classic (Yoshikawa) ellipsoid and measure; the null-space dimension (M-5)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .measures import ForcePolytope, VelocityPolytope, yoshikawa
+from .robot import Kinematics
+from .task import Task
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """The drive-independent quantities of one configuration, in the task's components."""
+
+    kin: Kinematics
+    J: np.ndarray  # (D, n) selected rows of the tip Jacobian
+    base_torque: np.ndarray  # (n,) links + payload
+    per_kg: np.ndarray  # (n, n) holding torque per kg of drive at each joint
+    refs_torque: np.ndarray  # (V, n): -(J^T f_v) for each REFS vertex (V = 1, zeros, if none)
+    refs_ellipsoid: np.ndarray  # (n,) ||(J^T L)_i|| (zeros if none)
+    velocity: VelocityPolytope
+    rvs_speed: np.ndarray | None  # (n,) required joint speeds (None if no RVS)
+    force_A: np.ndarray  # (n, D) -J^T M_f^-1
+
+
+def prepare(task: Task, i: int) -> Configuration:
+    """The drive-independent quantities at the task's configuration i."""
+    q = task.configurations[i]
+    kin = task.robot.kinematics(q)
+    J = kin.J[task.rows]
+    D, n = J.shape
+    base = kin.gravity_torque + task.payload_kg * kin.payload_torque
+    per_kg = kin.joint_mass_torque if task.drive_masses else np.zeros((n, n))
+    refs = -(task.refs_vertices[i] @ J) if task.refs_vertices is not None else np.zeros((1, n))
+    ell = (
+        np.linalg.norm(J.T @ task.refs_generators[i], axis=1)
+        if task.refs_generators is not None
+        else np.zeros(n)
+    )
+    rvs = None
+    if task.has_rvs:
+        Jp = np.linalg.pinv(J)
+        rvs = np.zeros(n)
+        if task.rvs_vertices is not None:
+            rvs = rvs + np.abs(task.rvs_vertices[i] @ Jp.T).max(axis=0)
+        if task.rvs_generators is not None:
+            rvs = rvs + np.linalg.norm(Jp @ task.rvs_generators[i], axis=1)
+    vp = VelocityPolytope.at(task.M[i] @ J)
+    return Configuration(
+        kin, J, base, per_kg, refs, ell, vp, rvs, -(J.T @ np.linalg.inv(task.M_f[i]))
+    )
+
+
+def holding_torque(cfg: Configuration, drive_mass_kg: np.ndarray) -> np.ndarray:
+    """b: torque to hold the configuration without external force (rows: assignments)."""
+    m = np.atleast_2d(drive_mass_kg)
+    return cfg.base_torque[None, :] + m @ cfg.per_kg.T
+
+
+def required_torque(cfg: Configuration, drive_mass_kg: np.ndarray) -> np.ndarray:
+    """tau_r (M-21, M-24) for one or many drive-mass vectors (K, n) -> (K, n)."""
+    b = holding_torque(cfg, drive_mass_kg)
+    worst = np.abs(b[:, None, :] + cfg.refs_torque[None, :, :]).max(axis=1)
+    return worst + cfg.refs_ellipsoid[None, :]
+
+
+def evaluate(task: Task) -> dict:
+    """The result of `motorsel evaluate` as a JSON-ready dict."""
+    joints = task.robot.joints
+    drives = [task.drives[j] for j in joints]
+    masses = np.array([d.mass_kg for d in drives])
+    margin = task.torque_margin
+    out_cfgs = []
+    for i, q in enumerate(task.configurations):
+        cfg = prepare(task, i)
+        tau_r = required_torque(cfg, masses)[0]
+        tau_max = np.array([d.envelope.max_torque for d in drives]) * (1 - margin)
+        holds = tau_r <= tau_max * (1 + 1e-12)
+        qdot = np.array(
+            [
+                float(d.envelope.speed_at(min(t, d.envelope.max_torque))) if ok else 0.0
+                for d, t, ok in zip(drives, tau_r, holds, strict=True)
+            ]
+        )
+        entry: dict = {
+            "q": q.tolist(),
+            "tip_position_m": cfg.kin.tip_position.tolist(),
+            "torque_required_Nm": tau_r.tolist(),
+            "torque_holding_Nm": holding_torque(cfg, masses)[0].tolist(),
+            "torque_available_Nm": tau_max.tolist(),
+            "speed_usable_rad_s": qdot.tolist(),
+            "feasible": bool(holds.all()),
+            "infeasible_joints": [
+                {
+                    "joint": j,
+                    "torque_required_Nm": float(t),
+                    "torque_available_Nm": float(a),
+                    "shortfall_Nm": float(t - a),
+                }
+                for j, t, a, ok in zip(joints, tau_r, tau_max, holds, strict=True)
+                if not ok
+            ],
+            "null_space_dimension": int(task.robot.n - np.linalg.matrix_rank(cfg.J)),
+            "yoshikawa": yoshikawa(cfg.velocity.MJ),
+        }
+        vel = (
+            cfg.velocity.measures(qdot)
+            if holds.all()
+            else {"volume": 0.0, "isotropic": 0.0, "peak": 0.0, "dimension": 0}
+        )
+        entry["velocity"] = vel
+        if cfg.rvs_speed is not None:
+            entry["speed_required_rad_s"] = cfg.rvs_speed.tolist()
+            tau_u = np.array(
+                [d.envelope.torque_at(w) for d, w in zip(drives, cfg.rvs_speed, strict=True)]
+            )
+            fast_enough = np.isfinite(tau_u)
+            tau_u = np.where(fast_enough, tau_u, 0.0) * (1 - margin)
+            entry["torque_usable_Nm"] = tau_u.tolist()
+            if fast_enough.all():
+                fp = ForcePolytope(cfg.force_A, holding_torque(cfg, masses)[0], tau_u)
+                fm = fp.measures()
+                fm.pop("vertices", None)
+            else:
+                slow = [j for j, ok in zip(joints, fast_enough, strict=True) if not ok]
+                fm = {
+                    "volume": 0.0,
+                    "isotropic": 0.0,
+                    "peak": 0.0,
+                    "dimension": 0,
+                    "too_slow_joints": slow,
+                }
+            entry["force"] = fm
+        out_cfgs.append(entry)
+    return {
+        "task": str(task.path),
+        "robot": task.robot.source,
+        "tip": task.robot.tip,
+        "joints": joints,
+        "space": task.space,
+        "payload_kg": task.payload_kg,
+        "drives": {
+            d.joint: {
+                "drive": d.drive_id,
+                "mode": d.mode,
+                "mass_kg": d.mass_kg,
+                "max_torque_Nm": d.envelope.max_torque,
+                "max_speed_rad_s": d.envelope.max_speed,
+                "vertices": d.envelope.vertices.tolist(),
+            }
+            for d in drives
+        },
+        "configurations": out_cfgs,
+    }

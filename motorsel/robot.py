@@ -1,0 +1,308 @@
+"""Robot models: the only module that imports pinocchio.
+
+A `Robot` is a Pinocchio model with a tip frame, the actuated joints (in order) and the positions
+of the other joints. At a configuration q (actuated joints only) it gives what the measures need:
+the tip Jacobian (world-aligned, rows vx vy vz wx wy wz), the torques that hold the links against
+gravity (g_m of M-7), and the gravity torque per kilogram of a point mass at the tip (payload) and
+at each actuated joint (the drives' own masses). SI units: m, kg, rad, N*m.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import TaskError
+
+COMPONENTS = ("x", "y", "z", "rx", "ry", "rz")
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """What one configuration gives, restricted to the actuated joints (n of them)."""
+
+    q: np.ndarray  # (n,) actuated joint positions
+    J: np.ndarray  # (6, n) tip Jacobian, world-aligned, [v; w]
+    gravity_torque: np.ndarray  # (n,) g_m: torque to hold the links
+    tip_position: np.ndarray  # (3,)
+    tip_rotation: np.ndarray  # (3, 3)
+    joint_positions: np.ndarray  # (n, 3) origins of the actuated joints
+    joint_mass_torque: np.ndarray  # (n, n): column k = holding torque per kg at joint k's origin
+    payload_torque: np.ndarray  # (n,) holding torque per kg of payload at the tip (+ offset)
+
+
+@dataclass
+class Robot:
+    """A serial robot: Pinocchio model, tip frame, actuated joints, gravity."""
+
+    model: object
+    tip: str
+    joints: list[str]
+    fixed: dict[str, float] = field(default_factory=dict)
+    gravity: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
+    payload_offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    planar: bool = False
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        import pinocchio as pin
+
+        m = self.model
+        frames = [f.name for f in m.frames]
+        if self.tip not in frames:
+            raise TaskError(
+                f"robot.tip: unknown frame {self.tip!r}, expected one of {', '.join(frames)}"
+            )
+        self._fid = m.getFrameId(self.tip)
+        names = list(m.names)[1:]
+        single = [nm for nm in names if m.joints[m.getJointId(nm)].nv == 1]
+        if not self.joints:
+            self.joints = single
+        for nm in self.joints:
+            if nm not in names:
+                raise TaskError(
+                    f"robot.joints: unknown joint {nm!r}, expected one of {', '.join(single)}"
+                )
+            if nm not in single:
+                raise TaskError(
+                    f"robot.joints: joint {nm!r} has {m.joints[m.getJointId(nm)].nv} "
+                    "degrees of freedom; only 1-DoF joints can carry a drive"
+                )
+        if len(set(self.joints)) != len(self.joints):
+            raise TaskError(f"robot.joints: a joint is listed twice in {self.joints}")
+        for nm in self.fixed:
+            if nm not in names:
+                raise TaskError(
+                    f"robot.fixed: unknown joint {nm!r}, expected one of {', '.join(names)}"
+                )
+            if nm in self.joints:
+                raise TaskError(f"robot.fixed: joint {nm!r} is also actuated")
+        self._jids = [m.getJointId(nm) for nm in self.joints]
+        self._iv = np.array([m.joints[j].idx_v for j in self._jids])
+        g = np.asarray(self.gravity, float)
+        if g.shape != (3,) and not (self.planar and g.shape == (2,)):
+            raise TaskError(f"robot.gravity: {g.tolist()} has {g.size} components, expected 3")
+        self.gravity = np.r_[g, 0.0] if g.shape == (2,) else g
+        m.gravity.linear = self.gravity
+        self._data = m.createData()
+        self._pin = pin
+
+    # ------------------------------------------------------------------ construction
+
+    @classmethod
+    def from_urdf(
+        cls,
+        path: str | Path,
+        *,
+        tip: str,
+        joints: Sequence[str] | None = None,
+        fixed: dict[str, float] | None = None,
+        gravity: Sequence[float] | None = None,
+    ) -> Robot:
+        import pinocchio as pin
+
+        p = Path(path)
+        if not p.is_file():
+            raise TaskError(f"robot.urdf: no such file {str(p)!r}")
+        try:
+            model = pin.buildModelFromUrdf(str(p))
+        except (RuntimeError, ValueError) as e:
+            raise TaskError(f"robot.urdf: {p}: cannot be read as URDF ({e})") from None
+        return cls(
+            model,
+            tip,
+            list(joints or []),
+            dict(fixed or {}),
+            np.asarray(gravity if gravity is not None else [0.0, 0.0, -9.81], float),
+            source=str(p),
+        )
+
+    @classmethod
+    def planar_chain(
+        cls,
+        lengths_m: Sequence[float],
+        masses_kg: Sequence[float],
+        com_fraction: Sequence[float] | None = None,
+        gravity: Sequence[float] | None = None,
+    ) -> Robot:
+        """A chain in the x-y plane: revolute joints j1..jn about z, link i along its x axis,
+        a slender rod of mass m_i with its centre of mass at com_fraction_i * L_i; tip frame
+        'tip' at the end of the last link."""
+        import pinocchio as pin
+
+        L = np.asarray(lengths_m, float)
+        mass = np.asarray(masses_kg, float)
+        c = np.full(len(L), 0.5) if com_fraction is None else np.asarray(com_fraction, float)
+        if L.ndim != 1 or len(L) == 0:
+            raise TaskError("robot.planar.lengths_m: expected a list of link lengths in m")
+        for key, arr in (("masses_kg", mass), ("com_fraction", c)):
+            if arr.shape != L.shape:
+                raise TaskError(
+                    f"robot.planar.{key}: {len(arr)} values, expected {len(L)} (one per link)"
+                )
+        if np.any(L <= 0):
+            raise TaskError(f"robot.planar.lengths_m: {L.tolist()}: every length must be > 0")
+        if np.any(mass < 0):
+            raise TaskError(f"robot.planar.masses_kg: {mass.tolist()}: a mass cannot be negative")
+        if np.any((c < 0) | (c > 1)):
+            raise TaskError(f"robot.planar.com_fraction: {c.tolist()}: expected values in [0, 1]")
+        model = pin.Model()
+        parent = 0
+        for i, (li, mi, ci) in enumerate(zip(L, mass, c, strict=True)):
+            offset = pin.SE3(np.eye(3), np.array([L[i - 1] if i else 0.0, 0.0, 0.0]))
+            jid = model.addJoint(parent, pin.JointModelRZ(), offset, f"j{i + 1}")
+            rod = np.diag([0.0, mi * li**2 / 12, mi * li**2 / 12])
+            model.appendBodyToJoint(
+                jid, pin.Inertia(mi, np.array([ci * li, 0, 0]), rod), pin.SE3.Identity()
+            )
+            model.addFrame(
+                pin.Frame(f"link{i + 1}", jid, 0, pin.SE3.Identity(), pin.FrameType.BODY)
+            )
+            parent = jid
+        model.addFrame(
+            pin.Frame(
+                "tip",
+                parent,
+                0,
+                pin.SE3(np.eye(3), np.array([L[-1], 0, 0])),
+                pin.FrameType.OP_FRAME,
+            )
+        )
+        g = [0.0, -9.81, 0.0] if gravity is None else list(gravity)
+        return cls(
+            model,
+            "tip",
+            [f"j{i + 1}" for i in range(len(L))],
+            {},
+            np.asarray(g, float),
+            planar=True,
+            source="planar chain",
+        )
+
+    # ------------------------------------------------------------------ queries
+
+    @property
+    def n(self) -> int:
+        return len(self.joints)
+
+    @property
+    def frames(self) -> list[str]:
+        return [f.name for f in self.model.frames]
+
+    def full_q(self, q: Sequence[float]) -> np.ndarray:
+        pin, m = self._pin, self.model
+        q = np.asarray(q, float)
+        qf = pin.neutral(m)
+        for nm, val in self.fixed.items():
+            _set(m, qf, m.getJointId(nm), float(val))
+        for jid, val in zip(self._jids, q, strict=True):
+            _set(m, qf, jid, float(val))
+        return qf
+
+    def kinematics(
+        self, q: Sequence[float], payload_offset: Sequence[float] | None = None
+    ) -> Kinematics:
+        pin, m, d = self._pin, self.model, self._data
+        q = np.asarray(q, float)
+        if q.shape != (self.n,):
+            raise TaskError(
+                f"configuration {q.tolist()} has {q.size} values, expected {self.n} "
+                f"(joints {', '.join(self.joints)})"
+            )
+        qf = self.full_q(q)
+        pin.computeJointJacobians(m, d, qf)
+        pin.updateFramePlacements(m, d)
+        gm = pin.computeGeneralizedGravity(m, d, qf)[self._iv]
+        Jtip = pin.getFrameJacobian(m, d, self._fid, pin.LOCAL_WORLD_ALIGNED)
+        oMf = d.oMf[self._fid]
+        off = self.payload_offset if payload_offset is None else np.asarray(payload_offset, float)
+        p_pay = oMf.translation + oMf.rotation @ off
+        Jpay = Jtip[:3] - _skew(p_pay - oMf.translation) @ Jtip[3:]
+        g = self.gravity
+        payload = -(Jpay.T @ g)[self._iv]
+        joint_pos = np.array([d.oMi[j].translation for j in self._jids])
+        per_kg = np.zeros((self.n, self.n))
+        for k, jid in enumerate(self._jids):
+            parent = m.parents[jid]
+            if parent == 0:
+                continue  # mounted on the base: loads no joint
+            Jp = pin.getJointJacobian(m, d, parent, pin.LOCAL_WORLD_ALIGNED)
+            Jx = Jp[:3] - _skew(joint_pos[k] - d.oMi[parent].translation) @ Jp[3:]
+            per_kg[:, k] = -(Jx.T @ g)[self._iv]
+        return Kinematics(
+            q,
+            Jtip[:, self._iv].copy(),
+            gm,
+            oMf.translation.copy(),
+            oMf.rotation.copy(),
+            joint_pos,
+            per_kg,
+            payload,
+        )
+
+    def inverse_kinematics(
+        self,
+        target: np.ndarray,
+        rows: Sequence[int],
+        q0: np.ndarray,
+        hold: Sequence[int] = (),
+        *,
+        tol: float = 1e-10,
+        max_iter: int = 500,
+    ) -> tuple[np.ndarray, float]:
+        """Joint positions putting the tip's `rows` components (positions: rows 0..2) at
+        `target`, by damped least squares from q0, with the joints `hold` kept at q0.
+
+        Redundancy is resolved by minimum-norm steps from q0 (the closest solution to the
+        starting configuration along the path). Returns (q, residual in m)."""
+        free = np.array([i for i in range(self.n) if i not in set(hold)])
+        q = np.asarray(q0, float).copy()
+        lam = 1e-6
+        err = np.inf
+        for _ in range(max_iter):
+            k = self.kinematics(q)
+            e = target - k.tip_position[list(rows)]
+            err = float(np.linalg.norm(e))
+            if err < tol:
+                break
+            Js = k.J[list(rows)][:, free]
+            step = Js.T @ np.linalg.solve(Js @ Js.T + lam * np.eye(len(rows)), e)
+            nrm = np.linalg.norm(step)
+            if nrm > 0.2:
+                step *= 0.2 / nrm
+            q[free] += step
+        return q, err
+
+
+def _set(model, qf: np.ndarray, jid: int, value: float) -> None:
+    j = model.joints[jid]
+    if j.nq == 1:
+        qf[j.idx_q] = value
+    elif j.nq == 2 and j.nv == 1:  # continuous joint: (cos, sin)
+        qf[j.idx_q] = np.cos(value)
+        qf[j.idx_q + 1] = np.sin(value)
+    else:
+        raise TaskError(f"joint {model.names[jid]!r} is not a 1-DoF joint")
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+def example_robot_path(rel: str) -> Path:
+    """A URDF shipped by the example-robot-data package (an optional extra)."""
+    try:
+        import example_robot_data as erd
+    except ImportError:
+        raise TaskError(
+            "robot.example_robot_data: the package example-robot-data is not "
+            "installed (pip install 'motorsel[robots]')"
+        ) from None
+    base = Path(erd.getModelPath(rel))
+    p = base / rel
+    if not p.is_file():
+        raise TaskError(f"robot.example_robot_data: no file {rel!r} in example-robot-data")
+    return p

@@ -1,0 +1,356 @@
+"""`motorsel evaluate`: robots, task files, the paper's examples, real robots, bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import textwrap
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import REPO
+
+from motorsel.cli import main
+from motorsel.evaluate import evaluate, prepare
+from motorsel.task import load_task
+
+RPM = 2 * math.pi / 60
+EXAMPLES = REPO / "examples"
+
+# a made-up drive given by its envelope: (|tau| N*m, |qdot| rad/s)
+ENVELOPE = "[[0.0, 0.0], [0.0, 3.0], [0.5, 2.0], [0.8, 0.0]]"
+
+
+def _write(tmp_path: Path, text: str, name: str = "task.toml") -> Path:
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+PLANAR = """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+com_fraction = [0.5, 0.5]
+[robot]
+drive_masses = {dm}
+[task]
+space = "translation"
+payload_kg = {payload}
+configurations = [[0.3, 0.5], [1.0, -1.2]]
+[drives.j1]
+envelope = {env}
+mass_kg = 0.05
+[drives.j2]
+envelope = {env}
+mass_kg = 0.05
+"""
+
+
+def test_planar_example_by_hand(tmp_path):
+    """Independent computation for one configuration of a 2-link arm with given envelopes."""
+    task = load_task(_write(tmp_path, PLANAR.format(dm="true", payload=0.2, env=ENVELOPE)))
+    res = evaluate(task)["configurations"][0]
+    q1, q2, L, m, g, mp, md = 0.3, 0.5, 0.1, 0.051, 9.81, 0.2, 0.05
+    c1, c12 = math.cos(q1), math.cos(q1 + q2)
+    tau2 = g * (m * 0.05 * c12 + mp * L * c12)
+    tau1 = g * (m * 0.05 * c1 + m * (L * c1 + 0.05 * c12) + mp * (L * c1 + L * c12) + md * L * c1)
+    assert res["torque_required_Nm"] == pytest.approx([tau1, tau2], rel=1e-12)
+
+    def speed(t):  # the envelope's upper edges: (0,3)-(0.5,2), then (0.5,2)-(0.8,0)
+        return 3 - 2 * t if t <= 0.5 else 2 * (0.8 - t) / 0.3
+
+    qd = [speed(tau1), speed(tau2)]
+    assert res["speed_usable_rad_s"] == pytest.approx(qd, rel=1e-12)
+    s1, s12 = math.sin(q1), math.sin(q1 + q2)
+    J = np.array([[-L * s1 - L * s12, -L * s12], [L * c1 + L * c12, L * c12]])
+    assert res["velocity"]["volume"] == pytest.approx(4 * abs(np.linalg.det(J)) * qd[0] * qd[1])
+    iso = np.min(np.array(qd) / np.linalg.norm(np.linalg.inv(J), axis=1))
+    assert res["velocity"]["isotropic"] == pytest.approx(iso)
+    peak = max(np.linalg.norm(J @ (np.array(s) * qd)) for s in [(1, 1), (1, -1)])
+    assert res["velocity"]["peak"] == pytest.approx(peak)
+    assert res["yoshikawa"]["measure"] == pytest.approx(abs(np.linalg.det(J)))
+    assert res["feasible"] and res["null_space_dimension"] == 0
+
+
+def test_drive_masses_switch(tmp_path):
+    on = evaluate(load_task(_write(tmp_path, PLANAR.format(dm="true", payload=0, env=ENVELOPE))))
+    off = evaluate(
+        load_task(_write(tmp_path, PLANAR.format(dm="false", payload=0, env=ENVELOPE), "b.toml"))
+    )
+    t_on = on["configurations"][0]["torque_required_Nm"]
+    t_off = off["configurations"][0]["torque_required_Nm"]
+    assert t_on[1] == pytest.approx(t_off[1])  # the drive at j2 sits on j2's axis
+    assert t_on[0] - t_off[0] == pytest.approx(0.05 * 9.81 * 0.1 * math.cos(0.3))
+
+
+def test_drive_that_cannot_hold_is_reported(tmp_path):
+    res = evaluate(load_task(_write(tmp_path, PLANAR.format(dm="true", payload=1.0, env=ENVELOPE))))
+    c = res["configurations"][0]
+    assert not c["feasible"]
+    assert c["velocity"] == {"volume": 0.0, "isotropic": 0.0, "peak": 0.0, "dimension": 0}
+    bad = {b["joint"]: b for b in c["infeasible_joints"]}
+    assert set(bad) == {"j1"}  # j2 needs 9.81 (0.051 0.05 + 1.0 0.1) cos 0.8 = 0.70 < 0.8
+    assert bad["j1"]["shortfall_Nm"] == pytest.approx(c["torque_required_Nm"][0] - 0.8)
+
+
+PLANAR_URDF = """<?xml version="1.0"?>
+<robot name="planar2">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.05 0 0"/><mass value="0.051"/>
+    <inertia ixx="0" ixy="0" ixz="0" iyy="4.25e-5" iyz="0" izz="4.25e-5"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.05 0 0"/><mass value="0.051"/>
+    <inertia ixx="0" ixy="0" ixz="0" iyy="4.25e-5" iyz="0" izz="4.25e-5"/></inertial></link>
+  <link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.1 0 0"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="t" type="fixed"><parent link="l2"/><child link="tool"/>
+    <origin xyz="0.1 0 0"/></joint>
+</robot>
+"""
+
+
+def test_planar_urdf_agrees_with_builtin_chain(tmp_path):
+    (tmp_path / "planar2.urdf").write_text(PLANAR_URDF)
+    urdf = _write(
+        tmp_path,
+        f"""
+        [robot]
+        urdf = "planar2.urdf"
+        tip = "tool"
+        gravity = [0.0, -9.81, 0.0]
+        [task]
+        space = ["x", "y"]
+        payload_kg = 0.2
+        configurations = [[0.3, 0.5], [1.0, -1.2]]
+        external_forces_N = [[0.0, -1.0], [0.5, -1.0]]
+        required_velocities = [[0.1, 0.0], [0.0, 0.1]]
+        [drives.j1]
+        envelope = {ENVELOPE}
+        mass_kg = 0.05
+        [drives.j2]
+        envelope = {ENVELOPE}
+        mass_kg = 0.05
+        """,
+        "urdf.toml",
+    )
+    chain = _write(
+        tmp_path,
+        PLANAR.format(dm="true", payload=0.2, env=ENVELOPE).replace(
+            "configurations",
+            "external_forces_N = [[0.0, -1.0], [0.5, -1.0]]\n"
+            "required_velocities = [[0.1, 0.0], [0.0, 0.1]]\nconfigurations",
+        ),
+        "chain.toml",
+    )
+    a, b = evaluate(load_task(urdf)), evaluate(load_task(chain))
+    for ca, cb in zip(a["configurations"], b["configurations"], strict=True):
+        for key in ("torque_required_Nm", "speed_usable_rad_s", "torque_usable_Nm"):
+            assert ca[key] == pytest.approx(cb[key], rel=1e-12, abs=1e-15)
+        for key in ("volume", "isotropic", "peak"):
+            assert ca["velocity"][key] == pytest.approx(cb["velocity"][key], rel=1e-12)
+            assert ca["force"][key] == pytest.approx(cb["force"][key], rel=1e-9)
+
+
+def test_paper_example_1_measures_fall_with_payload():
+    base = load_task(EXAMPLES / "planar2" / "task.toml")
+    runs = [
+        evaluate(replace(base, payload_kg=m))["configurations"] for m in (0, 0.1, 0.2, 0.3, 0.4)
+    ]
+    for key in ("volume", "isotropic", "peak"):
+        for k in range(len(runs[0]) - 1):  # every tip position short of full extension
+            vals = [r[k]["velocity"][key] for r in runs]
+            assert all(a > b for a, b in zip(vals, vals[1:], strict=False)), (key, k, vals)
+    yosh = [r[5]["yoshikawa"]["measure"] for r in runs]
+    assert max(yosh) == pytest.approx(min(yosh))  # the classic measure ignores the payload
+    # at full extension (IK lands within 1e-7 m of it) the TVMP collapses towards a segment
+    for r in runs:
+        assert r[-1]["velocity"]["volume"] < 1e-3 * max(c["velocity"]["volume"] for c in r)
+
+
+def test_paper_example_2_and_3_trends():
+    """q2 = 0 vs -pi/4 (the paper's Fig. 6, 8): at theta = 0 the smaller q2 gives the larger
+    alpha_v and beta_v; at theta = pi/4 the larger q2 gives the larger alpha_v and beta_iso;
+    beta_iso falls as theta grows."""
+    r0 = evaluate(load_task(EXAMPLES / "arm4" / "task-q2-0.toml"))["configurations"]
+    r4 = evaluate(load_task(EXAMPLES / "arm4" / "task-q2-pi4.toml"))["configurations"]
+    assert r4[0]["velocity"]["volume"] > r0[0]["velocity"]["volume"]
+    assert r0[-1]["velocity"]["volume"] > r4[-1]["velocity"]["volume"]
+    assert r4[0]["force"]["volume"] > r0[0]["force"]["volume"]
+    assert r0[-1]["force"]["isotropic"] > r4[-1]["force"]["isotropic"]
+    for r in (r0, r4):
+        iso = [c["force"]["isotropic"] for c in r]
+        assert all(a >= b for a, b in zip(iso, iso[1:], strict=False))
+        assert all(c["velocity"]["dimension"] == 2 for c in r)  # the tangent plane
+        assert all(c["null_space_dimension"] == 1 for c in r)
+
+
+def test_evaluate_json_is_one_object_even_with_highs():
+    """Force polytopes use HiGHS (Chebyshev centre): its banner must not reach stdout."""
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "motorsel.cli",
+            "evaluate",
+            str(EXAMPLES / "arm4" / "task-q2-pi8.toml"),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    data = json.loads(r.stdout)
+    c = data["configurations"][0]
+    for key in ("q", "torque_required_Nm", "speed_usable_rad_s", "feasible"):
+        assert key in c
+    assert set(c["velocity"]) >= {"volume", "isotropic", "peak", "dimension"}
+    assert set(c["force"]) >= {"volume", "isotropic", "peak"}
+
+
+def test_evaluate_table(capsys):
+    assert main(["evaluate", str(EXAMPLES / "planar2" / "task.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "iso [m/s]" in out and len(out.splitlines()) == 3 + 1 + 21
+
+
+@pytest.mark.parametrize(
+    ("urdf", "tip", "joints", "space"),
+    [
+        ("ur_description/urdf/ur5_robot.urdf", "tool0", None, "translation"),
+        (
+            "panda_description/urdf/panda.urdf",
+            "panda_hand",
+            [f"panda_joint{i}" for i in range(1, 8)],
+            "full",
+        ),
+    ],
+)
+def test_real_robots_end_to_end(tmp_path, urdf, tip, joints, space, capsys):
+    pytest.importorskip("example_robot_data")
+    jl = "" if joints is None else f"joints = {json.dumps(joints)}"
+    n = 6 if joints is None else len(joints)
+    q = [[0.1 * (k + 1) * (-1) ** k for k in range(n)], [0.3] * n]
+    drives = "".join(
+        f'\n[drives.{j}]\ndrive = "maxon-118752+maxon-166167"\nmode = "intermittent"\n'
+        for j in (
+            joints
+            or [
+                "shoulder_pan_joint",
+                "shoulder_lift_joint",
+                "elbow_joint",
+                "wrist_1_joint",
+                "wrist_2_joint",
+                "wrist_3_joint",
+            ]
+        )
+    )
+    p = _write(
+        tmp_path,
+        f"""
+[robot]
+example_robot_data = "{urdf}"
+tip = "{tip}"
+{jl}
+drive_masses = true
+[task]
+space = "{space}"
+payload_kg = 0.5
+configurations = {json.dumps(q)}
+required_velocity_generators = {json.dumps((np.eye(6 if space == "full" else 3) * 0.05).tolist())}
+"""
+        + drives,
+    )
+    assert main(["evaluate", str(p), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert len(data["configurations"]) == 2
+    for c in data["configurations"]:
+        assert len(c["torque_required_Nm"]) == n
+        assert c["velocity"]["dimension"] in (0, 3, 6)
+        assert "force" in c
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('[robot]\nurdf = "nope.urdf"\ntip = "x"\n', "robot.urdf: no such file"),
+        (
+            PLANAR.format(dm="true", payload=0, env=ENVELOPE).replace(
+                'space = "translation"', 'space = "sideways"'
+            ),
+            "task.space: 'sideways', expected one of translation, rotation, full",
+        ),
+        (
+            PLANAR.format(dm="true", payload=0, env=ENVELOPE).replace(
+                "[[0.3, 0.5], [1.0, -1.2]]", "[[0.3, 0.5, 0.1]]"
+            ),
+            "task.configurations: rows have 3 values, expected 2",
+        ),
+        (PLANAR.format(dm="true", payload=-1, env=ENVELOPE), "task.payload_kg: -1 must be >= 0.0"),
+        (
+            PLANAR.format(dm="true", payload=0, env=ENVELOPE).replace(
+                "mass_kg = 0.05\n[drives.j2]", "mass_kg = 0.05\n[drives.j3]"
+            ),
+            "drives.j3: no actuated joint 'j3', expected one of j1, j2",
+        ),
+        (
+            PLANAR.format(dm="true", payload=0, env=ENVELOPE).replace("payload_kg", "payload_g"),
+            "task.payload_g: unknown key, expected one of",
+        ),
+        (
+            PLANAR.format(dm="true", payload=0, env=ENVELOPE).replace(
+                "envelope = " + ENVELOPE + "\nmass_kg = 0.05\n[drives.j2]",
+                'drive = "maxon-99+maxon-110324"\n[drives.j2]',
+            ),
+            "drives.j1.drive: unknown motor id 'maxon-99'",
+        ),
+        (
+            PLANAR.format(dm="true", payload=0, env=ENVELOPE).replace(
+                "[drives.j2]\nenvelope = " + ENVELOPE + "\nmass_kg = 0.05\n", ""
+            ),
+            "drives: no drive for joint(s) j2",
+        ),
+        (
+            PLANAR.format(dm="true", payload=0, env=ENVELOPE).replace(
+                "configurations = [[0.3, 0.5], [1.0, -1.2]]", "tip_path = [[0.5, 0.0]]"
+            ),
+            "task.tip_path[0]: [0.5, 0.0] not reached by inverse kinematics",
+        ),
+    ],
+)
+def test_bad_task_files(tmp_path, capsys, text, message):
+    p = _write(tmp_path, text)
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert message in err, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_unknown_tip_frame_lists_frames(tmp_path, capsys):
+    (tmp_path / "planar2.urdf").write_text(PLANAR_URDF)
+    p = _write(
+        tmp_path,
+        '[robot]\nurdf = "planar2.urdf"\ntip = "hand"\n[task]\nconfigurations = [[0, 0]]\n',
+    )
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        "robot.tip: unknown frame 'hand', expected one of universe, root_joint" in err
+        or "robot.tip: unknown frame 'hand', expected one of" in err
+    )
+    assert "tool" in err
+
+
+def test_tip_path_solved_by_ik():
+    task = load_task(EXAMPLES / "planar2" / "task.toml")
+    for q, target in zip(task.configurations, task.tip_path, strict=True):
+        cfg_tip = task.robot.kinematics(q).tip_position[:2]
+        assert cfg_tip == pytest.approx(target, abs=1e-7)
+    assert np.all(task.configurations[:-1, 0] > 0)  # elbow up: first link above the x axis
+    assert prepare(task, 3).J.shape == (2, 2)
