@@ -14,6 +14,7 @@ from __future__ import annotations
 import bisect
 import csv
 import difflib
+import functools
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -149,6 +150,13 @@ Value = float | int | str | None
 def columns(kind: str) -> dict[str, Column]:
     """The columns of a catalogue kind, by name."""
     return {c.name: c for c in SCHEMA[kind]}
+
+
+@functools.lru_cache(maxsize=256)
+def to_si(column: str) -> float:
+    """Factor from a catalogue column's unit to SI (1 for dimensionless columns)."""
+    qu = column_unit(column)
+    return factor(*qu) if qu else 1.0
 
 
 def parse_value(col: Column, text: str) -> tuple[Value, str | None]:
@@ -335,8 +343,7 @@ class Part:
         x = self.values.get(column)
         if x is None:
             return None
-        qu = column_unit(column)
-        return float(x) * (factor(*qu) if qu else 1.0)
+        return float(x) * to_si(column)
 
     @property
     def mass_kg(self) -> float:

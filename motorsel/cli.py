@@ -77,6 +77,29 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ev.add_argument("--json", action="store_true", help="print one JSON object")
     ev.set_defaults(func=cmd_evaluate)
+
+    se = sub.add_parser("search", help="the lightest drives meeting the task's targets")
+    se.add_argument("task", metavar="TASK.toml")
+    se.add_argument(
+        "--catalog",
+        action="append",
+        metavar="DIR",
+        help="catalogue file or directory (repeatable; default: the shipped ones)",
+    )
+    se.add_argument("--top", type=int, metavar="K", help="how many alternatives to rank")
+    se.add_argument("--json", action="store_true", help="print one JSON object")
+    se.add_argument("--report", metavar="DIR", help="write the result (result.json) to DIR")
+    se.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    se.add_argument(
+        "--workers", type=int, default=1, metavar="N", help="threads for HiGHS (default 1)"
+    )
+    se.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        help="give up after S seconds per MILP (the result is then not proven optimal)",
+    )
+    se.set_defaults(func=cmd_search)
     return p
 
 
@@ -272,6 +295,80 @@ def cmd_evaluate(args) -> int:
                 f"(has {bad['torque_available_Nm']:.4g}, short by {bad['shortfall_Nm']:.4g})"
             )
     return 0
+
+
+def cmd_search(args) -> int:
+    from .search import search
+    from .task import load_task
+
+    cat = load_catalog(args.catalog)
+    task = load_task(args.task, cat)
+    if args.top is not None and args.top < 1:
+        raise MotorselError(f"--top {args.top}: expected at least 1")
+    progress = not args.quiet and sys.stderr.isatty()
+    r = search(
+        task,
+        cat,
+        top=args.top,
+        progress=progress,
+        time_limit_s=args.time_limit,
+        threads=args.workers,
+    )
+    result = {
+        "optimal": r.optimal,
+        "feasible": r.feasible,
+        "ranking": r.ranking,
+        "diagnosis": r.diagnosis,
+        "rejected": r.rejected,
+        "settings": r.settings,
+        "stats": r.stats,
+        "task": str(task.path),
+        "joints": task.robot.joints,
+    }
+    if args.report:
+        from pathlib import Path
+
+        from .fileio import atomic_write_text
+
+        out = Path(args.report) / "result.json"
+        atomic_write_text(out, json.dumps(_finite(result), allow_nan=False, indent=1))
+    if args.json:
+        print_json(result)
+    else:
+        _print_ranking(task, r)
+    if args.report:
+        print(f"result written: {Path(args.report) / 'result.json'}", file=sys.stderr)
+    if not r.feasible:
+        print(
+            f"motorsel: error: no drive set meets the targets: {'; '.join(r.diagnosis)}",
+            file=sys.stderr,
+        )
+        return 2
+    return 0
+
+
+def _print_ranking(task, r) -> None:
+    st = r.stats
+    print(
+        f"{task.path}: {len(task.robot.joints)} joints, {len(task.configurations)} "
+        f"configurations; candidates per joint {st['candidates']} -> {st['after_pruning']} "
+        f"after pruning; {st.get('rounds', 0)} MILP rounds, {st['time_s']:.1f} s"
+    )
+    print(
+        f"  {'rank':>4s} {'objective':>10s} {'mass [kg]':>10s} {'min iso [m/s]':>14s} "
+        f"{'min F iso [N]':>14s}  drives"
+    )
+    for e in r.ranking:
+        v = e["min_velocity_isotropic"]
+        f = e["min_force_isotropic"]
+        drives = ", ".join(f"{j}: {d['drive']}" for j, d in e["drives"].items())
+        print(
+            f"  {e['rank']:4d} {e['objective']:10.4g} {e['total_mass_kg']:10.4g} "
+            f"{'-' if v is None else format(v, '.4g'):>14s} "
+            f"{'-' if f is None else format(f, '.4g'):>14s}  {drives}"
+        )
+    if r.ranking:
+        print("  optimal: " + ("proven (MILP gap 0)" if r.optimal else "not proven"))
 
 
 def _num(x) -> str:

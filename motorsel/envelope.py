@@ -172,22 +172,7 @@ class Envelope:
         return self._max_other(np.abs(np.asarray(speed, float)), 1)
 
     def _max_other(self, x: np.ndarray, axis: int):
-        other = 1 - axis
-        A, b = self.A, self.b
-        bounding = A[:, other] > 1e-15
-        limiting = ~bounding & (A[:, axis] > 1e-15)
-        xs = np.atleast_1d(x)[:, None]
-        vals = (b[bounding] - A[bounding, axis] * xs) / A[bounding, other]
-        y = vals.min(axis=1)
-        top = self.max_torque if axis == 0 else self.max_speed
-        beyond = (xs[:, 0] > top * (1 + 1e-12) + 1e-15) | (
-            y < -1e-12 * max(self.max_speed, self.max_torque)
-        )
-        if limiting.any():
-            xmax = (b[limiting] / A[limiting, axis]).min()
-            beyond |= xs[:, 0] > xmax * (1 + 1e-12) + 1e-15
-        y = np.where(beyond, np.nan, np.maximum(y, 0.0))
-        return float(y[0]) if np.ndim(x) == 0 else y.reshape(np.shape(x))
+        return _max_other(self.A, self.b, x, axis, self.max_torque, self.max_speed)
 
     def active_bounds(self) -> list[str]:
         """Names of the bounds that form an edge of the polygon (two vertices on them)."""
@@ -221,6 +206,24 @@ class Envelope:
             "active_bounds": self.active_bounds(),
             "notes": list(self.notes),
         }
+
+
+def _max_other(A: np.ndarray, b: np.ndarray, x, axis: int, max_torque: float, max_speed: float):
+    """The largest value of the other coordinate at coordinate `axis` = x, over the polygon
+    A [tau, w] <= b; NaN beyond the polygon. One function for envelopes and bounds."""
+    other = 1 - axis
+    bounding = A[:, other] > 1e-15
+    limiting = ~bounding & (A[:, axis] > 1e-15)
+    xs = np.atleast_1d(np.asarray(x, float))[:, None]
+    vals = (b[bounding] - A[bounding, axis] * xs) / A[bounding, other]
+    y = vals.min(axis=1)
+    top = max_torque if axis == 0 else max_speed
+    beyond = (xs[:, 0] > top * (1 + 1e-12) + 1e-15) | (y < -1e-12 * max(max_speed, max_torque))
+    if limiting.any():
+        xmax = (b[limiting] / A[limiting, axis]).min()
+        beyond |= xs[:, 0] > xmax * (1 + 1e-12) + 1e-15
+    y = np.where(beyond, np.nan, np.maximum(y, 0.0))
+    return float(y[0]) if np.ndim(x) == 0 else y.reshape(np.shape(x))
 
 
 @dataclass(frozen=True)
@@ -309,6 +312,16 @@ class Drive:
         current_limit_A: float | None = None,
     ) -> Envelope:
         """The envelope at the joint in `mode` (continuous | intermittent | line)."""
+        return self.bounds(mode, voltage_V=voltage_V, current_limit_A=current_limit_A).envelope()
+
+    def bounds(
+        self,
+        mode: str = "continuous",
+        *,
+        voltage_V: float | None = None,
+        current_limit_A: float | None = None,
+    ) -> Bounds:
+        """The envelope's inequalities, without building its polygon (cheap; for the search)."""
         if mode not in MODES:
             raise EnvelopeError(f"mode {mode!r}: expected one of {', '.join(MODES)}")
         if voltage_V is not None and not voltage_V > 0:
@@ -316,11 +329,72 @@ class Drive:
         if current_limit_A is not None and not current_limit_A > 0:
             raise EnvelopeError(f"current limit {current_limit_A} A: expected > 0")
         if self.actuator is not None:
-            return _actuator_envelope(self, mode, voltage_V, current_limit_A)
-        return _motor_envelope(self, mode, voltage_V, current_limit_A)
+            return _actuator_bounds(self, mode, voltage_V, current_limit_A)
+        return _motor_bounds(self, mode, voltage_V, current_limit_A)
 
 
-def _motor_envelope(d: Drive, mode: str, U: float | None, I_lim: float | None) -> Envelope:
+@dataclass(frozen=True)
+class Bounds:
+    """A drive's envelope as named inequalities A [tau, w] <= b (axes not included)."""
+
+    A: np.ndarray
+    b: np.ndarray
+    names: tuple[str, ...]
+    mode: str
+    label: str
+    notes: tuple[str, ...]
+    limits: dict
+
+    @property
+    def max_torque(self) -> float:
+        """min over the bounds of b / a_tau: the polygon's largest torque (it holds the origin)."""
+        a = self.A[:, 0]
+        return float(np.min(self.b[a > 0] / a[a > 0]))
+
+    @property
+    def max_speed(self) -> float:
+        a = self.A[:, 1]
+        return float(np.min(self.b[a > 0] / a[a > 0]))
+
+    def speed_at(self, torque):
+        """As Envelope.speed_at, from the inequalities alone."""
+        return _max_other(
+            self.A, self.b, np.abs(np.asarray(torque, float)), 0, self.max_torque, self.max_speed
+        )
+
+    def torque_at(self, speed):
+        return _max_other(
+            self.A, self.b, np.abs(np.asarray(speed, float)), 1, self.max_torque, self.max_speed
+        )
+
+    def envelope(self) -> Envelope:
+        env = Envelope.from_halfplanes(
+            self.A,
+            self.b,
+            mode=self.mode,
+            label=self.label,
+            notes=self.notes,
+            limits=self.limits,
+            names=self.names,
+        )
+        active = env.active_bounds()
+        inactive = [n for n in self.names if n not in active]
+        extra = [f"bounded by {', '.join(active)}"]
+        if inactive:
+            extra.append(f"not reached: {', '.join(inactive)}")
+        return Envelope(
+            env.A,
+            env.b,
+            env.vertices,
+            self.mode,
+            self.label,
+            (*extra, *env.notes),
+            env.limits,
+            env.bound_names,
+        )
+
+
+def _motor_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) -> Bounds:
     m, g = d.motor, d.gear
     assert m is not None
     notes: list[str] = []
@@ -424,24 +498,12 @@ def _motor_envelope(d: Drive, mode: str, U: float | None, I_lim: float | None) -
         b.append(t_lim)
         names.append(name)
         limits["max_torque_Nm"] = t_lim
-    return _finish(A, b, names, mode, d.id, notes, limits)
-
-
-def _finish(A, b, names, mode, label, notes, limits) -> Envelope:
-    env = Envelope.from_halfplanes(
-        A, b, mode=mode, label=label, notes=notes, limits=limits, names=names
-    )
-    active = env.active_bounds()
-    inactive = [n for n in names if n not in active]
-    extra = [f"bounded by {', '.join(active)}"]
-    if inactive:
-        extra.append(f"not reached: {', '.join(inactive)}")
-    return Envelope(
-        env.A, env.b, env.vertices, mode, label, (*extra, *env.notes), env.limits, env.bound_names
+    return Bounds(
+        np.array(A, float), np.array(b, float), tuple(names), mode, d.id, tuple(notes), limits
     )
 
 
-def _actuator_envelope(d: Drive, mode: str, U: float | None, I_lim: float | None) -> Envelope:
+def _actuator_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) -> Bounds:
     a = d.actuator
     assert a is not None
     U_nom = float(a.si("nominal_voltage_V"))
@@ -475,7 +537,9 @@ def _actuator_envelope(d: Drive, mode: str, U: float | None, I_lim: float | None
         b.append(t_lim)
         names.append(name)
         limits["max_torque_Nm"] = t_lim
-    return _finish(A, b, names, mode, d.id, notes, limits)
+    return Bounds(
+        np.array(A, float), np.array(b, float), tuple(names), mode, d.id, tuple(notes), limits
+    )
 
 
 def drive_from_id(catalog: Catalog, drive_id: str) -> Drive:

@@ -42,3 +42,7 @@ class EnvelopeError(MotorselError):
 
 class TaskError(MotorselError):
     """A task file (robot, task, drives, targets) is malformed or names something unknown."""
+
+
+class InfeasibleError(MotorselError):
+    """No drive set meets the task's targets; the message says which target fails where."""

@@ -41,12 +41,17 @@ def solve(
     integer=None,
     maximize: bool = False,
     time_limit_s: float | None = None,
+    mip_gap: float | None = None,
+    threads: int | None = None,
 ) -> LPResult:
     """min (or max) c @ x  s.t.  A_ub x <= b_ub, A_eq x = b_eq, lower <= x <= upper.
 
     `lower`/`upper` default to -inf/+inf; `integer` is a boolean mask of integer variables.
+    A_ub and A_eq may be dense arrays or scipy.sparse matrices. `mip_gap` = 0 asks HiGHS to prove
+    optimality (relative and absolute gap 0, up to its feasibility tolerance).
     """
     import highspy
+    import scipy.sparse as sp
 
     c = np.asarray(c, float).ravel()
     n = c.size
@@ -54,14 +59,18 @@ def solve(
     up = np.full(n, INF) if upper is None else np.asarray(upper, float).ravel()
     rows_A, rows_lo, rows_up = [], [], []
     if A_ub is not None and len(b_ub):
-        rows_A.append(np.asarray(A_ub, float).reshape(-1, n))
+        rows_A.append(
+            sp.csr_matrix(A_ub if sp.issparse(A_ub) else np.asarray(A_ub, float).reshape(-1, n))
+        )
         rows_lo.append(np.full(len(b_ub), -INF))
         rows_up.append(np.asarray(b_ub, float).ravel())
     if A_eq is not None and len(b_eq):
-        rows_A.append(np.asarray(A_eq, float).reshape(-1, n))
+        rows_A.append(
+            sp.csr_matrix(A_eq if sp.issparse(A_eq) else np.asarray(A_eq, float).reshape(-1, n))
+        )
         rows_lo.append(np.asarray(b_eq, float).ravel())
         rows_up.append(np.asarray(b_eq, float).ravel())
-    A = np.vstack(rows_A) if rows_A else np.zeros((0, n))
+    A = sp.vstack(rows_A).tocsc() if rows_A else sp.csc_matrix((0, n))
     rlo = np.concatenate(rows_lo) if rows_lo else np.zeros(0)
     rup = np.concatenate(rows_up) if rows_up else np.zeros(0)
 
@@ -70,6 +79,11 @@ def solve(
         h.setOptionValue("output_flag", False)
     if time_limit_s is not None:
         h.setOptionValue("time_limit", float(time_limit_s))
+    if mip_gap is not None:
+        h.setOptionValue("mip_rel_gap", float(mip_gap))
+        h.setOptionValue("mip_abs_gap", max(float(mip_gap), 1e-9))
+    if threads is not None:
+        h.setOptionValue("threads", int(threads))
     lp = highspy.HighsLp()
     lp.num_col_ = n
     lp.num_row_ = A.shape[0]
@@ -78,12 +92,11 @@ def solve(
     lp.col_upper_ = up
     lp.row_lower_ = rlo
     lp.row_upper_ = rup
-    # column-wise sparse matrix
-    csc = _to_csc(A)
+    A.sum_duplicates()
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = csc[0]
-    lp.a_matrix_.index_ = csc[1]
-    lp.a_matrix_.value_ = csc[2]
+    lp.a_matrix_.start_ = A.indptr.astype(np.int32)
+    lp.a_matrix_.index_ = A.indices.astype(np.int32)
+    lp.a_matrix_.value_ = A.data.astype(float)
     if integer is not None and np.any(integer):
         lp.integrality_ = [
             highspy.HighsVarType.kInteger if flag else highspy.HighsVarType.kContinuous
@@ -119,17 +132,3 @@ def _stdout_silenced():
     finally:
         os.dup2(saved, fd)
         os.close(saved)
-
-
-def _to_csc(A: np.ndarray):
-    starts, index, value = [0], [], []
-    for j in range(A.shape[1]):
-        nz = np.nonzero(A[:, j])[0]
-        index.extend(nz.tolist())
-        value.extend(A[nz, j].tolist())
-        starts.append(len(index))
-    return (
-        np.array(starts, dtype=np.int32),
-        np.array(index, dtype=np.int32),
-        np.array(value, dtype=float),
-    )

@@ -46,7 +46,7 @@ def _signs(n: int) -> np.ndarray:
     return np.hstack([np.ones((len(rest), 1)), rest])
 
 
-def _facet_normals(MJ: np.ndarray) -> np.ndarray:
+def facet_normals(MJ: np.ndarray) -> np.ndarray:
     """Unit normals of the spans of every D-1 columns of MJ that have rank D-1 (the candidate
     facet normals of the zonotope): the generalised cross product of the columns."""
     D, n = MJ.shape
@@ -95,7 +95,7 @@ class VelocityPolytope:
             dets = np.abs(np.linalg.det(MJ[:, subsets].transpose(1, 0, 2)))
         else:
             subsets, dets = np.zeros((0, D), dtype=int), np.zeros(0)
-        N = _facet_normals(MJ)
+        N = facet_normals(MJ)
         H = np.abs(N @ MJ) if len(N) else np.zeros((0, n))
         return cls(MJ, subsets, dets, H, _signs(n))
 

@@ -342,6 +342,8 @@ def load_task(
             raise TaskError(
                 f"drives.{j}: no actuated joint {j!r}, expected one of {', '.join(robot.joints)}"
             )
+    if need_drives and not drives and "search" in data:
+        need_drives = False  # a search task: the drives are what is searched for
     if need_drives:
         missing = [j for j in robot.joints if j not in drives]
         if missing:

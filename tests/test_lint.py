@@ -11,7 +11,11 @@ from conftest import REPO
 
 def test_ruff_clean():
     ruff = shutil.which("ruff") or str(REPO / ".venv" / "bin" / "ruff")
-    r = subprocess.run([ruff, "check", "motorsel", "tests", "benchmarks", "examples"], cwd=REPO,
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [ruff, "check", "motorsel", "tests", "benchmarks", "examples"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     assert sys.version_info >= (3, 11)

@@ -1,0 +1,260 @@
+"""The search against brute force on seeded random catalogues and tasks, and its CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import REPO, write_csv
+
+from motorsel import load_catalog
+from motorsel.cli import main
+from motorsel.evaluate import evaluate
+from motorsel.search import brute_force, make_problem, parse_targets, search, search_settings
+from motorsel.task import JointDrive, load_task
+
+RPM = 2 * math.pi / 60
+MOTOR_COLS = [
+    "id",
+    "manufacturer",
+    "part_number",
+    "nominal_voltage_V",
+    "no_load_speed_rpm",
+    "nominal_torque_mNm",
+    "terminal_resistance_ohm",
+    "torque_constant_mNm_per_A",
+    "max_speed_rpm",
+    "mass_g",
+    "source",
+]
+GEAR_COLS = [
+    "id",
+    "manufacturer",
+    "part_number",
+    "reduction",
+    "efficiency",
+    "max_continuous_torque_Nm",
+    "max_intermittent_torque_Nm",
+    "mass_g",
+    "source",
+]
+
+
+def random_catalog(d: Path, rng: np.random.Generator, n_motors: int, n_gears: int) -> Path:
+    """A self-consistent random catalogue: no-load speed = U / k_t (no friction)."""
+    d.mkdir(parents=True, exist_ok=True)
+    motors = []
+    for k in range(n_motors):
+        U, kt, R = rng.uniform(6, 48), rng.uniform(5, 60), rng.uniform(0.3, 20)  # V, mNm/A, ohm
+        n0 = U / (kt * 1e-3) / RPM
+        stall = kt * U / R
+        motors.append(
+            [
+                f"t-m{k}",
+                "T",
+                f"m{k}",
+                round(U, 3),
+                n0,
+                stall * rng.uniform(0.05, 0.4),
+                R,
+                kt,
+                n0 * rng.uniform(1.0, 1.5),
+                rng.uniform(10, 300),
+                "random",
+            ]
+        )
+    gears = [
+        [
+            f"t-g{k}",
+            "T",
+            f"g{k}",
+            rng.uniform(10, 300),
+            rng.uniform(0.5, 0.95),
+            rng.uniform(1, 10),
+            rng.uniform(10, 15),
+            rng.uniform(5, 150),
+            "random",
+        ]
+        for k in range(n_gears)
+    ]
+    write_csv(d / "t-motors.csv", MOTOR_COLS, motors)
+    write_csv(d / "t-gears.csv", GEAR_COLS, gears)
+    pairs = [[m[0], g[0], "random"] for m in motors for g in gears if rng.random() < 0.7]
+    write_csv(d / "t-compatibility.csv", ["motor_id", "gear_id", "source"], pairs)
+    return d
+
+
+def random_task(path: Path, rng: np.random.Generator, n: int, force: bool) -> Path:
+    L = rng.uniform(0.1, 0.3, size=n)
+    masses = rng.uniform(0.02, 0.3, size=n)
+    q = rng.uniform(-1.5, 1.5, size=(rng.integers(2, 5), n))
+    text = f"""
+[robot.planar]
+lengths_m = {L.tolist()}
+masses_kg = {masses.tolist()}
+[robot]
+drive_masses = true
+[task]
+space = "translation"
+payload_kg = {rng.uniform(0, 0.5):.4f}
+configurations = {q.tolist()}
+"""
+    if force:
+        text += "required_velocities = [[0.05, 0.0], [0.0, 0.05]]\n"
+    text += f"[targets]\nvelocity_isotropic = {rng.uniform(0.005, 0.1):.4f}\n"
+    if force:
+        text += f"force_isotropic = {rng.uniform(0.2, 3):.4f}\n"
+    mode = rng.choice(["continuous", "intermittent"])
+    text += f'[search]\nobjective = "mass"\nmode = "{mode}"\ntop = 1\n'
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_search_equals_brute_force(tmp_path, seed):
+    rng = np.random.default_rng(seed)
+    cat_dir = random_catalog(tmp_path / "cat", rng, n_motors=5, n_gears=4)
+    cat = load_catalog([cat_dir])
+    n = 2 if seed % 3 else 3
+    task = load_task(random_task(tmp_path / "task.toml", rng, n, force=seed % 2 == 0), cat)
+    objective, _, filters = search_settings(task)
+    p, _, _ = make_problem(
+        task, cat, objective=objective, filters=filters, targets=parse_targets(task)
+    )
+    brute = brute_force(p)
+    r = search(task, cat, top=1)
+    assert r.optimal
+    assert r.feasible == bool(brute), (r.diagnosis, brute[:1])
+    if brute:
+        assert r.ranking[0]["objective"] == pytest.approx(brute[0][0], rel=1e-12)
+        # the winner, evaluated independently by `evaluate`, meets the targets everywhere
+        tg = parse_targets(task)
+        for j, d in r.ranking[0]["drives"].items():
+            cand = next(c for c in p.cands[task.robot.joints.index(j)] if c.id == d["drive"])
+            task.drives[j] = JointDrive(j, cand.envelope, cand.mass_kg, cand.id, "continuous")
+        res = evaluate(task)
+        for c in res["configurations"]:
+            assert c["feasible"]
+            assert c["velocity"]["isotropic"] >= tg.velocity_isotropic * (1 - 1e-6)
+            if tg.force_isotropic is not None:
+                assert c["force"]["isotropic"] >= tg.force_isotropic * (1 - 1e-6)
+    else:
+        assert r.diagnosis
+
+
+def test_drive_masses_decide(tmp_path):
+    """Joint 2 has a light weak drive and a heavy strong one; with the heavy one, joint 1's
+    light drive cannot hold the arm. Ignoring the coupling would pick the wrong set."""
+    d = tmp_path / "cat"
+    d.mkdir()
+    # motors whose continuous torque is set by nominal torque; no gearheads needed: direct drive
+    rows = [
+        ["t-weak1", "T", "w1", 24, 3000, 500, 1.0, 76.4, 4000, 100, "s"],
+        ["t-strong1", "T", "s1", 24, 3000, 2000, 0.2, 76.4, 4000, 800, "s"],
+        ["t-weak2", "T", "w2", 24, 3000, 150, 1.0, 76.4, 4000, 50, "s"],
+        ["t-strong2", "T", "s2", 24, 3000, 1500, 0.2, 76.4, 4000, 900, "s"],
+    ]
+    write_csv(d / "t-motors.csv", MOTOR_COLS, rows)
+    cat = load_catalog([d])
+    task_path = tmp_path / "task.toml"
+    task_path.write_text("""
+[robot.planar]
+lengths_m = [0.3, 0.3]
+masses_kg = [0.05, 0.05]
+[robot]
+drive_masses = true
+[task]
+payload_kg = 0.0
+configurations = [[0.0, 0.0]]
+[targets]
+velocity_isotropic = 0.0
+[search]
+direct_drive = true
+actuators = false
+top = 3
+[search.joints.j1]
+candidates = ["t-weak1", "t-strong1"]
+[search.joints.j2]
+candidates = ["t-weak2", "t-strong2"]
+""")
+    task = load_task(task_path, cat)
+    r = search(task, cat, top=3)
+    best = r.ranking[0]["drives"]
+    assert best["j1"]["drive"] == "t-weak1" and best["j2"]["drive"] == "t-weak2"
+    objective, _, filters = search_settings(task)
+    p, _, _ = make_problem(
+        task, cat, objective=objective, filters=filters, targets=parse_targets(task)
+    )
+    # j1 holds 0.05 9.81 (0.15 + 0.45) = 0.294 N*m of links plus 9.81 0.3 m_2 of joint 2's drive:
+    # 0.441 N*m with weak2 (weak1 gives 0.5), 2.94 N*m with strong2 (strong1 gives 2.0)
+    brute = brute_force(p)
+    assert [c for _, c in brute] == [[0, 0], [1, 0]]
+    assert [[d["drive"] for d in e["drives"].values()] for e in r.ranking] == [
+        ["t-weak1", "t-weak2"],
+        ["t-strong1", "t-weak2"],
+    ]
+    assert r.ranking[0]["total_mass_kg"] == pytest.approx(0.15)
+
+
+def test_infeasible_task_says_why(tmp_path, capsys):
+    task = tmp_path / "task.toml"
+    task.write_text("""
+[robot.planar]
+lengths_m = [0.5, 0.5]
+masses_kg = [5.0, 5.0]
+[task]
+payload_kg = 50.0
+configurations = [[0.0, 0.0]]
+[targets]
+velocity_isotropic = 0.1
+[search]
+top = 1
+""")
+    assert main(["search", str(task), "--json"]) == 2
+    out, err = capsys.readouterr()
+    data = json.loads(out)
+    assert data["feasible"] is False and data["ranking"] == []
+    assert "joint j1: needs at least" in err and len(err.strip().splitlines()) == 1
+
+
+def test_search_cli_json_and_report(tmp_path, capsys):
+    task = REPO / "examples" / "search-planar2" / "task.toml"
+    assert (
+        main(
+            [
+                "search",
+                str(task),
+                "--json",
+                "--top",
+                "2",
+                "--report",
+                str(tmp_path / "r"),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    data = json.loads(capsys.readouterr().out)
+    assert data["optimal"] is True and data["feasible"] is True
+    first = data["ranking"][0]
+    assert first["rank"] == 1 and set(first["drives"]) == {"j1", "j2"}
+    assert first["total_mass_kg"] == pytest.approx(
+        sum(d["mass_kg"] for d in first["drives"].values())
+    )
+    assert first["min_velocity_isotropic"] >= 0.10 and first["min_force_isotropic"] is None
+    assert data["ranking"][1]["objective"] >= first["objective"]
+    saved = json.loads((tmp_path / "r" / "result.json").read_text())
+    assert saved["ranking"] == data["ranking"]
+
+
+def test_bad_search_keys(tmp_path, capsys):
+    p = tmp_path / "t.toml"
+    p.write_text(
+        "[robot.planar]\nlengths_m = [0.1]\nmasses_kg = [0.1]\n[task]\n"
+        'configurations = [[0.0]]\n[search]\nmodee = "line"\n'
+    )
+    assert main(["search", str(p)]) == 2
+    assert "search.modee: unknown key" in capsys.readouterr().err
