@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import MotorselError
+
 INF = np.inf
 
 
@@ -76,13 +78,14 @@ def solve(
 
     with _stdout_silenced():  # HiGHS prints a banner on the first Highs() of a process
         h = highspy.Highs()
-        h.setOptionValue("output_flag", False)
+        h.setOptionValue("output_flag", bool(os.environ.get("MOTORSEL_HIGHS_LOG")))
     if time_limit_s is not None:
         h.setOptionValue("time_limit", float(time_limit_s))
     if mip_gap is not None:
         h.setOptionValue("mip_rel_gap", float(mip_gap))
         h.setOptionValue("mip_abs_gap", max(float(mip_gap), 1e-9))
-    if threads is not None:
+    if threads is not None:  # the thread pool is per process: rebuild it at the new size
+        highspy.Highs.resetGlobalScheduler(True)
         h.setOptionValue("threads", int(threads))
     lp = highspy.HighsLp()
     lp.num_col_ = n
@@ -103,8 +106,16 @@ def solve(
             for flag in np.asarray(integer, bool)
         ]
     h.passModel(lp)
-    h.run()
+    run = h.run()
     status = h.modelStatusToString(h.getModelStatus()).lower()
+    if run == highspy.HighsStatus.kError or status in (
+        "not set",
+        "load error",
+        "model error",
+        "solve error",
+        "postsolve error",
+    ):
+        raise MotorselError(f"HiGHS could not solve the problem (status: {status})")
     if status == "optimal":
         x = np.array(h.getSolution().col_value)
         obj = float(c @ x)

@@ -555,7 +555,7 @@ class _Rows:
 class _Milp:
     """The MILP over an active set of configurations (rebuilt as the set grows)."""
 
-    def __init__(self, p: Problem, threads: int = 1):
+    def __init__(self, p: Problem, threads: int | None = None):
         self.p = p
         self.threads = threads
         self.offsets = np.cumsum([0] + [len(cs) for cs in p.cands])
@@ -691,7 +691,7 @@ def search(
     top: int | None = None,
     progress: bool = False,
     time_limit_s: float | None = None,
-    threads: int = 1,
+    threads: int | None = None,
 ) -> SearchResult:
     """The lightest (lowest-objective) drive set meeting the targets, and the next best."""
     t0 = time.perf_counter()
