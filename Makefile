@@ -19,9 +19,8 @@ demo: $(VENV)/.installed
 	$(BIN)/motorsel catalog validate
 	$(BIN)/motorsel envelope maxon-110064+maxon-110324 --mode line \
 		--plot $(OUT)/amax16-gp16a-envelope.png
-	$(BIN)/motorsel envelope maxon-110064+maxon-110324 --mode line --json \
-		> $(OUT)/amax16-gp16a-envelope.json
-	@echo "report written: $(OUT)/amax16-gp16a-envelope.png (and .json beside it)"
+	$(BIN)/motorsel search examples/search-planar2/task.toml --report $(OUT)
+	@echo "report written: $(OUT)/result.json (search), $(OUT)/amax16-gp16a-envelope.png (envelope)"
 
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest
@@ -39,3 +38,4 @@ clean:
 bench: $(VENV)/.installed
 	$(BIN)/python -m pip install --quiet pycapacity
 	$(BIN)/python benchmarks/bench_measures.py
+	$(BIN)/python benchmarks/bench_search.py

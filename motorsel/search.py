@@ -46,6 +46,8 @@ _FILTER_KEYS = {
     "series",
     "max_mass_kg",
     "max_diameter_mm",
+    "min_torque_Nm",
+    "min_speed_rad_s",
     "direct_drive",
     "actuators",
     "candidates",
@@ -72,6 +74,8 @@ class JointFilter:
     series: list[str] | None = None
     max_mass_kg: float | None = None
     max_diameter_mm: float | None = None
+    min_torque_Nm: float | None = None  # e.g. torque kept for acceleration, beyond the statics
+    min_speed_rad_s: float | None = None
     direct_drive: bool = False
     actuators: bool = True
     candidates: list[str] | None = None
@@ -162,7 +166,14 @@ def _filter(spec: dict, base: JointFilter, where: str) -> JointFilter:
             isinstance(v, list) and all(isinstance(x, str) for x in v)
         ):
             raise TaskError(f"{where}.{k}: expected a list of strings")
-        if k in ("voltage_V", "current_limit_A", "max_mass_kg", "max_diameter_mm"):
+        if k in (
+            "voltage_V",
+            "current_limit_A",
+            "max_mass_kg",
+            "max_diameter_mm",
+            "min_torque_Nm",
+            "min_speed_rad_s",
+        ):
             v = _number(v, f"{where}.{k}", minimum=0.0)
         setattr(f, k, v)
     if "drive" in spec:
@@ -273,6 +284,12 @@ def build_candidates(
             continue
         if f.max_mass_kg is not None and cand.mass_kg > f.max_mass_kg:
             rejected["heavier than max_mass_kg"] += 1
+            continue
+        if f.min_torque_Nm is not None and cand.T < f.min_torque_Nm:
+            rejected["below min_torque_Nm"] += 1
+            continue
+        if f.min_speed_rad_s is not None and cand.W < f.min_speed_rad_s:
+            rejected["below min_speed_rad_s"] += 1
             continue
         if f.max_diameter_mm is not None:
             dia = [p.values.get("diameter_mm") for p in parts if p.values.get("diameter_mm")]

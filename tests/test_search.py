@@ -258,3 +258,15 @@ def test_bad_search_keys(tmp_path, capsys):
     )
     assert main(["search", str(p)]) == 2
     assert "search.modee: unknown key" in capsys.readouterr().err
+
+
+def test_six_axis_example_search(capsys):
+    pytest.importorskip("example_robot_data")
+    task = REPO / "examples" / "search-ur5" / "task.toml"
+    assert main(["search", str(task), "--json", "--top", "1", "--quiet"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    best = data["ranking"][0]
+    assert data["optimal"] and len(best["drives"]) == 6
+    assert best["min_velocity_isotropic"] >= 0.5
+    pan = best["drives"]["shoulder_pan_joint"]
+    assert pan["max_torque_Nm"] >= 20.0  # the reserve the task file asks for

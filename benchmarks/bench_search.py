@@ -1,0 +1,206 @@
+"""The search against brute force, and its scaling with the number of candidates per joint.
+
+    .venv/bin/python benchmarks/bench_search.py [--quick]
+
+1. Same answer as brute-force enumeration on catalogues small enough to enumerate, and the time
+   ratio, measured in this run.
+2. Scaling: 10, 100, 1,000 candidates per joint (random samples of the shipped catalogue's drives
+   that have a continuous envelope) and the full maxon catalogue, for the 2-link arm, a 6-axis arm
+   (UR5, judged in translation) and a 7-axis arm (Panda, translation), 200 configurations each.
+   The aim: the 6-axis search over 1,000 candidates per joint and 200 configurations in < 10 s.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import numpy as np
+
+from motorsel import load_catalog
+from motorsel.search import brute_force, make_problem, parse_targets, search, search_settings
+from motorsel.task import load_task
+
+ARMS = {
+    "2-link": """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[robot]
+drive_masses = true
+[task]
+payload_kg = 0.2
+configurations = {q}
+[targets]
+velocity_isotropic = {v}
+""",
+    "UR5 (6 axes)": """
+[robot]
+example_robot_data = "ur_description/urdf/ur5_robot.urdf"
+tip = "tool0"
+drive_masses = false
+[task]
+space = "translation"
+payload_kg = 1.0
+configurations = {q}
+[targets]
+velocity_isotropic = {v}
+""",
+    "Panda (7 axes)": """
+[robot]
+example_robot_data = "panda_description/urdf/panda.urdf"
+tip = "panda_hand"
+joints = ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5",
+          "panda_joint6", "panda_joint7"]
+drive_masses = false
+[task]
+space = "translation"
+payload_kg = 1.0
+configurations = {q}
+[targets]
+velocity_isotropic = {v}
+""",
+}
+N_JOINTS = {"2-link": 2, "UR5 (6 axes)": 6, "Panda (7 axes)": 7}
+TARGET = {"2-link": 0.05, "UR5 (6 axes)": 0.2, "Panda (7 axes)": 0.2}
+
+
+def configurations(name: str, n: int, rng) -> list[list[float]]:
+    if name == "2-link":
+        x = np.linspace(0.04, 0.18, n)
+        q1 = np.arccos(x / 0.2)
+        return np.c_[q1, -2 * q1].tolist()
+    base = np.array([0.0, -1.0, 1.4, -2.0, -1.57, 0.0, 0.5][: N_JOINTS[name]])
+    if name.startswith("Panda"):
+        base = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
+    return (base + rng.uniform(-0.4, 0.4, size=(n, len(base)))).round(4).tolist()
+
+
+def task_for(tmp, name: str, q, cands: list[list[str]] | None, top: int = 1, target=None):
+    text = ARMS[name].format(q=q, v=TARGET[name] if target is None else target)
+    text += f'[search]\nmode = "continuous"\ntop = {top}\n'
+    if cands is not None:
+        joints = load_task_text(tmp, name, text).robot.joints
+        for j, cs in zip(joints, cands, strict=True):
+            text += f"[search.joints.{j}]\ncandidates = {json.dumps([str(c) for c in cs])}\n"
+    p = tmp / f"{abs(hash(text))}.toml"
+    p.write_text(text)
+    return p
+
+
+def load_task_text(tmp, name, text):
+    p = tmp / "probe.toml"
+    p.write_text(text)
+    return load_task(p, need_drives=False)
+
+
+def usable_drives(cat) -> dict[str, float]:
+    """Every compatible pair with a continuous envelope, and its continuous torque (N*m)."""
+    from motorsel.envelope import drive_from_id
+    from motorsel.errors import EnvelopeError
+
+    ok = {}
+    for m in sorted(cat.compatibility):
+        for g in cat.gears_for(m):
+            d = f"{m}+{g}"
+            try:
+                ok[d] = drive_from_id(cat, d).bounds("continuous").max_torque
+            except EnvelopeError:
+                pass
+    return ok
+
+
+def relevant(pool: dict[str, float], need: float) -> list[str]:
+    """Drives that hold the joint's torque (with the drives' own masses left out) but not
+    grossly oversized: the candidates a designer would actually weigh against each other."""
+    return [d for d, t in pool.items() if need <= t <= max(20 * need, 1.0)]
+
+
+def sample(tmp, cat, name, q, pool, size, rng) -> list[list[str]]:
+    task = load_task(task_for(tmp, name, q, None), cat, need_drives=False)
+    from motorsel.evaluate import prepare, required_torque
+
+    need = np.zeros(task.robot.n)
+    for k in range(len(task.configurations)):
+        need = np.maximum(need, required_torque(prepare(task, k), np.zeros(task.robot.n))[0])
+    out = []
+    for i in range(task.robot.n):
+        rel = relevant(pool, need[i])
+        out.append(list(rng.choice(rel, size=min(size, len(rel)), replace=False)))
+    return out
+
+
+def main(quick: bool) -> None:
+    import tempfile
+    from pathlib import Path
+
+    tmp = Path(tempfile.mkdtemp())
+    rng = np.random.default_rng(0)
+    cat = load_catalog()
+    pool = usable_drives(cat)
+    maxon = [d for d in pool if d.startswith("maxon-")]
+    print(
+        f"{len(pool)} compatible pairs with a continuous envelope ({len(maxon)} maxon); "
+        "samples are drawn from those that hold each joint's torque and are at most 20x "
+        "stronger\n"
+    )
+
+    print("1. search vs brute force (same task, same candidates)")
+    print(
+        f"   {'arm':16s} {'per joint':>9s} {'combinations':>12s} {'search [s]':>10s} "
+        f"{'brute [s]':>10s} {'ratio':>7s}  same optimum"
+    )
+    for name, k in (("2-link", 12), ("UR5 (6 axes)", 3), ("Panda (7 axes)", 3)):
+        n = N_JOINTS[name]
+        q = configurations(name, 20, rng)
+        cands = sample(tmp, cat, name, q, pool, k, rng)
+        task = load_task(task_for(tmp, name, q, cands), cat)
+        t0 = time.perf_counter()
+        r = search(task, cat, top=1)
+        ts = time.perf_counter() - t0
+        obj, _, filters = search_settings(task)
+        t0 = time.perf_counter()
+        p, _, _ = make_problem(
+            task, cat, objective=obj, filters=filters, targets=parse_targets(task)
+        )
+        brute = brute_force(p)
+        tb = time.perf_counter() - t0
+        same = (not brute and not r.feasible) or (
+            bool(brute) and r.feasible and abs(brute[0][0] - r.ranking[0]["objective"]) < 1e-12
+        )
+        print(
+            f"   {name:16s} {k:9d} {k**n:12d} {ts:10.3f} {tb:10.3f} {tb / ts:7.1f}  "
+            f"{'yes' if same else 'NO'} ({'feasible' if r.feasible else 'infeasible'})"
+        )
+
+    print("\n2. scaling, 200 configurations")
+    print(
+        f"   {'arm':16s} {'per joint':>9s} {'after pruning':>24s} {'rounds':>6s} "
+        f"{'time [s]':>9s} {'vs 10':>6s}"
+    )
+    sizes = [10, 100, 1000] + ([] if quick else ["maxon"])
+    for name in ARMS:
+        n = N_JOINTS[name]
+        q = configurations(name, 200, rng)
+        base = None
+        for size in sizes:
+            if size == "maxon":
+                cands = [maxon] * n
+            else:
+                cands = sample(tmp, cat, name, q, pool, size, rng)
+            task = load_task(task_for(tmp, name, q, cands), cat)
+            t0 = time.perf_counter()
+            r = search(task, cat, top=1)
+            t = time.perf_counter() - t0
+            base = base or t
+            label = "maxon" if size == "maxon" else str(size)
+            print(
+                f"   {name:16s} {label:>9s} {str(r.stats['after_pruning']):>24s} "
+                f"{r.stats.get('rounds', 0):6d} {t:9.2f} {t / base:6.1f}"
+                f"{'' if r.feasible else '  (infeasible)'}"
+            )
+
+
+if __name__ == "__main__":
+    main("--quick" in sys.argv)
