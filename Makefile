@@ -19,8 +19,8 @@ demo: $(VENV)/.installed
 	$(BIN)/motorsel catalog validate
 	$(BIN)/motorsel envelope maxon-110064+maxon-110324 --mode line \
 		--plot $(OUT)/amax16-gp16a-envelope.png
-	$(BIN)/motorsel search examples/search-planar2/task.toml --report $(OUT)
-	@echo "report written: $(OUT)/result.json (search), $(OUT)/amax16-gp16a-envelope.png (envelope)"
+	$(BIN)/motorsel search examples/search-planar2/task.toml --report $(OUT)/search-planar2
+	@echo "report written: $(OUT)/search-planar2/report.html (and report.xlsx, result.json)"
 
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest

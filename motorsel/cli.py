@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Sequence
 
@@ -15,6 +14,7 @@ from . import __version__
 from .catalog import load_catalog, validate
 from .envelope import MODES, drive_from_id
 from .errors import CatalogError, MotorselError
+from .fileio import to_json
 from .importer import import_file
 from .units import RPM
 
@@ -76,7 +76,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="catalogue file or directory (repeatable; default: the shipped ones)",
     )
     ev.add_argument("--json", action="store_true", help="print one JSON object")
+    ev.add_argument("--report", metavar="DIR", help="write report.html, report.xlsx, result.json")
     ev.set_defaults(func=cmd_evaluate)
+
+    rp = sub.add_parser("report", help="render a saved result.json again")
+    rp.add_argument("result", metavar="RESULT.json")
+    rp.add_argument("-o", "--output", required=True, metavar="DIR")
+    rp.set_defaults(func=cmd_report)
 
     se = sub.add_parser("search", help="the lightest drives meeting the task's targets")
     se.add_argument("task", metavar="TASK.toml")
@@ -236,19 +242,8 @@ def cmd_envelope(args) -> int:
     return 0
 
 
-def _finite(x):
-    """JSON has no inf or NaN: those become null."""
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if isinstance(x, dict):
-        return {k: _finite(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_finite(v) for v in x]
-    return x
-
-
 def print_json(obj) -> None:
-    print(json.dumps(_finite(obj), allow_nan=False))
+    print(to_json(obj))
 
 
 def cmd_evaluate(args) -> int:
@@ -258,6 +253,15 @@ def cmd_evaluate(args) -> int:
     cat = load_catalog(args.catalog) if args.catalog else None
     task = load_task(args.task, cat)
     result = evaluate(task)
+    if args.report:
+        from .report.writer import write_report
+        from .results import evaluation_record
+
+        write_report(evaluation_record(task), args.report)
+        print(
+            f"report written: {args.report}/report.html (and report.xlsx, result.json)",
+            file=sys.stderr,
+        )
     if args.json:
         print_json(result)
         return 0
@@ -297,6 +301,30 @@ def cmd_evaluate(args) -> int:
     return 0
 
 
+def cmd_report(args) -> int:
+    from pathlib import Path
+
+    from .report.writer import write_report
+
+    p = Path(args.result)
+    try:
+        record = json.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise MotorselError(f"{p}: no such file") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise MotorselError(f"{p}: not a JSON file ({e})") from None
+    if not isinstance(record, dict) or record.get("record_version") is None or "task" not in record:
+        raise MotorselError(
+            f"{p}: not a motorsel result (expected the result.json that "
+            "'motorsel search/evaluate --report' writes)"
+        )
+    write_report(record, args.output)
+    print(
+        f"report written: {args.output}/report.html (and report.xlsx, result.json)", file=sys.stderr
+    )
+    return 0
+
+
 def cmd_search(args) -> int:
     from .search import search
     from .task import load_task
@@ -326,18 +354,19 @@ def cmd_search(args) -> int:
         "joints": task.robot.joints,
     }
     if args.report:
-        from pathlib import Path
+        from .report.writer import write_report
+        from .results import search_record
 
-        from .fileio import atomic_write_text
-
-        out = Path(args.report) / "result.json"
-        atomic_write_text(out, json.dumps(_finite(result), allow_nan=False, indent=1))
+        write_report(search_record(task, cat, r, result), args.report)
     if args.json:
         print_json(result)
     else:
         _print_ranking(task, r)
     if args.report:
-        print(f"result written: {Path(args.report) / 'result.json'}", file=sys.stderr)
+        print(
+            f"report written: {args.report}/report.html (and report.xlsx, result.json)",
+            file=sys.stderr,
+        )
     if not r.feasible:
         print(
             f"motorsel: error: no drive set meets the targets: {'; '.join(r.diagnosis)}",

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import shutil
 import tempfile
@@ -43,3 +45,18 @@ def atomic_replace_dir(tmp_dir: Path, target: Path) -> None:
         shutil.rmtree(old)
     else:
         os.replace(tmp_dir, target)
+
+
+def finite(x):
+    """JSON has no inf or NaN: those become null (recursively)."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: finite(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [finite(v) for v in x]
+    return x
+
+
+def to_json(obj, indent: int | None = None) -> str:
+    return json.dumps(finite(obj), allow_nan=False, indent=indent)

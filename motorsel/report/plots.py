@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..envelope import Drive, Envelope
+from ..envelope import Drive
 from ..errors import EnvelopeError
 from ..fileio import atomic_write_bytes
 from ..units import RPM
@@ -30,37 +30,76 @@ def envelope_figure(
     operating_points: np.ndarray | None = None,
     title: str | None = None,
 ):
-    """Speed over torque at the joint: continuous region (dark), short-term region (light), the
-    speed-torque line at the supply voltage (dashed), and optional operating points
-    (required torque, usable speed) as crosses."""
-    plt = _figure()
-    envs: dict[str, Envelope] = {}
+    """Speed over torque at the joint for a drive: see `envelope_data_figure`."""
+    envs: dict[str, list] = {}
     missing: list[str] = []
+    line = None
     for mode in ("line", "intermittent", "continuous"):
         try:
-            envs[mode] = drive.envelope(mode, voltage_V=voltage_V, current_limit_A=current_limit_A)
-        except EnvelopeError as e:
-            missing.append(f"{mode}: {e}")
+            e = drive.envelope(mode, voltage_V=voltage_V, current_limit_A=current_limit_A)
+        except EnvelopeError as err:
+            missing.append(f"{mode}: {err}")
+            continue
+        envs[mode] = e.vertices.tolist()
+        if mode == "line":
+            line = {k: e.limits[k] for k in ("no_load_speed_rad_s", "stall_torque_Nm", "voltage_V")}
+    return envelope_data_figure(
+        envs, line, operating_points, title or f"{drive.id}  ({drive.mass_kg * 1e3:.0f} g)", missing
+    )
+
+
+def envelope_data_figure(
+    envs: dict[str, list],
+    line: dict | None,
+    operating_points=None,
+    title: str = "",
+    missing: list[str] = (),
+):
+    """The way vendors draw an operating range: speed over torque, the continuous region (dark),
+    the short-term region (light), the speed-torque line at the supply voltage (dashed), and
+    operating points (required torque, usable speed) as crosses."""
+    plt = _figure()
     fig, ax = plt.subplots(figsize=(7.0, 4.8), dpi=110)
     style = {
         "intermittent": dict(
             facecolor="#9ecae1", edgecolor="#3182bd", label="short-term operation"
         ),
         "continuous": dict(facecolor="#3182bd", edgecolor="#08519c", label="continuous operation"),
+        "given": dict(facecolor="#74c476", edgecolor="#238b45", label="given envelope"),
     }
-    for mode in ("intermittent", "continuous"):
+    for mode in ("intermittent", "continuous", "given"):
         if mode in envs:
-            v = envs[mode].vertices
+            v = np.asarray(envs[mode], float)
             ax.fill(v[:, 0], v[:, 1], alpha=0.85, linewidth=1.2, **style[mode])
-    if "line" in envs:
-        e = envs["line"]
-        w0 = e.limits["no_load_speed_rad_s"]
-        ts = e.limits["stall_torque_Nm"]
-        U = e.limits["voltage_V"]
-        ax.plot(
-            [0, ts], [w0, 0], "--", color="#d62728", lw=1.4, label=f"speed-torque line at {U:g} V"
+    focus = max(
+        [
+            np.asarray(envs[m], float)[:, 0].max()
+            for m in ("intermittent", "continuous", "given")
+            if m in envs
+        ]
+        + (
+            [np.asarray(operating_points, float)[:, 0].max()]
+            if operating_points is not None and len(operating_points)
+            else []
         )
-        v = e.vertices
+        + [0.0]
+    )
+    if line is not None:
+        stall = line["stall_torque_Nm"]
+        far = focus > 0 and stall > 3 * focus
+        ax.plot(
+            [0, stall],
+            [line["no_load_speed_rad_s"], 0],
+            "--",
+            color="#d62728",
+            lw=1.4,
+            label=f"speed-torque line at {line['voltage_V']:g} V"
+            + (f" (stall at {stall:.4g} N·m)" if far else ""),
+        )
+        if far:  # show the operating range, not the whole line to a stall far beyond it
+            ax.set_xlim(0, 1.6 * focus)
+    if "line" in envs:
+        v = np.asarray(envs["line"], float)
         ax.plot(
             np.r_[v[:, 0], v[0, 0]],
             np.r_[v[:, 1], v[0, 1]],
@@ -84,11 +123,12 @@ def envelope_figure(
     ax.set_ylabel("joint speed |q̇| [rad/s]")
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
+    if line is not None:
+        ax.set_ylim(top=1.25 * line["no_load_speed_rad_s"])
     sec = ax.secondary_yaxis("right", functions=(lambda w: w / RPM, lambda n: n * RPM))
     sec.set_ylabel("[rpm]")
     ax.grid(True, alpha=0.3)
-    mass = drive.mass_kg
-    ax.set_title(title or f"{drive.id}  ({mass * 1e3:.0f} g)", fontsize=10)
+    ax.set_title(title, fontsize=10)
     ax.legend(loc="upper right", fontsize=8, framealpha=0.9)
     if missing:
         ax.text(
@@ -105,13 +145,18 @@ def envelope_figure(
     return fig
 
 
-def save_figure(fig, path: str | Path) -> None:
-    """Save a figure as PNG atomically."""
+def figure_png(fig) -> bytes:
+    """A figure as PNG bytes (no time stamp in the file: same figure, same bytes)."""
     plt = _figure()
     buf = io.BytesIO()
-    fig.savefig(buf, format="png")
+    fig.savefig(buf, format="png", metadata={"Software": None})
     plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
+    return buf.getvalue()
+
+
+def save_figure(fig, path: str | Path) -> None:
+    """Save a figure as PNG atomically."""
+    atomic_write_bytes(path, figure_png(fig))
 
 
 _PANELS = {
@@ -136,6 +181,7 @@ def measures_figure(
     xlabel: str = "tip x [m]",
     title: str = "",
     kind: str = "velocity",
+    hline: dict[str, float | None] | None = None,
 ):
     """Measures along a task (the paper's Fig. 3, 6, 8): one panel per measure present in the
     series, one line per series. `series`: label -> {"volume": [...], "isotropic": [...], ...}."""
@@ -149,11 +195,17 @@ def measures_figure(
             if key in s:
                 ys = [np.nan if y is None else y for y in s[key]]
                 ax.plot(x, ys, marker=".", ms=3, lw=1.2, label=name)
+        target = (hline or {}).get(key)
+        if target is not None:
+            ax.axhline(target, color="#d62728", ls="--", lw=1, label="target")
         ax.set_xlabel(xlabel)
         ax.set_title(label, fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.set_ylim(bottom=0)
-    axes[0][0].legend(fontsize=7)
+    for ax in axes[0]:
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+            break
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()

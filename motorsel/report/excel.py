@@ -1,0 +1,216 @@
+"""The Excel workbook: sheets Ranking, Drives, Measures, Operating points, Task (openpyxl)."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import io
+
+SHEETS = ("Ranking", "Drives", "Measures", "Operating points", "Task")
+
+
+def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
+    """The workbook's content: sheet -> (headers with units, rows). Also what tests compare."""
+    joints = record["task"]["joints"]
+    alts = record.get("alternatives", [])
+    out: dict[str, tuple[list[str], list[list]]] = {}
+
+    head = [
+        "rank",
+        "objective",
+        "total mass [kg]",
+        "min isotropic speed [m/s]",
+        "min isotropic force [N]",
+        "margin speed [m/s]",
+        "margin force [N]",
+    ]
+    head += [f"{j} drive" for j in joints] + [f"{j} mass [kg]" for j in joints]
+    rows = []
+    entries = record.get("ranking") or [
+        {
+            "rank": None,
+            "objective": a["total_mass_kg"],
+            "total_mass_kg": a["total_mass_kg"],
+            "min_velocity_isotropic": min(c["velocity"]["isotropic"] for c in a["configurations"]),
+            "min_force_isotropic": None,
+            "margins": {},
+            "drives": {
+                d["joint"]: {"drive": d["drive"], "mass_kg": d["mass_kg"]} for d in a["drives"]
+            },
+        }
+        for a in alts
+    ]
+    for e in entries:
+        m = e.get("margins", {})
+        rows.append(
+            [
+                e["rank"],
+                e["objective"],
+                e["total_mass_kg"],
+                e["min_velocity_isotropic"],
+                e["min_force_isotropic"],
+                m.get("velocity_isotropic"),
+                m.get("force_isotropic"),
+            ]
+            + [e["drives"][j]["drive"] for j in joints]
+            + [e["drives"][j]["mass_kg"] for j in joints]
+        )
+    out["Ranking"] = (head, rows)
+
+    keys: list[str] = []
+    for a in alts:
+        for d in a["drives"]:
+            for p in d["parts"]:
+                for k in p["datasheet"]:
+                    if k not in keys and k not in ("id", "source", "notes"):
+                        keys.append(k)
+    head = ["alternative", "joint", "drive", "part", "kind"] + keys + ["source", "notes"]
+    rows = []
+    for a in alts:
+        for d in a["drives"]:
+            for p in d["parts"]:
+                ds = p["datasheet"]
+                rows.append(
+                    [a["label"], d["joint"], d["drive"], p["id"], p["kind"]]
+                    + [ds.get(k) for k in keys]
+                    + [p["source"], ds.get("notes")]
+                )
+    out["Drives"] = (head, rows)
+
+    head = [
+        "alternative",
+        "configuration",
+        "feasible",
+        "tip x [m]",
+        "tip y [m]",
+        "tip z [m]",
+        "velocity volume",
+        "isotropic speed [m/s]",
+        "peak speed [m/s]",
+        "dimension",
+        "Yoshikawa measure",
+        "force volume",
+        "isotropic force [N]",
+        "peak force [N]",
+    ]
+    rows = []
+    for a in alts:
+        for k, c in enumerate(a["configurations"]):
+            v, f = c["velocity"], c.get("force", {})
+            rows.append(
+                [
+                    a["label"],
+                    k,
+                    c["feasible"],
+                    *c["tip_position_m"],
+                    v["volume"],
+                    v["isotropic"],
+                    v["peak"],
+                    v["dimension"],
+                    c["yoshikawa"]["measure"],
+                    f.get("volume"),
+                    f.get("isotropic"),
+                    f.get("peak"),
+                ]
+            )
+    out["Measures"] = (head, rows)
+
+    head = [
+        "alternative",
+        "joint",
+        "configuration",
+        "required torque [N*m]",
+        "available torque [N*m]",
+        "usable speed [rad/s]",
+        "required speed [rad/s]",
+        "usable torque [N*m]",
+    ]
+    rows = []
+    for a in alts:
+        for i, j in enumerate(joints):
+            for k, c in enumerate(a["configurations"]):
+                rows.append(
+                    [
+                        a["label"],
+                        j,
+                        k,
+                        c["torque_required_Nm"][i],
+                        c["torque_available_Nm"][i],
+                        c["speed_usable_rad_s"][i],
+                        c.get("speed_required_rad_s", [None] * len(joints))[i],
+                        c.get("torque_usable_Nm", [None] * len(joints))[i],
+                    ]
+                )
+    out["Operating points"] = (head, rows)
+
+    t = record["task"]
+    rows = [
+        ["task file", t["file"]],
+        ["description", t["description"]],
+        ["robot", t["robot"]],
+        ["tip frame", t["tip"]],
+        ["joints", ", ".join(joints)],
+        ["task space", ", ".join(t["space"])],
+        ["payload [kg]", t["payload_kg"]],
+        ["drives' own masses", "included" if t["drive_masses"] else "not added"],
+        ["torque margin", t["torque_margin"]],
+        ["configurations", len(t["configurations"])],
+    ]
+    rows += [[f"target {k}", str(v)] for k, v in t.get("targets", {}).items()]
+    rows += [[f"search {k}", str(v)] for k, v in t.get("search", {}).items()]
+    rows += [[f"{k} version", v] for k, v in record.get("versions", {}).items()]
+    rows += [["generated", record.get("generated_at")]]
+    out["Task"] = (["key", "value"], rows)
+    return out
+
+
+def workbook_bytes(record: dict) -> bytes:
+    import openpyxl
+    from openpyxl.styles import Font, PatternFill
+    from openpyxl.utils import get_column_letter
+
+    wb = openpyxl.Workbook()
+    wb.remove(wb.active)
+    stamp = _dt.datetime(2000, 1, 1)
+    try:
+        stamp = _dt.datetime.strptime(record.get("generated_at", ""), "%Y-%m-%d %H:%M:%S UTC")
+    except ValueError:
+        pass
+    wb.properties.created = wb.properties.modified = stamp
+    wb.properties.creator = "motorsel"
+    for name, (head, rows) in tables(record).items():
+        ws = wb.create_sheet(name)
+        ws.append(head)
+        for r in rows:
+            ws.append([_cell(v) for v in r])
+        for cell in ws[1]:
+            cell.font = Font(bold=True)
+            cell.fill = PatternFill("solid", fgColor="EEF3F8")
+        ws.freeze_panes = "A2"
+        if rows:
+            ws.auto_filter.ref = f"A1:{get_column_letter(len(head))}{len(rows) + 1}"
+        for col in range(1, len(head) + 1):
+            letter = get_column_letter(col)
+            width = max(
+                len(str(ws.cell(1, col).value or "")),
+                *(len(_shown(ws.cell(r, col).value)) for r in range(2, len(rows) + 2)),
+            )
+            ws.column_dimensions[letter].width = min(60, width + 2)
+            for r in range(2, len(rows) + 2):
+                c = ws.cell(r, col)
+                if isinstance(c.value, float):
+                    c.number_format = "0.0000" if abs(c.value) < 1e4 else "0.00E+00"
+    buf = io.BytesIO()
+    wb.save(buf)
+    return buf.getvalue()
+
+
+def _cell(v):
+    if isinstance(v, list | dict):
+        return str(v)
+    return v
+
+
+def _shown(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4f}"
+    return "" if v is None else str(v)

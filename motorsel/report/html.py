@@ -1,0 +1,115 @@
+"""The HTML report: one self-contained file (images embedded), rendered from a result record."""
+
+from __future__ import annotations
+
+import base64
+import math
+
+import numpy as np
+
+from . import plots
+
+SECTIONS = ("task", "ranking", "drives", "measures", "polytopes", "rejections", "run")
+
+
+def _img(fig) -> str:
+    return "data:image/png;base64," + base64.b64encode(plots.figure_png(fig)).decode("ascii")
+
+
+def _fmt(x, digits: int = 4) -> str:
+    if x is None:
+        return "–"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, int):
+        return str(x)
+    if isinstance(x, float):
+        if not math.isfinite(x):
+            return "–"
+        return f"{x:.{digits}g}"
+    if isinstance(x, list):
+        return "[" + ", ".join(_fmt(v, digits) for v in x) + "]"
+    return str(x)
+
+
+def figures(record: dict) -> dict:
+    """Every image of the report, as data URIs."""
+    out: dict = {"envelopes": {}, "measures": None, "force_measures": None, "views": []}
+    alts = record.get("alternatives", [])
+    if alts:
+        for d in alts[0]["drives"]:
+            title = f"{d['joint']}: {d['drive'] or 'given envelope'} ({d['mass_kg'] * 1e3:.0f} g)"
+            out["envelopes"][d["joint"]] = _img(
+                plots.envelope_data_figure(
+                    d["envelopes"], d["speed_torque_line"], d["operating_points"], title
+                )
+            )
+        x = list(range(len(alts[0]["configurations"])))
+        series, fseries = {}, {}
+        for a in alts:
+            cf = a["configurations"]
+            series[a["label"]] = {
+                k: [c["velocity"][k] for c in cf] for k in ("volume", "isotropic", "peak")
+            }
+            series[a["label"]]["yoshikawa"] = [c["yoshikawa"]["measure"] for c in cf]
+            if cf and "force" in cf[0]:
+                fseries[a["label"]] = {
+                    k: [c["force"].get(k) for c in cf] for k in ("volume", "isotropic", "peak")
+                }
+        targets = record["task"].get("targets", {})
+        out["measures"] = _img(
+            plots.measures_figure(
+                series,
+                x,
+                xlabel="configuration #",
+                kind="velocity",
+                title="velocity measures along the task",
+                hline={"isotropic": targets.get("velocity_isotropic")},
+            )
+        )
+        if fseries:
+            out["force_measures"] = _img(
+                plots.measures_figure(
+                    fseries,
+                    x,
+                    xlabel="configuration #",
+                    kind="force",
+                    title="force measures along the task",
+                    hline={"isotropic": targets.get("force_isotropic")},
+                )
+            )
+    for v in record.get("views", []):
+        out["views"].append(
+            {
+                "configuration": v["configuration"],
+                "plane": v["plane"],
+                "img": _img(
+                    plots.polygons_figure(
+                        {"TVMP": np.asarray(v["polygon"])},
+                        ellipse_axes=v["ellipse_axes"],
+                        title=f"configuration {v['configuration']}: {v['plane'][0]}-{v['plane'][1]}"
+                        + (" (flat)" if v["flat"] else ""),
+                        labels=(f"{v['plane'][0]} [m/s]", f"{v['plane'][1]} [m/s]"),
+                    )
+                ),
+            }
+        )
+    return out
+
+
+def render(record: dict) -> str:
+    """The report's HTML text."""
+    import jinja2
+
+    from ..catalog import templates_dir
+
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(templates_dir())),
+        autoescape=jinja2.select_autoescape(["html", "j2"]),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+    )
+    env.filters["fmt"] = _fmt
+    env.filters["pos"] = lambda v: "[" + ", ".join(f"{x:.4f}" for x in v) + "]"
+    tpl = env.get_template("report.html.j2")
+    return tpl.render(r=record, fig=figures(record), sections=SECTIONS)

@@ -1,0 +1,263 @@
+"""The record of a search or an evaluation: one JSON-ready dict with everything a report shows.
+
+The reports (report/html.py, report/excel.py) render this record alone, so a saved
+``result.json`` re-renders with ``motorsel report`` without the catalogue or the robot model.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import importlib.metadata
+import itertools
+from dataclasses import replace
+
+import numpy as np
+
+from . import __version__
+from .catalog import Catalog
+from .envelope import MODES, Drive, drive_from_id
+from .errors import EnvelopeError
+from .evaluate import evaluate, prepare
+from .task import JointDrive, Task
+
+ALTERNATIVES_SHOWN = 3
+RECORD_VERSION = 1
+
+
+def _versions() -> dict:
+    out = {"motorsel": __version__}
+    for pkg in ("numpy", "scipy", "highspy", "pin", "matplotlib", "jinja2", "openpyxl"):
+        try:
+            out[pkg] = importlib.metadata.version(pkg)
+        except importlib.metadata.PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
+def _matrix_list(a):
+    return None if a is None else np.asarray(a).tolist()
+
+
+def task_summary(task: Task) -> dict:
+    """The task in numbers (and a sentence), for the report's first section."""
+    r = task.robot
+    n_cfg = len(task.configurations)
+    words = (
+        f"{r.n}-joint robot ({r.source}), tip frame '{r.tip}', judged in "
+        f"{'/'.join(task.space)} at {n_cfg} configurations"
+        + (" given as tip positions" if task.tip_path is not None else "")
+        + f", payload {task.payload_kg:g} kg"
+        + (
+            ", with required external forces"
+            if task.refs_vertices is not None or task.refs_generators is not None
+            else ""
+        )
+        + (", with required velocities" if task.has_rvs else "")
+        + ("; drives' own masses included" if task.drive_masses else "; drives' masses not added")
+        + "."
+    )
+    return {
+        "file": str(task.path),
+        "description": words,
+        "robot": r.source,
+        "tip": r.tip,
+        "joints": list(r.joints),
+        "space": list(task.space),
+        "gravity_m_s2": np.asarray(r.gravity).tolist(),
+        "payload_kg": task.payload_kg,
+        "drive_masses": task.drive_masses,
+        "torque_margin": task.torque_margin,
+        "configurations": task.configurations.tolist(),
+        "tip_path": _matrix_list(task.tip_path),
+        "refs_vertices_N": _matrix_list(task.refs_vertices),
+        "refs_generators_N": _matrix_list(task.refs_generators),
+        "rvs_vertices_m_s": _matrix_list(task.rvs_vertices),
+        "rvs_generators_m_s": _matrix_list(task.rvs_generators),
+        "targets": task.raw.get("targets", {}),
+        "search": task.raw.get("search", {}),
+    }
+
+
+def _drive_record(jd: JointDrive, operating: list[tuple[float, float]]) -> dict:
+    """A joint's drive: parts with datasheet values and sources, envelopes, operating points."""
+    drive: Drive | None = jd.drive
+    envs, line = {}, None
+    if drive is not None:
+        for mode in MODES:
+            try:
+                e = drive.envelope(mode, voltage_V=jd.voltage_V)
+            except EnvelopeError:
+                continue
+            envs[mode] = e.vertices.tolist()
+            if mode == "line":
+                line = {
+                    k: e.limits[k] for k in ("no_load_speed_rad_s", "stall_torque_Nm", "voltage_V")
+                }
+    else:
+        envs["given"] = jd.envelope.vertices.tolist()
+    parts = []
+    if drive is not None:
+        for p in drive.parts:
+            parts.append(
+                {
+                    "id": p.id,
+                    "kind": p.kind,
+                    "manufacturer": p.manufacturer,
+                    "part_number": p.values.get("part_number"),
+                    "label": p.label,
+                    "mass_kg": p.mass_kg,
+                    "source": p.source,
+                    "datasheet": {k: v for k, v in p.values.items() if v is not None},
+                }
+            )
+    return {
+        "joint": jd.joint,
+        "drive": jd.drive_id,
+        "mode": jd.mode,
+        "voltage_V": jd.voltage_V,
+        "mass_kg": jd.mass_kg,
+        "max_torque_Nm": jd.envelope.max_torque,
+        "max_speed_rad_s": jd.envelope.max_speed,
+        "envelope_used": jd.envelope.vertices.tolist(),
+        "envelope_notes": list(jd.envelope.notes),
+        "envelopes": envs,
+        "speed_torque_line": line,
+        "parts": parts,
+        "operating_points": [[float(t), float(w)] for t, w in operating],
+    }
+
+
+def _views(task: Task, result: dict, picks: list[int]) -> list[dict]:
+    """TVMP polygons at chosen configurations (2-D; projections of 3-D and higher) beside the
+    classic ellipse's shadow on the same plane."""
+    views = []
+    for k in picks:
+        cfg = prepare(task, k)
+        c = result["configurations"][k]
+        MJ = cfg.velocity.MJ
+        dim = MJ.shape[0]
+        verts = (
+            cfg.velocity.vertices(c["speed_usable_rad_s"]) if c["feasible"] else np.zeros((1, dim))
+        )
+        comps = (
+            list(task.space)
+            if task.M[k].shape[0] == len(task.space)
+            and np.allclose(task.M[k], np.eye(len(task.space)))
+            else [f"w{i + 1}" for i in range(dim)]
+        )
+        planes = [(0, 1)] if dim == 2 else list(itertools.combinations(range(min(dim, 3)), 2))
+        if dim == 1:
+            planes = [(0, 0)]
+        for a, b in planes:
+            P = np.zeros((2, dim))
+            P[0, a] = 1
+            P[1, b] = 1 if a != b else 0
+            pts = verts @ P.T
+            poly = _hull2(pts)
+            U, s, _ = np.linalg.svd(P @ MJ, full_matrices=False)
+            views.append(
+                {
+                    "configuration": k,
+                    "plane": [comps[a], comps[b]],
+                    "polygon": poly.tolist(),
+                    "ellipse_axes": (U * s).T.tolist(),
+                    "flat": bool(c["velocity"].get("dimension", dim) < dim),
+                }
+            )
+    return views
+
+
+def _hull2(pts: np.ndarray) -> np.ndarray:
+    from scipy.spatial import ConvexHull
+
+    pts = np.unique(np.round(pts, 12), axis=0)
+    if len(pts) < 3:
+        return pts
+    try:
+        return pts[ConvexHull(pts).vertices]
+    except Exception:  # collinear: keep the extreme points of the segment
+        d = pts - pts.mean(axis=0)
+        direction = np.linalg.svd(d)[2][0]
+        proj = d @ direction
+        return pts[[int(np.argmin(proj)), int(np.argmax(proj))]]
+
+
+def _pick_configurations(result: dict) -> list[int]:
+    cfgs = result["configurations"]
+    n = len(cfgs)
+    iso = [c["velocity"]["isotropic"] for c in cfgs]
+    picks = [0, n // 2, n - 1, int(np.argmin(iso))]
+    return sorted(set(picks))
+
+
+def _alternative(task: Task, drives: dict[str, JointDrive], rank: int | None, label: str) -> dict:
+    t = replace(task, drives=drives)
+    res = evaluate(t)
+    joints = task.robot.joints
+    ops = {
+        j: [(c["torque_required_Nm"][i], c["speed_usable_rad_s"][i]) for c in res["configurations"]]
+        for i, j in enumerate(joints)
+    }
+    return {
+        "rank": rank,
+        "label": label,
+        "total_mass_kg": float(sum(d.mass_kg for d in drives.values())),
+        "drives": [_drive_record(drives[j], ops[j]) for j in joints],
+        "configurations": res["configurations"],
+        "_task": t,
+        "_result": res,
+    }
+
+
+def _finish(record: dict, alternatives: list[dict], task: Task) -> dict:
+    if alternatives:
+        first = alternatives[0]
+        record["views"] = _views(
+            first["_task"], first["_result"], _pick_configurations(first["_result"])
+        )
+    else:
+        record["views"] = []
+    for a in alternatives:
+        a.pop("_task")
+        a.pop("_result")
+    record["alternatives"] = alternatives
+    record["versions"] = _versions()
+    record["generated_at"] = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
+    record["record_version"] = RECORD_VERSION
+    return record
+
+
+def evaluation_record(task: Task) -> dict:
+    """The record of `motorsel evaluate`: the given drives along the task."""
+    alt = _alternative(task, task.drives, None, "given drives")
+    record = {
+        "kind": "evaluation",
+        "task": task_summary(task),
+        "ranking": [],
+        "rejected": {},
+        "diagnosis": [],
+        "settings": {},
+        "stats": {},
+        "optimal": None,
+        "feasible": all(c["feasible"] for c in alt["configurations"]),
+    }
+    return _finish(record, [alt], task)
+
+
+def search_record(task: Task, catalog: Catalog, result, json_result: dict) -> dict:
+    """The record of `motorsel search`: the ranking, and the best few evaluated in full."""
+    record = {**json_result, "kind": "search", "task": task_summary(task)}
+    joints = task.robot.joints
+    filters = result.settings["joints"]
+    alts = []
+    for entry in result.ranking[:ALTERNATIVES_SHOWN]:
+        drives = {}
+        for j in joints:
+            f = filters[j]
+            d = drive_from_id(catalog, entry["drives"][j]["drive"])
+            env = d.envelope(
+                f["mode"], voltage_V=f["voltage_V"], current_limit_A=f["current_limit_A"]
+            )
+            drives[j] = JointDrive(j, env, d.mass_kg, d.id, f["mode"], f["voltage_V"], d)
+        alts.append(_alternative(task, drives, entry["rank"], f"rank {entry['rank']}"))
+    return _finish(record, alts, task)

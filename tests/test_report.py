@@ -1,0 +1,197 @@
+"""Reports: the HTML parses, every image decodes, tables have the result's rows, no external URL;
+the workbook reads back equal to the JSON; writes are atomic; re-rendering is reproducible."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+from html.parser import HTMLParser
+from pathlib import Path
+
+import matplotlib.image
+import openpyxl
+import pytest
+from conftest import REPO
+
+from motorsel.cli import main
+from motorsel.report import excel
+
+TASK = """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[robot]
+drive_masses = true
+[task]
+payload_kg = 0.1
+tip_path = [[0.06, 0.0], [0.10, 0.0], [0.14, 0.0], [0.18, 0.0]]
+ik_initial = [1.5, -3.0]
+required_velocities = [[0.02, 0.0], [0.0, 0.02]]
+[targets]
+velocity_isotropic = 0.05
+force_isotropic = 0.5
+[search]
+mode = "line"
+top = 3
+[search.joints.j1]
+candidates = ["maxon-110064+maxon-110324", "maxon-110064+maxon-207408",
+              "maxon-110064+maxon-110323", "maxon-118752+maxon-166167"]
+[search.joints.j2]
+candidates = ["maxon-110064+maxon-110324", "maxon-110064+maxon-110323",
+              "maxon-110064+maxon-207837"]
+"""
+
+
+class _Collect(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.imgs, self.urls, self.tables, self._table = [], [], {}, None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        for key in ("src", "href"):
+            if key in a:
+                self.urls.append(a[key])
+        if tag == "img":
+            self.imgs.append(a.get("src", ""))
+        if tag == "table":
+            self._table = a.get("id")
+            self.tables[self._table] = 0
+        if tag == "tr" and self._table is not None:
+            self.tables[self._table] += 1
+
+    def handle_endtag(self, tag):
+        if tag == "table":
+            self._table = None
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    d = tmp_path_factory.mktemp("rep")
+    (d / "task.toml").write_text(TASK)
+    assert (
+        main(["search", str(d / "task.toml"), "--report", str(d / "out"), "--quiet", "--json"]) == 0
+    )
+    return d / "out"
+
+
+def _parse(path: Path) -> _Collect:
+    c = _Collect()
+    c.feed(path.read_text(encoding="utf-8"))
+    return c
+
+
+def test_html_images_tables_and_no_external_urls(report):
+    rec = json.loads((report / "result.json").read_text())
+    c = _parse(report / "report.html")
+    assert c.imgs, "no images"
+    for src in c.imgs:
+        assert src.startswith("data:image/png;base64,")
+        png = base64.b64decode(src.split(",", 1)[1])
+        assert png[:8] == b"\x89PNG\r\n\x1a\n"
+        img = matplotlib.image.imread(io.BytesIO(png), format="png")
+        assert img.shape[0] > 100 and img.std() > 0.01
+    assert all(u.startswith("data:") for u in c.urls)
+    text = (report / "report.html").read_text()
+    assert "http://" not in text and "https://" not in text
+    n_alt = len(rec["alternatives"])
+    n_cfg = len(rec["task"]["configurations"])
+    assert c.tables["ranking-table"] == 1 + len(rec["ranking"])
+    assert c.tables["configurations"] == 1 + n_cfg
+    assert c.tables["measures-table"] == 1 + n_alt * n_cfg
+    assert c.tables["rejections-table"] == 1 + sum(len(v) for v in rec["rejected"].values())
+    # one envelope per joint, velocity and force measures, one TVMP view per chosen configuration
+    assert len(c.imgs) == len(rec["task"]["joints"]) + 2 + len(rec["views"])
+    for section in (
+        "1. The task",
+        "2. Ranking",
+        "3. The chosen drives",
+        "4. Measures along",
+        "5. The velocity polytope",
+        "6. Candidates left out",
+        "7. The run",
+    ):
+        assert section in text
+    for p in rec["alternatives"][0]["drives"][0]["parts"]:
+        assert p["source"] in text or p["source"].replace("'", "&#39;") in text
+
+
+def test_workbook_reads_back_equal_to_json(report):
+    rec = json.loads((report / "result.json").read_text())
+    wb = openpyxl.load_workbook(report / "report.xlsx")
+    assert wb.sheetnames == list(excel.SHEETS)
+    expected = excel.tables(rec)
+    for name in excel.SHEETS:
+        ws = wb[name]
+        head, rows = expected[name]
+        assert [c.value for c in ws[1]] == head
+        assert ws.max_row == len(rows) + 1
+        assert ws.freeze_panes == "A2"
+        if rows:
+            assert ws.auto_filter.ref
+    ranking = wb["Ranking"]
+    for k, e in enumerate(rec["ranking"], start=2):
+        assert ranking.cell(k, 1).value == e["rank"]
+        assert ranking.cell(k, 3).value == pytest.approx(e["total_mass_kg"])
+        assert ranking.cell(k, 4).value == pytest.approx(e["min_velocity_isotropic"])
+    meas = wb["Measures"]
+    iso_col = [c.value for c in meas[1]].index("isotropic speed [m/s]") + 1
+    first = rec["alternatives"][0]["configurations"]
+    for k, c in enumerate(first, start=2):
+        assert meas.cell(k, iso_col).value == pytest.approx(c["velocity"]["isotropic"])
+    assert "[" in wb["Operating points"].cell(1, 4).value  # units in headers
+
+
+def test_rerender_is_identical_and_atomic(report, tmp_path, monkeypatch):
+    out = tmp_path / "again"
+    assert main(["report", str(report / "result.json"), "-o", str(out)]) == 0
+    assert (out / "report.html").read_bytes() == (report / "report.html").read_bytes()
+    assert excel.tables(json.loads((out / "result.json").read_text())) == excel.tables(
+        json.loads((report / "result.json").read_text())
+    )
+    # an interrupted render leaves the previous report as it was, and no temporary directory
+    before = (out / "report.html").read_bytes()
+    from motorsel.report import html
+
+    def boom(record):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(html, "render", boom)
+    with pytest.raises(KeyboardInterrupt):
+        main(["report", str(report / "result.json"), "-o", str(out)])
+    assert (out / "report.html").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["again"]
+
+
+def test_same_inputs_same_report_apart_from_time(report, tmp_path):
+    (tmp_path / "task.toml").write_text(TASK)
+    assert (
+        main(["search", str(tmp_path / "task.toml"), "--report", str(tmp_path / "o"), "--quiet"])
+        == 0
+    )
+
+    def strip(p):
+        lines = p.read_text().splitlines()
+        return [
+            ln
+            for ln in lines
+            if "generated" not in ln and "time_s" not in ln and "task.toml" not in ln
+        ]
+
+    assert strip(tmp_path / "o" / "report.html") == strip(report / "report.html")
+
+
+def test_evaluate_report_and_bad_result_file(tmp_path, capsys):
+    task = REPO / "examples" / "planar2" / "task.toml"
+    assert main(["evaluate", str(task), "--report", str(tmp_path / "ev")]) == 0
+    capsys.readouterr()
+    c = _parse(tmp_path / "ev" / "report.html")
+    rec = json.loads((tmp_path / "ev" / "result.json").read_text())
+    assert rec["kind"] == "evaluation"
+    assert c.tables["measures-table"] == 1 + len(rec["task"]["configurations"])
+    assert c.tables["ranking-table"] == 1 + len(rec["task"]["joints"])
+    (tmp_path / "x.json").write_text('{"a": 1}')
+    assert main(["report", str(tmp_path / "x.json"), "-o", str(tmp_path / "r")]) == 2
+    assert "not a motorsel result" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
