@@ -230,6 +230,12 @@ def test_evaluate_table(capsys):
             [f"panda_joint{i}" for i in range(1, 8)],
             "full",
         ),
+        (
+            "z1_description/urdf/z1.urdf",
+            "link06",
+            [f"joint{i}" for i in range(1, 7)],
+            "translation",
+        ),
     ],
 )
 def test_real_robots_end_to_end(tmp_path, urdf, tip, joints, space, capsys):

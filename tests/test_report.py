@@ -195,3 +195,25 @@ def test_evaluate_report_and_bad_result_file(tmp_path, capsys):
     assert main(["report", str(tmp_path / "x.json"), "-o", str(tmp_path / "r")]) == 2
     assert "not a motorsel result" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
+
+
+def test_report_of_an_infeasible_search(tmp_path, capsys):
+    (tmp_path / "t.toml").write_text("""
+[robot.planar]
+lengths_m = [0.5, 0.5]
+masses_kg = [5.0, 5.0]
+[task]
+payload_kg = 50.0
+configurations = [[0.0, 0.0]]
+[targets]
+velocity_isotropic = 0.1
+[search]
+top = 1
+""")
+    assert (
+        main(["search", str(tmp_path / "t.toml"), "--report", str(tmp_path / "o"), "--quiet"]) == 2
+    )
+    text = (tmp_path / "o" / "report.html").read_text()
+    assert "No drive set meets the targets." in text and "Why nothing fits" in text
+    wb = openpyxl.load_workbook(tmp_path / "o" / "report.xlsx")
+    assert wb["Ranking"].max_row == 1

@@ -191,8 +191,8 @@ def workbook_bytes(record: dict) -> bytes:
         for col in range(1, len(head) + 1):
             letter = get_column_letter(col)
             width = max(
-                len(str(ws.cell(1, col).value or "")),
-                *(len(_shown(ws.cell(r, col).value)) for r in range(2, len(rows) + 2)),
+                [len(str(ws.cell(1, col).value or ""))]
+                + [len(_shown(ws.cell(r, col).value)) for r in range(2, len(rows) + 2)]
             )
             ws.column_dimensions[letter].width = min(60, width + 2)
             for r in range(2, len(rows) + 2):
