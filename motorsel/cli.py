@@ -24,6 +24,15 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def _catalog_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--catalog",
+        action="append",
+        metavar="DIR",
+        help="catalogue file or directory (repeatable; default: the shipped ones)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="motorsel", description="Pick the lightest motors and gearheads for a robot.")
     p.add_argument("--version", action="version", version=f"motorsel {__version__}")
@@ -44,22 +53,17 @@ def build_parser() -> argparse.ArgumentParser:
     im.set_defaults(func=cmd_import)
     ls = csub.add_parser("list", help="list parts or drives")
     ls.add_argument("what", choices=["motors", "gears", "actuators", "drives"])
-    ls.add_argument("--catalog", action="append", metavar="DIR")
+    _catalog_option(ls)
     ls.add_argument("--grep", default="", help="only ids or labels containing this text")
     ls.set_defaults(func=cmd_list)
     sh = csub.add_parser("show", help="datasheet values of one part, with their source")
     sh.add_argument("part_id", metavar="ID")
-    sh.add_argument("--catalog", action="append", metavar="DIR")
+    _catalog_option(sh)
     sh.set_defaults(func=cmd_show)
 
     env = sub.add_parser("envelope", help="a drive's torque-speed envelope at the joint")
     env.add_argument("drive", metavar="DRIVE", help="MOTOR_ID+GEAR_ID, MOTOR_ID or ACTUATOR_ID")
-    env.add_argument(
-        "--catalog",
-        action="append",
-        metavar="DIR",
-        help="catalogue file or directory (repeatable; default: the shipped ones)",
-    )
+    _catalog_option(env)
     env.add_argument("--mode", choices=MODES, default="continuous")
     env.add_argument("--voltage", type=float, metavar="V", help="supply voltage (default: nominal)")
     env.add_argument("--current-limit", type=float, metavar="A", help="controller current limit")
@@ -69,12 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ev = sub.add_parser("evaluate", help="evaluate a robot with given drives along a task")
     ev.add_argument("task", metavar="TASK.toml")
-    ev.add_argument(
-        "--catalog",
-        action="append",
-        metavar="DIR",
-        help="catalogue file or directory (repeatable; default: the shipped ones)",
-    )
+    _catalog_option(ev)
     ev.add_argument("--json", action="store_true", help="print one JSON object")
     ev.add_argument("--report", metavar="DIR", help="write report.html, report.xlsx, result.json")
     ev.set_defaults(func=cmd_evaluate)
@@ -86,12 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     se = sub.add_parser("search", help="the lightest drives meeting the task's targets")
     se.add_argument("task", metavar="TASK.toml")
-    se.add_argument(
-        "--catalog",
-        action="append",
-        metavar="DIR",
-        help="catalogue file or directory (repeatable; default: the shipped ones)",
-    )
+    _catalog_option(se)
     se.add_argument("--top", type=int, metavar="K", help="how many alternatives to rank")
     se.add_argument("--json", action="store_true", help="print one JSON object")
     se.add_argument("--report", metavar="DIR", help="write the result (result.json) to DIR")

@@ -492,15 +492,7 @@ def _motor_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) -> 
                 f"{d.id}: a current limit needs the motor's torque_constant_mNm_per_A"
             )
         torques["controller current limit"] = i * eta * kt * max(I_lim - I0, 0.0)
-    if torques:
-        name, t_lim = min(torques.items(), key=lambda kv: kv[1])
-        A.append([1.0, 0.0])
-        b.append(t_lim)
-        names.append(name)
-        limits["max_torque_Nm"] = t_lim
-    return Bounds(
-        np.array(A, float), np.array(b, float), tuple(names), mode, d.id, tuple(notes), limits
-    )
+    return _with_torque_cap(A, b, names, limits, torques, mode, d.id, notes)
 
 
 def _actuator_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) -> Bounds:
@@ -531,6 +523,11 @@ def _actuator_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) 
             raise EnvelopeError(f"{d.id}: a current limit needs the actuator's stall_current_A")
         torques["controller current limit"] = T * min(1.0, I_lim / (Is * s))
         notes.append("current limit taken as proportional to stall torque / stall current")
+    return _with_torque_cap(A, b, names, limits, torques, mode, d.id, notes)
+
+
+def _with_torque_cap(A, b, names, limits, torques: dict[str, float], mode, label, notes) -> Bounds:
+    """Add the lowest of the named torque limits (if any) and freeze the bounds."""
     if torques:
         name, t_lim = min(torques.items(), key=lambda kv: kv[1])
         A.append([1.0, 0.0])
@@ -538,7 +535,7 @@ def _actuator_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) 
         names.append(name)
         limits["max_torque_Nm"] = t_lim
     return Bounds(
-        np.array(A, float), np.array(b, float), tuple(names), mode, d.id, tuple(notes), limits
+        np.array(A, float), np.array(b, float), tuple(names), mode, label, tuple(notes), limits
     )
 
 

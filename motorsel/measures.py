@@ -237,14 +237,7 @@ class ForcePolytope:
                 "vertices": [],
             }
         G, h = self.halfspaces()
-        norms = np.linalg.norm(G, axis=1)
-        # Chebyshev centre: max r s.t. G x + ||G_i|| r <= h
-        res = solve(
-            np.r_[np.zeros(D), -1.0],
-            A_ub=np.c_[G, norms],
-            b_ub=h,
-            lower=np.r_[np.full(D, -np.inf), 0.0],
-        )
+        res = _chebyshev(G, h)
         if not res.ok:
             return {
                 "volume": 0.0,
@@ -276,6 +269,17 @@ class ForcePolytope:
             "dimension": D,
             "vertices": verts.tolist(),
         }
+
+
+def _chebyshev(G: np.ndarray, h: np.ndarray):
+    """Chebyshev centre of {x : G x <= h}: max r s.t. G x + ||G_i|| r <= h (x, then r)."""
+    D = G.shape[1]
+    return solve(
+        np.r_[np.zeros(D), -1.0],
+        A_ub=np.c_[G, np.linalg.norm(G, axis=1)],
+        b_ub=h,
+        lower=np.r_[np.full(D, -np.inf), 0.0],
+    )
 
 
 def _vertices(G: np.ndarray, h: np.ndarray, interior: np.ndarray, D: int) -> np.ndarray:
@@ -315,13 +319,7 @@ def _flat_force_set(G, h, point):
     if d == 0:
         return 0, 0.0, point[None, :]
     Gz, hz = G[~tight] @ N, h[~tight] - G[~tight] @ point
-    norms = np.linalg.norm(Gz, axis=1)
-    res = solve(
-        np.r_[np.zeros(d), -1.0],
-        A_ub=np.c_[Gz, norms],
-        b_ub=hz,
-        lower=np.r_[np.full(d, -np.inf), 0.0],
-    )
+    res = _chebyshev(Gz, hz)
     if not res.ok or res.x[d] <= 1e-12:
         return 0, 0.0, point[None, :]
     z = _vertices(Gz, hz, res.x[:d], d)
