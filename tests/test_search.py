@@ -87,7 +87,9 @@ def random_catalog(d: Path, rng: np.random.Generator, n_motors: int, n_gears: in
     return d
 
 
-def random_task(path: Path, rng: np.random.Generator, n: int, force: bool) -> Path:
+def random_task(
+    path: Path, rng: np.random.Generator, n: int, force: bool, extra: bool = False
+) -> Path:
     L = rng.uniform(0.1, 0.3, size=n)
     masses = rng.uniform(0.02, 0.3, size=n)
     q = rng.uniform(-1.5, 1.5, size=(rng.integers(2, 5), n))
@@ -107,19 +109,26 @@ configurations = {q.tolist()}
     text += f"[targets]\nvelocity_isotropic = {rng.uniform(0.005, 0.1):.4f}\n"
     if force:
         text += f"force_isotropic = {rng.uniform(0.2, 3):.4f}\n"
+    if extra:  # the other targets: the RVS inside the TVMP, a peak speed in one direction
+        if force:
+            text += "rvs_generable = true\n"
+        d = rng.normal(size=2).round(3).tolist()
+        text += f"peak_speed = [{{ direction = {d}, min_m_s = {rng.uniform(0.05, 0.5):.3f} }}]\n"
     mode = rng.choice(["continuous", "intermittent"])
     text += f'[search]\nobjective = "mass"\nmode = "{mode}"\ntop = 1\n'
     path.write_text(text)
     return path
 
 
-@pytest.mark.parametrize("seed", range(40))
+@pytest.mark.parametrize("seed", range(44))
 def test_search_equals_brute_force(tmp_path, seed):
     rng = np.random.default_rng(seed)
     cat_dir = random_catalog(tmp_path / "cat", rng, n_motors=5, n_gears=4)
     cat = load_catalog([cat_dir])
     n = 2 if seed % 3 else 3
-    task = load_task(random_task(tmp_path / "task.toml", rng, n, force=seed % 2 == 0), cat)
+    task = load_task(
+        random_task(tmp_path / "task.toml", rng, n, force=seed % 2 == 0, extra=seed >= 30), cat
+    )
     objective, _, filters = search_settings(task)
     p, _, _ = make_problem(
         task, cat, objective=objective, filters=filters, targets=parse_targets(task)
