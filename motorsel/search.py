@@ -427,7 +427,7 @@ def _rvs_support(p: Problem, k: int) -> np.ndarray:
 # ----------------------------------------------------------------------------- pruning
 
 
-def _prune(p: Problem, rejected: list[Counter]) -> None:
+def _prune(p: Problem, rejected: list[Counter], workers: int = 1) -> None:
     """Remove candidates that cannot be in any feasible or optimal assignment."""
     n = p.n
     # 1. feasibility whatever the other joints carry (torque lower bounds, RVS speeds)
@@ -453,11 +453,23 @@ def _prune(p: Problem, rejected: list[Counter]) -> None:
             return
     # 2. dominance: d lighter (or equal), cheaper (or equal), envelope containing c's -> c out,
     #    where a heavier drive at this joint never lowers another joint's required torque
-    for i in range(n):
-        if len(p.cands[i]) > 1 and _mass_never_helps(p, i):
-            p.cands[i], dropped = _undominated(p.cands[i])
-            if dropped:
-                rejected[i]["dominated (heavier and weaker than another)"] += dropped
+    joints = [i for i in range(n) if len(p.cands[i]) > 1 and _mass_never_helps(p, i)]
+    prepared = {i: _dominance_arrays(p.cands[i]) for i in joints}
+    big = sum(len(prepared[i][0]) for i in joints) > 20_000
+    if workers > 1 and big and len(joints) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=min(workers, len(joints))) as pool:
+            futures = {i: pool.submit(undominated_indices, *prepared[i][2]) for i in joints}
+            kept = {i: f.result() for i, f in futures.items()}
+    else:
+        kept = {i: undominated_indices(*prepared[i][2]) for i in joints}
+    for i in joints:
+        order, other, _ = prepared[i]
+        p.cands[i] = [order[k] for k in kept[i]] + other
+        dropped = len(order) - len(kept[i])
+        if dropped:
+            rejected[i]["dominated (heavier and weaker than another)"] += dropped
     _update_mass_range(p)
 
 
@@ -468,23 +480,30 @@ def _line(cs: list[Candidate]) -> tuple[np.ndarray, np.ndarray]:
     return alpha, beta
 
 
-def _undominated(cs: list[Candidate]) -> tuple[list[Candidate], int]:
-    """Candidates no other candidate dominates (lighter or equal, cheaper or equal, envelope
-    containing this one's). Envelopes of one sloped edge are compared exactly at the breakpoints
-    of both (between them both speed limits are linear); others are kept as they are."""
+def _dominance_arrays(cs: list[Candidate]):
     simple = [c for c in cs if len(c.edges) <= 1]
     other = [c for c in cs if len(c.edges) > 1]
     order = sorted(simple, key=lambda c: (c.objective, c.mass_kg, -c.T, -c.W))
-    T = np.array([c.T for c in order])
-    W = np.array([c.W for c in order])
-    mass = np.array([c.mass_kg for c in order])
-    obj = np.array([c.objective for c in order])
     alpha, beta = _line(order)
+    arrays = (
+        np.array([c.T for c in order]),
+        np.array([c.W for c in order]),
+        alpha,
+        beta,
+        np.array([c.mass_kg for c in order]),
+        np.array([c.objective for c in order]),
+    )
+    return order, other, arrays
+
+
+def undominated_indices(T, W, alpha, beta, mass, obj) -> list[int]:
+    """Indices (into arrays sorted by objective) of the candidates no earlier one dominates.
+    Plain arrays in and out, so that joints can be pruned in parallel processes."""
     with np.errstate(invalid="ignore", divide="ignore"):
         brk = np.where(alpha > 0, (beta - W) / alpha, 0.0)  # where the line meets the speed cap
     kept: list[int] = []
     eps = 1e-12
-    for k in range(len(order)):
+    for k in range(len(T)):
         if kept:
             d = np.array(kept)
             ok = (
@@ -505,11 +524,10 @@ def _undominated(cs: list[Candidate]) -> tuple[list[Candidate], int]:
                 )
                 xi_k = np.minimum(W[k], beta[k] - alpha[k] * pts)
                 xi_d = np.minimum(W[d][:, None], beta[d][:, None] - alpha[d][:, None] * pts)
-                scale = max(W[k], 1e-300)
-                if np.any(np.all(xi_d >= xi_k - eps * scale, axis=1)):
+                if np.any(np.all(xi_d >= xi_k - eps * max(W[k], 1e-300), axis=1)):
                     continue
         kept.append(k)
-    return [order[k] for k in kept] + other, len(order) - len(kept)
+    return kept
 
 
 def _update_mass_range(p: Problem) -> None:
@@ -718,7 +736,7 @@ def search(
     p, rejected, counts = make_problem(
         task, catalog, objective=objective, filters=filters, targets=targets
     )
-    _prune(p, rejected)
+    _prune(p, rejected, workers=threads or 1)
     counts["after_pruning"] = [len(cs) for cs in p.cands]
     settings = {
         "objective": objective,

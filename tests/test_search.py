@@ -279,3 +279,36 @@ def test_six_axis_example_search(capsys):
     assert best["min_velocity_isotropic"] >= 0.5
     pan = best["drives"]["shoulder_pan_joint"]
     assert pan["max_torque_Nm"] >= 20.0  # the reserve the task file asks for
+
+
+def test_dominance_pruning_against_a_sampled_check():
+    """A candidate is dropped exactly when a no heavier candidate's speed limit is at least its
+    own at every torque up to its max torque (here checked on 200 torques)."""
+    from motorsel.search import undominated_indices
+
+    rng = np.random.default_rng(5)
+    T, W = rng.uniform(0.1, 2, 400), rng.uniform(0.5, 5, 400)
+    alpha, beta = rng.uniform(0.1, 3, 400), W + rng.uniform(0, 3, 400)
+    mass = rng.uniform(0.01, 1, 400)
+    order = np.argsort(mass)
+    arrays = [a[order] for a in (T, W, alpha, beta, mass, mass)]
+    kept = undominated_indices(*arrays)
+    # brute force: k is dropped iff an earlier, kept-or-not, no heavier candidate contains it
+    ts = np.linspace(0, 1, 200)
+    for k in range(400):
+        xi_k = np.where(
+            ts * arrays[0][k] <= arrays[0][k],
+            np.minimum(arrays[1][k], arrays[3][k] - arrays[2][k] * ts * arrays[0][k]),
+            0,
+        )
+        dominated = False
+        for d in range(k):
+            t = ts * arrays[0][k]
+            if (
+                arrays[4][d] <= arrays[4][k]
+                and arrays[0][d] >= arrays[0][k]
+                and np.all(np.minimum(arrays[1][d], arrays[3][d] - arrays[2][d] * t) >= xi_k - 1e-9)
+            ):
+                dominated = True
+                break
+        assert (k in kept) == (not dominated), k
