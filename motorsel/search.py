@@ -231,9 +231,10 @@ def _milp_shape(bd: Bounds) -> tuple[float, float, np.ndarray]:
 
 
 def build_candidates(
-    catalog: Catalog, f: JointFilter, objective: str, cache: dict
+    catalog: Catalog, f: JointFilter, objective: str, cache: dict, progress=None
 ) -> tuple[list[Candidate], Counter]:
-    """Every drive the catalogue offers under a joint's filter, with its envelope."""
+    """Every drive the catalogue offers under a joint's filter, with its envelope.
+    `progress(done, total)` is called now and then."""
     rejected: Counter = Counter()
     if f.candidates is not None:
         ids = list(f.candidates)
@@ -244,7 +245,9 @@ def build_candidates(
         if f.direct_drive:
             ids += sorted(catalog.motors)
     out = []
-    for did in ids:
+    for n_done, did in enumerate(ids):
+        if progress is not None and n_done % 4096 == 0:
+            progress(n_done, len(ids))
         key = (did, f.mode, f.voltage_V, f.current_limit_A)
         if key in cache:
             cand = cache[key]
@@ -703,11 +706,17 @@ def make_problem(
     objective: str,
     filters: dict[str, JointFilter],
     targets: Targets,
+    progress: bool = False,
 ) -> tuple[Problem, list[Counter], dict]:
     cache: dict = {}
     cands, rejected = [], []
     for j in task.robot.joints:
-        cs, rej = build_candidates(catalog, filters[j], objective, cache)
+        bar = (
+            (lambda done, total, j=j: _bar(f"candidates for {j}", done, total))
+            if progress
+            else None
+        )
+        cs, rej = build_candidates(catalog, filters[j], objective, cache, bar)
         cands.append(cs)
         rejected.append(rej)
     cfgs = [prepare(task, k) for k in range(len(task.configurations))]
@@ -734,8 +743,10 @@ def search(
     top = top or top_default
     targets = parse_targets(task)
     p, rejected, counts = make_problem(
-        task, catalog, objective=objective, filters=filters, targets=targets
+        task, catalog, objective=objective, filters=filters, targets=targets, progress=progress
     )
+    if progress:
+        print("\rpruning candidates ...".ljust(72), end="", file=sys.stderr, flush=True)
     _prune(p, rejected, workers=threads or 1)
     counts["after_pruning"] = [len(cs) for cs in p.cands]
     settings = {
@@ -761,12 +772,11 @@ def search(
             rounds += 1
             status, choice = milp.solve(active, cuts, time_limit_s)
             if progress:
-                print(
-                    f"\rsearch: round {rounds}, {len(active)} of {len(p.cfgs)} configurations "
-                    f"active, {len(ranking)} of {top} found",
-                    end="",
-                    file=sys.stderr,
+                line = (
+                    f"MILP round {rounds}: {len(active)} of {len(p.cfgs)} configurations "
+                    f"active, {len(ranking)} of {top} found"
                 )
+                print(f"\r{line:72s}", end="", file=sys.stderr, flush=True)
             if choice is None:
                 break
             a = assess(p, choice)
@@ -791,6 +801,18 @@ def search(
         "solver_status": status,
     }
     return SearchResult(optimal, feasible, ranking, rej, diag, settings, stats)
+
+
+def _bar(what: str, done: int, total: int, width: int = 30) -> None:
+    """A progress bar on stderr (only called when stderr is a terminal)."""
+    frac = done / total if total else 1.0
+    fill = int(round(width * frac))
+    print(
+        f"\r{what:32s} [{'#' * fill}{'.' * (width - fill)}] {100 * frac:3.0f} %",
+        end="",
+        file=sys.stderr,
+        flush=True,
+    )
 
 
 def _targets_dict(t: Targets, margin: float) -> dict:
