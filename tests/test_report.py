@@ -217,3 +217,20 @@ top = 1
     assert "No drive set meets the targets." in text and "Why nothing fits" in text
     wb = openpyxl.load_workbook(tmp_path / "o" / "report.xlsx")
     assert wb["Ranking"].max_row == 1
+
+
+def test_search_json_stdout_is_one_object_in_a_real_process(tmp_path):
+    """HiGHS writes its banner to file descriptor 1; in-process capture would not see it."""
+    import subprocess
+    import sys
+
+    (tmp_path / "task.toml").write_text(TASK)
+    r = subprocess.run(
+        [sys.executable, "-m", "motorsel.cli", "search", str(tmp_path / "task.toml"), "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    data = json.loads(r.stdout)
+    assert data["optimal"] is True and data["ranking"][0]["rank"] == 1
+    assert "HiGHS" not in r.stdout
