@@ -270,6 +270,13 @@ class ConstantPowerEnvelope:
         return float(t) if np.ndim(t) == 0 else t
 
     @property
+    def notes(self) -> tuple[str, ...]:
+        return (
+            f"constant power {self.power_W:g} W (M-3): speed = min(max speed, P / torque); "
+            "the region is not convex",
+        )
+
+    @property
     def vertices(self) -> np.ndarray:
         t_corner = min(self.power_W / self.max_speed_rad_s, self.max_torque_Nm)
         ts = np.linspace(t_corner, self.max_torque_Nm, 33)

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .catalog import Catalog
-from .envelope import MODES, Envelope, drive_from_id
+from .envelope import MODES, ConstantPowerEnvelope, Envelope, drive_from_id
 from .errors import MotorselError, TaskError
 from .robot import COMPONENTS, Robot, example_robot_path
 
@@ -53,7 +53,18 @@ _TASK_KEYS = {
     "force_weight",
     "torque_margin",
 }
-_DRIVE_KEYS = {"drive", "mode", "voltage_V", "current_limit_A", "envelope", "mass_kg"}
+_DRIVE_KEYS = {
+    "drive",
+    "mode",
+    "voltage_V",
+    "current_limit_A",
+    "envelope",
+    "mass_kg",
+    "power_W",
+    "max_speed_rad_s",
+    "max_torque_Nm",
+}
+_POWER_KEYS = ("power_W", "max_speed_rad_s", "max_torque_Nm")
 _TOP_KEYS = {"robot", "task", "drives", "targets", "search", "report"}
 
 
@@ -62,7 +73,7 @@ class JointDrive:
     """The drive at one joint: its id (or None for an explicit envelope), envelope and mass."""
 
     joint: str
-    envelope: Envelope
+    envelope: Envelope | ConstantPowerEnvelope
     mass_kg: float
     drive_id: str | None = None
     mode: str = "given"
@@ -361,8 +372,27 @@ def load_joint_drive(joint: str, spec: dict, catalog: Catalog | None) -> JointDr
     if not isinstance(spec, dict):
         raise TaskError(f"{where}: expected a table")
     _check_keys(spec, _DRIVE_KEYS, where)
-    if ("drive" in spec) == ("envelope" in spec):
-        raise TaskError(f"{where}: give exactly one of drive (a catalogue id) or envelope")
+    kinds = [k for k in ("drive", "envelope", "power_W") if k in spec]
+    if len(kinds) != 1:
+        raise TaskError(
+            f"{where}: give exactly one of drive (a catalogue id), envelope "
+            "(vertices) or power_W (with max_speed_rad_s and max_torque_Nm)"
+        )
+    if "power_W" in spec:  # (M-3): known only by its power and speed
+        missing = [k for k in (*_POWER_KEYS, "mass_kg") if k not in spec]
+        if missing:
+            raise TaskError(
+                f"{where}.{missing[0]}: missing (a power-rated drive needs "
+                f"{', '.join((*_POWER_KEYS, 'mass_kg'))})"
+            )
+        vals = {k: _number(spec[k], f"{where}.{k}", minimum=0.0) for k in _POWER_KEYS}
+        try:
+            env = ConstantPowerEnvelope(**vals, label=joint)
+        except MotorselError as e:
+            raise TaskError(f"{where}: {e}") from None
+        return JointDrive(
+            joint, env, _number(spec["mass_kg"], f"{where}.mass_kg", minimum=0.0), mode="power"
+        )
     if "envelope" in spec:
         if "mass_kg" not in spec:
             raise TaskError(f"{where}.mass_kg: missing, expected the drive's mass in kg")

@@ -360,3 +360,41 @@ def test_tip_path_solved_by_ik():
         assert cfg_tip == pytest.approx(target, abs=1e-7)
     assert np.all(task.configurations[:-1, 0] > 0)  # elbow up: first link above the x axis
     assert prepare(task, 3).J.shape == (2, 2)
+
+
+def test_power_rated_drive_m3(tmp_path):
+    """(M-3): a drive known by power and max speed: qdot_U = min(max speed, P / tau_r)."""
+    p = _write(
+        tmp_path,
+        """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[task]
+payload_kg = 0.2
+configurations = [[0.3, 0.5], [1.0, -1.2]]
+[drives.j1]
+power_W = 1.0
+max_speed_rad_s = 5.0
+max_torque_Nm = 1.0
+mass_kg = 0.05
+[drives.j2]
+power_W = 0.5
+max_speed_rad_s = 5.0
+max_torque_Nm = 1.0
+mass_kg = 0.05
+""",
+    )
+    for c in evaluate(load_task(p))["configurations"]:
+        t = c["torque_required_Nm"]
+        assert c["speed_usable_rad_s"] == pytest.approx(
+            [min(5.0, 1.0 / t[0]), min(5.0, 0.5 / t[1])]
+        )
+    bad = _write(
+        tmp_path,
+        "[robot.planar]\nlengths_m = [0.1]\nmasses_kg = [0.1]\n[task]\n"
+        "configurations = [[0.0]]\n[drives.j1]\npower_W = 1.0\nmass_kg = 0.1\n",
+        "b.toml",
+    )
+    with pytest.raises(Exception, match="drives.j1.max_speed_rad_s: missing"):
+        load_task(bad)
