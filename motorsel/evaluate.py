@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .envelope import Envelope
 from .measures import ForcePolytope, VelocityPolytope, yoshikawa
 from .robot import Kinematics
 from .task import Task
@@ -63,6 +64,117 @@ def prepare(task: Task, i: int) -> Configuration:
     return Configuration(
         kin, J, base, per_kg, refs, ell, vp, rvs, -(J.T @ np.linalg.inv(task.M_f[i]))
     )
+
+
+RVS_POLYGON = 64  # sides of the polygon circumscribing a flat RVS ellipsoid
+
+
+def rvs_points(task: Task, i: int) -> np.ndarray | None:
+    """Points whose convex hull contains the RVS at configuration i: its vertices, plus (Minkowski)
+    a polygon circumscribing its ellipsoid when that is at most 2-D; None for a fuller ellipsoid.
+    Required speeds from these points are on the safe side and converge as RVS_POLYGON grows."""
+    D = len(task.space)
+    pts = task.rvs_vertices[i] if task.rvs_vertices is not None else np.zeros((1, D))
+    if task.rvs_generators is not None:
+        U, sv, _ = np.linalg.svd(task.rvs_generators[i], full_matrices=False)
+        r = int(np.sum(sv > 1e-12 * max(1.0, sv.max())))
+        if r > 2:
+            return None
+        if r == 1:
+            ring = np.array([[1.0], [-1.0]]) * sv[0] * U[:, 0][None, :]
+        else:
+            a = 2 * np.pi * np.arange(RVS_POLYGON) / RVS_POLYGON
+            R = 1.0 / np.cos(np.pi / RVS_POLYGON)
+            ring = R * (np.c_[np.cos(a), np.sin(a)] * sv[:2]) @ U[:, :2].T
+        pts = (pts[:, None, :] + ring[None, :, :]).reshape(-1, D)
+    return pts
+
+
+def null_space_force(
+    cfg: Configuration, envelopes: list[Envelope], b: np.ndarray, margin: float, points: np.ndarray
+) -> dict:
+    """The force polytope of a redundant arm as the paper builds it (M-27, M-33, M-34): for every
+    RVS point r_v some joint velocity J^+ r_v + E k_v with |.| <= qdot_r, usable torques within
+    each drive's envelope at qdot_r, and |b + a . f^| <= tau_U; projected onto f^ exactly (LPs)."""
+    from .errors import MotorselError
+    from .projection import project
+
+    J = cfg.J
+    D, n = J.shape
+    Jp = np.linalg.pinv(J)
+    _, sv, Vt = np.linalg.svd(J)
+    rank = int(np.sum(sv > 1e-10 * max(1.0, sv.max())))
+    E = Vt[rank:].T  # null-space basis (n x r)
+    r = E.shape[1]
+    V = len(points)
+    nv = D + 2 * n + V * r  # f, tau_U, qdot_r, k_v
+    rows, rhs = [], []
+
+    def row():
+        return np.zeros(nv)
+
+    tau0, w0, k0 = D, D + n, D + 2 * n
+    for v, rv in enumerate(points):
+        qv = Jp @ rv
+        for s in (1.0, -1.0):  # s (J^+ r_v + E k_v) <= qdot_r
+            for i in range(n):
+                x = row()
+                x[k0 + v * r : k0 + (v + 1) * r] = s * E[i]
+                x[w0 + i] = -1.0
+                rows.append(x)
+                rhs.append(-s * qv[i])
+    for i, env in enumerate(envelopes):
+        for (at, aw), bb, name in zip(env.A, env.b, env.bound_names, strict=True):
+            if name.endswith(">= 0"):
+                continue
+            x = row()  # (tau_U / (1 - margin), qdot_r) in the envelope
+            x[tau0 + i] = at / (1 - margin)
+            x[w0 + i] = aw
+            rows.append(x)
+            rhs.append(bb)
+        for col in (tau0 + i, w0 + i):
+            x = row()
+            x[col] = -1.0
+            rows.append(x)
+            rhs.append(0.0)
+        for s in (1.0, -1.0):  # s (b_i + a_i . f) <= tau_U,i
+            x = row()
+            x[:D] = s * cfg.force_A[i]
+            x[tau0 + i] = -1.0
+            rows.append(x)
+            rhs.append(-s * b[i])
+    method = f"null space (M-27), RVS as {V} points"
+    try:
+        P = project(np.array(rows), np.array(rhs), D)
+    except MotorselError as e:
+        if "unbounded" in str(e):
+            return {
+                "volume": None,
+                "isotropic": None,
+                "peak": None,
+                "dimension": D,
+                "unbounded": True,
+                "method": method,
+            }
+        return {
+            "volume": 0.0,
+            "isotropic": 0.0,
+            "peak": 0.0,
+            "dimension": -1,
+            "empty": True,
+            "method": method,
+        }
+    out = {
+        "volume": P.volume(),
+        "isotropic": P.inradius_at_origin(),
+        "peak": P.peak(),
+        "dimension": P.dimension,
+        "method": method,
+        "lps": P.lps,
+    }
+    if P.dimension < D:
+        out["volume_in_hull"] = None
+    return out
 
 
 def holding_torque(cfg: Configuration, drive_mass_kg: np.ndarray) -> np.ndarray:
@@ -131,10 +243,29 @@ def evaluate(task: Task) -> dict:
             fast_enough = np.isfinite(tau_u)
             tau_u = np.where(fast_enough, tau_u, 0.0) * (1 - margin)
             entry["torque_usable_Nm"] = tau_u.tolist()
-            if fast_enough.all():
+            points = rvs_points(task, i)
+            exact = (
+                entry["null_space_dimension"] > 0
+                and points is not None
+                and all(isinstance(d.envelope, Envelope) for d in drives)
+            )
+            if exact:  # redundant arm: the null space lowers the required joint speeds (M-27)
+                fm = null_space_force(
+                    cfg,
+                    [d.envelope for d in drives],
+                    holding_torque(cfg, masses)[0],
+                    margin,
+                    points,
+                )
+            elif fast_enough.all():
                 fp = ForcePolytope(cfg.force_A, holding_torque(cfg, masses)[0], tau_u)
                 fm = fp.measures()
                 fm.pop("vertices", None)
+                fm["method"] = (
+                    "closed form"
+                    if entry["null_space_dimension"] == 0
+                    else "pseudo-inverse joint speeds (k_q = 0)"
+                )
             else:
                 slow = [j for j, ok in zip(joints, fast_enough, strict=True) if not ok]
                 fm = {

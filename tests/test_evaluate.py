@@ -398,3 +398,31 @@ mass_kg = 0.05
     )
     with pytest.raises(Exception, match="drives.j1.max_speed_rad_s: missing"):
         load_task(bad)
+
+
+def test_null_space_force_polytope_contains_the_pseudo_inverse_one():
+    """Redundant arm (M-27): letting the null space pick the joint velocities can only enlarge
+    the force polytope against k_q = 0 with the same RVS points; checked at three positions."""
+    from motorsel.evaluate import holding_torque, null_space_force, rvs_points
+    from motorsel.measures import ForcePolytope
+
+    task = load_task(EXAMPLES / "arm4" / "task-q2-0.toml")
+    envs = [task.drives[j].envelope for j in task.robot.joints]
+    masses = np.array([task.drives[j].mass_kg for j in task.robot.joints])
+    grew = 0
+    for i in (0, 5, 10):
+        cfg = prepare(task, i)
+        pts = rvs_points(task, i)
+        b = holding_torque(cfg, masses)[0]
+        exact = null_space_force(cfg, envs, b, 0.0, pts)
+        qr = np.abs(pts @ np.linalg.pinv(cfg.J).T).max(axis=0)
+        pinv = ForcePolytope(
+            cfg.force_A, b, np.array([e.torque_at(w) for e, w in zip(envs, qr, strict=True)])
+        ).measures()
+        assert exact["volume"] >= pinv["volume"] * (1 - 1e-9)
+        assert exact["isotropic"] >= pinv["isotropic"] * (1 - 1e-9)
+        assert exact["peak"] >= pinv["peak"] * (1 - 1e-9)
+        grew += exact["volume"] > pinv["volume"] * 1.01
+    assert grew >= 1  # the null space matters in this task
+    res = evaluate(task)["configurations"][0]["force"]
+    assert res["method"].startswith("null space (M-27)")

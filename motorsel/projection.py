@@ -1,0 +1,132 @@
+"""Exact projection of a polytope {x : A x <= b} onto its first d coordinates, by LPs.
+
+The projection of a polytope is a polytope, but it has no closed form in general (MATH.md section
+5; the manipulator paper's M-29, M-30 for redundant arms, the grasp paper's object velocity set).
+The iterative-hull method finds it exactly: start from the support points in the axis directions,
+then for every facet of the current hull ask one LP how far the projection reaches along the
+facet's normal; a facet the LP cannot push out is a facet of the projection. When no facet moves,
+the hull is the projection (up to the LP tolerance).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import MotorselError
+from .lp import solve
+
+TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Projection:
+    """The projected polytope: its vertices, and its facets n . x <= c (unit n) when full."""
+
+    vertices: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+    dimension: int
+    lps: int
+
+    def volume(self) -> float:
+        if self.dimension < self.vertices.shape[1]:
+            return 0.0
+        if self.vertices.shape[1] == 1:
+            return float(self.vertices.max() - self.vertices.min())
+        from scipy.spatial import ConvexHull
+
+        return float(ConvexHull(self.vertices).volume)
+
+    def inradius_at_origin(self) -> float:
+        """Radius of the largest ball centred at the origin inside (0 if the origin is not)."""
+        if self.dimension < self.vertices.shape[1] or len(self.offsets) == 0:
+            return 0.0
+        return float(max(0.0, self.offsets.min()))
+
+    def peak(self) -> float:
+        return float(np.linalg.norm(self.vertices, axis=1).max()) if len(self.vertices) else 0.0
+
+
+def project(A: np.ndarray, b: np.ndarray, d: int, *, max_rounds: int = 200) -> Projection:
+    """Project {x : A x <= b} (bounded in its first d coordinates) onto those coordinates."""
+    A = np.asarray(A, float)
+    b = np.asarray(b, float)
+    n = A.shape[1]
+    lps = 0
+    scale = max(1.0, float(np.abs(b).max()))
+
+    def support(u: np.ndarray) -> np.ndarray:
+        nonlocal lps
+        lps += 1
+        c = np.zeros(n)
+        c[:d] = -u
+        res = solve(c, A_ub=A, b_ub=b)
+        if res.status == "unbounded":
+            raise MotorselError(f"the projected set is unbounded along {np.round(u, 6).tolist()}")
+        if not res.ok:
+            raise MotorselError(f"the set to project is empty ({res.status})")
+        return res.x[:d]
+
+    dirs = [s * e for e in np.eye(d) for s in (1.0, -1.0)]
+    pts_arr = np.unique(np.round(np.array([support(u) for u in dirs]), 12), axis=0)
+    dim = _affine_dim(pts_arr)
+    while dim < d:  # look straight out of the points' affine hull: new points, or truly flat
+        _, _, Vt = np.linalg.svd(pts_arr - pts_arr.mean(axis=0))
+        out = [s * v for v in Vt[dim:] for s in (1.0, -1.0)]
+        new = np.array([support(u) for u in out])
+        grown = np.unique(np.round(np.vstack([pts_arr, new]), 12), axis=0)
+        if _affine_dim(grown) == dim:
+            break
+        pts_arr, dim = grown, _affine_dim(grown)
+    if dim < d or d == 1:
+        if d == 1:
+            return Projection(
+                np.array([[pts_arr.min()], [pts_arr.max()]]),
+                np.array([[1.0], [-1.0]]),
+                np.array([pts_arr.max(), -pts_arr.min()]),
+                dim,
+                lps,
+            )
+        return Projection(pts_arr, np.zeros((0, d)), np.zeros(0), dim, lps)
+
+    from scipy.spatial import ConvexHull
+
+    done: list[np.ndarray] = []
+    for _ in range(max_rounds):
+        hull = ConvexHull(pts_arr)
+        added = False
+        for eq in hull.equations:
+            normal, off = eq[:d], -eq[d]
+            if any(abs(normal @ m - 1.0) < 1e-12 for m in done):
+                continue
+            p = support(normal)
+            if normal @ p > off + TOL * scale:
+                pts_arr = np.vstack([pts_arr, p])
+                added = True
+            else:
+                done.append(normal)
+        if not added:
+            break
+    else:
+        raise MotorselError(f"projection did not converge in {max_rounds} rounds")
+    hull = ConvexHull(pts_arr)
+    eqs = _merge_facets(hull.equations)
+    return Projection(pts_arr[hull.vertices], eqs[:, :d], -eqs[:, d], d, lps)
+
+
+def _affine_dim(pts: np.ndarray) -> int:
+    if len(pts) < 2:
+        return 0
+    s = np.linalg.svd(pts - pts.mean(axis=0), compute_uv=False)
+    return int(np.sum(s > 1e-9 * max(1.0, s.max())))
+
+
+def _merge_facets(eqs: np.ndarray) -> np.ndarray:
+    """qhull splits facets into simplices: keep one row per distinct hyperplane."""
+    out: list[np.ndarray] = []
+    for e in eqs:
+        if not any(np.allclose(e, f, atol=1e-10) for f in out):
+            out.append(e)
+    return np.array(out)
