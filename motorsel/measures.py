@@ -42,6 +42,8 @@ def _subsets(n: int, k: int) -> np.ndarray:
 @functools.lru_cache(maxsize=32)
 def _signs(n: int) -> np.ndarray:
     """Sign vectors with s_0 = +1 (s and -s give the same |vertex|): 2^(n-1) x n."""
+    if n == 1:
+        return np.ones((1, 1))
     rest = np.array(list(itertools.product((1.0, -1.0), repeat=n - 1))).reshape(-1, n - 1)
     return np.hstack([np.ones((len(rest), 1)), rest])
 

@@ -215,8 +215,11 @@ class Robot:
         qf = self.full_q(q)
         pin.computeJointJacobians(m, d, qf)
         pin.updateFramePlacements(m, d)
-        gm = pin.computeGeneralizedGravity(m, d, qf)[self._iv]
-        Jtip = pin.getFrameJacobian(m, d, self._fid, pin.LOCAL_WORLD_ALIGNED)
+        gm = np.atleast_1d(pin.computeGeneralizedGravity(m, d, qf))[self._iv]
+        # (a one-DoF model comes back from Pinocchio as a 6-vector: keep it 6 x nv)
+        Jtip = np.asarray(pin.getFrameJacobian(m, d, self._fid, pin.LOCAL_WORLD_ALIGNED)).reshape(
+            6, m.nv
+        )
         oMf = d.oMf[self._fid]
         off = self.payload_offset if payload_offset is None else np.asarray(payload_offset, float)
         p_pay = oMf.translation + oMf.rotation @ off
@@ -229,7 +232,9 @@ class Robot:
             parent = m.parents[jid]
             if parent == 0:
                 continue  # mounted on the base: loads no joint
-            Jp = pin.getJointJacobian(m, d, parent, pin.LOCAL_WORLD_ALIGNED)
+            Jp = np.asarray(pin.getJointJacobian(m, d, parent, pin.LOCAL_WORLD_ALIGNED)).reshape(
+                6, m.nv
+            )
             Jx = Jp[:3] - _skew(joint_pos[k] - d.oMi[parent].translation) @ Jp[3:]
             per_kg[:, k] = -(Jx.T @ g)[self._iv]
         return Kinematics(

@@ -426,3 +426,26 @@ def test_null_space_force_polytope_contains_the_pseudo_inverse_one():
     assert grew >= 1  # the null space matters in this task
     res = evaluate(task)["configurations"][0]["force"]
     assert res["method"].startswith("null space (M-27)")
+
+
+def test_one_joint_robot(tmp_path):
+    """Pinocchio hands back a one-DoF Jacobian as a vector; the chain must still work."""
+    p = _write(
+        tmp_path,
+        f"""
+[robot.planar]
+lengths_m = [0.2]
+masses_kg = [0.1]
+[task]
+space = ["y"]
+payload_kg = 0.1
+configurations = [[0.0], [0.5]]
+[drives.j1]
+envelope = {ENVELOPE}
+mass_kg = 0.05
+""",
+    )
+    c = evaluate(load_task(p))["configurations"][0]
+    tau = 9.81 * (0.1 * 0.1 + 0.1 * 0.2)
+    assert c["torque_required_Nm"] == pytest.approx([tau])
+    assert c["velocity"]["peak"] == pytest.approx(0.2 * (3 - 2 * tau))  # first edge: tau < 0.5

@@ -312,3 +312,19 @@ def test_dominance_pruning_against_a_sampled_check():
                 dominated = True
                 break
         assert (k in kept) == (not dominated), k
+
+
+def test_library_raises_infeasible_on_request(tmp_path):
+    from motorsel.errors import InfeasibleError
+    from motorsel.search import require_feasible
+
+    p = tmp_path / "t.toml"
+    p.write_text(
+        "[robot.planar]\nlengths_m = [0.5]\nmasses_kg = [50.0]\n[task]\n"
+        "configurations = [[0.0]]\n[targets]\nvelocity_isotropic = 0.1\n[search]\n"
+        "top = 1\n"
+    )
+    cat = load_catalog()
+    r = search(load_task(p, cat), cat)
+    with pytest.raises(InfeasibleError, match="joint j1: needs at least"):
+        require_feasible(r)
