@@ -269,9 +269,10 @@ def cmd_evaluate(args) -> int:
             f"max {d['max_torque_Nm']:.4g} N*m / {d['max_speed_rad_s']:.4g} rad/s"
         )
     force = task.has_rvs
+    unit = _speed_unit(task.space)
     head = (
-        f"  {'#':>3s} {'tip position [m]':>26s} {'ok':>3s} {'vol':>10s} {'iso [m/s]':>10s} "
-        f"{'peak [m/s]':>10s} {'Yoshikawa':>10s}"
+        f"  {'#':>3s} {'tip position [m]':>26s} {'ok':>3s} {'vol':>10s} {'iso [' + unit + ']':>10s} "
+        f"{'peak [' + unit + ']':>10s} {'Yoshikawa':>10s}"
     )
     if force:
         head += f" {'F vol':>10s} {'F iso [N]':>10s} {'F peak [N]':>10s}"
@@ -392,6 +393,15 @@ def _print_ranking(task, r) -> None:
         )
     if r.ranking:
         print("  optimal: " + ("proven (MILP gap 0)" if r.optimal else "not proven"))
+
+
+def _speed_unit(space: list[str]) -> str:
+    """The unit of tip speeds in a task space (unweighted)."""
+    if all(c in ("x", "y", "z") for c in space):
+        return "m/s"
+    if all(c.startswith("r") for c in space):
+        return "rad/s"
+    return "mixed"
 
 
 def _num(x) -> str:
