@@ -271,8 +271,8 @@ def cmd_evaluate(args) -> int:
     force = task.has_rvs
     unit = _speed_unit(task.space)
     head = (
-        f"  {'#':>3s} {'tip position [m]':>26s} {'ok':>3s} {'vol':>10s} {'iso [' + unit + ']':>10s} "
-        f"{'peak [' + unit + ']':>10s} {'Yoshikawa':>10s}"
+        f"  {'#':>3s} {'tip position [m]':>26s} {'ok':>3s} {'vol':>10s} "
+        f"{'iso [' + unit + ']':>10s} {'peak [' + unit + ']':>10s} {'Yoshikawa':>10s}"
     )
     if force:
         head += f" {'F vol':>10s} {'F iso [N]':>10s} {'F peak [N]':>10s}"
