@@ -304,8 +304,7 @@ class Drive:
 
     @property
     def mass_kg(self) -> float:
-        parts = [p for p in (self.motor, self.gear, self.actuator) if p is not None]
-        return sum(p.mass_kg for p in parts)
+        return sum(p.mass_kg for p in self.parts)
 
     @property
     def parts(self):
