@@ -461,8 +461,9 @@ def catalog_files(paths: Iterable[str | Path]) -> list[Path]:
     return out
 
 
-def check_table(t: RawTable) -> tuple[list[str], list[tuple[int, dict[str, Value]]]]:
-    """Problems of one table and its rows parsed (only rows without problems are returned)."""
+def check_table(t: RawTable) -> tuple[list[str], list[tuple[int, Part | dict[str, Value]]]]:
+    """Problems of one table, and its valid rows: parts (motor, gear, actuator files) or parsed
+    values (compatibility files)."""
     problems: list[str] = []
     if t.kind is None:
         return [
@@ -508,6 +509,12 @@ def check_table(t: RawTable) -> tuple[list[str], list[tuple[int, dict[str, Value
                 bad = True
             values[name] = v
         if bad:
+            continue
+        if t.kind in _PART_CLASS:  # the part checks its row on construction: once
+            try:
+                parsed.append((i, _PART_CLASS[t.kind](t.kind, values, t.path, i)))
+            except CatalogError as e:
+                problems += e.problems
             continue
         row_problems = check_row(t.kind, values)
         problems += [f"{t.path}:{i}:{c}: {m}" for c, m in row_problems]
@@ -618,17 +625,17 @@ def validate(paths: Iterable[str | Path] | None = None) -> tuple[list[str], Cata
         cat.files.append(shown)
         p, rows = check_table(table)
         problems += p
-        for i, values in rows:
+        for i, row in rows:
             if table.kind == "compatibility":
-                compat_rows.append((shown, i, values))
+                compat_rows.append((shown, i, row))
                 continue
-            pid = str(values["id"])
+            part = row
+            pid = part.id
             where = f"{shown}:{i}"
             if pid in first_seen:
                 problems.append(f"{where}:id: duplicate id {pid!r}, first at {first_seen[pid]}")
                 continue
             first_seen[pid] = where
-            part = _PART_CLASS[table.kind](table.kind, values, shown, i)
             {"motor": cat.motors, "gear": cat.gears, "actuator": cat.actuators}[table.kind][pid] = (
                 part
             )
