@@ -196,11 +196,12 @@ def evaluate(task: Task) -> dict:
     drives = [task.drives[j] for j in joints]
     masses = np.array([d.mass_kg for d in drives])
     margin = task.torque_margin
+    tau_max = np.array([d.envelope.max_torque for d in drives]) * (1 - margin)
     out_cfgs = []
     for i, q in enumerate(task.configurations):
         cfg = prepare(task, i)
         tau_r = required_torque(cfg, masses)[0]
-        tau_max = np.array([d.envelope.max_torque for d in drives]) * (1 - margin)
+        b = holding_torque(cfg, masses)[0]
         holds = tau_r <= tau_max * (1 + 1e-12)
         qdot = np.array(
             [
@@ -212,7 +213,7 @@ def evaluate(task: Task) -> dict:
             "q": q.tolist(),
             "tip_position_m": cfg.kin.tip_position.tolist(),
             "torque_required_Nm": tau_r.tolist(),
-            "torque_holding_Nm": holding_torque(cfg, masses)[0].tolist(),
+            "torque_holding_Nm": b.tolist(),
             "torque_available_Nm": tau_max.tolist(),
             "speed_usable_rad_s": qdot.tolist(),
             "feasible": bool(holds.all()),
@@ -253,12 +254,12 @@ def evaluate(task: Task) -> dict:
                 fm = null_space_force(
                     cfg,
                     [d.envelope for d in drives],
-                    holding_torque(cfg, masses)[0],
+                    b,
                     margin,
                     points,
                 )
             elif fast_enough.all():
-                fp = ForcePolytope(cfg.force_A, holding_torque(cfg, masses)[0], tau_u)
+                fp = ForcePolytope(cfg.force_A, b, tau_u)
                 fm = fp.measures()
                 fm.pop("vertices", None)
                 fm["method"] = (

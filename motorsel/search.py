@@ -357,13 +357,13 @@ def assess(p: Problem, choice: list[int]) -> dict:
     """Exact evaluation of one assignment (candidate index per joint) at every configuration."""
     cands = [p.cands[i][c] for i, c in enumerate(choice)]
     masses = np.array([c.mass_kg for c in cands])
+    T = np.array([c.T for c in cands]) * (1 - p.margin)
     tg = p.targets
     v_iso, f_iso = [], []
     violations: list[tuple[int, str, float]] = []  # (config, what, by how much)
     for k, cfg in enumerate(p.cfgs):
         b = holding_torque(cfg, masses)[0]
         tau_r = required_torque(cfg, masses)[0]
-        T = np.array([c.T for c in cands]) * (1 - p.margin)
         if np.any(tau_r > T * (1 + TOL) + 1e-12):
             i = int(np.argmax(tau_r - T))
             violations.append((k, f"torque at {p.task.robot.joints[i]}", float(tau_r[i] - T[i])))
@@ -834,8 +834,8 @@ def _initial_active(p: Problem) -> list[int]:
         picks.add(int(np.argmin(a["velocity_isotropic"])))
     if a["force_isotropic"]:
         picks.add(int(np.argmin(a["force_isotropic"])))
-    for i in range(p.n):
-        picks.add(int(np.argmax([_torque_bounds(p, cfg)[1][i] for cfg in p.cfgs])))
+    hi = np.array([_torque_bounds(p, cfg)[1] for cfg in p.cfgs])  # (configurations, joints)
+    picks.update(int(k) for k in np.argmax(hi, axis=0))
     return sorted(picks)
 
 
@@ -926,10 +926,10 @@ def _diagnose(p: Problem) -> list[str]:
 def _torque_misses(p: Problem) -> list[str]:
     out = []
     joints = p.task.robot.joints
+    lo = np.array([_torque_bounds(p, cfg)[0] for cfg in p.cfgs])  # (configurations, joints)
     for i in range(p.n):
-        need = max(_torque_bounds(p, cfg)[0][i] for cfg in p.cfgs)
-        k = int(np.argmax([_torque_bounds(p, cfg)[0][i] for cfg in p.cfgs]))
-        out.append(f"joint {joints[i]}: needs at least {need:.4g} N*m at configuration {k}")
+        k = int(np.argmax(lo[:, i]))
+        out.append(f"joint {joints[i]}: needs at least {lo[k, i]:.4g} N*m at configuration {k}")
     return out
 
 
