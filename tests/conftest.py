@@ -123,3 +123,18 @@ def small_catalog(tmp_path: Path) -> Path:
 
 def all_columns(kind: str) -> list[str]:
     return [c.name for c in SCHEMA[kind]]
+
+
+# a 2-link arm no catalogue drive can hold: 50 kg at 1 m
+INFEASIBLE_TASK = """
+[robot.planar]
+lengths_m = [0.5, 0.5]
+masses_kg = [5.0, 5.0]
+[task]
+payload_kg = 50.0
+configurations = [[0.0, 0.0]]
+[targets]
+velocity_isotropic = 0.1
+[search]
+top = 1
+"""

@@ -12,7 +12,7 @@ from pathlib import Path
 import matplotlib.image
 import openpyxl
 import pytest
-from conftest import REPO
+from conftest import INFEASIBLE_TASK, REPO
 
 from motorsel.cli import main
 from motorsel.report import excel
@@ -198,18 +198,7 @@ def test_evaluate_report_and_bad_result_file(tmp_path, capsys):
 
 
 def test_report_of_an_infeasible_search(tmp_path, capsys):
-    (tmp_path / "t.toml").write_text("""
-[robot.planar]
-lengths_m = [0.5, 0.5]
-masses_kg = [5.0, 5.0]
-[task]
-payload_kg = 50.0
-configurations = [[0.0, 0.0]]
-[targets]
-velocity_isotropic = 0.1
-[search]
-top = 1
-""")
+    (tmp_path / "t.toml").write_text(INFEASIBLE_TASK)
     assert (
         main(["search", str(tmp_path / "t.toml"), "--report", str(tmp_path / "o"), "--quiet"]) == 2
     )

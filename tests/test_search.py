@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import REPO, write_csv
+from conftest import INFEASIBLE_TASK, REPO, write_csv
 
 from motorsel import load_catalog
 from motorsel.cli import main
@@ -210,18 +210,7 @@ candidates = ["t-weak2", "t-strong2"]
 
 def test_infeasible_task_says_why(tmp_path, capsys):
     task = tmp_path / "task.toml"
-    task.write_text("""
-[robot.planar]
-lengths_m = [0.5, 0.5]
-masses_kg = [5.0, 5.0]
-[task]
-payload_kg = 50.0
-configurations = [[0.0, 0.0]]
-[targets]
-velocity_isotropic = 0.1
-[search]
-top = 1
-""")
+    task.write_text(INFEASIBLE_TASK)
     assert main(["search", str(task), "--json"]) == 2
     out, err = capsys.readouterr()
     data = json.loads(out)
