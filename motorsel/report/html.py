@@ -9,8 +9,6 @@ import numpy as np
 
 from . import plots
 
-SECTIONS = ("task", "ranking", "drives", "measures", "polytopes", "rejections", "run")
-
 
 def _img(fig) -> str:
     return "data:image/png;base64," + base64.b64encode(plots.figure_png(fig)).decode("ascii")
@@ -112,4 +110,4 @@ def render(record: dict) -> str:
     env.filters["fmt"] = _fmt
     env.filters["pos"] = lambda v: "[" + ", ".join(f"{x:.4f}" for x in v) + "]"
     tpl = env.get_template("report.html.j2")
-    return tpl.render(r=record, fig=figures(record), sections=SECTIONS)
+    return tpl.render(r=record, fig=figures(record))
