@@ -18,9 +18,9 @@ $(VENV)/.installed: pyproject.toml | $(BIN)/python
 demo: $(VENV)/.installed
 	$(BIN)/motorsel catalog validate
 	$(BIN)/motorsel envelope maxon-110064+maxon-110324 --mode line \
-		--plot $(OUT)/amax16-gp16a-envelope.png
-	$(BIN)/motorsel search examples/search-ur5/task.toml --top 3 --report $(OUT)/search-ur5
-	$(BIN)/motorsel search examples/search-planar2/task.toml --report $(OUT)/search-planar2
+		--plot $(OUT)/amax16-gp16a-envelope.png --force
+	$(BIN)/motorsel search examples/search-ur5/task.toml --top 3 --report $(OUT)/search-ur5 --force
+	$(BIN)/motorsel search examples/search-planar2/task.toml --report $(OUT)/search-planar2 --force
 	@echo "reports written: $(OUT)/search-planar2/report.html (2-link arm) and $(OUT)/search-ur5/report.html (6-axis arm)"
 
 test: $(VENV)/.installed

@@ -6,6 +6,7 @@ Bad input ends in one line per problem on stderr and exit code 2, never a traceb
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from collections.abc import Sequence
@@ -16,6 +17,7 @@ from .envelope import MODES, drive_from_id
 from .errors import CatalogError, MotorselError
 from .fileio import to_json
 from .importer import import_file
+from .report.plots import PLOT_FORMATS
 from .units import RPM
 
 
@@ -33,9 +35,22 @@ def _catalog_option(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _force_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="replace a previous report in DIR (only motorsel's own files are ever replaced)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="motorsel", description="Pick the lightest motors and gearheads for a robot.")
     p.add_argument("--version", action="version", version=f"motorsel {__version__}")
+    p.add_argument(
+        "--debug",
+        action="store_true",
+        help="show the Python traceback of an internal error (default: one line, exit 3)",
+    )
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     cat = sub.add_parser("catalog", help="validate, import and browse catalogues")
@@ -68,7 +83,10 @@ def build_parser() -> argparse.ArgumentParser:
     env.add_argument("--voltage", type=float, metavar="V", help="supply voltage (default: nominal)")
     env.add_argument("--current-limit", type=float, metavar="A", help="controller current limit")
     env.add_argument("--json", action="store_true", help="print one JSON object")
-    env.add_argument("--plot", metavar="F.png", help="draw the operating range")
+    env.add_argument(
+        "--plot", metavar="FILE", help=f"draw the operating range ({', '.join(PLOT_FORMATS)})"
+    )
+    env.add_argument("--force", action="store_true", help="overwrite the --plot file if it exists")
     env.set_defaults(func=cmd_envelope)
 
     ev = sub.add_parser("evaluate", help="evaluate a robot with given drives along a task")
@@ -76,11 +94,13 @@ def build_parser() -> argparse.ArgumentParser:
     _catalog_option(ev)
     ev.add_argument("--json", action="store_true", help="print one JSON object")
     ev.add_argument("--report", metavar="DIR", help="write report.html, report.xlsx, result.json")
+    _force_option(ev)
     ev.set_defaults(func=cmd_evaluate)
 
     rp = sub.add_parser("report", help="render a saved result.json again")
     rp.add_argument("result", metavar="RESULT.json")
     rp.add_argument("-o", "--output", required=True, metavar="DIR")
+    _force_option(rp)
     rp.set_defaults(func=cmd_report)
 
     se = sub.add_parser("search", help="the lightest drives meeting the task's targets")
@@ -88,7 +108,8 @@ def build_parser() -> argparse.ArgumentParser:
     _catalog_option(se)
     se.add_argument("--top", type=int, metavar="K", help="how many alternatives to rank")
     se.add_argument("--json", action="store_true", help="print one JSON object")
-    se.add_argument("--report", metavar="DIR", help="write the result (result.json) to DIR")
+    se.add_argument("--report", metavar="DIR", help="write report.html, report.xlsx, result.json")
+    _force_option(se)
     se.add_argument("--quiet", action="store_true", help="no progress on stderr")
     se.add_argument(
         "--workers", type=int, default=1, metavar="N", help="threads for HiGHS (default 1)"
@@ -117,9 +138,32 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MotorselError as e:
         print(f"motorsel: error: {e}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader of stdout went away (`| head`): nothing left to say
+        _silence_stdout()
+        return 0
     except OSError as e:
         print(f"motorsel: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
         return 2
+    except Exception as e:
+        if args.debug:
+            raise
+        what = " ".join(str(a) for a in (argv if argv is not None else sys.argv[1:]))
+        print(
+            f"motorsel: internal error: {type(e).__name__}: {e} (running 'motorsel {what}'); "
+            "this is a bug in motorsel, please report it with the input files "
+            "(motorsel --debug ... shows the traceback)",
+            file=sys.stderr,
+        )
+        return 3
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so that Python's flush at exit does not fail again."""
+    import os
+
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
 
 
 # ----------------------------------------------------------------------------- commands
@@ -198,6 +242,10 @@ def cmd_show(args) -> int:
 
 
 def cmd_envelope(args) -> int:
+    if args.plot:
+        from .report.plots import check_plot_path
+
+        check_plot_path(args.plot, force=args.force)
     cat = load_catalog(args.catalog)
     drive = drive_from_id(cat, args.drive)
     env = drive.envelope(args.mode, voltage_V=args.voltage, current_limit_A=args.current_limit)
@@ -207,6 +255,7 @@ def cmd_envelope(args) -> int:
         save_figure(
             envelope_figure(drive, voltage_V=args.voltage, current_limit_A=args.current_limit),
             args.plot,
+            force=args.force,
         )
     if args.json:
         out = {
@@ -244,6 +293,10 @@ def cmd_evaluate(args) -> int:
     from .evaluate import evaluate
     from .task import load_task
 
+    if args.report:
+        from .report.writer import check_report_dir
+
+        check_report_dir(args.report, force=args.force)
     cat = load_catalog(args.catalog) if args.catalog else None
     task = load_task(args.task, cat)
     result = evaluate(task)
@@ -251,7 +304,7 @@ def cmd_evaluate(args) -> int:
         from .report.writer import write_report
         from .results import evaluation_record
 
-        write_report(evaluation_record(task), args.report)
+        write_report(evaluation_record(task), args.report, force=args.force)
         print(
             f"report written: {args.report}/report.html (and report.xlsx, result.json)",
             file=sys.stderr,
@@ -299,8 +352,9 @@ def cmd_evaluate(args) -> int:
 def cmd_report(args) -> int:
     from pathlib import Path
 
-    from .report.writer import write_report
+    from .report.writer import check_report_dir, write_report
 
+    check_report_dir(args.output, force=args.force)
     p = Path(args.result)
     try:
         record = json.loads(p.read_text(encoding="utf-8"))
@@ -313,7 +367,7 @@ def cmd_report(args) -> int:
             f"{p}: not a motorsel result (expected the result.json that "
             "'motorsel search/evaluate --report' writes)"
         )
-    write_report(record, args.output)
+    write_report(record, args.output, force=args.force)
     print(
         f"report written: {args.output}/report.html (and report.xlsx, result.json)", file=sys.stderr
     )
@@ -324,6 +378,10 @@ def cmd_search(args) -> int:
     from .search import search
     from .task import load_task
 
+    if args.report:
+        from .report.writer import check_report_dir
+
+        check_report_dir(args.report, force=args.force)
     cat = load_catalog(args.catalog)
     task = load_task(args.task, cat)
     if args.top is not None and args.top < 1:
@@ -352,7 +410,7 @@ def cmd_search(args) -> int:
         from .report.writer import write_report
         from .results import search_record
 
-        write_report(search_record(task, cat, r, result), args.report)
+        write_report(search_record(task, cat, r, result), args.report, force=args.force)
     if args.json:
         print_json(result)
     else:

@@ -46,3 +46,8 @@ class TaskError(MotorselError):
 
 class InfeasibleError(MotorselError):
     """No drive set meets the task's targets; the message says which target fails where."""
+
+
+class OutputError(MotorselError):
+    """An output path that motorsel may not write: it exists (and --force was not given), holds
+    files motorsel did not write, or is a link, a directory or a special file."""

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from .catalog import SCHEMA, Column, Value, check_row, columns
 from .errors import CatalogError, MotorselError
-from .fileio import atomic_write_text
+from .fileio import atomic_write_text, check_output_file
 from .units import QUANTITY_UNITS, column_unit, factor, normalise_unit, split_header
 
 # Header names as vendors write them (normalised: lower case, words only) -> catalogue column,
@@ -644,11 +644,10 @@ def import_file(
     force: bool = False,
 ) -> ImportResult:
     """Convert and write a catalogue file atomically; refuses to overwrite unless `force`."""
-    out = Path(out)
-    if out.exists() and not force:
-        raise MotorselError(f"{out}: exists; pass --force to overwrite it")
+    out = check_output_file(out, force=force)
     result = convert(path, kind, sheet, map_file)
     if not result.rows:
         raise MotorselError(f"{path}: no rows to import (after filters and exclusions)")
+    check_output_file(out, force=force)  # again: it may have appeared while converting
     atomic_write_text(out, to_csv(result))
     return result

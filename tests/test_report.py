@@ -159,7 +159,7 @@ def test_rerender_is_identical_and_atomic(report, tmp_path, monkeypatch):
 
     monkeypatch.setattr(html, "render", boom)
     with pytest.raises(KeyboardInterrupt):
-        main(["report", str(report / "result.json"), "-o", str(out)])
+        main(["report", str(report / "result.json"), "-o", str(out), "--force"])
     assert (out / "report.html").read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["again"]
 

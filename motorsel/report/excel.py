@@ -182,6 +182,10 @@ def workbook_bytes(record: dict) -> bytes:
         ws.append(head)
         for r in rows:
             ws.append([_cell(v) for v in r])
+        for row in ws.iter_rows():
+            for cell in row:
+                if cell.data_type == "f":  # openpyxl takes any text starting with '=' as a formula
+                    cell.data_type = "s"  # everything we write is data: keep it text
         for cell in ws[1]:
             cell.font = Font(bold=True)
             cell.fill = PatternFill("solid", fgColor="EEF3F8")

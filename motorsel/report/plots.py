@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from ..envelope import Drive
-from ..errors import EnvelopeError
-from ..fileio import atomic_write_bytes
+from ..errors import EnvelopeError, OutputError
+from ..fileio import atomic_write_bytes, check_output_file
 from ..units import RPM
 
 
@@ -17,6 +17,9 @@ def _figure():
     import matplotlib
 
     matplotlib.use("Agg")
+    # every text in our plots is plain: names of robots, parts and tasks come from user data,
+    # and a '$' in one must print as '$', not start mathtext (which can fail to parse)
+    matplotlib.rcParams["text.parse_math"] = False
     import matplotlib.pyplot as plt
 
     return plt
@@ -145,18 +148,50 @@ def envelope_data_figure(
     return fig
 
 
-def figure_png(fig) -> bytes:
-    """A figure as PNG bytes (no time stamp in the file: same figure, same bytes)."""
+# file formats a plot can be saved in, by suffix, with the metadata that would make the bytes
+# differ from run to run (creation dates) switched off
+PLOT_FORMATS = {
+    ".png": ("png", {"Software": None}),
+    ".svg": ("svg", {"Date": None}),
+    ".pdf": ("pdf", {"CreationDate": None}),
+}
+
+
+def _format(path: str | Path) -> tuple[str, dict]:
+    suffix = Path(path).suffix.lower()
+    if suffix not in PLOT_FORMATS:
+        raise OutputError(
+            f"{path}: unknown plot format {suffix or '(no suffix)'!r}; "
+            f"expected one of {', '.join(PLOT_FORMATS)}"
+        )
+    return PLOT_FORMATS[suffix]
+
+
+def check_plot_path(path: str | Path, *, force: bool) -> None:
+    """Raise `OutputError` where a plot cannot be saved at `path` (format, existing file)."""
+    _format(path)
+    check_output_file(path, force=force)
+
+
+def figure_bytes(fig, fmt: str = "png", metadata: dict | None = None) -> bytes:
+    """A figure as bytes of a file format (no time stamp in it: same figure, same bytes)."""
     plt = _figure()
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", metadata={"Software": None})
+    fig.savefig(buf, format=fmt, metadata=metadata if metadata is not None else {"Software": None})
     plt.close(fig)
     return buf.getvalue()
 
 
-def save_figure(fig, path: str | Path) -> None:
-    """Save a figure as PNG atomically."""
-    atomic_write_bytes(path, figure_png(fig))
+def figure_png(fig) -> bytes:
+    """A figure as PNG bytes."""
+    return figure_bytes(fig)
+
+
+def save_figure(fig, path: str | Path, *, force: bool = False) -> None:
+    """Save a figure atomically, in the format its suffix names (`PLOT_FORMATS`)."""
+    fmt, metadata = _format(path)
+    check_output_file(path, force=force)
+    atomic_write_bytes(path, figure_bytes(fig, fmt, metadata))
 
 
 _PANELS = {

@@ -1,28 +1,27 @@
-"""Write a report directory atomically: report.html, report.xlsx and result.json together."""
+"""Write a report directory: report.html, report.xlsx and result.json together, never deleting a
+file that motorsel did not write (`fileio.write_directory`)."""
 
 from __future__ import annotations
 
-import shutil
-import tempfile
 from pathlib import Path
 
-from ..fileio import atomic_replace_dir, to_json
+from ..fileio import check_directory, to_json, write_directory
 from . import excel, html
 
+REPORT_FILES = ("report.html", "report.xlsx", "result.json")
 
-def write_report(record: dict, out_dir: str | Path) -> Path:
-    """Render into a temporary directory beside `out_dir`, then rename it into place: an
-    interrupted run leaves the previous report as it was."""
-    out = Path(out_dir)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        (tmp / "result.json").write_text(to_json(record, indent=1))
-        (tmp / "report.html").write_text(html.render(record), encoding="utf-8")
-        (tmp / "report.xlsx").write_bytes(excel.workbook_bytes(record))
-        tmp.chmod(0o755)
-        atomic_replace_dir(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out
+
+def write_report(record: dict, out_dir: str | Path, *, force: bool = False) -> Path:
+    """Render the record, then write the three files into `out_dir`. A directory that holds a
+    previous report is replaced only with `force`; one that holds other files too keeps them."""
+    files = {
+        "result.json": to_json(record, indent=1).encode("utf-8"),
+        "report.html": html.render(record).encode("utf-8"),
+        "report.xlsx": excel.workbook_bytes(record),
+    }
+    return write_directory(out_dir, files, force=force, what="report")
+
+
+def check_report_dir(out_dir: str | Path, *, force: bool = False) -> None:
+    """Raise `OutputError` now, before any computing, where `write_report` would refuse."""
+    check_directory(out_dir, REPORT_FILES, force=force, what="report")
