@@ -1,0 +1,41 @@
+"""Search the catalogues for the lightest drives that meet the task's targets (MATH.md section 6).
+
+Exact method: a mixed-integer linear program, one binary x[i, c] per joint i and candidate c.
+At each configuration k the required torque is affine in the drive masses (links + payload + the
+drives beyond joint i), so an upper bound t[i, k] >= tau_r[i, k] is linear in x; the chosen
+drive's envelope bounds the usable speed u[i, k] (torque and speed caps aggregated over x, sloped
+edges as big-M rows); the isotropic speed target is H_k u_k >= v (facet normals, measures.py), the
+isotropic force target |b_i(x)| <= tau_U[i, c] - F ||a_i|| per joint. Configurations enter lazily:
+the MILP is solved over an active set, every configuration is then checked exactly, violated ones
+are added, until none is. Candidates that cannot be optimal (dominated: heavier, costlier and with
+a smaller envelope than another, where more mass never helps; or unable to hold the torque or
+reach the speed at some configuration whatever the other joints carry) are removed first.
+The top-K alternatives come from no-good cuts. `brute_force` enumerates, for tests.
+"""
+
+from .assess import assess
+from .candidates import Candidate, build_candidates
+from .milp import Milp
+from .problem import Problem, make_problem
+from .prune import prune, undominated_indices
+from .run import SearchResult, brute_force, require_feasible, search
+from .settings import JointFilter, Targets, parse_targets, search_settings
+
+__all__ = [
+    "Candidate",
+    "JointFilter",
+    "Milp",
+    "Problem",
+    "SearchResult",
+    "Targets",
+    "assess",
+    "brute_force",
+    "build_candidates",
+    "make_problem",
+    "parse_targets",
+    "prune",
+    "require_feasible",
+    "search",
+    "search_settings",
+    "undominated_indices",
+]

@@ -1,0 +1,45 @@
+"""Why no drive set works: per joint and target, the best the candidates can do."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .assess import assess
+from .problem import Problem, torque_bounds
+
+
+def diagnose(p: Problem) -> list[str]:
+    """Why no drive set works: per joint and target, the best the candidates can do."""
+    joints = p.task.robot.joints
+    out = []
+    for i, cs in enumerate(p.cands):
+        if not cs:
+            out.append(f"joint {joints[i]}: no candidate is left (see the rejection counts)")
+    if out:
+        # how far the strongest candidate misses the torque, with the lightest drives elsewhere
+        return out + torque_misses(p)
+    best = [int(np.argmax([c.W for c in cs])) for cs in p.cands]
+    strongest = [int(np.argmax([c.T for c in cs])) for cs in p.cands]
+    for name, choice in (("the fastest", best), ("the strongest", strongest)):
+        a = assess(p, choice)
+        for k, what, by in a["violations"][:5]:
+            out.append(
+                f"{what} fails at configuration {k} with {name} candidates at every joint "
+                f"(misses by {by:.4g})"
+            )
+    if not out:
+        out.append(
+            "no combination meets every target at every configuration together (each "
+            "target alone can be met)"
+        )
+    return out
+
+
+def torque_misses(p: Problem) -> list[str]:
+    out = []
+    joints = p.task.robot.joints
+    lo = np.array([torque_bounds(p, cfg)[0] for cfg in p.cfgs])  # (configurations, joints)
+    for i in range(p.n):
+        k = int(np.argmax(lo[:, i]))
+        out.append(f"joint {joints[i]}: needs at least {lo[k, i]:.4g} N*m at configuration {k}")
+    return out

@@ -1,0 +1,99 @@
+"""The search problem: candidates and the drive-independent quantities of every
+configuration, and the bounds both the pruning and the MILP use."""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..catalog import Catalog
+from ..evaluate import Configuration, prepare
+from ..task import Task
+from .candidates import Candidate, build_candidates
+from .progress import progress_bar
+from .settings import JointFilter, Targets
+
+TOL = 1e-7  # relative tolerance of the exact check of a MILP solution
+
+
+@dataclass
+class Problem:
+    """Everything the search needs, drive-independent parts computed once per configuration."""
+
+    task: Task
+    targets: Targets
+    cfgs: list[Configuration]
+    cands: list[list[Candidate]]
+    margin: float
+    mass_lo: np.ndarray  # (n,) lightest candidate per joint
+    mass_hi: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return len(self.cands)
+
+
+def torque_bounds(p: Problem, cfg: Configuration) -> tuple[np.ndarray, np.ndarray]:
+    """Interval bounds of tau_r per joint over every drive-mass choice (masses in [lo, hi])."""
+    G = cfg.per_kg  # (n, n)
+    mid = cfg.base_torque + G @ ((p.mass_lo + p.mass_hi) / 2)
+    rad = np.abs(G) @ ((p.mass_hi - p.mass_lo) / 2)
+    lo_b, hi_b = mid - rad, mid + rad  # bounds of b_i
+    # tau_r = max_v |b + refs_v| + ell
+    lo = np.zeros(p.n)
+    hi = np.zeros(p.n)
+    for r in cfg.refs_torque:
+        a, bb = lo_b + r, hi_b + r
+        lo = np.maximum(lo, np.where((a <= 0) & (bb >= 0), 0.0, np.minimum(np.abs(a), np.abs(bb))))
+        hi = np.maximum(hi, np.maximum(np.abs(a), np.abs(bb)))
+    return lo + cfg.refs_ellipsoid, hi + cfg.refs_ellipsoid
+
+
+def usable_torques(cs: list[Candidate], speed: float) -> np.ndarray:
+    """xi^-1 of every candidate at one joint speed (-inf where the speed is out of reach)."""
+    T = np.array([c.T for c in cs])
+    W = np.array([c.W for c in cs])
+    t = T.copy()
+    for k, c in enumerate(cs):
+        if len(c.edges) == 1:
+            at, _, bb = c.edges[0]
+            t[k] = min(T[k], (bb - speed) / at)
+        elif len(c.edges) > 1:
+            t[k] = c.torque_at(speed)
+    return np.where(speed <= W * (1 + 1e-12), t, -np.inf)
+
+
+def update_mass_range(p: Problem) -> None:
+    p.mass_lo = np.array([min((c.mass_kg for c in cs), default=0.0) for cs in p.cands])
+    p.mass_hi = np.array([max((c.mass_kg for c in cs), default=0.0) for cs in p.cands])
+
+
+def make_problem(
+    task: Task,
+    catalog: Catalog,
+    *,
+    objective: str,
+    filters: dict[str, JointFilter],
+    targets: Targets,
+    progress: bool = False,
+) -> tuple[Problem, list[Counter], dict]:
+    cache: dict = {}
+    cands, rejected = [], []
+    for j in task.robot.joints:
+        bar = (
+            (lambda done, total, j=j: progress_bar(f"candidates for {j}", done, total))
+            if progress
+            else None
+        )
+        cs, rej = build_candidates(catalog, filters[j], objective, cache, bar)
+        cands.append(cs)
+        rejected.append(rej)
+    cfgs = [prepare(task, k) for k in range(len(task.configurations))]
+    p = Problem(
+        task, targets, cfgs, cands, task.torque_margin, np.zeros(len(cands)), np.zeros(len(cands))
+    )
+    update_mass_range(p)
+    counts = {"candidates": [len(cs) for cs in cands]}
+    return p, rejected, counts

@@ -1,0 +1,193 @@
+"""The search itself: prune, solve the MILP over lazily growing configuration sets, check
+every answer exactly, rank the top-K by no-good cuts; and brute force, for tests."""
+
+from __future__ import annotations
+
+import itertools
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..catalog import Catalog
+from ..errors import InfeasibleError
+from ..task import Task
+from .assess import assess
+from .diagnosis import diagnose
+from .milp import Milp
+from .problem import Problem, make_problem, torque_bounds
+from .prune import prune
+from .settings import parse_targets, search_settings, targets_dict
+
+
+@dataclass
+class SearchResult:
+    optimal: bool
+    feasible: bool
+    ranking: list[dict]
+    rejected: dict
+    diagnosis: list[str]
+    settings: dict
+    stats: dict
+
+
+def search(
+    task: Task,
+    catalog: Catalog,
+    *,
+    top: int | None = None,
+    progress: bool = False,
+    time_limit_s: float | None = None,
+    threads: int | None = None,
+) -> SearchResult:
+    """The lightest (lowest-objective) drive set meeting the targets, and the next best."""
+    t0 = time.perf_counter()
+    objective, top_default, filters = search_settings(task)
+    top = top or top_default
+    targets = parse_targets(task)
+    p, rejected, counts = make_problem(
+        task, catalog, objective=objective, filters=filters, targets=targets, progress=progress
+    )
+    if progress:
+        print("\rpruning candidates ...".ljust(72), end="", file=sys.stderr, flush=True)
+    prune(p, rejected, workers=threads or 1)
+    counts["after_pruning"] = [len(cs) for cs in p.cands]
+    settings = {
+        "objective": objective,
+        "top": top,
+        "targets": targets_dict(targets, task.torque_margin),
+        "joints": {j: vars(filters[j]) for j in task.robot.joints},
+        "configurations": len(task.configurations),
+    }
+    rej = {j: dict(rejected[i]) for i, j in enumerate(task.robot.joints)}
+    if any(not cs for cs in p.cands):
+        diag = diagnose(p)
+        return SearchResult(
+            True, False, [], rej, diag, settings, {**counts, "time_s": time.perf_counter() - t0}
+        )
+    milp = Milp(p, threads)
+    active = _initial_active(p)
+    ranking, cuts = [], []
+    rounds = 0
+    status = "optimal"
+    while len(ranking) < top:
+        while True:
+            rounds += 1
+            status, choice = milp.solve(active, cuts, time_limit_s)
+            if progress:
+                line = (
+                    f"MILP round {rounds}: {len(active)} of {len(p.cfgs)} configurations "
+                    f"active, {len(ranking)} of {top} found"
+                )
+                print(f"\r{line:72s}", end="", file=sys.stderr, flush=True)
+            if choice is None:
+                break
+            a = assess(p, choice)
+            worst = _worst_violations(a["violations"], active)
+            if not worst:
+                break
+            active = sorted(set(active) | set(worst))
+        if choice is None:
+            break
+        ranking.append(_entry(p, choice, a, len(ranking) + 1))
+        cuts.append(choice)
+    if progress:
+        print(file=sys.stderr)
+    feasible = bool(ranking)
+    optimal = status in ("optimal", "infeasible") and (feasible or status == "infeasible")
+    diag = [] if feasible else diagnose(p)
+    stats = {
+        **counts,
+        "rounds": rounds,
+        "active_configurations": len(active),
+        "time_s": time.perf_counter() - t0,
+        "solver_status": status,
+    }
+    return SearchResult(optimal, feasible, ranking, rej, diag, settings, stats)
+
+
+def _initial_active(p: Problem) -> list[int]:
+    """Start with the configurations hardest for the strongest drives."""
+    strongest = [int(np.argmax([c.T * c.W for c in cs])) for cs in p.cands]
+    a = assess(p, strongest)
+    picks = set()
+    if a["velocity_isotropic"]:
+        picks.add(int(np.argmin(a["velocity_isotropic"])))
+    if a["force_isotropic"]:
+        picks.add(int(np.argmin(a["force_isotropic"])))
+    hi = np.array([torque_bounds(p, cfg)[1] for cfg in p.cfgs])  # (configurations, joints)
+    picks.update(int(k) for k in np.argmax(hi, axis=0))
+    return sorted(picks)
+
+
+def _worst_violations(violations, active, limit: int = 4) -> list[int]:
+    ks = {}
+    for k, _, by in violations:
+        if k not in active:
+            ks[k] = max(ks.get(k, 0.0), by)
+    return [k for k, _ in sorted(ks.items(), key=lambda kv: -kv[1])[:limit]]
+
+
+def _entry(p: Problem, choice: list[int], a: dict, rank: int) -> dict:
+    joints = p.task.robot.joints
+    drives = {}
+    for j, i, ci in zip(joints, range(p.n), choice, strict=True):
+        c = p.cands[i][ci]
+        d = c.drive
+        drives[j] = {
+            "drive": c.id,
+            "mass_kg": c.mass_kg,
+            "objective": c.objective,
+            "parts": [
+                {
+                    "id": q.id,
+                    "kind": q.kind,
+                    "manufacturer": q.manufacturer,
+                    "part_number": q.values.get("part_number"),
+                    "mass_kg": q.mass_kg,
+                    "source": q.source,
+                }
+                for q in d.parts
+            ]
+            if d
+            else [],
+            "max_torque_Nm": c.T,
+            "max_speed_rad_s": c.W,
+        }
+    tg = p.targets
+    return {
+        "rank": rank,
+        "objective": a["objective"],
+        "total_mass_kg": a["mass_kg"],
+        "drives": drives,
+        "min_velocity_isotropic": a["min_velocity_isotropic"]
+        if tg.velocity_isotropic is not None
+        else None,
+        "min_force_isotropic": a["min_force_isotropic"] if tg.force_isotropic is not None else None,
+        "margins": {
+            "velocity_isotropic": (a["min_velocity_isotropic"] - tg.velocity_isotropic)
+            if tg.velocity_isotropic is not None
+            else None,
+            "force_isotropic": (a["min_force_isotropic"] - tg.force_isotropic)
+            if tg.force_isotropic is not None
+            else None,
+        },
+        "velocity_isotropic": a["velocity_isotropic"],
+        "force_isotropic": a["force_isotropic"],
+    }
+
+
+def brute_force(p: Problem) -> list[tuple[float, list[int]]]:
+    """Every assignment evaluated exactly; feasible ones sorted by objective (for tests)."""
+    out = []
+    for choice in itertools.product(*[range(len(cs)) for cs in p.cands]):
+        a = assess(p, list(choice))
+        if a["feasible"]:
+            out.append((a["objective"], list(choice)))
+    return sorted(out)
+
+
+def require_feasible(result: SearchResult) -> None:
+    if not result.feasible:
+        raise InfeasibleError("; ".join(result.diagnosis))
