@@ -13,13 +13,13 @@ reach the speed at some configuration whatever the other joints carry) are remov
 The top-K alternatives come from no-good cuts. `brute_force` enumerates, for tests.
 """
 
+from ..task import JointFilter, Targets, parse_targets, search_settings
 from .assess import assess
 from .candidates import Candidate, build_candidates
 from .milp import Milp
 from .problem import Problem, make_problem
 from .prune import prune, undominated_indices
 from .run import SearchResult, brute_force, require_feasible, search
-from .settings import JointFilter, Targets, parse_targets, search_settings
 
 __all__ = [
     "Candidate",

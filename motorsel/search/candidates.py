@@ -11,7 +11,7 @@ import numpy as np
 from ..catalog import Catalog
 from ..envelope import Bounds, Drive, Envelope, drive_from_id
 from ..errors import EnvelopeError, MotorselError, TaskError
-from .settings import JointFilter
+from ..task import JointFilter
 
 
 @dataclass

@@ -10,10 +10,9 @@ import numpy as np
 
 from ..catalog import Catalog
 from ..evaluate import Configuration, prepare
-from ..task import Task
+from ..task import JointFilter, Targets, Task
 from .candidates import Candidate, build_candidates
 from .progress import progress_bar
-from .settings import JointFilter, Targets
 
 TOL = 1e-7  # relative tolerance of the exact check of a MILP solution
 

@@ -12,13 +12,12 @@ import numpy as np
 
 from ..catalog import Catalog
 from ..errors import InfeasibleError
-from ..task import Task
+from ..task import Task, parse_targets, search_settings, targets_dict
 from .assess import assess
 from .diagnosis import diagnose
 from .milp import Milp
 from .problem import Problem, make_problem, torque_bounds
 from .prune import prune
-from .settings import parse_targets, search_settings, targets_dict
 
 
 @dataclass

@@ -1,0 +1,97 @@
+"""The [drives] section: the drive at each joint, from the catalogue or given by its envelope
+or its power."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..catalog import Catalog
+from ..envelope import MODES, ConstantPowerEnvelope, Envelope, drive_from_id
+from ..errors import MotorselError, TaskError
+from .schema import check_keys, matrix, number
+
+_DRIVE_KEYS = {
+    "drive",
+    "mode",
+    "voltage_V",
+    "current_limit_A",
+    "envelope",
+    "mass_kg",
+    "power_W",
+    "max_speed_rad_s",
+    "max_torque_Nm",
+}
+
+
+_POWER_KEYS = ("power_W", "max_speed_rad_s", "max_torque_Nm")
+
+
+@dataclass
+class JointDrive:
+    """The drive at one joint: its id (or None for an explicit envelope), envelope and mass."""
+
+    joint: str
+    envelope: Envelope | ConstantPowerEnvelope
+    mass_kg: float
+    drive_id: str | None = None
+    mode: str = "given"
+    voltage_V: float | None = None
+    drive: object | None = None  # the catalogue Drive, where there is one
+
+
+def load_joint_drive(joint: str, spec: dict, catalog: Catalog | None) -> JointDrive:
+    where = f"drives.{joint}"
+    if not isinstance(spec, dict):
+        raise TaskError(f"{where}: expected a table")
+    check_keys(spec, _DRIVE_KEYS, where)
+    kinds = [k for k in ("drive", "envelope", "power_W") if k in spec]
+    if len(kinds) != 1:
+        raise TaskError(
+            f"{where}: give exactly one of drive (a catalogue id), envelope "
+            "(vertices) or power_W (with max_speed_rad_s and max_torque_Nm)"
+        )
+    if "power_W" in spec:  # (M-3): known only by its power and speed
+        missing = [k for k in (*_POWER_KEYS, "mass_kg") if k not in spec]
+        if missing:
+            raise TaskError(
+                f"{where}.{missing[0]}: missing (a power-rated drive needs "
+                f"{', '.join((*_POWER_KEYS, 'mass_kg'))})"
+            )
+        vals = {k: number(spec[k], f"{where}.{k}", minimum=0.0) for k in _POWER_KEYS}
+        try:
+            env = ConstantPowerEnvelope(**vals, label=joint)
+        except MotorselError as e:
+            raise TaskError(f"{where}: {e}") from None
+        return JointDrive(
+            joint, env, number(spec["mass_kg"], f"{where}.mass_kg", minimum=0.0), mode="power"
+        )
+    if "envelope" in spec:
+        if "mass_kg" not in spec:
+            raise TaskError(f"{where}.mass_kg: missing, expected the drive's mass in kg")
+        mass = number(spec["mass_kg"], f"{where}.mass_kg", minimum=0.0)
+        try:
+            env = Envelope.from_vertices(
+                matrix(spec["envelope"], f"{where}.envelope", cols=2), label=joint
+            )
+        except MotorselError as e:
+            raise TaskError(f"{where}.envelope: {e}") from None
+        return JointDrive(joint, env, mass)
+    mode = spec.get("mode", "continuous")
+    if mode not in MODES:
+        raise TaskError(f"{where}.mode: {mode!r}, expected one of {', '.join(MODES)}")
+    if catalog is None:
+        from ..catalog import load_catalog
+
+        catalog = load_catalog()
+    try:
+        drive = drive_from_id(catalog, str(spec["drive"]))
+        voltage = spec.get("voltage_V")
+        env = drive.envelope(mode, voltage_V=voltage, current_limit_A=spec.get("current_limit_A"))
+    except MotorselError as e:
+        raise TaskError(f"{where}.drive: {e}") from None
+    mass = (
+        drive.mass_kg
+        if "mass_kg" not in spec
+        else number(spec["mass_kg"], f"{where}.mass_kg", minimum=0.0)
+    )
+    return JointDrive(joint, env, mass, drive.id, mode, voltage, drive)

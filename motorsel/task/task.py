@@ -1,0 +1,254 @@
+"""The [task] section and the whole task file: `load_task` -> `Task`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..catalog import Catalog
+from ..errors import TaskError
+from ..robot import COMPONENTS, Robot
+from .drives import JointDrive, load_joint_drive
+from .robot_section import load_robot
+from .schema import check_keys, matrix, number, read_toml, vector
+
+SPACES = {
+    "translation": ["x", "y", "z"],
+    "rotation": ["rx", "ry", "rz"],
+    "full": list(COMPONENTS),
+}
+
+
+PLANAR_SPACES = {"translation": ["x", "y"], "rotation": ["rz"], "full": ["x", "y", "rz"]}
+
+
+_TASK_KEYS = {
+    "space",
+    "payload_kg",
+    "payload_offset_m",
+    "configurations",
+    "tip_path",
+    "ik_initial",
+    "ik_hold",
+    "external_forces_N",
+    "external_force_ellipsoid",
+    "external_force_generators",
+    "required_velocities",
+    "required_velocity_ellipsoid",
+    "required_velocity_generators",
+    "velocity_weight",
+    "force_weight",
+    "torque_margin",
+}
+
+
+_TOP_KEYS = {"robot", "task", "drives", "targets", "search", "report"}
+
+
+@dataclass
+class Task:
+    path: Path
+    robot: Robot
+    space: list[str]
+    rows: list[int]
+    payload_kg: float
+    configurations: np.ndarray  # (N, n)
+    tip_path: np.ndarray | None
+    # per configuration (leading axis N; a value given once is repeated):
+    refs_vertices: np.ndarray | None  # (N, V, D)
+    refs_generators: np.ndarray | None  # (N, D, k): f = L u, |u| <= 1
+    rvs_vertices: np.ndarray | None  # (N, V, D)
+    rvs_generators: np.ndarray | None  # (N, D, k)
+    M: np.ndarray  # (N, k, D) velocity weight
+    M_f: np.ndarray  # (N, D, D) force weight
+    drive_masses: bool
+    torque_margin: float
+    drives: dict[str, JointDrive] = field(default_factory=dict)
+    raw: dict = field(default_factory=dict)
+
+    @property
+    def D(self) -> int:
+        return len(self.space)
+
+    @property
+    def has_rvs(self) -> bool:
+        return self.rvs_vertices is not None or self.rvs_generators is not None
+
+
+def load_task(
+    path: str | Path, catalog: Catalog | None = None, *, need_drives: bool = True
+) -> Task:
+    """Read a task file; with `need_drives`, every actuated joint needs a [drives.JOINT]."""
+    path = Path(path)
+    data = read_toml(path)
+    check_keys(data, _TOP_KEYS, "top level")
+    robot = load_robot(data, path.parent)
+    n = robot.n
+    t = data.get("task", {})
+    check_keys(t, _TASK_KEYS, "task")
+    space_spec = t.get("space", "translation")
+    spaces = PLANAR_SPACES if robot.planar else SPACES
+    if isinstance(space_spec, str):
+        if space_spec not in spaces:
+            raise TaskError(
+                f"task.space: {space_spec!r}, expected one of {', '.join(spaces)} "
+                "or a list of components"
+            )
+        space = spaces[space_spec]
+    else:
+        space = list(space_spec)
+        bad = [c for c in space if c not in COMPONENTS]
+        if bad or len(set(space)) != len(space) or not space:
+            raise TaskError(
+                f"task.space: {space_spec!r}, expected distinct components from "
+                f"{', '.join(COMPONENTS)}"
+            )
+    rows = [COMPONENTS.index(c) for c in space]
+    D = len(space)
+    payload = number(t.get("payload_kg", 0.0), "task.payload_kg", minimum=0.0)
+    if "payload_offset_m" in t:
+        robot.payload_offset = vector(t["payload_offset_m"], "task.payload_offset_m", 3)
+    margin = number(
+        t.get("torque_margin", data.get("targets", {}).get("torque_margin", 0.0)),
+        "task.torque_margin",
+        minimum=0.0,
+    )
+    if margin >= 1:
+        raise TaskError(f"task.torque_margin: {margin} must be < 1")
+
+    tip_path = None
+    if ("configurations" in t) == ("tip_path" in t):
+        raise TaskError("task: give exactly one of configurations or tip_path")
+    if "configurations" in t:
+        configs = matrix(t["configurations"], "task.configurations", cols=n)
+    else:
+        tip_path = matrix(t["tip_path"], "task.tip_path", cols=D)
+        configs = solve_path(robot, tip_path, space, t)
+
+    N = len(configs)
+
+    def per_config(key: str, value, check) -> np.ndarray:
+        """A matrix given once, or one per configuration (a list of N matrices)."""
+        try:
+            a = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise TaskError(
+                f"task.{key}: expected a matrix (list of lists of numbers) or one per configuration"
+            ) from None
+        if a.ndim == 3:
+            if a.shape[0] != N:
+                raise TaskError(
+                    f"task.{key}: {a.shape[0]} matrices, expected one per configuration ({N})"
+                )
+            mats = [check(m, f"task.{key}[{i}]") for i, m in enumerate(a)]
+        else:
+            mats = [check(value, f"task.{key}")] * N
+        return np.array(mats)
+
+    def vertices(key):
+        if key not in t:
+            return None
+        return per_config(key, t[key], lambda v, k: matrix(v, k, cols=D))
+
+    def generators(ell_key, gen_key):
+        if ell_key in t and gen_key in t:
+            raise TaskError(f"task: give {ell_key} or {gen_key}, not both")
+
+        def inverse(v, k):
+            Mf = matrix(v, k, cols=D, rows=D)
+            if abs(np.linalg.det(Mf)) < 1e-12:
+                raise TaskError(
+                    f"{k}: singular; for a flat ellipsoid give {gen_key} (f = L u, |u| <= 1)"
+                )
+            return np.linalg.inv(Mf)
+
+        if ell_key in t:
+            return per_config(ell_key, t[ell_key], inverse)
+        if gen_key in t:
+            return per_config(gen_key, t[gen_key], lambda v, k: matrix(v, k, rows=D))
+        return None
+
+    def weight(v, k):
+        M = matrix(v, k, cols=D)
+        if M.shape[0] > D or np.linalg.matrix_rank(M) < M.shape[0]:
+            raise TaskError(f"{k}: expected k <= {D} independent rows of {D} values")
+        return M
+
+    def force_weight(v, k):
+        M_f = matrix(v, k, cols=D, rows=D)
+        if abs(np.linalg.det(M_f)) < 1e-12:
+            raise TaskError(f"{k}: singular, expected an invertible matrix")
+        return M_f
+
+    M = per_config("velocity_weight", t.get("velocity_weight", np.eye(D).tolist()), weight)
+    M_f = per_config("force_weight", t.get("force_weight", np.eye(D).tolist()), force_weight)
+    task = Task(
+        path=path,
+        robot=robot,
+        space=space,
+        rows=rows,
+        payload_kg=payload,
+        configurations=configs,
+        tip_path=tip_path,
+        refs_vertices=vertices("external_forces_N"),
+        refs_generators=generators("external_force_ellipsoid", "external_force_generators"),
+        rvs_vertices=vertices("required_velocities"),
+        rvs_generators=generators("required_velocity_ellipsoid", "required_velocity_generators"),
+        M=M,
+        M_f=M_f,
+        drive_masses=bool(data.get("robot", {}).get("drive_masses", True)),
+        torque_margin=margin,
+        raw=data,
+    )
+    drives = data.get("drives", {})
+    if not isinstance(drives, dict):
+        raise TaskError("drives: expected tables [drives.JOINT]")
+    for j in drives:
+        if j not in robot.joints:
+            raise TaskError(
+                f"drives.{j}: no actuated joint {j!r}, expected one of {', '.join(robot.joints)}"
+            )
+    if need_drives and not drives and "search" in data:
+        need_drives = False  # a search task: the drives are what is searched for
+    if need_drives:
+        missing = [j for j in robot.joints if j not in drives]
+        if missing:
+            raise TaskError(
+                f"drives: no drive for joint(s) {', '.join(missing)}; add "
+                f'[drives.{missing[0]}] with drive = "MOTOR+GEAR" or an envelope'
+            )
+        for j in robot.joints:
+            task.drives[j] = load_joint_drive(j, drives[j], catalog)
+    return task
+
+
+def solve_path(robot: Robot, tip_path: np.ndarray, space: list[str], t: dict) -> np.ndarray:
+    if any(c.startswith("r") for c in space):
+        raise TaskError("task.tip_path: only for translational spaces; give configurations")
+    rows = [COMPONENTS.index(c) for c in space]
+    q0 = np.zeros(robot.n)
+    if "ik_initial" in t:
+        q0 = vector(t["ik_initial"], "task.ik_initial", robot.n)
+    hold = []
+    for j, val in t.get("ik_hold", {}).items():
+        if j not in robot.joints:
+            raise TaskError(
+                f"task.ik_hold.{j}: not an actuated joint, expected one of "
+                f"{', '.join(robot.joints)}"
+            )
+        k = robot.joints.index(j)
+        q0[k] = number(val, f"task.ik_hold.{j}")
+        hold.append(k)
+    out = []
+    q = q0
+    for i, target in enumerate(tip_path):
+        q, err = robot.inverse_kinematics(target, rows, q, hold)
+        if err > 1e-6:
+            raise TaskError(
+                f"task.tip_path[{i}]: {target.tolist()} not reached by inverse "
+                f"kinematics (residual {err * 1e3:.3g} mm); is it in the workspace?"
+            )
+        out.append(q.copy())
+    return np.array(out)
