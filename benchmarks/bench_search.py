@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from motorsel import load_catalog
-from motorsel.search import brute_force, make_problem, parse_targets, search, search_settings
+from motorsel.search import brute_force, make_problem, search, search_settings
 from motorsel.task import load_task
 
 ARMS = {
@@ -161,9 +161,7 @@ def main(quick: bool) -> None:
         ts = time.perf_counter() - t0
         obj, _, filters = search_settings(task)
         t0 = time.perf_counter()
-        p, _, _ = make_problem(
-            task, cat, objective=obj, filters=filters, targets=parse_targets(task)
-        )
+        p, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
         brute = brute_force(p)
         tb = time.perf_counter() - t0
         same = (not brute and not r.feasible) or (

@@ -299,6 +299,8 @@ def cmd_evaluate(args) -> int:
         check_report_dir(args.report, force=args.force)
     cat = load_catalog(args.catalog) if args.catalog else None
     task = load_task(args.task, cat)
+    for note in task.check_for("evaluate"):
+        print(f"motorsel: note: {note}", file=sys.stderr)
     result = evaluate(task)
     if args.report:
         from .report.writer import write_report
@@ -383,7 +385,8 @@ def cmd_search(args) -> int:
 
         check_report_dir(args.report, force=args.force)
     cat = load_catalog(args.catalog)
-    task = load_task(args.task, cat)
+    task = load_task(args.task, cat, need_drives=False)
+    task.check_for("search")
     if args.top is not None and args.top < 1:
         raise MotorselError(f"--top {args.top}: expected at least 1")
     progress = not args.quiet and sys.stderr.isatty()

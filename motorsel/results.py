@@ -73,8 +73,7 @@ def task_summary(task: Task) -> dict:
         "refs_generators_N": _matrix_list(task.refs_generators),
         "rvs_vertices_m_s": _matrix_list(task.rvs_vertices),
         "rvs_generators_m_s": _matrix_list(task.rvs_generators),
-        "targets": task.raw.get("targets", {}),
-        "search": task.raw.get("search", {}),
+        **task.settings_given(),
     }
 
 

@@ -59,8 +59,8 @@ class Robot:
         self._fid = m.getFrameId(self.tip)
         names = list(m.names)[1:]
         single = [nm for nm in names if m.joints[m.getJointId(nm)].nv == 1]
-        if not self.joints:
-            self.joints = single
+        if not self.joints:  # every 1-DoF joint that is not held fixed
+            self.joints = [nm for nm in single if nm not in self.fixed]
         for nm in self.joints:
             if nm not in names:
                 raise TaskError(
@@ -111,6 +111,12 @@ class Robot:
             model = pin.buildModelFromUrdf(str(p))
         except (RuntimeError, ValueError) as e:
             raise TaskError(f"robot.urdf: {p}: cannot be read as URDF ({e})") from None
+        for name, inertia in zip(model.names, model.inertias, strict=True):
+            if not (np.isfinite(inertia.mass) and inertia.mass >= 0):
+                raise TaskError(
+                    f"robot.urdf: {p}: the links on joint {name!r} have mass {inertia.mass}, "
+                    "expected a finite mass >= 0"
+                )
         return cls(
             model,
             tip,

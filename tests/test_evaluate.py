@@ -296,7 +296,7 @@ required_velocity_generators = {json.dumps((np.eye(6 if space == "full" else 3) 
             PLANAR.format(dm="true", payload=0, env=ENVELOPE).replace(
                 "[[0.3, 0.5], [1.0, -1.2]]", "[[0.3, 0.5, 0.1]]"
             ),
-            "task.configurations: rows have 3 values, expected 2",
+            "task.configurations[0]: 3 values, expected 2",
         ),
         (PLANAR.format(dm="true", payload=-1, env=ENVELOPE), "task.payload_kg: -1 must be >= 0.0"),
         (

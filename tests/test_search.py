@@ -13,7 +13,7 @@ from conftest import INFEASIBLE_TASK, REPO, write_csv
 from motorsel import load_catalog
 from motorsel.cli import main
 from motorsel.evaluate import evaluate
-from motorsel.search import brute_force, make_problem, parse_targets, search, search_settings
+from motorsel.search import brute_force, make_problem, search, search_settings
 from motorsel.task import JointDrive, load_task
 
 RPM = 2 * math.pi / 60
@@ -130,9 +130,7 @@ def test_search_equals_brute_force(tmp_path, seed):
         random_task(tmp_path / "task.toml", rng, n, force=seed % 2 == 0, extra=seed >= 30), cat
     )
     objective, _, filters = search_settings(task)
-    p, _, _ = make_problem(
-        task, cat, objective=objective, filters=filters, targets=parse_targets(task)
-    )
+    p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
     brute = brute_force(p)
     r = search(task, cat, top=1)
     assert r.optimal
@@ -140,7 +138,7 @@ def test_search_equals_brute_force(tmp_path, seed):
     if brute:
         assert r.ranking[0]["objective"] == pytest.approx(brute[0][0], rel=1e-12)
         # the winner, evaluated independently by `evaluate`, meets the targets everywhere
-        tg = parse_targets(task)
+        tg = task.targets
         for j, d in r.ranking[0]["drives"].items():
             cand = next(c for c in p.cands[task.robot.joints.index(j)] if c.id == d["drive"])
             task.drives[j] = JointDrive(j, cand.envelope, cand.mass_kg, cand.id, "continuous")
@@ -194,9 +192,7 @@ candidates = ["t-weak2", "t-strong2"]
     best = r.ranking[0]["drives"]
     assert best["j1"]["drive"] == "t-weak1" and best["j2"]["drive"] == "t-weak2"
     objective, _, filters = search_settings(task)
-    p, _, _ = make_problem(
-        task, cat, objective=objective, filters=filters, targets=parse_targets(task)
-    )
+    p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
     # j1 holds 0.05 9.81 (0.15 + 0.45) = 0.294 N*m of links plus 9.81 0.3 m_2 of joint 2's drive:
     # 0.441 N*m with weak2 (weak1 gives 0.5), 2.94 N*m with strong2 (strong1 gives 2.0)
     brute = brute_force(p)

@@ -13,7 +13,7 @@ reach the speed at some configuration whatever the other joints carry) are remov
 The top-K alternatives come from no-good cuts. `brute_force` enumerates, for tests.
 """
 
-from ..task import JointFilter, Targets, parse_targets, search_settings
+from ..task import JointFilter, Targets, search_settings
 from .assess import assess
 from .candidates import Candidate, build_candidates
 from .milp import Milp
@@ -32,7 +32,6 @@ __all__ = [
     "brute_force",
     "build_candidates",
     "make_problem",
-    "parse_targets",
     "prune",
     "require_feasible",
     "search",

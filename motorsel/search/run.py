@@ -12,7 +12,7 @@ import numpy as np
 
 from ..catalog import Catalog
 from ..errors import InfeasibleError
-from ..task import Task, parse_targets, search_settings, targets_dict
+from ..task import Task, search_settings
 from .assess import assess
 from .diagnosis import diagnose
 from .milp import Milp
@@ -44,7 +44,7 @@ def search(
     t0 = time.perf_counter()
     objective, top_default, filters = search_settings(task)
     top = top or top_default
-    targets = parse_targets(task)
+    targets = task.targets
     p, rejected, counts = make_problem(
         task, catalog, objective=objective, filters=filters, targets=targets, progress=progress
     )
@@ -55,8 +55,8 @@ def search(
     settings = {
         "objective": objective,
         "top": top,
-        "targets": targets_dict(targets, task.torque_margin),
-        "joints": {j: vars(filters[j]) for j in task.robot.joints},
+        "targets": targets.to_dict(task.torque_margin),
+        "joints": {j: filters[j].to_dict() for j in task.robot.joints},
         "configurations": len(task.configurations),
     }
     rej = {j: dict(rejected[i]) for i, j in enumerate(task.robot.joints)}

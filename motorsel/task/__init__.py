@@ -4,9 +4,20 @@ line. One module per section; `schema` holds the validators they share."""
 
 from .drives import JointDrive, load_joint_drive
 from .robot_section import load_robot
-from .schema import check_keys, matrix, number, read_toml, vector
-from .search_settings import JointFilter, search_settings
-from .targets import Targets, parse_targets, targets_dict
+from .schema import (
+    boolean,
+    check_keys,
+    integer,
+    matrix,
+    number,
+    read_toml,
+    string,
+    strings,
+    table,
+    vector,
+)
+from .search_settings import JointFilter, SearchSettings, read_search, search_settings
+from .targets import Targets, read_targets
 from .task import PLANAR_SPACES, SPACES, Task, load_task
 
 __all__ = [
@@ -14,17 +25,23 @@ __all__ = [
     "SPACES",
     "JointDrive",
     "JointFilter",
+    "SearchSettings",
     "Targets",
     "Task",
+    "boolean",
     "check_keys",
+    "integer",
     "load_joint_drive",
     "load_robot",
     "load_task",
     "matrix",
     "number",
-    "parse_targets",
+    "read_search",
+    "read_targets",
     "read_toml",
     "search_settings",
-    "targets_dict",
+    "string",
+    "strings",
+    "table",
     "vector",
 ]

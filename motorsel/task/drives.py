@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from ..catalog import Catalog
 from ..envelope import MODES, ConstantPowerEnvelope, Envelope, drive_from_id
 from ..errors import MotorselError, TaskError
-from .schema import check_keys, matrix, number
+from .schema import check_keys, matrix, number, string, table
 
 _DRIVE_KEYS = {
     "drive",
@@ -41,8 +41,7 @@ class JointDrive:
 
 def load_joint_drive(joint: str, spec: dict, catalog: Catalog | None) -> JointDrive:
     where = f"drives.{joint}"
-    if not isinstance(spec, dict):
-        raise TaskError(f"{where}: expected a table")
+    spec = table(spec, where)
     check_keys(spec, _DRIVE_KEYS, where)
     kinds = [k for k in ("drive", "envelope", "power_W") if k in spec]
     if len(kinds) != 1:
@@ -76,17 +75,25 @@ def load_joint_drive(joint: str, spec: dict, catalog: Catalog | None) -> JointDr
         except MotorselError as e:
             raise TaskError(f"{where}.envelope: {e}") from None
         return JointDrive(joint, env, mass)
-    mode = spec.get("mode", "continuous")
-    if mode not in MODES:
-        raise TaskError(f"{where}.mode: {mode!r}, expected one of {', '.join(MODES)}")
+    mode = string(spec.get("mode", "continuous"), f"{where}.mode", MODES)
+    drive_id = string(spec["drive"], f"{where}.drive")
+    voltage = (
+        number(spec["voltage_V"], f"{where}.voltage_V", positive=True)
+        if "voltage_V" in spec
+        else None
+    )
+    current = (
+        number(spec["current_limit_A"], f"{where}.current_limit_A", positive=True)
+        if "current_limit_A" in spec
+        else None
+    )
     if catalog is None:
         from ..catalog import load_catalog
 
         catalog = load_catalog()
     try:
-        drive = drive_from_id(catalog, str(spec["drive"]))
-        voltage = spec.get("voltage_V")
-        env = drive.envelope(mode, voltage_V=voltage, current_limit_A=spec.get("current_limit_A"))
+        drive = drive_from_id(catalog, drive_id)
+        env = drive.envelope(mode, voltage_V=voltage, current_limit_A=current)
     except MotorselError as e:
         raise TaskError(f"{where}.drive: {e}") from None
     mass = (

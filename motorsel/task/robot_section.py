@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..errors import TaskError
 from ..robot import Robot, example_robot_path
-from .schema import check_keys, vector
+from .schema import check_keys, number, string, strings, table, vector
 
 _ROBOT_KEYS = {
     "urdf",
@@ -25,8 +25,9 @@ _PLANAR_KEYS = {"lengths_m", "masses_kg", "com_fraction"}
 
 def load_robot(data: dict, base: Path) -> Robot:
     rob = data.get("robot")
-    if not isinstance(rob, dict):
+    if rob is None:
         raise TaskError("robot: missing table [robot]")
+    rob = table(rob, "robot")
     check_keys(rob, _ROBOT_KEYS, "robot")
     sources = [k for k in ("urdf", "example_robot_data", "planar") if k in rob]
     if len(sources) != 1:
@@ -37,37 +38,39 @@ def load_robot(data: dict, base: Path) -> Robot:
     gravity = rob.get("gravity")
     if gravity is not None:
         gravity = vector(gravity, "robot.gravity")
+    joints = strings(rob["joints"], "robot.joints") if "joints" in rob else None
     if "planar" in rob:
-        pl = rob["planar"]
+        pl = table(rob["planar"], "robot.planar")
         check_keys(pl, _PLANAR_KEYS, "robot.planar")
         for k in ("lengths_m", "masses_kg"):
             if k not in pl:
                 raise TaskError(f"robot.planar.{k}: missing")
         if "tip" in rob and rob["tip"] != "tip":
             raise TaskError(f"robot.tip: {rob['tip']!r}: a planar chain's tip frame is 'tip'")
+        if "fixed" in rob:
+            raise TaskError("robot.fixed: a planar chain has no joints to fix; leave a link out")
+        lengths = vector(pl["lengths_m"], "robot.planar.lengths_m")
         robot = Robot.planar_chain(
-            pl["lengths_m"], pl["masses_kg"], pl.get("com_fraction"), gravity
+            lengths,
+            vector(pl["masses_kg"], "robot.planar.masses_kg"),
+            vector(pl["com_fraction"], "robot.planar.com_fraction")
+            if "com_fraction" in pl
+            else None,
+            gravity,
         )
+        if joints is not None:
+            robot = Robot(
+                robot.model, robot.tip, joints, {}, robot.gravity, planar=True, source=robot.source
+            )
+        return robot
+    if "tip" not in rob:
+        raise TaskError("robot.tip: missing, expected the name of the tip frame")
+    tip = string(rob["tip"], "robot.tip")
+    fixed = {}
+    for j, v in table(rob.get("fixed", {}), "robot.fixed").items():
+        fixed[j] = number(v, f"robot.fixed.{j}")
+    if "urdf" in rob:
+        path = base / string(rob["urdf"], "robot.urdf")
     else:
-        if "tip" not in rob:
-            raise TaskError("robot.tip: missing, expected the name of the tip frame")
-        path = (
-            (base / rob["urdf"]) if "urdf" in rob else example_robot_path(rob["example_robot_data"])
-        )
-        robot = Robot.from_urdf(
-            path, tip=rob["tip"], joints=None, fixed=rob.get("fixed"), gravity=gravity
-        )
-    if "joints" in rob:
-        joints = rob["joints"]
-        if not isinstance(joints, list) or not all(isinstance(j, str) for j in joints):
-            raise TaskError("robot.joints: expected a list of joint names")
-        robot = Robot(
-            robot.model,
-            robot.tip,
-            list(joints),
-            robot.fixed,
-            robot.gravity,
-            planar=robot.planar,
-            source=robot.source,
-        )
-    return robot
+        path = example_robot_path(string(rob["example_robot_data"], "robot.example_robot_data"))
+    return Robot.from_urdf(path, tip=tip, joints=joints, fixed=fixed, gravity=gravity)

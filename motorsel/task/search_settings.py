@@ -2,90 +2,126 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field, replace
 
 from ..envelope import MODES
 from ..errors import TaskError
-from .schema import check_keys, number
-from .task import Task
+from .schema import boolean, check_keys, integer, number, string, strings, table
 
-_FILTER_KEYS = {
-    "mode",
+FILTER_KEYS = frozenset(
+    {
+        "mode",
+        "voltage_V",
+        "current_limit_A",
+        "makers",
+        "series",
+        "max_mass_kg",
+        "max_diameter_mm",
+        "min_torque_Nm",
+        "min_speed_rad_s",
+        "direct_drive",
+        "actuators",
+        "candidates",
+        "drive",
+    }
+)
+SEARCH_KEYS = FILTER_KEYS | {"objective", "top", "joints"}
+_NUMBERS = (
     "voltage_V",
     "current_limit_A",
-    "makers",
-    "series",
     "max_mass_kg",
     "max_diameter_mm",
     "min_torque_Nm",
     "min_speed_rad_s",
-    "direct_drive",
-    "actuators",
-    "candidates",
-    "drive",
-}
+)
 
 
-_SEARCH_KEYS = _FILTER_KEYS | {"objective", "top", "joints"}
-
-
-@dataclass
+@dataclass(frozen=True)
 class JointFilter:
+    """Which catalogue drives may go to a joint, and how their envelope is taken."""
+
     mode: str = "continuous"
     voltage_V: float | None = None
     current_limit_A: float | None = None
-    makers: list[str] | None = None
-    series: list[str] | None = None
+    makers: tuple[str, ...] | None = None
+    series: tuple[str, ...] | None = None
     max_mass_kg: float | None = None
     max_diameter_mm: float | None = None
     min_torque_Nm: float | None = None  # e.g. torque kept for acceleration, beyond the statics
     min_speed_rad_s: float | None = None
     direct_drive: bool = False
     actuators: bool = True
-    candidates: list[str] | None = None
+    candidates: tuple[str, ...] | None = None
+
+    def to_dict(self) -> dict:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    def changes(self) -> dict:
+        """The settings that differ from the defaults."""
+        default = JointFilter().to_dict()
+        return {k: v for k, v in self.to_dict().items() if v != default[k]}
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    objective: str = "mass"
+    top: int = 5
+    filters: dict[str, JointFilter] = field(default_factory=dict)  # per joint
+
+    def given(self) -> dict:
+        """The settings as the task file gave them: objective, top, and per joint what differs
+        from the defaults."""
+        out: dict = {"objective": self.objective, "top": self.top}
+        joints = {j: f.changes() for j, f in self.filters.items() if f.changes()}
+        if joints:
+            out["joints"] = joints
+        return out
 
 
 def joint_filter(spec: dict, base: JointFilter, where: str) -> JointFilter:
-    f = JointFilter(**{k: getattr(base, k) for k in JointFilter.__dataclass_fields__})
+    """`base` with the filter keys of `spec` applied."""
+    changes: dict = {}
     for k, v in spec.items():
-        if k not in _FILTER_KEYS or k == "drive":
+        if k not in FILTER_KEYS or k == "drive":
             continue
-        if k == "mode" and v not in MODES:
-            raise TaskError(f"{where}.mode: {v!r}, expected one of {', '.join(MODES)}")
-        if k in ("makers", "series", "candidates") and not (
-            isinstance(v, list) and all(isinstance(x, str) for x in v)
-        ):
-            raise TaskError(f"{where}.{k}: expected a list of strings")
-        if k in (
-            "voltage_V",
-            "current_limit_A",
-            "max_mass_kg",
-            "max_diameter_mm",
-            "min_torque_Nm",
-            "min_speed_rad_s",
-        ):
-            v = number(v, f"{where}.{k}", minimum=0.0)
-        setattr(f, k, v)
+        key = f"{where}.{k}"
+        if k == "mode":
+            v = string(v, key, MODES)
+        elif k in ("makers", "series", "candidates"):
+            v = tuple(strings(v, key))
+        elif k in ("direct_drive", "actuators"):
+            v = boolean(v, key)
+        elif k in ("voltage_V", "current_limit_A"):
+            v = number(v, key, positive=True)
+        elif k in _NUMBERS:
+            v = number(v, key, minimum=0.0)
+        changes[k] = v
     if "drive" in spec:
-        f.candidates = [str(spec["drive"])]
-    return f
+        changes["candidates"] = (string(spec["drive"], f"{where}.drive"),)
+    return replace(base, **changes)
 
 
-def search_settings(task: Task) -> tuple[str, int, dict[str, JointFilter]]:
-    s = task.raw.get("search", {})
-    check_keys(s, _SEARCH_KEYS, "search")
-    objective = s.get("objective", "mass")
-    top = int(s.get("top", 5))
+def read_search(data: dict | None, joints: list[str]) -> SearchSettings | None:
+    """Parse [search] (None where the task has none)."""
+    if data is None:
+        return None
+    s = table(data, "search")
+    check_keys(s, SEARCH_KEYS, "search")
+    objective = string(s.get("objective", "mass"), "search.objective")
+    top = integer(s.get("top", 5), "search.top", minimum=1)
     base = joint_filter(s, JointFilter(), "search")
-    joints = s.get("joints", {})
-    for j in joints:
-        if j not in task.robot.joints:
+    per_joint = table(s.get("joints", {}), "search.joints")
+    for j, spec in per_joint.items():
+        if j not in joints:
             raise TaskError(
-                f"search.joints.{j}: no actuated joint {j!r}, expected one of "
-                f"{', '.join(task.robot.joints)}"
+                f"search.joints.{j}: no actuated joint {j!r}, expected one of {', '.join(joints)}"
             )
-        check_keys(joints[j], _FILTER_KEYS, f"search.joints.{j}")
-    filters = {
-        j: joint_filter(joints.get(j, {}), base, f"search.joints.{j}") for j in task.robot.joints
-    }
-    return objective, top, filters
+        check_keys(table(spec, f"search.joints.{j}"), FILTER_KEYS, f"search.joints.{j}")
+    filters = {j: joint_filter(per_joint.get(j, {}), base, f"search.joints.{j}") for j in joints}
+    return SearchSettings(objective, top, filters)
+
+
+def search_settings(task) -> tuple[str, int, dict[str, JointFilter]]:
+    """(objective, top, filters per joint) of a task; the defaults where it has no [search]."""
+    s = task.search or SearchSettings(filters={j: JointFilter() for j in task.robot.joints})
+    return s.objective, s.top, s.filters

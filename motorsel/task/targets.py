@@ -2,70 +2,73 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import TaskError
-from .schema import check_keys, number
-from .task import Task
+from .schema import boolean, check_keys, fail, number, table, vector
 
-_TARGET_KEYS = {
-    "velocity_isotropic",
-    "force_isotropic",
-    "torque_margin",
-    "rvs_generable",
-    "peak_speed",
-}
+TARGET_KEYS = frozenset(
+    {"velocity_isotropic", "force_isotropic", "torque_margin", "rvs_generable", "peak_speed"}
+)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Targets:
+    """Isotropic tip speed [m/s or the task space's units] and force [N] at every configuration,
+    the required velocity set generable, and peak speeds in given directions."""
+
     velocity_isotropic: float | None = None
     force_isotropic: float | None = None
     rvs_generable: bool = False
-    peak_speed: list[tuple[np.ndarray, float]] = field(default_factory=list)
+    peak_speed: tuple[tuple[np.ndarray, float], ...] = ()  # (unit direction, min speed)
+
+    def to_dict(self, torque_margin: float) -> dict:
+        return {
+            "velocity_isotropic": self.velocity_isotropic,
+            "force_isotropic": self.force_isotropic,
+            "rvs_generable": self.rvs_generable,
+            "torque_margin": torque_margin,
+            "peak_speed": [{"direction": d.tolist(), "min_m_s": s} for d, s in self.peak_speed],
+        }
+
+    def given(self, torque_margin: float) -> dict:
+        """Only the targets that are set (what the task file asked for)."""
+        full = self.to_dict(torque_margin)
+        return {k: v for k, v in full.items() if v not in (None, False, [], 0.0)}
 
 
-def parse_targets(task: Task) -> Targets:
-    t = task.raw.get("targets", {})
-    check_keys(t, _TARGET_KEYS, "targets")
-    tg = Targets()
+def read_targets(data: dict | None, *, has_rvs: bool, k: int) -> Targets:
+    """Parse [targets]; `has_rvs`: the task has a required velocity set; `k`: the number of
+    weighted task-space components (rows of the velocity weight)."""
+    if data is None:
+        return Targets()
+    t = table(data, "targets")
+    check_keys(t, TARGET_KEYS, "targets")
+    v_iso = f_iso = None
     if "velocity_isotropic" in t:
-        tg.velocity_isotropic = number(
-            t["velocity_isotropic"], "targets.velocity_isotropic", minimum=0.0
-        )
+        v_iso = number(t["velocity_isotropic"], "targets.velocity_isotropic", minimum=0.0)
     if "force_isotropic" in t:
-        tg.force_isotropic = number(t["force_isotropic"], "targets.force_isotropic", minimum=0.0)
-        if not task.has_rvs:
+        f_iso = number(t["force_isotropic"], "targets.force_isotropic", minimum=0.0)
+        if not has_rvs:
             raise TaskError(
                 "targets.force_isotropic: the task has no required velocity set "
                 "(task.required_velocities or required_velocity_ellipsoid)"
             )
-    if t.get("rvs_generable"):
-        if not task.has_rvs:
-            raise TaskError("targets.rvs_generable: the task has no required velocity set")
-        tg.rvs_generable = True
-    for i, p in enumerate(t.get("peak_speed", [])):
+    rvs = boolean(t.get("rvs_generable", False), "targets.rvs_generable")
+    if rvs and not has_rvs:
+        raise TaskError("targets.rvs_generable: the task has no required velocity set")
+    peaks = []
+    spec = t.get("peak_speed", [])
+    if not isinstance(spec, list):
+        raise fail("targets.peak_speed", spec, "a list of {direction = [...], min_m_s = ...}")
+    for i, p in enumerate(spec):
+        where = f"targets.peak_speed[{i}]"
         if not isinstance(p, dict) or set(p) != {"direction", "min_m_s"}:
-            raise TaskError(
-                f"targets.peak_speed[{i}]: expected {{direction = [...], min_m_s = ...}}"
-            )
-        d = np.asarray(p["direction"], float)
-        k = task.M.shape[1]
-        if d.shape != (k,) or not np.linalg.norm(d) > 0:
-            raise TaskError(f"targets.peak_speed[{i}].direction: expected {k} numbers, not all 0")
-        tg.peak_speed.append(
-            (d / np.linalg.norm(d), number(p["min_m_s"], f"targets.peak_speed[{i}].min_m_s"))
-        )
-    return tg
-
-
-def targets_dict(t: Targets, margin: float) -> dict:
-    return {
-        "velocity_isotropic": t.velocity_isotropic,
-        "force_isotropic": t.force_isotropic,
-        "rvs_generable": t.rvs_generable,
-        "torque_margin": margin,
-        "peak_speed": [{"direction": d.tolist(), "min_m_s": s} for d, s in t.peak_speed],
-    }
+            raise fail(where, p, "{direction = [...], min_m_s = ...}")
+        d = vector(p["direction"], f"{where}.direction", k)
+        if not np.linalg.norm(d) > 0:
+            raise fail(f"{where}.direction", p["direction"], f"{k} numbers, not all 0")
+        peaks.append((d / np.linalg.norm(d), number(p["min_m_s"], f"{where}.min_m_s")))
+    return Targets(v_iso, f_iso, rvs, tuple(peaks))

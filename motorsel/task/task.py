@@ -12,7 +12,9 @@ from ..errors import TaskError
 from ..robot import COMPONENTS, Robot
 from .drives import JointDrive, load_joint_drive
 from .robot_section import load_robot
-from .schema import check_keys, matrix, number, read_toml, vector
+from .schema import boolean, check_keys, matrix, number, read_toml, strings, table, vector
+from .search_settings import SearchSettings, read_search
+from .targets import Targets, read_targets
 
 SPACES = {
     "translation": ["x", "y", "z"],
@@ -44,11 +46,15 @@ _TASK_KEYS = {
 }
 
 
-_TOP_KEYS = {"robot", "task", "drives", "targets", "search", "report"}
+TOP_KEYS = frozenset({"robot", "task", "drives", "targets", "search"})
 
 
-@dataclass
+@dataclass(frozen=True)
 class Task:
+    """A task file, parsed and checked: the robot, the configurations with their required
+    force and velocity sets and weights, the drives (for `evaluate`), the targets and the search
+    settings (for `search`). `sections`: the top-level tables the file has."""
+
     path: Path
     robot: Robot
     space: list[str]
@@ -66,7 +72,9 @@ class Task:
     drive_masses: bool
     torque_margin: float
     drives: dict[str, JointDrive] = field(default_factory=dict)
-    raw: dict = field(default_factory=dict)
+    targets: Targets = field(default_factory=Targets)
+    search: SearchSettings | None = None
+    sections: frozenset[str] = frozenset()
 
     @property
     def D(self) -> int:
@@ -76,17 +84,66 @@ class Task:
     def has_rvs(self) -> bool:
         return self.rvs_vertices is not None or self.rvs_generators is not None
 
+    def check_for(self, command: str) -> list[str]:
+        """Raise `TaskError` where this task cannot be run by `command` ("evaluate" or
+        "search"); return notes on the sections that command does not use."""
+        has = self.sections
+        if command == "evaluate":
+            if not self.drives:
+                raise TaskError(
+                    f"{self.path}: drives: no [drives] table; this is a search task (it has "
+                    f"{', '.join(f'[{x}]' for x in ('search', 'targets') if x in has)}): run "
+                    f"'motorsel search {self.path}' to find its drives, or add [drives.JOINT] "
+                    "for every joint to evaluate given drives"
+                )
+            return [
+                f"[{x}] is not used by evaluate (motorsel search reads it)"
+                for x in ("search", "targets")
+                if x in has
+            ]
+        if "drives" in has:
+            raise TaskError(
+                f"{self.path}: drives: [drives] fixes every joint's drive, which is what search "
+                f"chooses: run 'motorsel evaluate {self.path}' to evaluate those drives, or fix "
+                'single joints in the search with [search.joints.JOINT] drive = "MOTOR+GEAR"'
+            )
+        if "search" not in has and "targets" not in has:
+            raise TaskError(
+                f"{self.path}: targets: no [targets] and no [search] table: nothing to search "
+                "for; add [targets] (e.g. velocity_isotropic = 0.1) and/or [search]"
+            )
+        return []
+
+    def settings_given(self) -> dict:
+        """The targets and search settings the task file sets, as plain data (for records)."""
+        return {
+            "targets": self.targets.given(self.torque_margin),
+            "search": self.search.given() if self.search is not None else {},
+        }
+
 
 def load_task(
     path: str | Path, catalog: Catalog | None = None, *, need_drives: bool = True
 ) -> Task:
-    """Read a task file; with `need_drives`, every actuated joint needs a [drives.JOINT]."""
+    """Read and check a task file. With `need_drives`, every actuated joint needs a
+    [drives.JOINT] (what `evaluate` needs); a task with [search] but no [drives] is read without
+    them. Every error names the file."""
     path = Path(path)
+    try:
+        return _load(path, catalog, need_drives)
+    except TaskError as e:
+        msg = str(e)
+        if msg.startswith(str(path)):
+            raise
+        raise TaskError(f"{path}: {msg}") from None
+
+
+def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
     data = read_toml(path)
-    check_keys(data, _TOP_KEYS, "top level")
+    check_keys(data, TOP_KEYS, "top level")
     robot = load_robot(data, path.parent)
     n = robot.n
-    t = data.get("task", {})
+    t = table(data.get("task", {}), "task")
     check_keys(t, _TASK_KEYS, "task")
     space_spec = t.get("space", "translation")
     spaces = PLANAR_SPACES if robot.planar else SPACES
@@ -98,7 +155,7 @@ def load_task(
             )
         space = spaces[space_spec]
     else:
-        space = list(space_spec)
+        space = strings(space_spec, "task.space")
         bad = [c for c in space if c not in COMPONENTS]
         if bad or len(set(space)) != len(space) or not space:
             raise TaskError(
@@ -110,13 +167,16 @@ def load_task(
     payload = number(t.get("payload_kg", 0.0), "task.payload_kg", minimum=0.0)
     if "payload_offset_m" in t:
         robot.payload_offset = vector(t["payload_offset_m"], "task.payload_offset_m", 3)
-    margin = number(
-        t.get("torque_margin", data.get("targets", {}).get("torque_margin", 0.0)),
-        "task.torque_margin",
-        minimum=0.0,
-    )
+    targets_table = data.get("targets")
+    if "torque_margin" in t:
+        margin = number(t["torque_margin"], "task.torque_margin", minimum=0.0)
+    elif isinstance(targets_table, dict) and "torque_margin" in targets_table:
+        margin = number(targets_table["torque_margin"], "targets.torque_margin", minimum=0.0)
+    else:
+        margin = 0.0
     if margin >= 1:
         raise TaskError(f"task.torque_margin: {margin} must be < 1")
+    drive_masses = boolean(data["robot"].get("drive_masses", True), "robot.drive_masses")
 
     tip_path = None
     if ("configurations" in t) == ("tip_path" in t):
@@ -131,18 +191,19 @@ def load_task(
 
     def per_config(key: str, value, check) -> np.ndarray:
         """A matrix given once, or one per configuration (a list of N matrices)."""
-        try:
-            a = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise TaskError(
-                f"task.{key}: expected a matrix (list of lists of numbers) or one per configuration"
-            ) from None
-        if a.ndim == 3:
-            if a.shape[0] != N:
+        nested = (
+            isinstance(value, list)
+            and value
+            and all(
+                isinstance(m, list) and m and all(isinstance(r, list) for r in m) for m in value
+            )
+        )
+        if nested:
+            if len(value) != N:
                 raise TaskError(
-                    f"task.{key}: {a.shape[0]} matrices, expected one per configuration ({N})"
+                    f"task.{key}: {len(value)} matrices, expected one per configuration ({N})"
                 )
-            mats = [check(m, f"task.{key}[{i}]") for i, m in enumerate(a)]
+            mats = [check(m, f"task.{key}[{i}]") for i, m in enumerate(value)]
         else:
             mats = [check(value, f"task.{key}")] * N
         return np.array(mats)
@@ -184,7 +245,35 @@ def load_task(
 
     M = per_config("velocity_weight", t.get("velocity_weight", np.eye(D).tolist()), weight)
     M_f = per_config("force_weight", t.get("force_weight", np.eye(D).tolist()), force_weight)
-    task = Task(
+    rvs_vertices = vertices("required_velocities")
+    rvs_generators = generators("required_velocity_ellipsoid", "required_velocity_generators")
+    has_rvs = rvs_vertices is not None or rvs_generators is not None
+    targets = read_targets(targets_table, has_rvs=has_rvs, k=M.shape[1])
+    search = read_search(data.get("search"), robot.joints)
+    drives_table = table(data.get("drives", {}), "drives")
+    for j in drives_table:
+        if j not in robot.joints:
+            raise TaskError(
+                f"drives.{j}: no actuated joint {j!r}, expected one of {', '.join(robot.joints)}"
+            )
+    if need_drives and not drives_table and "search" in data:
+        need_drives = False  # a search task: the drives are what is searched for
+    drives = {}
+    if need_drives:
+        missing = [j for j in robot.joints if j not in drives_table]
+        if missing:
+            raise TaskError(
+                f"drives: no drive for joint(s) {', '.join(missing)}; add "
+                f'[drives.{missing[0]}] with drive = "MOTOR+GEAR" or an envelope'
+            )
+        if catalog is None and any(
+            "drive" in table(d, f"drives.{j}") for j, d in drives_table.items()
+        ):
+            from ..catalog import load_catalog
+
+            catalog = load_catalog()  # once for every joint
+        drives = {j: load_joint_drive(j, drives_table[j], catalog) for j in robot.joints}
+    return Task(
         path=path,
         robot=robot,
         space=space,
@@ -194,34 +283,17 @@ def load_task(
         tip_path=tip_path,
         refs_vertices=vertices("external_forces_N"),
         refs_generators=generators("external_force_ellipsoid", "external_force_generators"),
-        rvs_vertices=vertices("required_velocities"),
-        rvs_generators=generators("required_velocity_ellipsoid", "required_velocity_generators"),
+        rvs_vertices=rvs_vertices,
+        rvs_generators=rvs_generators,
         M=M,
         M_f=M_f,
-        drive_masses=bool(data.get("robot", {}).get("drive_masses", True)),
+        drive_masses=drive_masses,
         torque_margin=margin,
-        raw=data,
+        drives=drives,
+        targets=targets,
+        search=search,
+        sections=frozenset(data),
     )
-    drives = data.get("drives", {})
-    if not isinstance(drives, dict):
-        raise TaskError("drives: expected tables [drives.JOINT]")
-    for j in drives:
-        if j not in robot.joints:
-            raise TaskError(
-                f"drives.{j}: no actuated joint {j!r}, expected one of {', '.join(robot.joints)}"
-            )
-    if need_drives and not drives and "search" in data:
-        need_drives = False  # a search task: the drives are what is searched for
-    if need_drives:
-        missing = [j for j in robot.joints if j not in drives]
-        if missing:
-            raise TaskError(
-                f"drives: no drive for joint(s) {', '.join(missing)}; add "
-                f'[drives.{missing[0]}] with drive = "MOTOR+GEAR" or an envelope'
-            )
-        for j in robot.joints:
-            task.drives[j] = load_joint_drive(j, drives[j], catalog)
-    return task
 
 
 def solve_path(robot: Robot, tip_path: np.ndarray, space: list[str], t: dict) -> np.ndarray:
@@ -232,7 +304,7 @@ def solve_path(robot: Robot, tip_path: np.ndarray, space: list[str], t: dict) ->
     if "ik_initial" in t:
         q0 = vector(t["ik_initial"], "task.ik_initial", robot.n)
     hold = []
-    for j, val in t.get("ik_hold", {}).items():
+    for j, val in table(t.get("ik_hold", {}), "task.ik_hold").items():
         if j not in robot.joints:
             raise TaskError(
                 f"task.ik_hold.{j}: not an actuated joint, expected one of "
