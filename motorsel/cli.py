@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from . import __version__
 from .catalog import load_catalog, validate
 from .envelope import MODES, drive_from_id
-from .errors import CatalogError, MotorselError
+from .errors import CatalogError, InfeasibleError, MotorselError
 from .fileio import to_json
 from .importer import import_file
 from .report.plots import PLOT_FORMATS
@@ -389,12 +389,12 @@ def cmd_search(args) -> int:
     task.check_for("search")
     if args.top is not None and args.top < 1:
         raise MotorselError(f"--top {args.top}: expected at least 1")
-    progress = not args.quiet and sys.stderr.isatty()
+    bar = _ProgressBar() if not args.quiet and sys.stderr.isatty() else None
     r = search(
         task,
         cat,
         top=args.top,
-        progress=progress,
+        progress=bar or (lambda what, fraction: None),
         time_limit_s=args.time_limit,
         threads=args.workers,
     )
@@ -424,12 +424,26 @@ def cmd_search(args) -> int:
             file=sys.stderr,
         )
     if not r.feasible:
-        print(
-            f"motorsel: error: no drive set meets the targets: {'; '.join(r.diagnosis)}",
-            file=sys.stderr,
-        )
-        return 2
+        raise InfeasibleError(f"no drive set meets the targets: {'; '.join(r.diagnosis)}")
     return 0
+
+
+class _ProgressBar:
+    """Draws a search's progress on one line of stderr (a terminal)."""
+
+    def __init__(self, width: int = 30):
+        self.width = width
+
+    def __call__(self, what: str, fraction: float | None) -> None:
+        if what == "done":
+            print(file=sys.stderr)
+            return
+        if fraction is None:
+            line = f"{what} ..."
+        else:
+            fill = int(round(self.width * fraction))
+            line = f"{what:32s} [{'#' * fill}{'.' * (self.width - fill)}] {100 * fraction:3.0f} %"
+        print(f"\r{line:72s}", end="", file=sys.stderr, flush=True)
 
 
 def _print_ranking(task, r) -> None:

@@ -299,17 +299,22 @@ def test_dominance_pruning_against_a_sampled_check():
         assert (k in kept) == (not dominated), k
 
 
-def test_library_raises_infeasible_on_request(tmp_path):
-    from motorsel.errors import InfeasibleError
-    from motorsel.search import require_feasible
-
+def test_search_reports_progress_through_a_callback_and_prints_nothing(tmp_path, capsys):
     p = tmp_path / "t.toml"
     p.write_text(
-        "[robot.planar]\nlengths_m = [0.5]\nmasses_kg = [50.0]\n[task]\n"
-        "configurations = [[0.0]]\n[targets]\nvelocity_isotropic = 0.1\n[search]\n"
-        "top = 1\n"
+        "[robot.planar]\nlengths_m = [0.1]\nmasses_kg = [0.05]\n[task]\n"
+        'space = "rotation"\nconfigurations = [[0.0], [1.0]]\n'
+        "[targets]\nvelocity_isotropic = 0.01\n[search]\n"
+        'top = 2\nmode = "line"\n'
+        'candidates = ["maxon-110064+maxon-110324", "maxon-118752+maxon-166167"]\n'
     )
     cat = load_catalog()
-    r = search(load_task(p, cat), cat)
-    with pytest.raises(InfeasibleError, match="joint j1: needs at least"):
-        require_feasible(r)
+    events = []
+    r = search(load_task(p, cat), cat, progress=lambda what, f: events.append((what, f)))
+    assert r.feasible
+    out, err = capsys.readouterr()
+    assert out == "" and err == ""
+    whats = [w for w, _ in events]
+    assert whats[0] == "candidates for j1" and "pruning candidates" in whats
+    assert any(w.startswith("MILP round 1:") for w in whats) and events[-1] == ("done", 1.0)
+    assert all(f is None or 0.0 <= f <= 1.0 for _, f in events)

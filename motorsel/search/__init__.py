@@ -19,7 +19,7 @@ from .candidates import Candidate, build_candidates
 from .milp import Milp
 from .problem import Problem, make_problem
 from .prune import prune, undominated_indices
-from .run import SearchResult, brute_force, require_feasible, search
+from .run import SearchResult, brute_force, search
 
 __all__ = [
     "Candidate",
@@ -33,7 +33,6 @@ __all__ = [
     "build_candidates",
     "make_problem",
     "prune",
-    "require_feasible",
     "search",
     "search_settings",
     "undominated_indices",

@@ -12,7 +12,7 @@ from ..catalog import Catalog
 from ..evaluate import Configuration, prepare
 from ..task import JointFilter, Targets, Task
 from .candidates import Candidate, build_candidates
-from .progress import progress_bar
+from .progress import Progress, quiet
 
 TOL = 1e-7  # relative tolerance of the exact check of a MILP solution
 
@@ -76,16 +76,15 @@ def make_problem(
     objective: str,
     filters: dict[str, JointFilter],
     targets: Targets,
-    progress: bool = False,
+    progress: Progress = quiet,
 ) -> tuple[Problem, list[Counter], dict]:
     cache: dict = {}
     cands, rejected = [], []
     for j in task.robot.joints:
-        bar = (
-            (lambda done, total, j=j: progress_bar(f"candidates for {j}", done, total))
-            if progress
-            else None
-        )
+
+        def bar(done: int, total: int, j=j) -> None:
+            progress(f"candidates for {j}", done / total if total else 1.0)
+
         cs, rej = build_candidates(catalog, filters[j], objective, cache, bar)
         cands.append(cs)
         rejected.append(rej)

@@ -1,17 +1,13 @@
-"""Progress on stderr while a search runs."""
+"""Progress of a running search, reported through a callback so that the library never prints:
+`progress(what, fraction)` with `fraction` in [0, 1], or None where the share done is not known.
+The CLI draws it (a bar on stderr when stderr is a terminal)."""
 
 from __future__ import annotations
 
-import sys
+from collections.abc import Callable
+
+Progress = Callable[[str, "float | None"], None]
 
 
-def progress_bar(what: str, done: int, total: int, width: int = 30) -> None:
-    """A progress bar on stderr (only called when stderr is a terminal)."""
-    frac = done / total if total else 1.0
-    fill = int(round(width * frac))
-    print(
-        f"\r{what:32s} [{'#' * fill}{'.' * (width - fill)}] {100 * frac:3.0f} %",
-        end="",
-        file=sys.stderr,
-        flush=True,
-    )
+def quiet(what: str, fraction: float | None) -> None:
+    """The default: report nothing."""

@@ -4,19 +4,18 @@ every answer exactly, rank the top-K by no-good cuts; and brute force, for tests
 from __future__ import annotations
 
 import itertools
-import sys
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..catalog import Catalog
-from ..errors import InfeasibleError
 from ..task import Task, search_settings
 from .assess import assess
 from .diagnosis import diagnose
 from .milp import Milp
 from .problem import Problem, make_problem, torque_bounds
+from .progress import Progress, quiet
 from .prune import prune
 
 
@@ -36,7 +35,7 @@ def search(
     catalog: Catalog,
     *,
     top: int | None = None,
-    progress: bool = False,
+    progress: Progress = quiet,
     time_limit_s: float | None = None,
     threads: int | None = None,
 ) -> SearchResult:
@@ -48,8 +47,7 @@ def search(
     p, rejected, counts = make_problem(
         task, catalog, objective=objective, filters=filters, targets=targets, progress=progress
     )
-    if progress:
-        print("\rpruning candidates ...".ljust(72), end="", file=sys.stderr, flush=True)
+    progress("pruning candidates", None)
     prune(p, rejected, workers=threads or 1)
     counts["after_pruning"] = [len(cs) for cs in p.cands]
     settings = {
@@ -74,12 +72,11 @@ def search(
         while True:
             rounds += 1
             status, choice = milp.solve(active, cuts, time_limit_s)
-            if progress:
-                line = (
-                    f"MILP round {rounds}: {len(active)} of {len(p.cfgs)} configurations "
-                    f"active, {len(ranking)} of {top} found"
-                )
-                print(f"\r{line:72s}", end="", file=sys.stderr, flush=True)
+            progress(
+                f"MILP round {rounds}: {len(active)} of {len(p.cfgs)} configurations "
+                f"active, {len(ranking)} of {top} found",
+                None,
+            )
             if choice is None:
                 break
             a = assess(p, choice)
@@ -91,8 +88,7 @@ def search(
             break
         ranking.append(_entry(p, choice, a, len(ranking) + 1))
         cuts.append(choice)
-    if progress:
-        print(file=sys.stderr)
+    progress("done", 1.0)
     feasible = bool(ranking)
     optimal = status in ("optimal", "infeasible") and (feasible or status == "infeasible")
     diag = [] if feasible else diagnose(p)
@@ -185,8 +181,3 @@ def brute_force(p: Problem) -> list[tuple[float, list[int]]]:
         if a["feasible"]:
             out.append((a["objective"], list(choice)))
     return sorted(out)
-
-
-def require_feasible(result: SearchResult) -> None:
-    if not result.feasible:
-        raise InfeasibleError("; ".join(result.diagnosis))
