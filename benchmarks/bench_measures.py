@@ -4,9 +4,9 @@
 
 Prints, measured in this one run (so the ratios hold on a loaded machine too):
 - time per configuration of volume + isotropic + peak for one drive assignment: closed forms
-  (MATH.md section 3) vs all 2^n vertices + qhull vs pycapacity's velocity_polytope (hyperplane
-  shifting) + qhull volume, for a 6-axis (UR5) and a 7-axis (Panda) arm judged in translation, and
-  the UR5 judged in full 6-D;
+  (docs/method.md section 3) vs all 2^n vertices + qhull vs pycapacity's velocity_polytope
+  (hyperplane shifting) + qhull volume, for a 6-axis (UR5) and a 7-axis (Panda) arm judged in
+  translation, and the UR5 judged in full 6-D;
 - the time for 10,000 drive assignments at one configuration (closed forms, vectorised) against
   qhull on the same assignments (timed on 200, scaled).
 pycapacity is installed in the benchmark environment only (`make bench`).

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Rebuild the shipped catalogues from the datasheet compilations in ../shared/catalog-data with
+# Rebuild the shipped catalogues from the datasheet compilations in $CATALOG_DATA (a directory with
+# mgdb/ and curated/) with
 # motorsel's own importer and the map files in maps/, then validate the result.
 #   bash catalogs/build.sh            (CATALOG_DATA=... to point at another copy of the data)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-data=${CATALOG_DATA:-$here/../../shared/catalog-data}
+data=${CATALOG_DATA:?set CATALOG_DATA to the directory of the source data (mgdb/, curated/)}
 ms=${MOTORSEL:-motorsel}
 imp() {  # source file (relative to the data), kind, catalogue name (= map name)
   $ms catalog import "$data/$1" --kind "$2" --map "$here/maps/$3.toml" -o "$here/$3.csv" --force

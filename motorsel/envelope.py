@@ -1,8 +1,8 @@
 """A drive's torque-velocity envelope (TVS) at the joint: a convex polygon in (|torque|, |speed|).
 
-MATH.md section 1; papers (M-1), (M-2), (M-3), (G-1), (G-2). A DC motor on a gearhead of reduction
-i and efficiency eta, seen at the output: torque tau = i * eta * tau_m, speed w = w_m / i. Every
-bound is linear in (tau, w):
+docs/method.md section 1; papers (M-1), (M-2), (M-3), (G-1), (G-2). A DC motor on a gearhead of
+reduction i and efficiency eta, seen at the output: torque tau = i * eta * tau_m, speed
+w = w_m / i. Every bound is linear in (tau, w):
 
 - speed-torque line at supply voltage U:  w <= (w0(U) - k * tau / (i * eta)) / i
 - speed limit:   w <= min(motor max speed, gear max input speed) / i

@@ -1,6 +1,6 @@
 """Evaluate a robot with given drives along a task: everything the manipulator paper defines.
 
-Per configuration (MATH.md sections 2-4):
+Per configuration (docs/method.md sections 2-4):
 - holding torque b = g_m + sum_k m_k G_k - J_p^T m_p g (links, drives' own masses, payload; M-7)
 - required torque with the REFS (M-19..M-24): tau_r,i = max_v |b_i - (J^T f_v)_i| + ||(J^T L)_i||,
   the REFS being the Minkowski sum of the polytope conv{f_v} and the ellipsoid {L u : |u| <= 1}

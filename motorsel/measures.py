@@ -1,4 +1,4 @@
-"""Velocity and force polytopes of a manipulator and their measures (MATH.md sections 2-4).
+"""Velocity and force polytopes of a manipulator and their measures (docs/method.md sections 2-4).
 
 The velocity polytope (TVMP, M-9) S_ev = {M J qdot : |qdot_i| <= qdot_U,i} is a zonotope with
 generators g_i = qdot_U,i (MJ)_i, so its measures have closed forms that depend on the drives only

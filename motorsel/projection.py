@@ -1,7 +1,8 @@
 """Exact projection of a polytope {x : A x <= b} onto its first d coordinates, by LPs.
 
-The projection of a polytope is a polytope, but it has no closed form in general (MATH.md section
-5; the manipulator paper's M-29, M-30 for redundant arms, the grasp paper's object velocity set).
+The projection of a polytope is a polytope, but it has no closed form in general (docs/method.md
+sections 4 and 5; the manipulator paper's M-29, M-30 for redundant arms, the grasp paper's object
+velocity set).
 The iterative-hull method finds it exactly: start from the support points in the axis directions,
 then for every facet of the current hull ask one LP how far the projection reaches along the
 facet's normal; a facet the LP cannot push out is a facet of the projection. When no facet moves,

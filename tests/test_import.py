@@ -335,11 +335,13 @@ def test_unknown_unit_and_file_type(tmp_path, capsys):
 
 def test_shipped_maps_rebuild_the_shipped_catalogue(tmp_path):
     """The committed map files reproduce the committed catalogue files exactly."""
+    import os
+
     from conftest import REPO
 
-    data = REPO.parent / "shared" / "catalog-data"
+    data = Path(os.environ.get("CATALOG_DATA", "/nonexistent"))
     if not data.is_dir():
-        pytest.skip("../shared/catalog-data not present")
+        pytest.skip("CATALOG_DATA (the catalogues' source data) not set")
     from motorsel.importer import to_csv
 
     r = convert(

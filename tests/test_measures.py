@@ -55,7 +55,7 @@ def test_many_assignments_at_once_equal_one_by_one():
 
 
 def test_square_jacobian_facets_are_rows_of_the_inverse():
-    """MATH.md: for square invertible MJ each facet involves one joint:
+    """docs/method.md section 3: for square invertible MJ each facet involves one joint:
     isotropic = min_i q_i / ||row_i((MJ)^-1)||."""
     rng = np.random.default_rng(11)
     for _ in range(20):

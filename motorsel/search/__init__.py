@@ -1,4 +1,5 @@
-"""Search the catalogues for the lightest drives that meet the task's targets (MATH.md section 6).
+"""Search the catalogues for the lightest drives that meet the task's targets (docs/method.md,
+section 6).
 
 Exact method: a mixed-integer linear program, one binary x[i, c] per joint i and candidate c.
 At each configuration k the required torque is affine in the drive masses (links + payload + the
