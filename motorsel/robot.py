@@ -51,7 +51,7 @@ class Robot:
         import pinocchio as pin
 
         m = self.model
-        frames = [f.name for f in m.frames]
+        frames = self.frames
         if self.tip not in frames:
             raise TaskError(
                 f"robot.tip: unknown frame {self.tip!r}, expected one of {', '.join(frames)}"
