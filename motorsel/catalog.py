@@ -358,6 +358,22 @@ class Part:
         ]
         return " ".join(b for b in bits if b)
 
+    def summary(self, *, datasheet: bool = False) -> dict:
+        """The part as plain data for results: id, kind, maker, part number, label, mass [kg],
+        source; with `datasheet`, every value given in the catalogue row too."""
+        out = {
+            "id": self.id,
+            "kind": self.kind,
+            "manufacturer": self.manufacturer,
+            "part_number": self.values.get("part_number"),
+            "label": self.label,
+            "mass_kg": self.mass_kg,
+            "source": self.source,
+        }
+        if datasheet:
+            out["datasheet"] = {k: v for k, v in self.values.items() if v is not None}
+        return out
+
 
 class Motor(Part):
     """A motor. SI accessors are properties; missing values are None."""

@@ -262,10 +262,7 @@ def cmd_envelope(args) -> int:
             "drive": drive.id,
             **env.to_dict(),
             "mass_kg": drive.mass_kg,
-            "parts": [
-                {"id": p.id, "kind": p.kind, "mass_kg": p.mass_kg, "source": p.source}
-                for p in drive.parts
-            ],
+            "parts": [p.summary() for p in drive.parts],
         }
         if args.plot:
             out["plot"] = args.plot

@@ -13,7 +13,9 @@ Per configuration (docs/method.md sections 2-4):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -190,25 +192,77 @@ def required_torque(cfg: Configuration, drive_mass_kg: np.ndarray) -> np.ndarray
     return worst + cfg.refs_ellipsoid[None, :]
 
 
+class SpeedTorque(Protocol):
+    """What a drive's envelope answers (an `Envelope`, a `ConstantPowerEnvelope`, a search
+    candidate): its max torque [N*m], the speed left at a torque, the torque left at a speed."""
+
+    max_torque: float
+
+    def speed_at(self, torque: float) -> float: ...
+
+    def torque_at(self, speed: float) -> float: ...
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """What the drives face at one configuration (per joint, SI units): the holding torque b, the
+    required torque tau_r (M-21, M-24), the torque available ((1 - margin) x max torque), whether
+    each drive holds, and the usable speed qdot_U = xi(tau_r) (M-8; 0 where it does not hold)."""
+
+    holding: np.ndarray
+    required: np.ndarray
+    available: np.ndarray
+    holds: np.ndarray
+    speed: np.ndarray
+
+
+def operating_point(
+    cfg: Configuration,
+    drives: Sequence[SpeedTorque],
+    masses: np.ndarray,
+    margin: float,
+    *,
+    rel_tol: float = 1e-12,
+    abs_tol: float = 0.0,
+) -> OperatingPoint:
+    """The operating point of every joint's drive at one configuration; a drive holds where
+    tau_r <= available (1 + rel_tol) + abs_tol."""
+    b = holding_torque(cfg, masses)[0]
+    tau_r = required_torque(cfg, masses)[0]
+    max_t = np.array([d.max_torque for d in drives])
+    available = max_t * (1 - margin)
+    holds = tau_r <= available * (1 + rel_tol) + abs_tol
+    speed = np.array(
+        [
+            float(d.speed_at(min(t, m))) if ok else 0.0
+            for d, t, m, ok in zip(drives, tau_r, max_t, holds, strict=True)
+        ]
+    )
+    return OperatingPoint(b, tau_r, available, holds, speed)
+
+
+def usable_torques(
+    drives: Sequence[SpeedTorque], speeds: np.ndarray, margin: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """tau_U,i = (1 - margin) xi_i^-1(qdot_r,i) (M-25) and whether each drive reaches its speed
+    at all (tau_U = 0 where not)."""
+    t = np.array([float(d.torque_at(w)) for d, w in zip(drives, speeds, strict=True)])
+    fast = np.isfinite(t)
+    return np.where(fast, t, 0.0) * (1 - margin), fast
+
+
 def evaluate(task: Task) -> dict:
     """The result of `motorsel evaluate` as a JSON-ready dict."""
     joints = task.robot.joints
     drives = [task.drives[j] for j in joints]
+    envelopes = [d.envelope for d in drives]
     masses = np.array([d.mass_kg for d in drives])
     margin = task.torque_margin
-    tau_max = np.array([d.envelope.max_torque for d in drives]) * (1 - margin)
     out_cfgs = []
     for i, q in enumerate(task.configurations):
         cfg = prepare(task, i)
-        tau_r = required_torque(cfg, masses)[0]
-        b = holding_torque(cfg, masses)[0]
-        holds = tau_r <= tau_max * (1 + 1e-12)
-        qdot = np.array(
-            [
-                float(d.envelope.speed_at(min(t, d.envelope.max_torque))) if ok else 0.0
-                for d, t, ok in zip(drives, tau_r, holds, strict=True)
-            ]
-        )
+        op = operating_point(cfg, envelopes, masses, margin)
+        b, tau_r, tau_max, holds, qdot = op.holding, op.required, op.available, op.holds, op.speed
         entry: dict = {
             "q": q.tolist(),
             "tip_position_m": cfg.kin.tip_position.tolist(),
@@ -238,11 +292,7 @@ def evaluate(task: Task) -> dict:
         entry["velocity"] = vel
         if cfg.rvs_speed is not None:
             entry["speed_required_rad_s"] = cfg.rvs_speed.tolist()
-            tau_u = np.array(
-                [d.envelope.torque_at(w) for d, w in zip(drives, cfg.rvs_speed, strict=True)]
-            )
-            fast_enough = np.isfinite(tau_u)
-            tau_u = np.where(fast_enough, tau_u, 0.0) * (1 - margin)
+            tau_u, fast_enough = usable_torques(envelopes, cfg.rvs_speed, margin)
             entry["torque_usable_Nm"] = tau_u.tolist()
             points = rvs_points(task, i)
             exact = (

@@ -215,9 +215,10 @@ class ForcePolytope:
         h = np.concatenate([self.tau_U - self.b, self.tau_U + self.b])
         return G, h
 
-    def isotropic(self) -> float:
-        """beta_max^all: min_i (tau_U,i - |b_i|) / ||a_i|| when the origin is inside, else 0."""
-        if np.any(np.abs(self.b) > self.tau_U * (1 + 1e-12)):
+    def isotropic(self, *, rel_tol: float = 1e-12, abs_tol: float = 0.0) -> float:
+        """beta_max^all: min_i (tau_U,i - |b_i|) / ||a_i|| when the origin is inside (|b_i| <=
+        tau_U,i (1 + rel_tol) + abs_tol), else 0; inf where no joint bounds the force."""
+        if np.any(np.abs(self.b) > self.tau_U * (1 + rel_tol) + abs_tol):
             return 0.0
         norms = np.linalg.norm(self.A, axis=1)
         act = norms > 1e-12 * max(1.0, norms.max())

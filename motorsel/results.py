@@ -94,21 +94,7 @@ def _drive_record(jd: JointDrive, operating: list[tuple[float, float]]) -> dict:
                 }
     else:
         envs["given"] = jd.envelope.vertices.tolist()
-    parts = []
-    if drive is not None:
-        for p in drive.parts:
-            parts.append(
-                {
-                    "id": p.id,
-                    "kind": p.kind,
-                    "manufacturer": p.manufacturer,
-                    "part_number": p.values.get("part_number"),
-                    "label": p.label,
-                    "mass_kg": p.mass_kg,
-                    "source": p.source,
-                    "datasheet": {k: v for k, v in p.values.items() if v is not None},
-                }
-            )
+    parts = [p.summary(datasheet=True) for p in drive.parts] if drive is not None else []
     return {
         "joint": jd.joint,
         "drive": jd.drive_id,

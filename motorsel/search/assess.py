@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..evaluate import holding_torque, required_torque
-from ..measures import facet_normals
+from ..evaluate import operating_point, usable_torques
+from ..measures import ForcePolytope, facet_normals
 from .problem import TOL, Problem
 
 
@@ -13,20 +13,19 @@ def assess(p: Problem, choice: list[int]) -> dict:
     """Exact evaluation of one assignment (candidate index per joint) at every configuration."""
     cands = [p.cands[i][c] for i, c in enumerate(choice)]
     masses = np.array([c.mass_kg for c in cands])
-    T = np.array([c.T for c in cands]) * (1 - p.margin)
     tg = p.targets
     v_iso, f_iso = [], []
     violations: list[tuple[int, str, float]] = []  # (config, what, by how much)
     for k, cfg in enumerate(p.cfgs):
-        b = holding_torque(cfg, masses)[0]
-        tau_r = required_torque(cfg, masses)[0]
-        if np.any(tau_r > T * (1 + TOL) + 1e-12):
-            i = int(np.argmax(tau_r - T))
-            violations.append((k, f"torque at {p.task.robot.joints[i]}", float(tau_r[i] - T[i])))
+        op = operating_point(cfg, cands, masses, p.margin, rel_tol=TOL, abs_tol=1e-12)
+        if not op.holds.all():
+            i = int(np.argmax(op.required - op.available))
+            short = float(op.required[i] - op.available[i])
+            violations.append((k, f"torque at {p.task.robot.joints[i]}", short))
             v_iso.append(0.0)
             f_iso.append(0.0)
             continue
-        qd = np.array([c.speed_at(min(t, c.T)) for c, t in zip(cands, tau_r, strict=True)])
+        qd = op.speed
         iso = float(cfg.velocity.isotropic(qd)[0])
         v_iso.append(iso)
         if tg.velocity_isotropic is not None and iso < tg.velocity_isotropic * (1 - TOL) - 1e-12:
@@ -41,20 +40,9 @@ def assess(p: Problem, choice: list[int]) -> dict:
             if sp < smin * (1 - TOL) - 1e-12:
                 violations.append((k, "peak_speed", smin - sp))
         if cfg.rvs_speed is not None:
-            tau_u = np.array(
-                [c.torque_at(w) for c, w in zip(cands, cfg.rvs_speed, strict=True)]
-            ) * (1 - p.margin)
-            norms = np.linalg.norm(cfg.force_A, axis=1)
-            if np.all(np.isfinite(tau_u)) and np.all(np.abs(b) <= tau_u * (1 + TOL) + 1e-12):
-                act = norms > 1e-12
-                fi = (
-                    float(np.min((tau_u[act] - np.abs(b[act])) / norms[act]))
-                    if act.any()
-                    else (np.inf)
-                )
-                fi = max(0.0, fi)
-            else:
-                fi = 0.0
+            tau_u, fast = usable_torques(cands, cfg.rvs_speed, p.margin)
+            fp = ForcePolytope(cfg.force_A, op.holding, tau_u)
+            fi = fp.isotropic(rel_tol=TOL, abs_tol=1e-12) if fast.all() else 0.0
             f_iso.append(fi)
             if tg.force_isotropic is not None and fi < tg.force_isotropic * (1 - TOL) - 1e-12:
                 violations.append((k, "force_isotropic", tg.force_isotropic - fi))

@@ -35,6 +35,10 @@ class Candidate:
             self._envelope = self.bounds.envelope()
         return self._envelope
 
+    @property
+    def max_torque(self) -> float:
+        return self.T
+
     def speed_at(self, torque: float) -> float:
         return float(self.bounds.speed_at(torque))
 

@@ -134,19 +134,7 @@ def _entry(p: Problem, choice: list[int], a: dict, rank: int) -> dict:
             "drive": c.id,
             "mass_kg": c.mass_kg,
             "objective": c.objective,
-            "parts": [
-                {
-                    "id": q.id,
-                    "kind": q.kind,
-                    "manufacturer": q.manufacturer,
-                    "part_number": q.values.get("part_number"),
-                    "mass_kg": q.mass_kg,
-                    "source": q.source,
-                }
-                for q in d.parts
-            ]
-            if d
-            else [],
+            "parts": [q.summary() for q in d.parts] if d else [],
             "max_torque_Nm": c.T,
             "max_speed_rad_s": c.W,
         }
