@@ -119,7 +119,7 @@ def relevant(pool: dict[str, float], need: float) -> list[str]:
 
 def sample(tmp, cat, name, q, pool, size, rng) -> list[list[str]]:
     task = load_task(task_for(tmp, name, q, None), cat, need_drives=False)
-    from motorsel.evaluate import prepare, required_torque
+    from motorsel.configuration import prepare, required_torque
 
     need = np.zeros(task.robot.n)
     for k in range(len(task.configurations)):

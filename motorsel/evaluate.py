@@ -13,60 +13,17 @@ Per configuration (docs/method.md sections 2-4):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Protocol
-
 import numpy as np
 
+from .configuration import (
+    Configuration,
+    operating_point,
+    prepare,
+    usable_torques,
+)
 from .envelope import Envelope
-from .measures import ForcePolytope, VelocityPolytope, yoshikawa
-from .robot import Kinematics
+from .measures import ForcePolytope, yoshikawa
 from .task import Task
-
-
-@dataclass(frozen=True)
-class Configuration:
-    """The drive-independent quantities of one configuration, in the task's components."""
-
-    kin: Kinematics
-    J: np.ndarray  # (D, n) selected rows of the tip Jacobian
-    base_torque: np.ndarray  # (n,) links + payload
-    per_kg: np.ndarray  # (n, n) holding torque per kg of drive at each joint
-    refs_torque: np.ndarray  # (V, n): -(J^T f_v) for each REFS vertex (V = 1, zeros, if none)
-    refs_ellipsoid: np.ndarray  # (n,) ||(J^T L)_i|| (zeros if none)
-    velocity: VelocityPolytope
-    rvs_speed: np.ndarray | None  # (n,) required joint speeds (None if no RVS)
-    force_A: np.ndarray  # (n, D) -J^T M_f^-1
-
-
-def prepare(task: Task, i: int) -> Configuration:
-    """The drive-independent quantities at the task's configuration i."""
-    q = task.configurations[i]
-    kin = task.robot.kinematics(q)
-    J = kin.J[task.rows]
-    D, n = J.shape
-    base = kin.gravity_torque + task.payload_kg * kin.payload_torque
-    per_kg = kin.joint_mass_torque if task.drive_masses else np.zeros((n, n))
-    refs = -(task.refs_vertices[i] @ J) if task.refs_vertices is not None else np.zeros((1, n))
-    ell = (
-        np.linalg.norm(J.T @ task.refs_generators[i], axis=1)
-        if task.refs_generators is not None
-        else np.zeros(n)
-    )
-    rvs = None
-    if task.has_rvs:
-        Jp = np.linalg.pinv(J)
-        rvs = np.zeros(n)
-        if task.rvs_vertices is not None:
-            rvs = rvs + np.abs(task.rvs_vertices[i] @ Jp.T).max(axis=0)
-        if task.rvs_generators is not None:
-            rvs = rvs + np.linalg.norm(Jp @ task.rvs_generators[i], axis=1)
-    vp = VelocityPolytope.at(task.M[i] @ J)
-    return Configuration(
-        kin, J, base, per_kg, refs, ell, vp, rvs, -(J.T @ np.linalg.inv(task.M_f[i]))
-    )
-
 
 RVS_POLYGON = 64  # sides of the polygon circumscribing a flat RVS ellipsoid
 
@@ -177,78 +134,6 @@ def null_space_force(
     if P.dimension < D:
         out["volume_in_hull"] = None
     return out
-
-
-def holding_torque(cfg: Configuration, drive_mass_kg: np.ndarray) -> np.ndarray:
-    """b: torque to hold the configuration without external force (rows: assignments)."""
-    m = np.atleast_2d(drive_mass_kg)
-    return cfg.base_torque[None, :] + m @ cfg.per_kg.T
-
-
-def required_torque(cfg: Configuration, drive_mass_kg: np.ndarray) -> np.ndarray:
-    """tau_r (M-21, M-24) for one or many drive-mass vectors (K, n) -> (K, n)."""
-    b = holding_torque(cfg, drive_mass_kg)
-    worst = np.abs(b[:, None, :] + cfg.refs_torque[None, :, :]).max(axis=1)
-    return worst + cfg.refs_ellipsoid[None, :]
-
-
-class SpeedTorque(Protocol):
-    """What a drive's envelope answers (an `Envelope`, a `ConstantPowerEnvelope`, a search
-    candidate): its max torque [N*m], the speed left at a torque, the torque left at a speed."""
-
-    max_torque: float
-
-    def speed_at(self, torque: float) -> float: ...
-
-    def torque_at(self, speed: float) -> float: ...
-
-
-@dataclass(frozen=True)
-class OperatingPoint:
-    """What the drives face at one configuration (per joint, SI units): the holding torque b, the
-    required torque tau_r (M-21, M-24), the torque available ((1 - margin) x max torque), whether
-    each drive holds, and the usable speed qdot_U = xi(tau_r) (M-8; 0 where it does not hold)."""
-
-    holding: np.ndarray
-    required: np.ndarray
-    available: np.ndarray
-    holds: np.ndarray
-    speed: np.ndarray
-
-
-def operating_point(
-    cfg: Configuration,
-    drives: Sequence[SpeedTorque],
-    masses: np.ndarray,
-    margin: float,
-    *,
-    rel_tol: float = 1e-12,
-    abs_tol: float = 0.0,
-) -> OperatingPoint:
-    """The operating point of every joint's drive at one configuration; a drive holds where
-    tau_r <= available (1 + rel_tol) + abs_tol."""
-    b = holding_torque(cfg, masses)[0]
-    tau_r = required_torque(cfg, masses)[0]
-    max_t = np.array([d.max_torque for d in drives])
-    available = max_t * (1 - margin)
-    holds = tau_r <= available * (1 + rel_tol) + abs_tol
-    speed = np.array(
-        [
-            float(d.speed_at(min(t, m))) if ok else 0.0
-            for d, t, m, ok in zip(drives, tau_r, max_t, holds, strict=True)
-        ]
-    )
-    return OperatingPoint(b, tau_r, available, holds, speed)
-
-
-def usable_torques(
-    drives: Sequence[SpeedTorque], speeds: np.ndarray, margin: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """tau_U,i = (1 - margin) xi_i^-1(qdot_r,i) (M-25) and whether each drive reaches its speed
-    at all (tau_U = 0 where not)."""
-    t = np.array([float(d.torque_at(w)) for d, w in zip(drives, speeds, strict=True)])
-    fast = np.isfinite(t)
-    return np.where(fast, t, 0.0) * (1 - margin), fast
 
 
 def evaluate(task: Task) -> dict:

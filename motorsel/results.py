@@ -15,9 +15,10 @@ import numpy as np
 
 from . import __version__
 from .catalog import Catalog
+from .configuration import prepare
 from .envelope import MODES, Drive, drive_from_id
 from .errors import EnvelopeError
-from .evaluate import evaluate, prepare
+from .evaluate import evaluate
 from .task import JointDrive, Task
 
 ALTERNATIVES_SHOWN = 3

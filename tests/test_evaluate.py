@@ -15,7 +15,8 @@ import pytest
 from conftest import REPO
 
 from motorsel.cli import main
-from motorsel.evaluate import evaluate, prepare
+from motorsel.configuration import prepare
+from motorsel.evaluate import evaluate
 from motorsel.task import load_task
 
 RPM = 2 * math.pi / 60
@@ -403,7 +404,8 @@ mass_kg = 0.05
 def test_null_space_force_polytope_contains_the_pseudo_inverse_one():
     """Redundant arm (M-27): letting the null space pick the joint velocities can only enlarge
     the force polytope against k_q = 0 with the same RVS points; checked at three positions."""
-    from motorsel.evaluate import holding_torque, null_space_force, rvs_points
+    from motorsel.configuration import holding_torque
+    from motorsel.evaluate import null_space_force, rvs_points
     from motorsel.measures import ForcePolytope
 
     task = load_task(EXAMPLES / "arm4" / "task-q2-0.toml")

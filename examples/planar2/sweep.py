@@ -13,7 +13,8 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from motorsel.evaluate import evaluate, prepare
+from motorsel.configuration import prepare
+from motorsel.evaluate import evaluate
 from motorsel.report.plots import measures_figure, polygons_figure, save_figure
 from motorsel.task import load_task
 

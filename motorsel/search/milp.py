@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..lp import solve
-from .assess import rvs_support
-from .problem import Problem, torque_bounds, usable_torques
+from .problem import Problem, torque_bounds, torques_at_speed
 
 
 class Rows:
@@ -62,58 +61,31 @@ class Milp:
         p, n, nx, off = self.p, self.p.n, self.nx, self.offsets
         nv = nx + 2 * n * len(active)
         rows = Rows()
-        tg = p.targets
         for a, k in enumerate(active):
             cfg = p.cfgs[k]
-            G = cfg.per_kg
+            slot = _Slot(self, rows, cfg, t0=nx + 2 * n * a, u0=nx + 2 * n * a + n)
             _, t_hi = torque_bounds(p, cfg)
-            t0, u0 = nx + 2 * n * a, nx + 2 * n * a + n
             for i in range(n):
-                xi = np.arange(off[i], off[i + 1])
-                # b_i(x) = base_i + sum_l G[i, l] mass_l x_l: its columns and coefficients
-                bcols = np.concatenate(
-                    [np.arange(off[m], off[m + 1]) for m in range(n) if G[i, m] != 0]
-                    or [np.zeros(0, np.int64)]
-                )
-                bvals = np.concatenate(
-                    [G[i, m] * self.mass[off[m] : off[m + 1]] for m in range(n) if G[i, m] != 0]
-                    or [np.zeros(0)]
-                )
+                xi, t, u = slot.x(i), slot.t[i], slot.u[i]
+                bcols, bvals, b0 = slot.holding(i)
                 for ref in cfg.refs_torque[:, i]:
                     for s in (1.0, -1.0):  # s (b_i + ref) + ell <= t
                         rows.add(
-                            np.r_[bcols, t0 + i],
+                            np.r_[bcols, t],
                             np.r_[s * bvals, -1.0],
-                            -s * (cfg.base_torque[i] + ref) - cfg.refs_ellipsoid[i],
+                            -s * (b0 + ref) - cfg.refs_ellipsoid[i],
                         )
-                rows.add(np.r_[t0 + i, xi], np.r_[1.0, -self.Tcap[xi]], 0.0)  # t <= T(x)
-                rows.add(np.r_[u0 + i, xi], np.r_[1.0, -self.Wcap[xi]], 0.0)  # u <= W(x)
+                rows.add(np.r_[t, xi], np.r_[1.0, -self.Tcap[xi]], 0.0)  # t <= T(x)
+                rows.add(np.r_[u, xi], np.r_[1.0, -self.Wcap[xi]], 0.0)  # u <= W(x)
                 t_top = min(float(t_hi[i]), float(self.Tcap[xi].max()))
                 w_top = float(self.Wcap[xi].max())
                 for ci, c in enumerate(p.cands[i]):
                     for at, aw, bb in c.edges:  # at t + aw u <= bb where x_c = 1
                         big = at * t_top + aw * w_top - bb
                         if big > 0:
-                            rows.add([t0 + i, u0 + i, off[i] + ci], [at, aw, big], bb + big)
-                if tg.force_isotropic is not None and cfg.rvs_speed is not None:
-                    tau_u = usable_torques(p.cands[i], float(cfg.rvs_speed[i]))
-                    tau_u = np.where(np.isfinite(tau_u), tau_u, -1e6) * (1 - p.margin)
-                    need = tg.force_isotropic * np.linalg.norm(cfg.force_A[i])
-                    for s in (1.0, -1.0):  # s b_i(x) <= sum tau_U x - need
-                        cols = np.r_[bcols, xi]
-                        vals = np.r_[s * bvals, -tau_u]
-                        rows.add(cols, vals, -need - s * cfg.base_torque[i])
-            H = cfg.velocity.H
-            needs = []
-            if tg.velocity_isotropic is not None:
-                needs.append((H, np.full(len(H), tg.velocity_isotropic)))
-            if tg.rvs_generable:
-                needs.append((H, rvs_support(p, k)))
-            for d, smin in tg.peak_speed:
-                needs.append((np.abs(d @ cfg.velocity.MJ)[None, :], np.array([smin])))
-            for Hm, need in needs:
-                for hrow, val in zip(Hm, need, strict=True):  # sum_i h_i u_i >= val
-                    rows.add(u0 + np.arange(n), -hrow, -val)
+                            rows.add([t, u, off[i] + ci], [at, aw, big], bb + big)
+            for r in p.requirements:
+                r.add_rows(slot, k, cfg, p.margin)
         for cut in cuts:  # no-good: not this assignment again
             rows.add([off[i] + ci for i, ci in enumerate(cut)], 1.0, n - 1)
         A_ub, b_ub = rows.matrix(nv)
@@ -143,3 +115,32 @@ class Milp:
         if not res.ok:
             return res.status, None
         return "optimal", [int(np.argmax(res.x[off[i] : off[i + 1]])) for i in range(n)]
+
+
+class _Slot:
+    """One active configuration of the MILP, as requirements see it (`requirements.MilpSlot`):
+    columns t_i (required torque bound) and u_i (usable speed) per joint, the binaries."""
+
+    def __init__(self, milp: Milp, rows: Rows, cfg, *, t0: int, u0: int):
+        n = milp.p.n
+        self.milp, self.rows, self.cfg = milp, rows, cfg
+        self.t = t0 + np.arange(n)
+        self.u = u0 + np.arange(n)
+
+    def x(self, i: int) -> np.ndarray:
+        off = self.milp.offsets
+        return np.arange(off[i], off[i + 1])
+
+    def holding(self, i: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """b_i(x) = base_i + sum_l G[i, l] mass_l x_l: columns, coefficients, constant."""
+        G, off, mass = self.cfg.per_kg, self.milp.offsets, self.milp.mass
+        ms = [m for m in range(len(self.u)) if G[i, m] != 0]
+        cols = np.concatenate([np.arange(off[m], off[m + 1]) for m in ms] or [np.zeros(0, int)])
+        vals = np.concatenate([G[i, m] * mass[off[m] : off[m + 1]] for m in ms] or [np.zeros(0)])
+        return cols, vals, float(self.cfg.base_torque[i])
+
+    def torques_at(self, i: int, speed: float) -> np.ndarray:
+        return torques_at_speed(self.milp.p.cands[i], speed)
+
+    def add(self, cols, vals, rhs: float) -> None:
+        self.rows.add(cols, vals, rhs)

@@ -4,17 +4,16 @@ configuration, and the bounds both the pruning and the MILP use."""
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..catalog import Catalog
-from ..evaluate import Configuration, prepare
+from ..configuration import Configuration, prepare
+from ..requirements import Requirement, requirements_of
 from ..task import JointFilter, Targets, Task
 from .candidates import Candidate, build_candidates
 from .progress import Progress, quiet
-
-TOL = 1e-7  # relative tolerance of the exact check of a MILP solution
 
 
 @dataclass
@@ -28,6 +27,7 @@ class Problem:
     margin: float
     mass_lo: np.ndarray  # (n,) lightest candidate per joint
     mass_hi: np.ndarray
+    requirements: list[Requirement] = field(default_factory=list)
 
     @property
     def n(self) -> int:
@@ -50,7 +50,7 @@ def torque_bounds(p: Problem, cfg: Configuration) -> tuple[np.ndarray, np.ndarra
     return lo + cfg.refs_ellipsoid, hi + cfg.refs_ellipsoid
 
 
-def usable_torques(cs: list[Candidate], speed: float) -> np.ndarray:
+def torques_at_speed(cs: list[Candidate], speed: float) -> np.ndarray:
     """xi^-1 of every candidate at one joint speed (-inf where the speed is out of reach)."""
     T = np.array([c.T for c in cs])
     W = np.array([c.W for c in cs])
@@ -89,9 +89,11 @@ def make_problem(
         cands.append(cs)
         rejected.append(rej)
     cfgs = [prepare(task, k) for k in range(len(task.configurations))]
-    p = Problem(
-        task, targets, cfgs, cands, task.torque_margin, np.zeros(len(cands)), np.zeros(len(cands))
-    )
+    reqs = requirements_of(targets)
+    for r in reqs:
+        r.prepare(task, cfgs)
+    n = len(cands)
+    p = Problem(task, targets, cfgs, cands, task.torque_margin, np.zeros(n), np.zeros(n), reqs)
     update_mass_range(p)
     counts = {"candidates": [len(cs) for cs in cands]}
     return p, rejected, counts
