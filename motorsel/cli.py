@@ -328,6 +328,9 @@ def cmd_evaluate(args) -> int:
     )
     if force:
         head += f" {'F vol':>10s} {'F iso [N]':>10s} {'F peak [N]':>10s}"
+    targets = bool(result["targets"])
+    if targets:
+        head += "  targets"
     print(head)
     for k, c in enumerate(result["configurations"]):
         v = c["velocity"]
@@ -339,12 +342,19 @@ def cmd_evaluate(args) -> int:
         if force:
             f = c["force"]
             line += " " + " ".join(_num(f.get(x)) for x in ("volume", "isotropic", "peak"))
+        if targets:
+            missed = [t["target"] for t in c["targets"] if not t["met"]]
+            line += "  " + ("met" if not missed else "missed: " + ", ".join(missed))
         print(line)
         for bad in c["infeasible_joints"]:
             print(
                 f"        {bad['joint']} cannot hold {bad['torque_required_Nm']:.4g} N*m "
                 f"(has {bad['torque_available_Nm']:.4g}, short by {bad['shortfall_Nm']:.4g})"
             )
+    if targets:
+        given = ", ".join(f"{k} = {v}" for k, v in result["targets"].items())
+        verdict = "met at every configuration" if result["targets_met"] else "NOT met everywhere"
+        print(f"  targets ({given}): {verdict}")
     return 0
 
 

@@ -23,6 +23,7 @@ from .configuration import (
 )
 from .envelope import Envelope
 from .measures import ForcePolytope, yoshikawa
+from .requirements import Point, requirements_of
 from .task import Task
 
 RVS_POLYGON = 64  # sides of the polygon circumscribing a flat RVS ellipsoid
@@ -143,9 +144,13 @@ def evaluate(task: Task) -> dict:
     envelopes = [d.envelope for d in drives]
     masses = np.array([d.mass_kg for d in drives])
     margin = task.torque_margin
+    cfgs = [prepare(task, i) for i in range(len(task.configurations))]
+    reqs = requirements_of(task.targets)
+    for r in reqs:
+        r.prepare(task, cfgs)
     out_cfgs = []
     for i, q in enumerate(task.configurations):
-        cfg = prepare(task, i)
+        cfg = cfgs[i]
         op = operating_point(cfg, envelopes, masses, margin)
         b, tau_r, tau_max, holds, qdot = op.holding, op.required, op.available, op.holds, op.speed
         entry: dict = {
@@ -212,6 +217,13 @@ def evaluate(task: Task) -> dict:
                     "too_slow_joints": slow,
                 }
             entry["force"] = fm
+        if reqs:  # the task's targets, checked as the search checks them
+            pt = Point(task, i, cfg, op, envelopes, margin)
+            entry["targets"] = [
+                {"target": r.name, "short_by": by, "met": by == 0}
+                for r in reqs
+                for by in [r.shortfall(pt) if holds.all() else None]
+            ]
         out_cfgs.append(entry)
     return {
         "task": str(task.path),
@@ -232,4 +244,7 @@ def evaluate(task: Task) -> dict:
             for d in drives
         },
         "configurations": out_cfgs,
+        "targets": task.targets.given(margin),
+        "targets_met": all(t["met"] for c in out_cfgs for t in c.get("targets", []))
+        and all(c["feasible"] for c in out_cfgs),
     }

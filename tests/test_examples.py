@@ -69,9 +69,14 @@ def test_evaluate_notes_the_sections_it_does_not_use(tmp_path, capsys):
     p = tmp_path / "t.toml"
     p.write_text(text + '\n[targets]\nvelocity_isotropic = 0.1\n[search]\nmode = "line"\n')
     assert main(["evaluate", str(p), "--json"]) == 0
-    err = capsys.readouterr().err
+    out, err = capsys.readouterr()
     assert "note: [search] is not used by evaluate" in err
-    assert "note: [targets] is not used by evaluate" in err
+    assert "[targets]" not in err  # evaluate checks the targets
+    data = json.loads(out)
+    assert data["targets"] == {"velocity_isotropic": 0.1}
+    checks = [t for c in data["configurations"] for t in c["targets"]]
+    assert checks and all(t["target"] == "velocity_isotropic" for t in checks)
+    assert data["targets_met"] == all(t["met"] for t in checks)
 
 
 # ----------------------------------------------------------------------------- fixed joints

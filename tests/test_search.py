@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from pathlib import Path
@@ -318,3 +319,52 @@ def test_search_reports_progress_through_a_callback_and_prints_nothing(tmp_path,
     assert whats[0] == "candidates for j1" and "pruning candidates" in whats
     assert any(w.startswith("MILP round 1:") for w in whats) and events[-1] == ("done", 1.0)
     assert all(f is None or 0.0 <= f <= 1.0 for _, f in events)
+
+
+EVAL_VS_SEARCH = """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[task]
+payload_kg = 0.1
+tip_path = [[0.06, 0.0], [0.10, 0.0], [0.14, 0.0], [0.18, 0.0]]
+ik_initial = [1.5, -3.0]
+required_velocities = [[0.02, 0.0], [0.0, 0.02]]
+[targets]
+velocity_isotropic = 0.12
+force_isotropic = 2.0
+torque_margin = 0.1
+"""
+
+
+def test_evaluate_checks_the_targets_as_the_search_does(tmp_path):
+    """For every drive pair of a small candidate set, evaluate's verdict on the task's targets
+    equals the search's exact check (the same requirement objects, reached by two paths)."""
+    from motorsel.search import assess
+
+    cands = [
+        "maxon-110064+maxon-110324",
+        "maxon-110064+maxon-207408",
+        "maxon-110064+maxon-110323",
+        "maxon-118752+maxon-166167",
+    ]
+    cat = load_catalog()
+    s = tmp_path / "s.toml"
+    s.write_text(EVAL_VS_SEARCH + f'[search]\nmode = "line"\ncandidates = {json.dumps(cands)}\n')
+    task = load_task(s, cat)
+    objective, _, filters = search_settings(task)
+    p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
+    ids = [[c.id for c in cs] for cs in p.cands]
+    verdicts = set()
+    for a, b in itertools.product(range(len(ids[0])), range(len(ids[1]))):
+        e = tmp_path / f"e{a}{b}.toml"
+        e.write_text(
+            EVAL_VS_SEARCH
+            + f'[drives.j1]\ndrive = "{ids[0][a]}"\nmode = "line"\n'
+            + f'[drives.j2]\ndrive = "{ids[1][b]}"\nmode = "line"\n'
+        )
+        ev = evaluate(load_task(e, cat))
+        feasible = assess(p, [a, b])["feasible"]
+        assert ev["targets_met"] == feasible, (ids[0][a], ids[1][b])
+        verdicts.add(feasible)
+    assert verdicts == {True, False}  # the case set has both answers

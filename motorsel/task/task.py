@@ -96,11 +96,9 @@ class Task:
                     f"'motorsel search {self.path}' to find its drives, or add [drives.JOINT] "
                     "for every joint to evaluate given drives"
                 )
-            return [
-                f"[{x}] is not used by evaluate (motorsel search reads it)"
-                for x in ("search", "targets")
-                if x in has
-            ]
+            return ["[search] is not used by evaluate (motorsel search reads it)"] * (
+                "search" in has
+            )
         if "drives" in has:
             raise TaskError(
                 f"{self.path}: drives: [drives] fixes every joint's drive, which is what search "
