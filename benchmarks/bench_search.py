@@ -165,7 +165,7 @@ def main(quick: bool) -> None:
         brute = brute_force(p)
         tb = time.perf_counter() - t0
         same = (not brute and not r.feasible) or (
-            bool(brute) and r.feasible and abs(brute[0][0] - r.ranking[0]["objective"]) < 1e-12
+            bool(brute) and r.feasible and abs(brute[0][0] - r.ranking[0].objective) < 1e-12
         )
         print(
             f"   {name:16s} {k:9d} {k**n:12d} {ts:10.3f} {tb:10.3f} {tb / ts:7.1f}  "

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
+import math
 import sys
 from collections.abc import Sequence
 
@@ -172,14 +172,15 @@ def _silence_stdout() -> None:
 def cmd_validate(args) -> int:
     problems, cat = validate(args.paths or None)
     for line in problems:
-        print(line)
+        print(line, file=sys.stderr)
     n_pairs = sum(len(v) for v in cat.compatibility.values())
     summary = (
         f"{len(cat.files)} files: {len(cat.motors)} motors, {len(cat.gears)} gearheads, "
         f"{len(cat.actuators)} actuators, {n_pairs} motor-gearhead pairs"
     )
     if problems:
-        print(f"{len(problems)} problems; {summary}", file=sys.stderr)
+        n = len(problems)
+        print(f"{n} problem{'s' if n != 1 else ''}; {summary}", file=sys.stderr)
         return 2
     print(f"ok: {summary}")
     return 0
@@ -242,6 +243,9 @@ def cmd_show(args) -> int:
 
 
 def cmd_envelope(args) -> int:
+    for value, option in ((args.voltage, "--voltage"), (args.current_limit, "--current-limit")):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise MotorselError(f"{option} {value}: expected a number > 0")
     if args.plot:
         from .report.plots import check_plot_path
 
@@ -303,7 +307,7 @@ def cmd_evaluate(args) -> int:
         from .report.writer import write_report
         from .results import evaluation_record
 
-        write_report(evaluation_record(task), args.report, force=args.force)
+        write_report(evaluation_record(task, result), args.report, force=args.force)
         print(
             f"report written: {args.report}/report.html (and report.xlsx, result.json)",
             file=sys.stderr,
@@ -359,23 +363,11 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from pathlib import Path
-
+    from .record import load_record
     from .report.writer import check_report_dir, write_report
 
     check_report_dir(args.output, force=args.force)
-    p = Path(args.result)
-    try:
-        record = json.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise MotorselError(f"{p}: no such file") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise MotorselError(f"{p}: not a JSON file ({e})") from None
-    if not isinstance(record, dict) or record.get("record_version") is None or "task" not in record:
-        raise MotorselError(
-            f"{p}: not a motorsel result (expected the result.json that "
-            "'motorsel search/evaluate --report' writes)"
-        )
+    record = load_record(args.result)
     write_report(record, args.output, force=args.force)
     print(
         f"report written: {args.output}/report.html (and report.xlsx, result.json)", file=sys.stderr
@@ -387,6 +379,12 @@ def cmd_search(args) -> int:
     from .search import search
     from .task import load_task
 
+    if args.top is not None and args.top < 1:
+        raise MotorselError(f"--top {args.top}: expected a whole number >= 1")
+    if args.workers < 1:
+        raise MotorselError(f"--workers {args.workers}: expected a whole number >= 1")
+    if args.time_limit is not None and not (math.isfinite(args.time_limit) and args.time_limit > 0):
+        raise MotorselError(f"--time-limit {args.time_limit}: expected a number of seconds > 0")
     if args.report:
         from .report.writer import check_report_dir
 
@@ -394,8 +392,6 @@ def cmd_search(args) -> int:
     cat = load_catalog(args.catalog)
     task = load_task(args.task, cat, need_drives=False)
     task.check_for("search")
-    if args.top is not None and args.top < 1:
-        raise MotorselError(f"--top {args.top}: expected at least 1")
     bar = _ProgressBar() if not args.quiet and sys.stderr.isatty() else None
     r = search(
         task,
@@ -405,22 +401,12 @@ def cmd_search(args) -> int:
         time_limit_s=args.time_limit,
         threads=args.workers,
     )
-    result = {
-        "optimal": r.optimal,
-        "feasible": r.feasible,
-        "ranking": r.ranking,
-        "diagnosis": r.diagnosis,
-        "rejected": r.rejected,
-        "settings": r.settings,
-        "stats": r.stats,
-        "task": str(task.path),
-        "joints": task.robot.joints,
-    }
+    result = r.to_dict()
     if args.report:
         from .report.writer import write_report
         from .results import search_record
 
-        write_report(search_record(task, cat, r, result), args.report, force=args.force)
+        write_report(search_record(task, cat, r), args.report, force=args.force)
     if args.json:
         print_json(result)
     else:
@@ -465,11 +451,11 @@ def _print_ranking(task, r) -> None:
         f"{'min F iso [N]':>14s}  drives"
     )
     for e in r.ranking:
-        v = e["min_velocity_isotropic"]
-        f = e["min_force_isotropic"]
-        drives = ", ".join(f"{j}: {d['drive']}" for j, d in e["drives"].items())
+        v = e.min_velocity_isotropic
+        f = e.min_force_isotropic
+        drives = ", ".join(f"{j}: {d.drive}" for j, d in e.drives.items())
         print(
-            f"  {e['rank']:4d} {e['objective']:10.4g} {e['total_mass_kg']:10.4g} "
+            f"  {e.rank:4d} {e.objective:10.4g} {e.total_mass_kg:10.4g} "
             f"{'-' if v is None else format(v, '.4g'):>14s} "
             f"{'-' if f is None else format(f, '.4g'):>14s}  {drives}"
         )

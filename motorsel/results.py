@@ -19,10 +19,11 @@ from .configuration import prepare
 from .envelope import MODES, Drive, drive_from_id
 from .errors import EnvelopeError
 from .evaluate import evaluate
+from .record import RECORD_VERSION
+from .search.result import SearchResult
 from .task import JointDrive, Task
 
 ALTERNATIVES_SHOWN = 3
-RECORD_VERSION = 1
 
 
 def _versions() -> dict:
@@ -176,9 +177,16 @@ def _pick_configurations(result: dict) -> list[int]:
     return sorted(set(picks))
 
 
-def _alternative(task: Task, drives: dict[str, JointDrive], rank: int | None, label: str) -> dict:
+def _alternative(
+    task: Task,
+    drives: dict[str, JointDrive],
+    rank: int | None,
+    label: str,
+    result: dict | None = None,
+) -> dict:
+    """One set of drives evaluated along the task (`result`: its evaluation, where done already)."""
     t = replace(task, drives=drives)
-    res = evaluate(t)
+    res = result if result is not None else evaluate(t)
     joints = task.robot.joints
     ops = {
         j: [(c["torque_required_Nm"][i], c["speed_usable_rad_s"][i]) for c in res["configurations"]]
@@ -213,9 +221,10 @@ def _finish(record: dict, alternatives: list[dict], task: Task) -> dict:
     return record
 
 
-def evaluation_record(task: Task) -> dict:
-    """The record of `motorsel evaluate`: the given drives along the task."""
-    alt = _alternative(task, task.drives, None, "given drives")
+def evaluation_record(task: Task, result: dict | None = None) -> dict:
+    """The record of `motorsel evaluate`: the given drives along the task (`result`: the
+    evaluation already made, so that it is not made twice)."""
+    alt = _alternative(task, task.drives, None, "given drives", result)
     record = {
         "kind": "evaluation",
         "task": task_summary(task),
@@ -230,9 +239,9 @@ def evaluation_record(task: Task) -> dict:
     return _finish(record, [alt], task)
 
 
-def search_record(task: Task, catalog: Catalog, result, json_result: dict) -> dict:
+def search_record(task: Task, catalog: Catalog, result: SearchResult) -> dict:
     """The record of `motorsel search`: the ranking, and the best few evaluated in full."""
-    record = {**json_result, "kind": "search", "task": task_summary(task)}
+    record = {**result.to_dict(), "kind": "search", "task": task_summary(task)}
     joints = task.robot.joints
     filters = result.settings["joints"]
     alts = []
@@ -240,10 +249,10 @@ def search_record(task: Task, catalog: Catalog, result, json_result: dict) -> di
         drives = {}
         for j in joints:
             f = filters[j]
-            d = drive_from_id(catalog, entry["drives"][j]["drive"])
+            d = drive_from_id(catalog, entry.drives[j].drive)
             env = d.envelope(
                 f["mode"], voltage_V=f["voltage_V"], current_limit_A=f["current_limit_A"]
             )
             drives[j] = JointDrive(j, env, d.mass_kg, d.id, f["mode"], f["voltage_V"], d)
-        alts.append(_alternative(task, drives, entry["rank"], f"rank {entry['rank']}"))
+        alts.append(_alternative(task, drives, entry.rank, f"rank {entry.rank}"))
     return _finish(record, alts, task)

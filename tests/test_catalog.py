@@ -236,15 +236,17 @@ def test_cli_validate_exit_codes(tmp_path, capsys, small_catalog):
     )
     assert main(["catalog", "validate", str(small_catalog)]) == 2
     out, err = capsys.readouterr()
-    assert out.strip().endswith(
+    lines = err.strip().splitlines()
+    assert out == ""  # problems go to stderr
+    assert lines[0].endswith(
         "bad-gears.csv:2:reduction: 0.5 must be >= 1, expected a reduction n_in/n_out"
     )
-    assert "Traceback" not in err and err.startswith("1 problems;")
+    assert "Traceback" not in err and lines[1].startswith("1 problem;")
 
 
 def test_cli_validate_missing_path(capsys):
     assert main(["catalog", "validate", "/nonexistent/x-motors.csv"]) == 2
-    assert "/nonexistent/x-motors.csv:-:-: no such file or directory" in capsys.readouterr().out
+    assert "/nonexistent/x-motors.csv:-:-: no such file or directory" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("kind", ["motor", "gear", "actuator", "compatibility"])

@@ -90,7 +90,7 @@ def test_envelope_text_and_plot(tmp_path, capsys):
         ),
         (
             ["envelope", "maxon-110064+maxon-110324", "--voltage", "-1"],
-            "motorsel: error: voltage -1.0 V: expected > 0",
+            "motorsel: error: --voltage -1.0: expected a number > 0",
         ),
         (
             ["envelope", "maxon-110064+maxon-110324", "--catalog", "/nonexistent"],

@@ -193,7 +193,7 @@ def test_evaluate_report_and_bad_result_file(tmp_path, capsys):
     assert c.tables["ranking-table"] == 1 + len(rec["task"]["joints"])
     (tmp_path / "x.json").write_text('{"a": 1}')
     assert main(["report", str(tmp_path / "x.json"), "-o", str(tmp_path / "r")]) == 2
-    assert "not a motorsel result" in capsys.readouterr().err
+    assert "kind: got None, expected 'search' or 'evaluation'" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
 
 
@@ -223,3 +223,21 @@ def test_search_json_stdout_is_one_object_in_a_real_process(tmp_path):
     data = json.loads(r.stdout)
     assert data["optimal"] is True and data["ranking"][0]["rank"] == 1
     assert "HiGHS" not in r.stdout
+
+
+def test_evaluate_report_evaluates_once(tmp_path, monkeypatch, capsys):
+    import motorsel.evaluate as ev_module
+    import motorsel.results as results_module
+
+    calls = []
+    real = ev_module.evaluate
+
+    def counting(task):
+        calls.append(1)
+        return real(task)
+
+    monkeypatch.setattr(ev_module, "evaluate", counting)
+    monkeypatch.setattr(results_module, "evaluate", counting)
+    task = REPO / "examples" / "planar2" / "task.toml"
+    assert main(["evaluate", str(task), "--report", str(tmp_path / "r")]) == 0
+    assert len(calls) == 1

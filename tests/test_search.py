@@ -13,6 +13,7 @@ from conftest import INFEASIBLE_TASK, REPO, write_csv
 
 from motorsel import load_catalog
 from motorsel.cli import main
+from motorsel.errors import MotorselError
 from motorsel.evaluate import evaluate
 from motorsel.search import brute_force, make_problem, search, search_settings
 from motorsel.task import JointDrive, load_task
@@ -137,11 +138,11 @@ def test_search_equals_brute_force(tmp_path, seed):
     assert r.optimal
     assert r.feasible == bool(brute), (r.diagnosis, brute[:1])
     if brute:
-        assert r.ranking[0]["objective"] == pytest.approx(brute[0][0], rel=1e-12)
+        assert r.ranking[0].objective == pytest.approx(brute[0][0], rel=1e-12)
         # the winner, evaluated independently by `evaluate`, meets the targets everywhere
         tg = task.targets
-        for j, d in r.ranking[0]["drives"].items():
-            cand = next(c for c in p.cands[task.robot.joints.index(j)] if c.id == d["drive"])
+        for j, d in r.ranking[0].drives.items():
+            cand = next(c for c in p.cands[task.robot.joints.index(j)] if c.id == d.drive)
             task.drives[j] = JointDrive(j, cand.envelope, cand.mass_kg, cand.id, "continuous")
         res = evaluate(task)
         for c in res["configurations"]:
@@ -190,19 +191,19 @@ candidates = ["t-weak2", "t-strong2"]
 """)
     task = load_task(task_path, cat)
     r = search(task, cat, top=3)
-    best = r.ranking[0]["drives"]
-    assert best["j1"]["drive"] == "t-weak1" and best["j2"]["drive"] == "t-weak2"
+    best = r.ranking[0].drives
+    assert best["j1"].drive == "t-weak1" and best["j2"].drive == "t-weak2"
     objective, _, filters = search_settings(task)
     p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
     # j1 holds 0.05 9.81 (0.15 + 0.45) = 0.294 N*m of links plus 9.81 0.3 m_2 of joint 2's drive:
     # 0.441 N*m with weak2 (weak1 gives 0.5), 2.94 N*m with strong2 (strong1 gives 2.0)
     brute = brute_force(p)
     assert [c for _, c in brute] == [[0, 0], [1, 0]]
-    assert [[d["drive"] for d in e["drives"].values()] for e in r.ranking] == [
+    assert [[d.drive for d in e.drives.values()] for e in r.ranking] == [
         ["t-weak1", "t-weak2"],
         ["t-strong1", "t-weak2"],
     ]
-    assert r.ranking[0]["total_mass_kg"] == pytest.approx(0.15)
+    assert r.ranking[0].total_mass_kg == pytest.approx(0.15)
 
 
 def test_infeasible_task_says_why(tmp_path, capsys):
@@ -368,3 +369,22 @@ def test_evaluate_checks_the_targets_as_the_search_does(tmp_path):
         assert ev["targets_met"] == feasible, (ids[0][a], ids[1][b])
         verdicts.add(feasible)
     assert verdicts == {True, False}  # the case set has both answers
+
+
+def test_search_result_round_trips_through_its_plain_form(tmp_path):
+    from motorsel.search import SearchResult
+
+    cat = load_catalog()
+    p = tmp_path / "s.toml"
+    cands = ["maxon-110064+maxon-110324", "maxon-118752+maxon-166167"]
+    p.write_text(
+        EVAL_VS_SEARCH.replace("velocity_isotropic = 0.12", "velocity_isotropic = 0.05")
+        + f'[search]\nmode = "line"\ntop = 3\ncandidates = {json.dumps(cands)}\n'
+    )
+    r = search(load_task(p, cat), cat)
+    assert r.feasible and len(r.ranking) == 3
+    d = json.loads(json.dumps(r.to_dict()))
+    assert SearchResult.from_dict(d) == r
+    d["ranking"][0]["drives"]["j1"]["mass_kg"] = "heavy"
+    with pytest.raises(MotorselError, match=r"result.ranking\[0\].drives.j1.mass_kg: got 'heavy'"):
+        SearchResult.from_dict(d)

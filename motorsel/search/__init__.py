@@ -20,13 +20,16 @@ from .candidates import Candidate, build_candidates
 from .milp import Milp
 from .problem import Problem, make_problem
 from .prune import prune, undominated_indices
-from .run import SearchResult, brute_force, search
+from .result import ChosenDrive, RankedSet, SearchResult
+from .run import brute_force, search
 
 __all__ = [
     "Candidate",
+    "ChosenDrive",
     "JointFilter",
     "Milp",
     "Problem",
+    "RankedSet",
     "SearchResult",
     "Targets",
     "assess",

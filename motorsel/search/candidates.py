@@ -104,7 +104,7 @@ def build_candidates(
                 drive = drive_from_id(catalog, did)
             except MotorselError as e:
                 if f.candidates is not None:
-                    raise TaskError(f"search candidates: {e}") from None
+                    raise TaskError(f"candidates: {e}") from None
                 raise
             try:
                 bd = drive.bounds(f.mode, voltage_V=f.voltage_V, current_limit_A=f.current_limit_A)

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..catalog import Catalog
 from ..configuration import Configuration, prepare
+from ..errors import TaskError
 from ..requirements import Requirement, requirements_of
 from ..task import JointFilter, Targets, Task
 from .candidates import Candidate, build_candidates
@@ -85,7 +86,12 @@ def make_problem(
         def bar(done: int, total: int, j=j) -> None:
             progress(f"candidates for {j}", done / total if total else 1.0)
 
-        cs, rej = build_candidates(catalog, filters[j], objective, cache, bar)
+        try:
+            cs, rej = build_candidates(catalog, filters[j], objective, cache, bar)
+        except TaskError as e:
+            raise TaskError(
+                f"{task.path}: {str(e).replace('candidates', f'candidates for joint {j}', 1)}"
+            ) from None
         cands.append(cs)
         rejected.append(rej)
     cfgs = [prepare(task, k) for k in range(len(task.configurations))]

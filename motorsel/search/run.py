@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import itertools
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -17,17 +16,7 @@ from .milp import Milp
 from .problem import Problem, make_problem, torque_bounds
 from .progress import Progress, quiet
 from .prune import prune
-
-
-@dataclass
-class SearchResult:
-    optimal: bool
-    feasible: bool
-    ranking: list[dict]
-    rejected: dict
-    diagnosis: list[str]
-    settings: dict
-    stats: dict
+from .result import ChosenDrive, RankedSet, SearchResult
 
 
 def search(
@@ -60,8 +49,17 @@ def search(
     rej = {j: dict(rejected[i]) for i, j in enumerate(task.robot.joints)}
     if any(not cs for cs in p.cands):
         diag = diagnose(p)
+        stats = {**counts, "time_s": time.perf_counter() - t0}
         return SearchResult(
-            True, False, [], rej, diag, settings, {**counts, "time_s": time.perf_counter() - t0}
+            True,
+            False,
+            (),
+            rej,
+            tuple(diag),
+            settings,
+            stats,
+            str(task.path),
+            tuple(task.robot.joints),
         )
     milp = Milp(p, threads)
     active = _initial_active(p)
@@ -99,7 +97,17 @@ def search(
         "time_s": time.perf_counter() - t0,
         "solver_status": status,
     }
-    return SearchResult(optimal, feasible, ranking, rej, diag, settings, stats)
+    return SearchResult(
+        optimal,
+        feasible,
+        tuple(ranking),
+        rej,
+        tuple(diag),
+        settings,
+        stats,
+        str(task.path),
+        tuple(task.robot.joints),
+    )
 
 
 def _initial_active(p: Problem) -> list[int]:
@@ -124,41 +132,37 @@ def _worst_violations(violations, active, limit: int = 4) -> list[int]:
     return [k for k, _ in sorted(ks.items(), key=lambda kv: -kv[1])[:limit]]
 
 
-def _entry(p: Problem, choice: list[int], a: dict, rank: int) -> dict:
+def _entry(p: Problem, choice: list[int], a: dict, rank: int) -> RankedSet:
     joints = p.task.robot.joints
     drives = {}
     for j, i, ci in zip(joints, range(p.n), choice, strict=True):
         c = p.cands[i][ci]
         d = c.drive
-        drives[j] = {
-            "drive": c.id,
-            "mass_kg": c.mass_kg,
-            "objective": c.objective,
-            "parts": [q.summary() for q in d.parts] if d else [],
-            "max_torque_Nm": c.T,
-            "max_speed_rad_s": c.W,
-        }
+        drives[j] = ChosenDrive(
+            drive=c.id,
+            mass_kg=c.mass_kg,
+            objective=c.objective,
+            max_torque_Nm=c.T,
+            max_speed_rad_s=c.W,
+            parts=tuple(q.summary() for q in d.parts) if d else (),
+        )
     tg = p.targets
-    return {
-        "rank": rank,
-        "objective": a["objective"],
-        "total_mass_kg": a["mass_kg"],
-        "drives": drives,
-        "min_velocity_isotropic": a["min_velocity_isotropic"]
-        if tg.velocity_isotropic is not None
-        else None,
-        "min_force_isotropic": a["min_force_isotropic"] if tg.force_isotropic is not None else None,
-        "margins": {
-            "velocity_isotropic": (a["min_velocity_isotropic"] - tg.velocity_isotropic)
-            if tg.velocity_isotropic is not None
-            else None,
-            "force_isotropic": (a["min_force_isotropic"] - tg.force_isotropic)
-            if tg.force_isotropic is not None
-            else None,
+    v_min = a["min_velocity_isotropic"] if tg.velocity_isotropic is not None else None
+    f_min = a["min_force_isotropic"] if tg.force_isotropic is not None else None
+    return RankedSet(
+        rank=rank,
+        objective=a["objective"],
+        total_mass_kg=a["mass_kg"],
+        drives=drives,
+        min_velocity_isotropic=v_min,
+        min_force_isotropic=f_min,
+        margins={
+            "velocity_isotropic": None if v_min is None else v_min - tg.velocity_isotropic,
+            "force_isotropic": None if f_min is None else f_min - tg.force_isotropic,
         },
-        "velocity_isotropic": a["velocity_isotropic"],
-        "force_isotropic": a["force_isotropic"],
-    }
+        velocity_isotropic=tuple(a["velocity_isotropic"]),
+        force_isotropic=tuple(a["force_isotropic"]),
+    )
 
 
 def brute_force(p: Problem) -> list[tuple[float, list[int]]]:

@@ -1,0 +1,220 @@
+"""Reading a saved result record (`result.json`) back: validated against the schema the reports
+need before anything is rendered, its version checked (older ones migrated, newer ones refused).
+
+A record that does not fit gives one line naming the file, the key path and what was expected:
+`out/result.json: alternatives[0].drives[1].mass_kg: got 'x', expected a number`.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from .errors import MotorselError
+from .search.result import SearchResult
+
+RECORD_VERSION = 1  # the version this motorsel writes
+MAX_BYTES = 200_000_000  # a result record is a few MB at most
+
+NUM, OPT_NUM, STR, OPT_STR, BOOL, OPT_BOOL, ANY = (
+    "a number",
+    "a number or null",
+    "a string",
+    "a string or null",
+    "true or false",
+    "true, false or null",
+    "anything",
+)
+_LIST = "a list"
+_TABLE = "a table"
+
+
+def _list_of(item) -> dict:
+    return {"__list__": item}
+
+
+_PART = {"id": STR, "kind": STR, "label": STR, "source": STR, "datasheet": {}}
+_DRIVE = {
+    "joint": STR,
+    "drive": OPT_STR,
+    "mode": STR,
+    "voltage_V": OPT_NUM,
+    "mass_kg": NUM,
+    "max_torque_Nm": NUM,
+    "max_speed_rad_s": NUM,
+    "envelope_notes": _list_of(STR),
+    "envelopes": {},
+    "speed_torque_line": ANY,
+    "parts": _list_of(_PART),
+    "operating_points": _list_of(_list_of(NUM)),
+}
+_CONFIGURATION = {
+    "feasible": BOOL,
+    "infeasible_joints": _LIST,
+    "speed_usable_rad_s": _list_of(NUM),
+    "tip_position_m": _list_of(NUM),
+    "torque_available_Nm": _list_of(NUM),
+    "torque_required_Nm": _list_of(NUM),
+    "velocity": {"dimension": NUM, "isotropic": OPT_NUM, "peak": OPT_NUM, "volume": OPT_NUM},
+    "yoshikawa": {"measure": NUM},
+}
+SCHEMA = {
+    "kind": STR,
+    "record_version": NUM,
+    "generated_at": STR,
+    "versions": {"motorsel": STR},
+    "task": {
+        "file": STR,
+        "description": STR,
+        "robot": STR,
+        "tip": STR,
+        "joints": _list_of(STR),
+        "space": _list_of(STR),
+        "gravity_m_s2": _list_of(NUM),
+        "payload_kg": NUM,
+        "drive_masses": BOOL,
+        "torque_margin": NUM,
+        "configurations": _list_of(_list_of(NUM)),
+        "refs_vertices_N": ANY,
+        "refs_generators_N": ANY,
+        "rvs_vertices_m_s": ANY,
+        "rvs_generators_m_s": ANY,
+        "targets": {},
+    },
+    "alternatives": _list_of(
+        {
+            "label": STR,
+            "total_mass_kg": NUM,
+            "drives": _list_of(_DRIVE),
+            "configurations": _list_of(_CONFIGURATION),
+        }
+    ),
+    "views": _list_of(
+        {
+            "configuration": NUM,
+            "plane": _list_of(STR),
+            "polygon": _LIST,
+            "ellipse_axes": ANY,
+            "flat": ANY,
+        }
+    ),
+    "optimal": OPT_BOOL,
+    "feasible": BOOL,
+    "ranking": _LIST,  # checked by SearchResult.from_dict
+    "rejected": {},
+    "diagnosis": _list_of(STR),
+    "settings": {},
+    "stats": {},
+}
+
+
+def _fits(value: Any, want: str) -> bool:
+    if want == ANY:
+        return True
+    if value is None:
+        return want in (OPT_NUM, OPT_STR, OPT_BOOL)
+    if want in (NUM, OPT_NUM):
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    if want in (STR, OPT_STR):
+        return isinstance(value, str)
+    if want in (BOOL, OPT_BOOL):
+        return isinstance(value, bool)
+    if want == _LIST:
+        return isinstance(value, list)
+    return True
+
+
+def _check(value: Any, spec, where: str) -> None:
+    if isinstance(spec, dict) and "__list__" in spec:
+        if not isinstance(value, list):
+            raise _bad(where, value, _LIST)
+        for k, item in enumerate(value):
+            _check(item, spec["__list__"], f"{where}[{k}]")
+        return
+    if isinstance(spec, dict):
+        if not isinstance(value, dict):
+            raise _bad(where, value, _TABLE)
+        for key, sub in spec.items():
+            if key not in value:
+                raise MotorselError(f"{where + '.' if where else ''}{key}: missing")
+            _check(value[key], sub, f"{where + '.' if where else ''}{key}")
+        return
+    if not _fits(value, spec):
+        raise _bad(where, value, spec)
+
+
+def _bad(where: str, value: Any, want: str) -> MotorselError:
+    shown = repr(value)
+    if len(shown) > 60:
+        shown = shown[:57] + "..."
+    return MotorselError(f"{where or 'the record'}: got {shown}, expected {want}")
+
+
+def migrate(record: dict) -> dict:
+    """An older record in the current form. Version 1 is the first and the current one: nothing
+    to change yet; a newer version is refused."""
+    v = record.get("record_version")
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise MotorselError(f"record_version: got {v!r}, expected a whole number")
+    if v > RECORD_VERSION:
+        raise MotorselError(
+            f"record_version {v} is newer than this motorsel reads ({RECORD_VERSION}); "
+            "render it with a newer motorsel"
+        )
+    if v < 1:
+        raise MotorselError(f"record_version {v}: expected 1 to {RECORD_VERSION}")
+    return record
+
+
+def validate_record(record: Any) -> dict:
+    """Raise `MotorselError` (without a file name) where `record` is not a result record the
+    reports can render; return it, migrated to the current version."""
+    if not isinstance(record, dict):
+        raise MotorselError("the record: expected a JSON object (the result.json of a report)")
+    if record.get("kind") not in ("search", "evaluation"):
+        raise MotorselError(
+            f"kind: got {record.get('kind')!r}, expected 'search' or 'evaluation' "
+            "(the result.json that 'motorsel search/evaluate --report' writes)"
+        )
+    record = migrate(record)
+    _check(record, SCHEMA, "")
+    SearchResult.from_dict(record, where="result")  # ranking, rejected, diagnosis, ...
+    joints = record["task"]["joints"]
+    for k, alt in enumerate(record["alternatives"]):
+        got = [d["joint"] for d in alt["drives"]]
+        if got != joints:
+            raise MotorselError(
+                f"alternatives[{k}].drives: joints {got}, expected the task's joints {joints}"
+            )
+    for k, view in enumerate(record["views"]):
+        if len(view["plane"]) != 2:
+            raise _bad(f"views[{k}].plane", view["plane"], "two component names")
+    return record
+
+
+def load_record(path: str | Path) -> dict:
+    """Read and validate a saved result record; errors name the file."""
+    p = Path(path)
+    try:
+        if p.is_dir():
+            raise MotorselError(f"{p}: is a directory, expected a result.json")
+        if p.stat().st_size > MAX_BYTES:
+            raise MotorselError(f"{p}: {p.stat().st_size} bytes, too large for a result record")
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise MotorselError(f"{p}: no such file") from None
+    except UnicodeDecodeError:
+        raise MotorselError(f"{p}: not a JSON file (not UTF-8 text)") from None
+    try:
+        record = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise MotorselError(f"{p}: not a JSON file ({e})") from None
+    except RecursionError:
+        raise MotorselError(f"{p}: not a result record (nested too deeply)") from None
+    try:
+        return validate_record(record)
+    except MotorselError as e:
+        raise MotorselError(f"{p}: {e}") from None
+    except RecursionError:
+        raise MotorselError(f"{p}: not a result record (nested too deeply)") from None
