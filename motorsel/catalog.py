@@ -471,7 +471,13 @@ def catalog_files(paths: Iterable[str | Path]) -> list[Path]:
     for p in paths:
         p = Path(p)
         if p.is_dir():
-            out += sorted(q for q in p.glob("*.csv") if q.is_file())
+            found = sorted(q for q in p.iterdir() if q.suffix.lower() == ".csv" and q.is_file())
+            if not found:
+                raise CatalogError(
+                    f"{p}:-:-: no catalogue files (*.csv) in this directory, expected files such "
+                    "as my-motors.csv, my-gears.csv (docs/catalog.md)"
+                )
+            out += found
         else:
             out.append(p)
     return out

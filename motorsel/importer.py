@@ -198,17 +198,8 @@ class ImportMap:
     path: str = "<no map>"
 
 
-def load_map(path: str | Path) -> ImportMap:
-    """Read a map file; MotorselError names the key at fault."""
-    p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise MotorselError(f"{p}: no such map file") from None
-    except tomllib.TOMLDecodeError as e:
-        raise MotorselError(f"{p}: not valid TOML ({e})") from None
-    m = ImportMap(path=str(p))
-    known = {
+_MAP_KEYS = frozenset(
+    {
         "kind",
         "sheet",
         "format",
@@ -223,43 +214,117 @@ def load_map(path: str | Path) -> ImportMap:
         "fix",
         "keys",
     }
+)
+
+
+class _MapReader:
+    """Typed access to a map file's values; every error names the file and the key."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def fail(self, key: str, value, expected: str) -> MotorselError:
+        shown = repr(value)
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."
+        return MotorselError(f"{self.path}: {key}: got {shown}, expected {expected}")
+
+    def text(self, value, key: str) -> str:
+        if not isinstance(value, str):
+            raise self.fail(key, value, "a string")
+        return value
+
+    def scalar(self, value, key: str) -> str:
+        if isinstance(value, bool) or not isinstance(value, str | int | float):
+            raise self.fail(key, value, "a string or a number")
+        return str(value)
+
+    def texts(self, value, key: str) -> list[str]:
+        if not isinstance(value, list) or not all(isinstance(x, str | int | float) for x in value):
+            raise self.fail(key, value, "a list of strings")
+        return [str(x) for x in value]
+
+    def table(self, value, key: str) -> dict:
+        if not isinstance(value, dict):
+            raise self.fail(key, value, "a table")
+        return value
+
+    def tables(self, value, key: str, keys: set[str]) -> list[dict]:
+        if not isinstance(value, list):
+            raise self.fail(key, value, f"a list of tables with {', '.join(sorted(keys))}")
+        for i, item in enumerate(value):
+            if not isinstance(item, dict) or not keys <= set(item):
+                raise self.fail(f"{key}[{i}]", item, f"a table with {', '.join(sorted(keys))}")
+            self.table(item["match"], f"{key}[{i}].match")
+            self.text(item["reason"], f"{key}[{i}].reason")
+            if "set" in keys:
+                self.table(item["set"], f"{key}[{i}].set")
+        return list(value)
+
+
+def load_map(path: str | Path) -> ImportMap:
+    """Read a map file; MotorselError names the file and the key at fault."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_bytes().decode("utf-8"))
+    except FileNotFoundError:
+        raise MotorselError(f"{p}: no such map file") from None
+    except IsADirectoryError:
+        raise MotorselError(f"{p}: is a directory, expected a map file (TOML)") from None
+    except UnicodeDecodeError as e:
+        raise MotorselError(
+            f"{p}: not UTF-8 text (byte {e.start}); save the map as UTF-8"
+        ) from None
+    except tomllib.TOMLDecodeError as e:
+        raise MotorselError(f"{p}: not valid TOML ({e})") from None
+    r = _MapReader(p)
+    m = ImportMap(path=str(p))
     for k in data:
-        if k not in known:
+        if k not in _MAP_KEYS:
             raise MotorselError(
-                f"{p}: unknown key {k!r}, expected one of {', '.join(sorted(known))}"
+                f"{p}: unknown key {k!r}, expected one of {', '.join(sorted(_MAP_KEYS))}"
             )
-    m.kind = data.get("kind")
-    m.sheet = data.get("sheet")
-    m.format = data.get("format", "table")
+    if "kind" in data:
+        m.kind = r.text(data["kind"], "kind")
+        if m.kind not in SCHEMA:
+            raise r.fail("kind", m.kind, f"one of {', '.join(SCHEMA)}")
+    m.sheet = r.text(data["sheet"], "sheet") if "sheet" in data else None
+    m.format = r.text(data.get("format", "table"), "format")
     if m.format not in ("table", "wide"):
         raise MotorselError(f"{p}: format = {m.format!r}, expected 'table' or 'wide'")
-    m.id = data.get("id")
-    m.constants = {str(k): str(v) for k, v in data.get("constants", {}).items()}
-    for header, spec in data.get("columns", {}).items():
+    m.id = r.text(data["id"], "id") if "id" in data else None
+    m.constants = {
+        str(k): r.scalar(v, f"constants.{k}")
+        for k, v in r.table(data.get("constants", {}), "constants").items()
+    }
+    for header, spec in r.table(data.get("columns", {}), "columns").items():
         if isinstance(spec, str):
             m.columns[header] = SourceColumn(header, spec, None)
-        elif isinstance(spec, dict) and "column" in spec:
-            m.columns[header] = SourceColumn(header, spec["column"], spec.get("unit"))
+        elif isinstance(spec, dict) and isinstance(spec.get("column"), str):
+            unit = spec.get("unit")
+            if unit is not None:
+                r.text(unit, f"columns.{header}.unit")
+            m.columns[header] = SourceColumn(header, spec["column"], unit)
         else:
             raise MotorselError(
                 f"{p}: columns.{header!r}: expected a column name or {{column = ..., unit = ...}}"
             )
-    m.ignore = list(data.get("ignore", []))
-    m.where = {k: [str(x) for x in v] for k, v in data.get("where", {}).items()}
-    m.values = {
-        k: {str(a): str(b) for a, b in v.items()} for k, v in data.get("values", {}).items()
+    m.ignore = r.texts(data.get("ignore", []), "ignore")
+    m.where = {
+        k: r.texts(v, f"where.{k}") for k, v in r.table(data.get("where", {}), "where").items()
     }
-    m.exclude = {str(k): str(v) for k, v in data.get("exclude", {}).items()}
-    m.exclude_rows = list(data.get("exclude_rows", []))
-    for i, ex in enumerate(m.exclude_rows):
-        if not {"match", "reason"} <= set(ex):
-            raise MotorselError(f"{p}: exclude_rows[{i}]: expected keys match and reason")
-    m.fixes = list(data.get("fix", []))
-    for i, fx in enumerate(m.fixes):
-        if not {"match", "set", "reason"} <= set(fx):
-            raise MotorselError(f"{p}: fix[{i}]: expected keys match, set and reason")
-    keys = data.get("keys", {})
-    m.key_strip, m.key_prefix = keys.get("strip", ""), keys.get("prefix", "")
+    m.values = {
+        k: {str(a): r.scalar(b, f"values.{k}.{a}") for a, b in r.table(v, f"values.{k}").items()}
+        for k, v in r.table(data.get("values", {}), "values").items()
+    }
+    m.exclude = {
+        str(k): r.text(v, f"exclude.{k}")
+        for k, v in r.table(data.get("exclude", {}), "exclude").items()
+    }
+    m.exclude_rows = r.tables(data.get("exclude_rows", []), "exclude_rows", {"match", "reason"})
+    m.fixes = r.tables(data.get("fix", []), "fix", {"match", "set", "reason"})
+    keys = r.table(data.get("keys", {}), "keys")
+    m.key_strip = r.text(keys.get("strip", ""), "keys.strip")
+    m.key_prefix = r.text(keys.get("prefix", ""), "keys.prefix")
     return m
 
 
@@ -620,8 +685,9 @@ def format_value(v: Value) -> str:
     if v is None:
         return ""
     if isinstance(v, float):
-        s = f"{v:.6g}"
-        return s
+        # 12 significant digits: every digit a datasheet gives (369.5951234 stays so), without
+        # the noise of unit conversion (11500.000000000002 rpm is written 11500)
+        return f"{v:.12g}"
     return str(v)
 
 

@@ -120,7 +120,7 @@ def test_catalog_list_and_show(capsys):
     assert "maxon-110064+maxon-110324" in drives
     assert main(["catalog", "show", "maxon-110324"]) == 0
     out = capsys.readouterr().out
-    assert "reduction" in out and "369.595" in out and "source" in out
+    assert "reduction" in out and "369.5949" in out and "source" in out
 
 
 def test_wheel_ships_catalogues_and_templates(tmp_path):
