@@ -165,6 +165,7 @@ ALIASES: dict[str, dict[str, tuple[str, str | None]]] = {
     },
 }
 
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 _NOT_GIVEN = {"", "nan", "inf", "-inf", "+inf", "infinity", "n/a", "na", "-", "--", "none"}
 
 
@@ -377,8 +378,10 @@ def _read_xlsx(path: Path, sheet: str | None) -> tuple[list[str], list[list[str]
         rows = [
             ["" if c is None else _cell_text(c) for c in r] for r in ws.iter_rows(values_only=True)
         ]
+        title = ws.title
     finally:
         wb.close()
+    _no_uncached_formulas(path, title, rows)
     if not rows:
         raise MotorselError(f"{path}: sheet is empty, expected a header row")
     width = len(rows[0])
@@ -387,6 +390,27 @@ def _read_xlsx(path: Path, sheet: str | None) -> tuple[list[str], list[list[str]
     return [h.strip() for h in rows[0][:width]], [
         r[:width] + [""] * (width - len(r)) for r in rows[1:]
     ]
+
+
+def _no_uncached_formulas(path: Path, sheet: str, rows: list[list[str]]) -> None:
+    """A formula cell whose value was never saved reads as empty: refuse it rather than take it
+    for "not given" (workbooks written by scripts, never opened in a spreadsheet program)."""
+    import openpyxl
+    from openpyxl.utils import get_column_letter
+
+    wb = openpyxl.load_workbook(path, read_only=True, data_only=False)
+    try:
+        for i, r in enumerate(wb[sheet].iter_rows(values_only=True)):
+            for j, c in enumerate(r):
+                empty = i >= len(rows) or j >= len(rows[i]) or rows[i][j] == ""
+                if empty and isinstance(c, str) and c.startswith("="):
+                    raise MotorselError(
+                        f"{path}: sheet {sheet!r}, cell {get_column_letter(j + 1)}{i + 1}: "
+                        f"formula {c[:40]!r} without a saved value; open and save the workbook "
+                        "in a spreadsheet program (or export it as CSV), then import again"
+                    )
+    finally:
+        wb.close()
 
 
 def _cell_text(c: object) -> str:
@@ -449,10 +473,10 @@ def _convert(col: Column, src: SourceColumn, text: str) -> tuple[Value, str | No
     t2 = t.replace("\u2212", "-").replace(" ", "")
     if re.fullmatch(r"-?\d+,\d+", t2):  # decimal comma
         t2 = t2.replace(",", ".")
-    try:
-        x = float(t2)
-    except ValueError:
+    # a plain decimal number only: Python's float() would also read "2_1" as 21
+    if not _NUMBER.fullmatch(t2):
         return None, f"{t!r} is not a number"
+    x = float(t2)
     qu = column_unit(col.name)
     if col.check == "fraction":
         unit = normalise_unit(src.unit) if src.unit else None

@@ -788,3 +788,137 @@ def test_the_case_count():
         + len(SEARCH_RECORD_CASES)
     )
     assert n >= 150, n
+
+
+# ----------------------------------------------------------------------------- imports and maps
+
+MOTOR_HEADER = (
+    "Part number,Manufacturer,Nominal voltage [V],No load speed [rpm],No load current [mA],"
+    "Nominal torque (max. continuous torque) [mNm],Nominal current (max. continuous current) [A],"
+    "Stall torque [mNm],Terminal resistance [Ω],Torque constant [mNm/A],Speed constant [rpm/V],"
+    "Speed/torque gradient [rpm/mNm],Max. permissible speed [rpm],Weight [g],Source\n"
+)
+RE25 = "118752,maxon,24,9560,36.9,26.3,1.16,243,2.32,23.4,408,40.3,14000,130,datasheet\n"
+
+MAP_CASES = [
+    ("constants-num", "constants = 3\n", "constants: got 3, expected a table"),
+    (
+        "constants-list",
+        "[constants]\nsource = [1, 2]\n",
+        "constants.source: got [1, 2], expected a string",
+    ),
+    ("ignore-num", "ignore = 3\n", "ignore: got 3, expected a list of strings"),
+    ("ignore-str", 'ignore = "Colour"\n', "ignore: got 'Colour', expected a list of strings"),
+    (
+        "where-str",
+        '[where]\ntype = "planetary"\n',
+        "where.type: got 'planetary', expected a list of strings",
+    ),
+    ("where-num", "where = 3\n", "where: got 3, expected a table"),
+    ("values-num", "values = 3\n", "values: got 3, expected a table"),
+    ("values-inner", "[values]\ntype = 3\n", "values.type: got 3, expected a table"),
+    ("exclude-num", "exclude = 3\n", "exclude: got 3, expected a table"),
+    ("exclude-reason", "[exclude]\nmaxon-1 = 3\n", "exclude.maxon-1: got 3, expected a string"),
+    ("exclude-rows-num", "exclude_rows = 3\n", "exclude_rows: got 3, expected a list of tables"),
+    (
+        "exclude-rows-keys",
+        'exclude_rows = [{match = {a = "b"}}]\n',
+        "exclude_rows[0]: got {'match'",
+    ),
+    (
+        "exclude-rows-match",
+        'exclude_rows = [{match = 3, reason = "r"}]\n',
+        "exclude_rows[0].match: got 3, expected a table",
+    ),
+    ("fix-num", "fix = 3\n", "fix: got 3, expected a list of tables"),
+    (
+        "fix-set",
+        'fix = [{match = {a = "b"}, set = 3, reason = "r"}]\n',
+        "fix[0].set: got 3, expected a table",
+    ),
+    ("keys-num", "keys = 3\n", "keys: got 3, expected a table"),
+    ("keys-strip", "[keys]\nstrip = 3\n", "keys.strip: got 3, expected a string"),
+    ("columns-num", "columns = 3\n", "columns: got 3, expected a table"),
+    ("columns-bad", '[columns]\n"Colour" = 3\n', "columns.'Colour': expected a column name"),
+    ("kind-num", "kind = 3\n", "kind: got 3, expected a string"),
+    ("kind-word", 'kind = "spring"\n', "kind: got 'spring', expected one of motor, gear"),
+    ("id-num", "id = 3\n", "id: got 3, expected a string"),
+    ("format", 'format = "long"\n', "format = 'long', expected 'table' or 'wide'"),
+    ("unknown", "colums = 3\n", "unknown key 'colums'"),
+    ("toml", "[constants\n", "not valid TOML"),
+]
+
+
+@pytest.mark.parametrize(("case", "text", "words"), MAP_CASES, ids=[c[0] for c in MAP_CASES])
+def test_bad_map_file(tmp_path, capsys, case, text, words):
+    (tmp_path / "m.csv").write_text(MOTOR_HEADER + RE25)
+    (tmp_path / "map.toml").write_text(text)
+    argv = ["catalog", "import", str(tmp_path / "m.csv"), "--kind", "motor"]
+    argv += ["--map", str(tmp_path / "map.toml"), "-o", str(tmp_path / "o-motors.csv")]
+    code, _, err = _run(tmp_path, capsys, argv)
+    _assert_one_line(code, err, words)
+    assert "map.toml" in err and not (tmp_path / "o-motors.csv").exists()
+
+
+def test_map_file_encoding(tmp_path, capsys):
+    (tmp_path / "m.csv").write_text(MOTOR_HEADER + RE25)
+    (tmp_path / "map.toml").write_bytes("# Gr\xf6\xdfe\n".encode("latin-1"))
+    argv = ["catalog", "import", str(tmp_path / "m.csv"), "--kind", "motor"]
+    argv += ["--map", str(tmp_path / "map.toml"), "-o", str(tmp_path / "o-motors.csv")]
+    code, _, err = _run(tmp_path, capsys, argv)
+    _assert_one_line(code, err, "map.toml: not UTF-8 text")
+
+
+def test_an_underscore_number_is_not_a_number(tmp_path, capsys):
+    (tmp_path / "m.csv").write_text(MOTOR_HEADER + RE25.replace(",24,", ",2_4,", 1))
+    argv = ["catalog", "import", str(tmp_path / "m.csv"), "--kind", "motor"]
+    code, _, err = _run(tmp_path, capsys, [*argv, "-o", str(tmp_path / "o-motors.csv")])
+    assert code == 2 and "'2_4' is not a number" in err, err
+    assert not (tmp_path / "o-motors.csv").exists()
+
+
+def test_full_precision_survives_an_import(tmp_path, capsys):
+    from motorsel.catalog import load_catalog
+
+    (tmp_path / "m.csv").write_text(MOTOR_HEADER + RE25.replace(",9560,", ",9560.5951234,", 1))
+    argv = ["catalog", "import", str(tmp_path / "m.csv"), "--kind", "motor"]
+    out = tmp_path / "cat" / "o-motors.csv"
+    code, _, err = _run(tmp_path, capsys, [*argv, "-o", str(out)])
+    assert code == 0, err
+    assert ",9560.5951234," in out.read_text()
+    assert load_catalog([out]).motors["maxon-118752"].values["no_load_speed_rpm"] == 9560.5951234
+
+
+def test_a_formula_without_a_saved_value_is_refused(tmp_path, capsys):
+    import openpyxl
+
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.append(MOTOR_HEADER.strip().split(","))
+    ws.append([int(x) if x.isdigit() else x for x in RE25.strip().split(",")])
+    ws["C2"] = "=12*2"  # openpyxl saves the formula, never its value
+    wb.save(tmp_path / "m.xlsx")
+    argv = ["catalog", "import", str(tmp_path / "m.xlsx"), "--kind", "motor"]
+    code, _, err = _run(tmp_path, capsys, [*argv, "-o", str(tmp_path / "o-motors.csv")])
+    _assert_one_line(code, err, "cell C2: formula '=12*2' without a saved value")
+    assert not (tmp_path / "o-motors.csv").exists()
+
+
+def test_catalogue_directories(tmp_path, capsys):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "notes.txt").write_text("x")
+    code, _, err = _run(tmp_path, capsys, ["catalog", "list", "motors", "--catalog", str(empty)])
+    assert code == 2 and "no catalogue files (*.csv) in this directory" in err, err
+    code, _, err = _run(tmp_path, capsys, ["catalog", "validate", str(empty)])
+    assert code == 2 and "no catalogue files" in err, err
+    upper = tmp_path / "upper"
+    upper.mkdir()
+    (upper / "MY-MOTORS.CSV").write_text(MOTOR_HEADER + RE25)
+    code, _, err = _run(tmp_path, capsys, ["catalog", "validate", str(upper)])
+    assert code == 2 and "MY-MOTORS.CSV" in err  # read (and found not to be in catalogue form)
+    nul = tmp_path / "nul"
+    nul.mkdir()
+    (nul / "x-motors.csv").write_bytes(b"id,manufacturer\x00\n")
+    code, _, err = _run(tmp_path, capsys, ["catalog", "validate", str(nul)])
+    assert code == 2 and "x-motors.csv" in err and "Traceback" not in err, err
