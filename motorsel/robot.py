@@ -312,7 +312,13 @@ def example_robot_path(rel: str) -> Path:
             "robot.example_robot_data: the package example-robot-data is not "
             "installed (pip install 'motorsel[robots]')"
         ) from None
-    base = Path(erd.getModelPath(rel))
+    try:
+        base = Path(erd.getModelPath(rel))
+    except OSError:
+        raise TaskError(
+            f"robot.example_robot_data: no file {rel!r} in example-robot-data (e.g. "
+            "'ur_description/urdf/ur5_robot.urdf', 'panda_description/urdf/panda.urdf')"
+        ) from None
     p = base / rel
     if not p.is_file():
         raise TaskError(f"robot.example_robot_data: no file {rel!r} in example-robot-data")

@@ -240,6 +240,11 @@ TASK_CASES = [
     ),
     ("no-robot", "[task]\nconfigurations = [[0]]\n", "robot: missing table [robot]"),
     (
+        "erd-unknown",
+        "[robot]\nexample_robot_data = 'nope/x.urdf'\ntip = 'x'\n[task]\nconfigurations = [[0]]\n",
+        "robot.example_robot_data: no file 'nope/x.urdf' in example-robot-data",
+    ),
+    (
         "drives-scalar",
         "drives = 3\n" + BASE.split("[drives.j1]")[0],
         "drives: got 3, expected a table",
