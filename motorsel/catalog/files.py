@@ -1,0 +1,294 @@
+"""Catalogue files: reading, checking (every problem, one line each), the Catalog, and where
+the shipped catalogues and report templates are."""
+
+from __future__ import annotations
+
+import bisect
+import csv
+import difflib
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import CatalogError, IncompatibleParts, UnknownPart
+from .parts import PART_CLASS, Actuator, Gearhead, Motor, Part
+from .schema import KIND_SUFFIX, Value, check_row, columns, parse_value
+
+
+@dataclass
+class RawTable:
+    """A catalogue file as read: its kind, header, and rows of raw text (row numbers 2...)."""
+
+    path: str
+    kind: str | None
+    header: list[str]
+    rows: list[list[str]]
+
+
+def kind_of(path: Path, header: list[str]) -> str | None:
+    """The kind of a catalogue file, from its name or else its header."""
+    for suffix, kind in KIND_SUFFIX.items():
+        if path.name.endswith(suffix):
+            return kind
+    h = set(header)
+    if {"motor_id", "gear_id"} <= h:
+        return "compatibility"
+    if "reduction" in h:
+        return "gear"
+    if "output_stall_torque_Nm" in h:
+        return "actuator"
+    if "no_load_speed_rpm" in h:
+        return "motor"
+    return None
+
+
+def read_table(path: Path, display: str | None = None) -> RawTable:
+    with open(path, newline="", encoding="utf-8-sig") as fh:
+        reader = csv.reader(fh)
+        header = next(reader, [])
+        rows = list(reader)
+    header = [h.strip() for h in header]
+    return RawTable(display or str(path), kind_of(path, header), header, rows)
+
+
+def catalog_files(paths: Iterable[str | Path]) -> list[Path]:
+    """The CSV files of the catalogue paths given (a directory means its *.csv files)."""
+    out: list[Path] = []
+    for p in paths:
+        p = Path(p)
+        if p.is_dir():
+            found = sorted(q for q in p.iterdir() if q.suffix.lower() == ".csv" and q.is_file())
+            if not found:
+                raise CatalogError(
+                    f"{p}:-:-: no catalogue files (*.csv) in this directory, expected files such "
+                    "as my-motors.csv, my-gears.csv (docs/catalog.md)"
+                )
+            out += found
+        else:
+            out.append(p)
+    return out
+
+
+def check_table(t: RawTable) -> tuple[list[str], list[tuple[int, Part | dict[str, Value]]]]:
+    """Problems of one table, and its valid rows: parts (motor, gear, actuator files) or parsed
+    values (compatibility files)."""
+    problems: list[str] = []
+    if t.kind is None:
+        return [
+            f"{t.path}:1:-: cannot tell what this file holds, expected a name ending in "
+            f"{', '.join(KIND_SUFFIX)} or the columns of one of them"
+        ], []
+    cols = columns(t.kind)
+    seen: set[str] = set()
+    for name in t.header:
+        if name not in cols:
+            close = difflib.get_close_matches(name, cols, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            problems.append(
+                f"{t.path}:1:{name}: unknown column{hint}, expected one of the {t.kind} columns "
+                "in docs/catalog.md"
+            )
+        if name in seen:
+            problems.append(f"{t.path}:1:{name}: column given twice, expected once")
+        seen.add(name)
+    for name, col in cols.items():
+        if col.required and name not in seen:
+            problems.append(
+                f"{t.path}:1:{name}: missing column, expected a column {name!r} "
+                f"(required in a {t.kind} file)"
+            )
+    if problems:
+        return problems, []
+    parsed: list[tuple[int, dict[str, Value]]] = []
+    for i, raw in enumerate(t.rows, start=2):
+        if not any(cell.strip() for cell in raw):
+            continue
+        if len(raw) != len(t.header):
+            problems.append(
+                f"{t.path}:{i}:-: {len(raw)} cells, expected {len(t.header)} like the header"
+            )
+            continue
+        values: dict[str, Value] = {}
+        bad = False
+        for name, text in zip(t.header, raw, strict=True):
+            v, p = parse_value(cols[name], text)
+            if p:
+                problems.append(f"{t.path}:{i}:{name}: {p}")
+                bad = True
+            values[name] = v
+        if bad:
+            continue
+        if t.kind in PART_CLASS:  # the part checks its row on construction: once
+            try:
+                parsed.append((i, PART_CLASS[t.kind](t.kind, values, t.path, i)))
+            except CatalogError as e:
+                problems += e.problems
+            continue
+        row_problems = check_row(t.kind, values)
+        problems += [f"{t.path}:{i}:{c}: {m}" for c, m in row_problems]
+        if not row_problems:
+            parsed.append((i, values))
+    return problems, parsed
+
+
+@dataclass
+class Catalog:
+    """Motors, gearheads and actuators by id, and which gearhead mounts on which motor."""
+
+    motors: dict[str, Motor] = field(default_factory=dict)
+    gears: dict[str, Gearhead] = field(default_factory=dict)
+    actuators: dict[str, Actuator] = field(default_factory=dict)
+    compatibility: dict[str, set[str]] = field(default_factory=dict)
+    compatibility_source: dict[tuple[str, str], str] = field(default_factory=dict)
+    files: list[str] = field(default_factory=list)
+
+    def part(self, part_id: str) -> Part:
+        for table in (self.motors, self.gears, self.actuators):
+            if part_id in table:
+                return table[part_id]
+        raise UnknownPart(part_id, self.close_ids(part_id))
+
+    def close_ids(self, part_id: str, n: int = 3) -> list[str]:
+        ids = [*self.motors, *self.gears, *self.actuators]
+        return difflib.get_close_matches(part_id, ids, n=n, cutoff=0.6)
+
+    def motor(self, part_id: str) -> Motor:
+        if part_id not in self.motors:
+            raise UnknownPart(part_id, self.close_ids(part_id), "motor")
+        return self.motors[part_id]
+
+    def gear(self, part_id: str) -> Gearhead:
+        if part_id not in self.gears:
+            raise UnknownPart(part_id, self.close_ids(part_id), "gearhead")
+        return self.gears[part_id]
+
+    def gears_for(self, motor_id: str) -> list[str]:
+        """Ids of the gearheads that mount on a motor, sorted."""
+        return sorted(self.compatibility.get(motor_id, ()))
+
+    def check_compatible(self, motor_id: str, gear_id: str) -> None:
+        if gear_id not in self.compatibility.get(motor_id, ()):
+            fits = self.gears_for(motor_id)
+            listed = (
+                f"; {len(fits)} gearheads do, e.g. {', '.join(fits[:5])}"
+                if fits
+                else ("; the catalogue lists no gearhead for it")
+            )
+            raise IncompatibleParts(
+                f"gearhead {gear_id!r} does not mount on motor {motor_id!r} according to the "
+                f"catalogue's compatibility tables{listed}"
+            )
+
+    def drive_ids(self) -> list[str]:
+        """Every drive the catalogue offers: motor+gear pairs and integrated actuators."""
+        pairs = [f"{m}+{g}" for m in sorted(self.compatibility) for g in self.gears_for(m)]
+        return pairs + sorted(self.actuators)
+
+
+def _expand(pattern: str, gear_ids: list[str], gear_set: set[str]) -> list[str]:
+    """Gear ids a compatibility entry names: itself, or all ids with a prefix ending in '*'."""
+    if pattern.endswith("*"):
+        prefix = pattern[:-1]
+        start = bisect.bisect_left(gear_ids, prefix)
+        out = []
+        for g in gear_ids[start:]:
+            if not g.startswith(prefix):
+                break
+            out.append(g)
+        return out
+    return [pattern] if pattern in gear_set else []
+
+
+def _display(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
+def validate(paths: Iterable[str | Path] | None = None) -> tuple[list[str], Catalog]:
+    """Validate catalogue files together; returns (problems, catalogue of the valid rows).
+
+    Checks per file: kind, unknown/missing/duplicate columns, numbers, ranges, self-consistency
+    of motor data; across files: duplicate ids, compatibility rows naming parts that do not exist.
+    """
+    files = catalog_files(paths if paths is not None else default_catalog_dirs())
+    problems: list[str] = []
+    cat = Catalog()
+    first_seen: dict[str, str] = {}
+    compat_rows: list[tuple[str, int, dict[str, Value]]] = []
+    for path in files:
+        if not path.exists():
+            problems.append(f"{path}:-:-: no such file or directory, expected a catalogue CSV")
+            continue
+        shown = _display(path)
+        try:
+            table = read_table(path, shown)
+        except (OSError, UnicodeDecodeError, csv.Error) as e:
+            problems.append(f"{shown}:-:-: cannot read as CSV ({e}), expected UTF-8 CSV")
+            continue
+        cat.files.append(shown)
+        p, rows = check_table(table)
+        problems += p
+        for i, row in rows:
+            if table.kind == "compatibility":
+                compat_rows.append((shown, i, row))
+                continue
+            part = row
+            pid = part.id
+            where = f"{shown}:{i}"
+            if pid in first_seen:
+                problems.append(f"{where}:id: duplicate id {pid!r}, first at {first_seen[pid]}")
+                continue
+            first_seen[pid] = where
+            {"motor": cat.motors, "gear": cat.gears, "actuator": cat.actuators}[table.kind][pid] = (
+                part
+            )
+    gear_ids = sorted(cat.gears)
+    gear_set = set(gear_ids)
+    for shown, i, values in compat_rows:
+        mid, gid = str(values["motor_id"]), str(values["gear_id"])
+        ok = True
+        if mid not in cat.motors:
+            close = difflib.get_close_matches(mid, list(cat.motors), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            problems.append(f"{shown}:{i}:motor_id: {mid!r} names no motor in the catalogue{hint}")
+            ok = False
+        matched = _expand(gid, gear_ids, gear_set)
+        if not matched:
+            what = "matches no gearhead" if gid.endswith("*") else "names no gearhead"
+            problems.append(f"{shown}:{i}:gear_id: {gid!r} {what} in the catalogue")
+            ok = False
+        if ok:
+            cat.compatibility.setdefault(mid, set()).update(matched)
+            for g in matched:
+                cat.compatibility_source.setdefault((mid, g), str(values["source"]))
+    return problems, cat
+
+
+def load_catalog(paths: Iterable[str | Path] | None = None) -> Catalog:
+    """Load catalogue files (default: the shipped catalogues); CatalogError lists every problem."""
+    problems, cat = validate(paths)
+    if problems:
+        raise CatalogError(problems)
+    return cat
+
+
+def default_catalog_dirs() -> list[Path]:
+    """The shipped catalogues: inside the installed package, or the source tree's catalogs/."""
+    here = Path(__file__).resolve().parent.parent  # the motorsel package
+    for candidate in (here / "_data" / "catalogs", here.parent / "catalogs"):
+        if candidate.is_dir():
+            return [candidate]
+    raise CatalogError(
+        "shipped catalogues not found: expected motorsel/_data/catalogs or catalogs/"
+    )
+
+
+def templates_dir() -> Path:
+    """The report templates: inside the installed package, or the source tree's reports/."""
+    here = Path(__file__).resolve().parent.parent  # the motorsel package
+    for candidate in (here / "_data" / "templates", here.parent / "reports" / "templates"):
+        if candidate.is_dir():
+            return candidate
+    raise CatalogError("report templates not found: expected motorsel/_data/templates")

@@ -1,0 +1,123 @@
+"""Catalogue rows as parts: Motor, Gearhead, Actuator (frozen, validated on construction)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from ..errors import CatalogError
+from .schema import Value, check_row, to_si
+
+
+@dataclass(frozen=True)
+class Part:
+    """A catalogue row: its values in datasheet units (as in the file) and where it was read."""
+
+    kind: str
+    values: Mapping[str, Value]
+    file: str = "<memory>"
+    row: int = 0
+
+    def __post_init__(self) -> None:
+        problems = check_row(self.kind, self.values)
+        if problems:
+            raise CatalogError([f"{self.file}:{self.row}:{c}: {m}" for c, m in problems])
+
+    @property
+    def id(self) -> str:
+        return str(self.values["id"])
+
+    @property
+    def manufacturer(self) -> str:
+        return str(self.values["manufacturer"])
+
+    @property
+    def source(self) -> str:
+        return str(self.values["source"])
+
+    def si(self, column: str) -> float | None:
+        """The value of a numeric column in SI units (None where not given)."""
+        x = self.values.get(column)
+        if x is None:
+            return None
+        return float(x) * to_si(column)
+
+    @property
+    def mass_kg(self) -> float:
+        return float(self.si("mass_g") or 0.0)
+
+    @property
+    def label(self) -> str:
+        bits = [
+            self.manufacturer,
+            str(self.values.get("series") or ""),
+            str(self.values.get("part_number") or ""),
+        ]
+        return " ".join(b for b in bits if b)
+
+    def summary(self, *, datasheet: bool = False) -> dict:
+        """The part as plain data for results: id, kind, maker, part number, label, mass [kg],
+        source; with `datasheet`, every value given in the catalogue row too."""
+        out = {
+            "id": self.id,
+            "kind": self.kind,
+            "manufacturer": self.manufacturer,
+            "part_number": self.values.get("part_number"),
+            "label": self.label,
+            "mass_kg": self.mass_kg,
+            "source": self.source,
+        }
+        if datasheet:
+            out["datasheet"] = {k: v for k, v in self.values.items() if v is not None}
+        return out
+
+
+class Motor(Part):
+    """A motor. SI accessors are properties; missing values are None."""
+
+    @property
+    def voltage_V(self) -> float:
+        return float(self.si("nominal_voltage_V"))
+
+    @property
+    def no_load_speed_rad_s(self) -> float:
+        return float(self.si("no_load_speed_rpm"))
+
+    @property
+    def torque_constant_Nm_per_A(self) -> float | None:
+        return self.si("torque_constant_mNm_per_A")
+
+    @property
+    def speed_constant_rad_s_per_V(self) -> float | None:
+        return self.si("speed_constant_rpm_per_V")
+
+    def gradient_rad_s_per_Nm(self) -> tuple[float, str]:
+        """The slope of the speed-torque line and which datasheet values gave it.
+
+        Datasheet gradient if given; else R / k_t^2; else no-load speed / stall torque.
+        """
+        g = self.si("speed_torque_gradient_rpm_per_mNm")
+        if g:
+            return g, "speed_torque_gradient_rpm_per_mNm"
+        R, kt = self.si("terminal_resistance_ohm"), self.torque_constant_Nm_per_A
+        if R and kt:
+            return R / kt**2, "terminal_resistance_ohm / torque_constant_mNm_per_A^2"
+        stall = self.si("stall_torque_mNm")
+        return self.no_load_speed_rad_s / float(stall), "no_load_speed_rpm / stall_torque_mNm"
+
+
+class Gearhead(Part):
+    @property
+    def reduction(self) -> float:
+        return float(self.values["reduction"])
+
+    @property
+    def efficiency(self) -> float:
+        return float(self.values["efficiency"])
+
+
+class Actuator(Part):
+    """An integrated actuator (servo): output torque and speed from its datasheet, no gearhead."""
+
+
+PART_CLASS = {"motor": Motor, "gear": Gearhead, "actuator": Actuator}
