@@ -1,0 +1,96 @@
+"""Reading a vendor sheet (.xlsx or .csv) as text: a header and rows."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+from ..errors import MotorselError
+
+
+def read_sheet(path: Path, sheet: str | None) -> tuple[list[str], list[list[str]]]:
+    """Header and rows (as text) of an .xlsx sheet or a .csv file."""
+    suffix = path.suffix.lower()
+    if suffix in (".xlsx", ".xlsm"):
+        return _read_xlsx(path, sheet)
+    if suffix in (".csv", ".txt", ".tsv"):
+        if sheet:
+            raise MotorselError(f"{path}: --sheet {sheet!r} given, but a CSV file has no sheets")
+        return _read_csv(path)
+    raise MotorselError(f"{path}: unsupported file type {suffix!r}, expected .xlsx or .csv")
+
+
+def _read_csv(path: Path) -> tuple[list[str], list[list[str]]]:
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        text = path.read_text(encoding="latin-1")
+    try:
+        dialect = csv.Sniffer().sniff(text[:4096], delimiters=",;\t")
+    except csv.Error:
+        dialect = csv.excel
+    rows = list(csv.reader(io.StringIO(text), dialect))
+    if not rows:
+        raise MotorselError(f"{path}: empty file, expected a header row")
+    return [h.strip() for h in rows[0]], rows[1:]
+
+
+def _read_xlsx(path: Path, sheet: str | None) -> tuple[list[str], list[list[str]]]:
+    import openpyxl  # only the importer reads workbooks
+
+    try:
+        wb = openpyxl.load_workbook(path, read_only=True, data_only=True)
+    except Exception as e:  # openpyxl raises many kinds for a bad file
+        raise MotorselError(f"{path}: cannot read as .xlsx ({type(e).__name__}: {e})") from None
+    try:
+        if sheet is None:
+            ws = wb.worksheets[0]
+        elif sheet in wb.sheetnames:
+            ws = wb[sheet]
+        else:
+            raise MotorselError(
+                f"{path}: no sheet {sheet!r}, expected one of {', '.join(wb.sheetnames)}"
+            )
+        rows = [
+            ["" if c is None else _cell_text(c) for c in r] for r in ws.iter_rows(values_only=True)
+        ]
+        title = ws.title
+    finally:
+        wb.close()
+    _no_uncached_formulas(path, title, rows)
+    if not rows:
+        raise MotorselError(f"{path}: sheet is empty, expected a header row")
+    width = len(rows[0])
+    while width and rows[0][width - 1] == "":
+        width -= 1
+    return [h.strip() for h in rows[0][:width]], [
+        r[:width] + [""] * (width - len(r)) for r in rows[1:]
+    ]
+
+
+def _no_uncached_formulas(path: Path, sheet: str, rows: list[list[str]]) -> None:
+    """A formula cell whose value was never saved reads as empty: refuse it rather than take it
+    for "not given" (workbooks written by scripts, never opened in a spreadsheet program)."""
+    import openpyxl
+    from openpyxl.utils import get_column_letter
+
+    wb = openpyxl.load_workbook(path, read_only=True, data_only=False)
+    try:
+        for i, r in enumerate(wb[sheet].iter_rows(values_only=True)):
+            for j, c in enumerate(r):
+                empty = i >= len(rows) or j >= len(rows[i]) or rows[i][j] == ""
+                if empty and isinstance(c, str) and c.startswith("="):
+                    raise MotorselError(
+                        f"{path}: sheet {sheet!r}, cell {get_column_letter(j + 1)}{i + 1}: "
+                        f"formula {c[:40]!r} without a saved value; open and save the workbook "
+                        "in a spreadsheet program (or export it as CSV), then import again"
+                    )
+    finally:
+        wb.close()
+
+
+def _cell_text(c: object) -> str:
+    if isinstance(c, float):
+        return str(int(c)) if c.is_integer() else repr(c)
+    return str(c)
