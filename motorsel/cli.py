@@ -1,6 +1,11 @@
 """The ``motorsel`` command: parses arguments, calls the library, prints. Nothing else.
 
-Bad input ends in one line per problem on stderr and exit code 2, never a traceback.
+Bad input ends in one line per problem on stderr and exit code 2, never a traceback; an internal
+error in one line and exit code 3 (``--debug`` shows its traceback).
+
+Why one module of ~500 lines: it holds one small function per sub-command and the parser that
+names them all; each is argument handling and printing only, and splitting them would scatter the
+command line's definition over several files.
 """
 
 from __future__ import annotations

@@ -22,7 +22,7 @@ from .configuration import (
     usable_torques,
 )
 from .envelope import Envelope
-from .measures import ForcePolytope, yoshikawa
+from .measures import EMPTY_FORCE_POLYTOPE, ForcePolytope, yoshikawa
 from .requirements import Point, requirements_of
 from .task import Task
 
@@ -116,14 +116,7 @@ def null_space_force(
                 "unbounded": True,
                 "method": method,
             }
-        return {
-            "volume": 0.0,
-            "isotropic": 0.0,
-            "peak": 0.0,
-            "dimension": -1,
-            "empty": True,
-            "method": method,
-        }
+        return {**EMPTY_FORCE_POLYTOPE, "method": method}
     out = {
         "volume": P.volume(),
         "isotropic": P.inradius_at_origin(),

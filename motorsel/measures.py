@@ -201,6 +201,16 @@ def yoshikawa(MJ) -> dict:
 # ----------------------------------------------------------------------------- forces
 
 
+# the measures of an empty force polytope (the drives cannot hold the load with any force)
+EMPTY_FORCE_POLYTOPE = {
+    "volume": 0.0,
+    "isotropic": 0.0,
+    "peak": 0.0,
+    "dimension": -1,
+    "empty": True,
+}
+
+
 @dataclass(frozen=True)
 class ForcePolytope:
     """S_ef = {f^ : |b_i + a_i . f^| <= tau_U,i} (M-34), a_i the rows of A (n x D)."""
@@ -242,14 +252,7 @@ class ForcePolytope:
         G, h = self.halfspaces()
         res = _chebyshev(G, h)
         if not res.ok:
-            return {
-                "volume": 0.0,
-                "isotropic": 0.0,
-                "peak": 0.0,
-                "dimension": -1,
-                "empty": True,
-                "vertices": [],
-            }
+            return {**EMPTY_FORCE_POLYTOPE, "vertices": []}
         centre, r = res.x[:D], res.x[D]
         scale = max(1.0, float(np.abs(h).max()))
         if r <= 1e-9 * scale:

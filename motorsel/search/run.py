@@ -47,13 +47,13 @@ def search(
         "configurations": len(task.configurations),
     }
     rej = {j: dict(rejected[i]) for i, j in enumerate(task.robot.joints)}
-    if any(not cs for cs in p.cands):
-        diag = diagnose(p)
-        stats = {**counts, "time_s": time.perf_counter() - t0}
+
+    def result(optimal: bool, ranking: list, diag: list[str], stats: dict) -> SearchResult:
+        stats = {**counts, **stats, "time_s": time.perf_counter() - t0}
         return SearchResult(
-            True,
-            False,
-            (),
+            optimal,
+            bool(ranking),
+            tuple(ranking),
             rej,
             tuple(diag),
             settings,
@@ -61,6 +61,9 @@ def search(
             str(task.path),
             tuple(task.robot.joints),
         )
+
+    if any(not cs for cs in p.cands):
+        return result(True, [], diagnose(p), {})
     milp = Milp(p, threads)
     active = _initial_active(p)
     ranking, cuts = [], []
@@ -90,24 +93,8 @@ def search(
     feasible = bool(ranking)
     optimal = status in ("optimal", "infeasible") and (feasible or status == "infeasible")
     diag = [] if feasible else diagnose(p)
-    stats = {
-        **counts,
-        "rounds": rounds,
-        "active_configurations": len(active),
-        "time_s": time.perf_counter() - t0,
-        "solver_status": status,
-    }
-    return SearchResult(
-        optimal,
-        feasible,
-        tuple(ranking),
-        rej,
-        tuple(diag),
-        settings,
-        stats,
-        str(task.path),
-        tuple(task.robot.joints),
-    )
+    stats = {"rounds": rounds, "active_configurations": len(active), "solver_status": status}
+    return result(optimal, ranking, diag, stats)
 
 
 def _initial_active(p: Problem) -> list[int]:
