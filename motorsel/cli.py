@@ -26,7 +26,26 @@ from .report.plots import PLOT_FORMATS
 from .units import RPM
 
 
+class _Formatter(argparse.HelpFormatter):
+    """Help that states every option's default (where it has a value to state)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if (
+            action.option_strings
+            and default not in (None, False, argparse.SUPPRESS)
+            and "default" not in text
+        ):
+            text += f" (default: {default})"
+        return text
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str):  # argparse's own errors: one line, exit 2
         self.exit(2, f"{self.prog}: error: {message}\n")
 
@@ -84,9 +103,13 @@ def build_parser() -> argparse.ArgumentParser:
     env = sub.add_parser("envelope", help="a drive's torque-speed envelope at the joint")
     env.add_argument("drive", metavar="DRIVE", help="MOTOR_ID+GEAR_ID, MOTOR_ID or ACTUATOR_ID")
     _catalog_option(env)
-    env.add_argument("--mode", choices=MODES, default="continuous")
+    env.add_argument(
+        "--mode", choices=MODES, default="continuous", help="which operating range to list"
+    )
     env.add_argument("--voltage", type=float, metavar="V", help="supply voltage (default: nominal)")
-    env.add_argument("--current-limit", type=float, metavar="A", help="controller current limit")
+    env.add_argument(
+        "--current-limit", type=float, metavar="A", help="controller current limit (default: none)"
+    )
     env.add_argument("--json", action="store_true", help="print one JSON object")
     env.add_argument(
         "--plot", metavar="FILE", help=f"draw the operating range ({', '.join(PLOT_FORMATS)})"
@@ -111,11 +134,16 @@ def build_parser() -> argparse.ArgumentParser:
     se = sub.add_parser("search", help="the lightest drives meeting the task's targets")
     se.add_argument("task", metavar="TASK.toml")
     _catalog_option(se)
-    se.add_argument("--top", type=int, metavar="K", help="how many alternatives to rank")
+    se.add_argument(
+        "--top",
+        type=int,
+        metavar="K",
+        help="how many alternatives to rank (default: [search] top, 5)",
+    )
     se.add_argument("--json", action="store_true", help="print one JSON object")
     se.add_argument("--report", metavar="DIR", help="write report.html, report.xlsx, result.json")
     _force_option(se)
-    se.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    se.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     se.add_argument(
         "--workers", type=int, default=1, metavar="N", help="threads for HiGHS (default 1)"
     )

@@ -147,3 +147,12 @@ def test_wheel_ships_catalogues_and_templates(tmp_path):
     assert "motorsel/_data/catalogs/maxon-motors.csv" in names
     assert "motorsel/_data/catalogs/maxon-compatibility.csv" in names
     assert any(n.startswith("motorsel/_data/templates/") for n in names)
+
+
+def test_help_states_defaults(capsys):
+    assert main(["envelope", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "(default: continuous)" in out and "(default: nominal)" in out
+    assert main(["search", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "(default 1)" in out and "(default: [search] top, 5)" in out
