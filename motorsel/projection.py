@@ -94,26 +94,33 @@ def project(A: np.ndarray, b: np.ndarray, d: int, *, max_rounds: int = 200) -> P
 
     from scipy.spatial import ConvexHull
 
-    done: list[np.ndarray] = []
+    done = np.zeros((0, d))  # unit normals already known to be facets of the projection
     for _ in range(max_rounds):
         hull = ConvexHull(pts_arr)
-        added = False
-        for eq in hull.equations:
+        eqs = merge_facets(hull.equations)
+        # facets confirmed in an earlier round need no LP again (one matrix product, not a loop)
+        known = (
+            np.any(np.abs(eqs[:, :d] @ done.T - 1.0) < 1e-12, axis=1)
+            if len(done)
+            else np.zeros(len(eqs), bool)
+        )
+        new_pts, confirmed = [], []
+        for eq in eqs[~known]:
             normal, off = eq[:d], -eq[d]
-            if any(abs(normal @ m - 1.0) < 1e-12 for m in done):
-                continue
             p = support(normal)
             if normal @ p > off + TOL * scale:
-                pts_arr = np.vstack([pts_arr, p])
-                added = True
+                new_pts.append(p)
             else:
-                done.append(normal)
-        if not added:
+                confirmed.append(normal)
+        if confirmed:
+            done = np.vstack([done, confirmed])
+        if not new_pts:
             break
+        pts_arr = np.vstack([pts_arr, new_pts])
     else:
         raise MotorselError(f"projection did not converge in {max_rounds} rounds")
     hull = ConvexHull(pts_arr)
-    eqs = _merge_facets(hull.equations)
+    eqs = merge_facets(hull.equations)
     return Projection(pts_arr[hull.vertices], eqs[:, :d], -eqs[:, d], d, lps)
 
 
@@ -124,10 +131,13 @@ def _affine_dim(pts: np.ndarray) -> int:
     return int(np.sum(s > 1e-9 * max(1.0, s.max())))
 
 
-def _merge_facets(eqs: np.ndarray) -> np.ndarray:
-    """qhull splits facets into simplices: keep one row per distinct hyperplane."""
-    out: list[np.ndarray] = []
-    for e in eqs:
-        if not any(np.allclose(e, f, atol=1e-10) for f in out):
-            out.append(e)
-    return np.array(out)
+def merge_facets(eqs: np.ndarray) -> np.ndarray:
+    """qhull splits facets into simplices: keep one row per distinct hyperplane. Rows are compared
+    rounded (normals to 1e-7, offsets to 1e-7 of the largest): one sort, not a comparison of every
+    pair. Two rows of one hyperplane that round apart stay two rows, which only repeats a facet."""
+    if len(eqs) == 0:
+        return eqs
+    scale = max(1.0, float(np.abs(eqs[:, -1]).max()))
+    key = np.round(np.c_[eqs[:, :-1], eqs[:, -1] / scale], 7)
+    _, first = np.unique(key, axis=0, return_index=True)
+    return eqs[np.sort(first)]

@@ -60,3 +60,24 @@ def test_flat_and_unbounded_projections():
         project(np.array([[1.0, 0.0]]), np.array([1.0]), 2)
     with pytest.raises(MotorselError, match="empty"):
         project(np.array([[1.0], [-1.0]]), np.array([-1.0, -1.0]), 1)
+
+
+def test_merge_facets_keeps_one_row_per_hyperplane():
+    """The sort-based merge gives the hyperplanes the pairwise comparison gives."""
+    from motorsel.projection import merge_facets
+
+    rng = np.random.default_rng(3)
+    planes = rng.normal(size=(40, 4))
+    planes[:, :3] /= np.linalg.norm(planes[:, :3], axis=1, keepdims=True)
+    planes[:5, 0] = 0.0  # several with the same first entry
+    rows = np.repeat(planes, rng.integers(1, 6, size=40), axis=0)
+    rows = rows + rng.normal(scale=1e-13, size=rows.shape)  # qhull's simplices of one facet
+    rows = rows[rng.permutation(len(rows))]
+    merged = merge_facets(rows)
+    pairwise = []
+    for e in rows:
+        if not any(np.allclose(e, f, atol=1e-10) for f in pairwise):
+            pairwise.append(e)
+    assert len(merged) == len(pairwise) == 40
+    for p in planes:
+        assert np.min(np.abs(merged - p).max(axis=1)) < 1e-9
