@@ -38,5 +38,6 @@ clean:
 
 bench: $(VENV)/.installed
 	$(BIN)/python -m pip install --quiet pycapacity
+	$(BIN)/python benchmarks/bench_catalog.py
 	$(BIN)/python benchmarks/bench_measures.py
 	$(BIN)/python benchmarks/bench_search.py

@@ -10,6 +10,20 @@ from motorsel.catalog import SCHEMA
 REPO = Path(__file__).resolve().parents[1]
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _catalogue_cache(tmp_path_factory):
+    """The tests' catalogue cache lives in a temporary directory, not in the user's home."""
+    import os
+
+    old = os.environ.get("MOTORSEL_CACHE_DIR")
+    os.environ["MOTORSEL_CACHE_DIR"] = str(tmp_path_factory.mktemp("motorsel-cache"))
+    yield
+    if old is None:
+        os.environ.pop("MOTORSEL_CACHE_DIR", None)
+    else:
+        os.environ["MOTORSEL_CACHE_DIR"] = old
+
+
 @pytest.fixture(scope="session")
 def shipped():
     from motorsel import load_catalog

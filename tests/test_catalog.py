@@ -254,3 +254,54 @@ def test_required_columns_documented(kind):
     doc = (REPO / "docs" / "catalog.md").read_text()
     for c in SCHEMA[kind]:
         assert f"`{c.name}`" in doc, (kind, c.name)
+
+
+def test_catalogue_cache_is_keyed_by_content_and_never_trusts_a_bad_entry(
+    small_catalog, tmp_path, monkeypatch
+):
+    from motorsel.catalog import load_catalog
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("MOTORSEL_CACHE_DIR", str(cache))
+
+    def snapshot(cat):
+        return (
+            {k: dict(v.values) for k, v in cat.motors.items()},
+            {k: dict(v.values) for k, v in cat.gears.items()},
+            {k: sorted(v) for k, v in cat.compatibility.items()},
+        )
+
+    cold = load_catalog([small_catalog])
+    entries = list(cache.glob("catalog-*.pickle"))
+    assert len(entries) == 1
+    warm = load_catalog([small_catalog])
+    assert snapshot(warm) == snapshot(cold)
+    # a corrupt entry is rebuilt, not trusted
+    entries[0].write_bytes(b"not a pickle")
+    assert snapshot(load_catalog([small_catalog])) == snapshot(cold)
+    # a changed file gives another key: the change is seen, the old entry stays apart
+    motors = next(small_catalog.glob("*motors.csv"))
+    text = motors.read_text()
+    assert ",130,maxon datasheet 118752" in text
+    motors.write_text(text.replace(",130,maxon datasheet 118752", ",131,maxon datasheet 118752"))
+    changed = load_catalog([small_catalog])
+    assert changed.motors["maxon-118752"].values["mass_g"] == 131
+    assert len(list(cache.glob("catalog-*.pickle"))) == 2
+    # another directory of files, another entry
+    other = tmp_path / "other"
+    other.mkdir()
+    for f in small_catalog.glob("*.csv"):
+        (other / f.name).write_bytes(f.read_bytes())
+    load_catalog([other])
+    assert len(list(cache.glob("catalog-*.pickle"))) >= 3
+
+
+def test_catalogue_cache_off_or_unwritable(small_catalog, tmp_path, monkeypatch):
+    from motorsel.catalog import load_catalog
+
+    monkeypatch.setenv("MOTORSEL_CACHE_DIR", "off")
+    assert load_catalog([small_catalog]).motors
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    monkeypatch.setenv("MOTORSEL_CACHE_DIR", str(blocker / "cache"))  # cannot be created
+    assert load_catalog([small_catalog]).motors

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import CatalogError, IncompatibleParts, UnknownPart
+from .cache import cached
 from .parts import PART_CLASS, Actuator, Gearhead, Motor, Part
 from .schema import KIND_SUFFIX, Value, check_row, columns, parse_value
 
@@ -213,6 +214,12 @@ def validate(paths: Iterable[str | Path] | None = None) -> tuple[list[str], Cata
     of motor data; across files: duplicate ids, compatibility rows naming parts that do not exist.
     """
     files = catalog_files(paths if paths is not None else default_catalog_dirs())
+    if all(f.is_file() for f in files):
+        return cached(files, lambda: _validate(files))
+    return _validate(files)
+
+
+def _validate(files: list[Path]) -> tuple[list[str], Catalog]:
     problems: list[str] = []
     cat = Catalog()
     first_seen: dict[str, str] = {}

@@ -1,0 +1,76 @@
+"""A cache of validated catalogues on disk, so that every command after the first starts fast.
+
+The key is a SHA-256 over motorsel's version, this cache's format and every catalogue file's name
+and bytes: a changed, added or removed file gives another key, so a stale entry is never used,
+and every set of catalogue files (the shipped ones, a user's directory beside them) has its own
+entry. An entry that cannot be read back whole, or whose stored key differs, is rebuilt, never
+trusted. The cache lives in `$MOTORSEL_CACHE_DIR`, else `$XDG_CACHE_HOME/motorsel`, else
+`~/.cache/motorsel`; `MOTORSEL_CACHE_DIR=off` turns it off. It holds pickles of motorsel's own
+objects, written and read by the same user: keep it a directory only you can write to. A cache
+that cannot be written (read-only home, full disk) is silently skipped.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import pickle
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+FORMAT = 1  # bump when the cached objects change shape
+KEEP = 8  # entries kept; older ones are removed
+
+
+def cache_dir() -> Path | None:
+    env = os.environ.get("MOTORSEL_CACHE_DIR")
+    if env is not None:
+        return None if env.strip().lower() in ("", "off", "0", "none") else Path(env)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return Path(xdg) / "motorsel" if xdg else Path.home() / ".cache" / "motorsel"
+
+
+def key_of(files: Sequence[Path]) -> str | None:
+    """The cache key of a set of catalogue files (None where one cannot be read)."""
+    from .. import __version__
+
+    h = hashlib.sha256(f"motorsel {__version__} cache {FORMAT}\n".encode())
+    for f in files:
+        try:
+            data = Path(f).read_bytes()
+        except OSError:
+            return None
+        h.update(f"{os.path.abspath(f)}\n{len(data)}\n".encode())
+        h.update(data)
+    return h.hexdigest()
+
+
+def cached(files: Sequence[Path], build: Callable[[], object]) -> object:
+    """`build()`'s result for these files, from the cache where a valid entry exists."""
+    folder = cache_dir()
+    key = key_of(files) if folder is not None else None
+    if folder is None or key is None:
+        return build()
+    path = folder / f"catalog-{key[:40]}.pickle"
+    try:
+        stored_key, value = pickle.loads(path.read_bytes())
+        if stored_key == key:
+            return value
+    except Exception:  # missing, truncated, corrupt or foreign: rebuild
+        pass
+    value = build()
+    _store(folder, path, key, value)
+    return value
+
+
+def _store(folder: Path, path: Path, key: str, value: object) -> None:
+    from ..fileio import atomic_write_bytes
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(path, pickle.dumps((key, value), protocol=pickle.HIGHEST_PROTOCOL))
+        entries = sorted(folder.glob("catalog-*.pickle"), key=lambda p: p.stat().st_mtime)
+        for old in entries[:-KEEP]:
+            old.unlink(missing_ok=True)
+    except OSError:
+        pass  # no cache then; nothing is lost
