@@ -388,3 +388,59 @@ def test_search_result_round_trips_through_its_plain_form(tmp_path):
     d["ranking"][0]["drives"]["j1"]["mass_kg"] = "heavy"
     with pytest.raises(MotorselError, match=r"result.ranking\[0\].drives.j1.mass_kg: got 'heavy'"):
         SearchResult.from_dict(d)
+
+
+# the per-candidate dominance filter as it was before it was vectorised: the reference
+def _undominated_reference(T, W, alpha, beta, mass, obj) -> list[int]:
+    """Indices (into arrays sorted by objective) of the candidates no earlier one dominates.
+    Plain arrays in and out, so that joints can be pruned in parallel processes."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        brk = np.where(alpha > 0, (beta - W) / alpha, 0.0)  # where the line meets the speed cap
+    kept: list[int] = []
+    eps = 1e-12
+    for k in range(len(T)):
+        if kept:
+            d = np.array(kept)
+            ok = (
+                (mass[d] <= mass[k])
+                & (obj[d] <= obj[k])
+                & (T[d] >= T[k] * (1 - eps))
+                & (W[d] >= W[k] * (1 - eps))
+            )
+            if ok.any():
+                d = d[ok]
+                pts = np.stack(
+                    [
+                        np.zeros(len(d)) + np.clip(brk[k], 0, T[k]),
+                        np.full(len(d), T[k]),
+                        np.clip(brk[d], 0, T[k]),
+                    ],
+                    axis=1,
+                )
+                xi_k = np.minimum(W[k], beta[k] - alpha[k] * pts)
+                xi_d = np.minimum(W[d][:, None], beta[d][:, None] - alpha[d][:, None] * pts)
+                if np.any(np.all(xi_d >= xi_k - eps * max(W[k], 1e-300), axis=1)):
+                    continue
+        kept.append(k)
+    return kept
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_vectorised_dominance_equals_the_per_candidate_filter(seed):
+    from motorsel.search import undominated_indices
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(50, 1500))
+    T = rng.choice([0.5, 1.0, 2.0], n) * rng.uniform(0.5, 1.5, n).round(1)
+    W = rng.choice([1.0, 2.0, 4.0], n) * rng.uniform(0.5, 1.5, n).round(1)
+    has_line = rng.random(n) < 0.7
+    alpha = np.where(has_line, rng.uniform(0.5, 3.0, n).round(2), 0.0)
+    beta = np.where(has_line, W + alpha * T * rng.uniform(0.1, 1.0, n), np.inf)
+    mass = rng.choice([0.1, 0.2, 0.3, 0.5], n)  # ties on purpose
+    obj = mass.copy()
+    order = np.lexsort((-W, -T, mass, obj))
+    arrays = [a[order] for a in (T, W, alpha, beta, mass, obj)]
+    expected = _undominated_reference(*arrays)
+    assert undominated_indices(*arrays) == expected
+    assert undominated_indices(*arrays, block=7) == expected
+    assert 0 < len(expected) < n

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -42,8 +43,9 @@ class Part:
             return None
         return float(x) * to_si(column)
 
-    @property
+    @functools.cached_property
     def mass_kg(self) -> float:
+        """[kg]; computed once per part (the search asks for it tens of thousands of times)."""
         return float(self.si("mass_g") or 0.0)
 
     @property

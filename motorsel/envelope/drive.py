@@ -3,6 +3,7 @@ supply voltage and controller current limit (docs/method.md section 1)."""
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,8 +28,9 @@ class Drive:
         if self.actuator is not None and self.gear is not None:
             raise MotorselError(f"drive {self.id!r}: an integrated actuator takes no gearhead")
 
-    @property
+    @functools.cached_property
     def mass_kg(self) -> float:
+        """[kg], the parts' masses summed (once per drive)."""
         return sum(p.mass_kg for p in self.parts)
 
     @property

@@ -17,21 +17,19 @@ def prune(p: Problem, rejected: list[Counter], workers: int = 1) -> None:
     # 1. feasibility whatever the other joints carry (torque lower bounds, RVS speeds)
     for _ in range(3):  # bounds tighten as candidates go
         bounds = [torque_bounds(p, cfg) for cfg in p.cfgs]
+        speeds = [cfg.rvs_speed for cfg in p.cfgs if cfg.rvs_speed is not None]
         for i in range(n):
             need_t = max(lo[i] for lo, _ in bounds) / max(1 - p.margin, 1e-12)
-            keep = []
-            for c in p.cands[i]:
-                if c.T < need_t * (1 - 1e-9):
-                    rejected[i]["cannot hold the required torque"] += 1
-                    continue
-                if any(
-                    cfg.rvs_speed is not None and cfg.rvs_speed[i] > c.W * (1 + 1e-9)
-                    for cfg in p.cfgs
-                ):
-                    rejected[i]["too slow for the required velocities"] += 1
-                    continue
-                keep.append(c)
-            p.cands[i] = keep
+            need_w = max((float(w[i]) for w in speeds), default=-np.inf)
+            T = np.array([c.T for c in p.cands[i]])
+            W = np.array([c.W for c in p.cands[i]])
+            weak = T < need_t * (1 - 1e-9)
+            slow = ~weak & (need_w > W * (1 + 1e-9))
+            if weak.any():
+                rejected[i]["cannot hold the required torque"] += int(weak.sum())
+            if slow.any():
+                rejected[i]["too slow for the required velocities"] += int(slow.sum())
+            p.cands[i] = [c for c, bad in zip(p.cands[i], weak | slow, strict=True) if not bad]
         update_mass_range(p)
         if any(not c for c in p.cands):
             return
@@ -80,38 +78,52 @@ def _dominance_arrays(cs: list[Candidate]):
     return order, other, arrays
 
 
-def undominated_indices(T, W, alpha, beta, mass, obj) -> list[int]:
-    """Indices (into arrays sorted by objective) of the candidates no earlier one dominates.
-    Plain arrays in and out, so that joints can be pruned in parallel processes."""
+def undominated_indices(T, W, alpha, beta, mass, obj, block: int = 256) -> list[int]:
+    """Indices (into arrays sorted by objective) of the candidates no earlier kept one dominates:
+    d dominates k where d is no heavier, no costlier, and its speed limit is at least k's at every
+    torque up to k's max torque (checked exactly at the breakpoints of both: the speed cap, the
+    sloped line). Plain arrays in and out, so that joints can be pruned in parallel processes.
+
+    Vectorised in blocks: each block of candidates is compared with every candidate kept before
+    it in one array operation, and with the earlier members of the block in another; only the
+    choice within a block, which must follow the order, is a loop (over booleans)."""
     with np.errstate(invalid="ignore", divide="ignore"):
         brk = np.where(alpha > 0, (beta - W) / alpha, 0.0)  # where the line meets the speed cap
-    kept: list[int] = []
     eps = 1e-12
-    for k in range(len(T)):
-        if kept:
-            d = np.array(kept)
-            ok = (
-                (mass[d] <= mass[k])
-                & (obj[d] <= obj[k])
-                & (T[d] >= T[k] * (1 - eps))
-                & (W[d] >= W[k] * (1 - eps))
-            )
-            if ok.any():
-                d = d[ok]
-                pts = np.stack(
-                    [
-                        np.zeros(len(d)) + np.clip(brk[k], 0, T[k]),
-                        np.full(len(d), T[k]),
-                        np.clip(brk[d], 0, T[k]),
-                    ],
-                    axis=1,
-                )
-                xi_k = np.minimum(W[k], beta[k] - alpha[k] * pts)
-                xi_d = np.minimum(W[d][:, None], beta[d][:, None] - alpha[d][:, None] * pts)
-                if np.any(np.all(xi_d >= xi_k - eps * max(W[k], 1e-300), axis=1)):
-                    continue
-        kept.append(k)
-    return kept
+
+    def dominates(d: np.ndarray, k: np.ndarray) -> np.ndarray:
+        """(len(d), len(k)): candidate d[i] dominates candidate k[j]."""
+        ok = (
+            (mass[d][:, None] <= mass[k][None, :])
+            & (obj[d][:, None] <= obj[k][None, :])
+            & (T[d][:, None] >= T[k][None, :] * (1 - eps))
+            & (W[d][:, None] >= W[k][None, :] * (1 - eps))
+        )
+        di, kj = np.nonzero(ok)  # the line check only where the caps allow dominance
+        if not len(di):
+            return ok
+        dd, kk = d[di], k[kj]
+        pts = np.stack([np.clip(brk[kk], 0, T[kk]), T[kk], np.clip(brk[dd], 0, T[kk])], axis=1)
+        with np.errstate(invalid="ignore"):
+            xi_k = np.minimum(W[kk][:, None], beta[kk][:, None] - alpha[kk][:, None] * pts)
+            xi_d = np.minimum(W[dd][:, None], beta[dd][:, None] - alpha[dd][:, None] * pts)
+        tol = eps * np.maximum(W[kk], 1e-300)[:, None]
+        out = np.zeros_like(ok)
+        out[di, kj] = np.all(xi_d >= xi_k - tol, axis=1)
+        return out
+
+    kept = np.zeros(0, dtype=np.int64)
+    for start in range(0, len(T), block):
+        ks = np.arange(start, min(len(T), start + block))
+        by_kept = dominates(kept, ks).any(axis=0) if len(kept) else np.zeros(len(ks), bool)
+        inside = dominates(ks, ks) & (ks[:, None] < ks[None, :])
+        chosen: list[int] = []
+        for j in range(len(ks)):
+            if by_kept[j] or (chosen and inside[chosen, j].any()):
+                continue
+            chosen.append(j)
+        kept = np.concatenate([kept, ks[chosen]])
+    return kept.tolist()
 
 
 def mass_never_helps(p: Problem, j: int) -> bool:
