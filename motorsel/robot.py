@@ -254,6 +254,40 @@ class Robot:
             payload,
         )
 
+    def loaded_model(self, payload_kg: float, drive_masses_kg: Sequence[float] | None = None):
+        """A copy of the model carrying the payload (a point mass at the tip frame plus
+        `payload_offset`) and the drives' own masses (a point mass at each actuated joint's
+        origin, on the link before it, as `kinematics` counts them), with its data."""
+        pin, m = self._pin, self.model
+        lm = pin.Model(m)
+        if payload_kg > 0:
+            f = m.frames[self._fid]
+            place = f.placement * pin.SE3(np.eye(3), np.asarray(self.payload_offset, float))
+            lm.appendBodyToJoint(
+                f.parentJoint, pin.Inertia(payload_kg, np.zeros(3), np.zeros((3, 3))), place
+            )
+        if drive_masses_kg is not None:
+            for jid, mass in zip(self._jids, drive_masses_kg, strict=True):
+                parent = m.parents[jid]
+                if parent != 0 and mass > 0:
+                    point = pin.Inertia(float(mass), np.zeros(3), np.zeros((3, 3)))
+                    lm.appendBodyToJoint(parent, point, m.jointPlacements[jid])
+        lm.gravity.linear = self.gravity
+        return lm, lm.createData()
+
+    def inverse_dynamics(self, loaded, q, qd, qdd) -> np.ndarray:
+        """Joint torques [N*m] (actuated joints) to move along q, qd [rad/s], qdd [rad/s^2] with
+        the loaded model of `loaded_model` (recursive Newton-Euler, Pinocchio's rnea): inertia,
+        Coriolis and centrifugal terms and gravity of links, payload and drive masses."""
+        pin = self._pin
+        lm, ld = loaded
+        vf = np.zeros(lm.nv)
+        af = np.zeros(lm.nv)
+        vf[self._iv] = np.asarray(qd, float)
+        af[self._iv] = np.asarray(qdd, float)
+        tau = pin.rnea(lm, ld, self.full_q(q), vf, af)
+        return np.atleast_1d(np.asarray(tau, float))[self._iv].copy()
+
     def inverse_kinematics(
         self,
         target: np.ndarray,
