@@ -388,6 +388,24 @@ def cmd_evaluate(args) -> int:
                 f"        {bad['joint']} cannot hold {bad['torque_required_Nm']:.4g} N*m "
                 f"(has {bad['torque_available_Nm']:.4g}, short by {bad['shortfall_Nm']:.4g})"
             )
+    if "motion" in result:
+        mo = result["motion"]
+        print(
+            f"  motion: {mo['samples']} samples over {mo['duration_s']:g} s + {mo['dwell_s']:g} s "
+            f"dwell; torques by inverse dynamics, speeds and accelerations {mo['derivatives']}"
+        )
+        print(
+            f"    {'joint':24s} {'peak [N*m]':>11s} {'RMS [N*m]':>10s} {'cont. [N*m]':>11s} "
+            f"{'peak [rad/s]':>12s} {'outside':>8s}  ok"
+        )
+        for j, m in mo["joints"].items():
+            cont = m["continuous_torque_Nm"]
+            print(
+                f"    {j:24s} {m['peak_torque_Nm']:11.4g} {m['rms_torque_Nm']:10.4g} "
+                f"{'-' if cont is None else format(cont, '.4g'):>11s} "
+                f"{m['peak_speed_rad_s']:12.4g} {m['points_outside_envelope']:8d}  "
+                f"{'yes' if m['ok'] else 'NO'}"
+            )
     if targets:
         given = ", ".join(f"{k} = {v}" for k, v in result["targets"].items())
         verdict = "met at every configuration" if result["targets_met"] else "NOT met everywhere"

@@ -218,7 +218,7 @@ def evaluate(task: Task) -> dict:
                 for by in [r.shortfall(pt) if holds.all() else None]
             ]
         out_cfgs.append(entry)
-    return {
+    out = {
         "task": str(task.path),
         "robot": task.robot.source,
         "tip": task.robot.tip,
@@ -241,3 +241,8 @@ def evaluate(task: Task) -> dict:
         "targets_met": all(t["met"] for c in out_cfgs for t in c.get("targets", []))
         and all(c["feasible"] for c in out_cfgs),
     }
+    if task.motion is not None:
+        from .motion import motion_checks
+
+        out["motion"] = motion_checks(task)
+    return out

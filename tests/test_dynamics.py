@@ -67,3 +67,148 @@ def test_at_rest_rnea_is_the_static_holding_torque():
         static = k.gravity_torque + 1.5 * k.payload_torque + k.joint_mass_torque @ masses
         tau = r.inverse_dynamics(loaded, q, np.zeros(6), np.zeros(6))
         assert tau == pytest.approx(static, abs=1e-10)
+
+
+MOTION_TASK = """
+[robot.planar]
+lengths_m = [0.1, 0.12]
+masses_kg = [0.06, 0.04]
+com_fraction = [0.5, 0.4]
+[robot]
+drive_masses = true
+[task]
+payload_kg = 0.2
+configurations = [[0.3, 0.5]]
+[motion]
+times_s = {times}
+positions = {positions}
+dwell_s = 0.4
+[drives.j1]
+envelope = [[0, 0], [{t1}, 0], [{t1}, 3.0], [0, 6.0]]
+mass_kg = 0.08
+[drives.j2]
+envelope = [[0, 0], [0.5, 0], [0.5, 4.0], [0, 8.0]]
+mass_kg = 0.05
+"""
+
+
+def _motion_task(tmp_path, t1: float):
+    import json
+
+    times = np.linspace(0.0, 0.6, 31)
+    s = 0.5 - 0.5 * np.cos(np.pi * times / 0.6)  # rest to rest
+    positions = np.c_[0.9 * s, 1.6 * s]
+    p = tmp_path / f"motion-{t1}.toml"
+    p.write_text(
+        MOTION_TASK.format(
+            times=json.dumps(times.tolist()), positions=json.dumps(positions.tolist()), t1=t1
+        )
+    )
+    return p, times, positions
+
+
+def test_motion_torques_and_rms_recomputed_by_hand(tmp_path):
+    from motorsel.evaluate import evaluate
+    from motorsel.task import load_task
+
+    p, times, q = _motion_task(tmp_path, t1=2.0)
+    res = evaluate(load_task(p))["motion"]
+    qd = np.gradient(q, times, axis=0, edge_order=2)
+    qdd = np.gradient(qd, times, axis=0, edge_order=2)
+    kw = dict(L=(0.1, 0.12), m=(0.06, 0.04), c=(0.5, 0.4), g0=9.81, mp=0.2, md2=0.05)
+    tau = np.array([two_link_torque(a, b, c, **kw) for a, b, c in zip(q, qd, qdd, strict=True)])
+    assert np.array(res["torque_Nm"]) == pytest.approx(tau, abs=1e-10)
+    hold = two_link_torque(q[-1], [0, 0], [0, 0], **kw)
+    # RMS over the cycle by an independent trapezoidal sum, with the dwell at the last pose
+    for i, j in enumerate(("j1", "j2")):
+        e = sum(
+            (tau[k, i] ** 2 + tau[k + 1, i] ** 2) / 2 * (times[k + 1] - times[k]) for k in range(30)
+        )
+        expected = np.sqrt((e + hold[i] ** 2 * 0.4) / 1.0)
+        m = res["joints"][j]
+        assert m["rms_torque_Nm"] == pytest.approx(expected, rel=1e-12)
+        assert m["peak_torque_Nm"] == pytest.approx(np.abs(tau[:, i]).max())
+        assert m["peak_speed_rad_s"] == pytest.approx(np.abs(qd[:, i]).max())
+    assert res["ok"] is True and res["joints"]["j1"]["points_outside_envelope"] == 0
+
+
+def test_a_drive_too_weak_for_the_motion_is_flagged(tmp_path, capsys):
+    from motorsel.cli import main
+
+    p, _, _ = _motion_task(tmp_path, t1=0.05)  # joint 1 holds 0.05 N*m at most
+    assert main(["evaluate", str(p), "--json"]) == 0
+    import json
+
+    res = json.loads(capsys.readouterr().out)["motion"]
+    j1 = res["joints"]["j1"]
+    assert j1["rms_within_continuous"] is False and j1["points_outside_envelope"] > 0
+    assert res["ok"] is False and res["joints"]["j2"]["ok"] is True
+
+
+@pytest.mark.parametrize(
+    ("motion", "words"),
+    [
+        (
+            "times_s = [0, 1]\npositions = [[0, 0], [1, 1]]",
+            "motion.times_s: 2 samples, expected at least 3",
+        ),
+        (
+            "times_s = [0, 2, 1]\npositions = [[0, 0], [1, 1], [2, 2]]",
+            "expected strictly increasing times",
+        ),
+        (
+            "times_s = [0, 1, 2]\npositions = [[0, 0], [1, 1]]",
+            "motion.positions: 2 rows, expected 3",
+        ),
+        (
+            "times_s = [0, 1, 2]\npositions = [[0], [1], [2]]",
+            "motion.positions[0]: 1 values, expected 2",
+        ),
+        (
+            "times_s = [0, 1, nan]\npositions = [[0, 0], [1, 1], [2, 2]]",
+            "motion.times_s: got [0, 1, nan]",
+        ),
+        (
+            "times_s = [0, 1, 2]\npositions = [[0, 0], [1, 1], [2, 2]]\n"
+            "velocities = [[0, 0], [1, 1], [2, 2]]",
+            "give both velocities and accelerations",
+        ),
+        ("positions = [[0, 0], [1, 1], [2, 2]]", "motion.times_s: missing"),
+        (
+            "times_s = [0, 1, 2]\npositions = [[0, 0], [1, 1], [2, 2]]\ndwell_s = -1",
+            "motion.dwell_s: -1 must be >= 0",
+        ),
+        (
+            "times_s = [0, 1, 2]\npositions = [[0, 0], [1, 1], [2, 2]]\nspeed = 1",
+            "motion.speed: unknown key",
+        ),
+    ],
+)
+def test_bad_motion_sections(tmp_path, capsys, motion, words):
+    from motorsel.cli import main
+
+    text = (
+        MOTION_TASK.split("[motion]")[0]
+        + "[motion]\n"
+        + motion
+        + "\n"
+        + ("[drives.j1]" + MOTION_TASK.split("[drives.j1]")[1]).format(t1=1.0)
+    )
+    p = tmp_path / "t.toml"
+    p.write_text(text)
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_search_says_it_does_not_size_for_a_motion_yet(tmp_path, capsys):
+    from motorsel.cli import main
+
+    p = tmp_path / "s.toml"
+    p.write_text(
+        "[robot.planar]\nlengths_m = [0.1]\nmasses_kg = [0.1]\n[task]\nconfigurations = [[0.0]]\n"
+        "[motion]\ntimes_s = [0, 1, 2]\npositions = [[0], [1], [2]]\n[targets]\n"
+        "velocity_isotropic = 0.1\n"
+    )
+    assert main(["search", str(p)]) == 2
+    assert "the search does not size drives for a [motion] yet" in capsys.readouterr().err

@@ -11,6 +11,7 @@ from ..catalog import Catalog
 from ..errors import TaskError
 from ..robot import COMPONENTS, Robot
 from .drives import JointDrive, load_joint_drive
+from .motion import Motion, read_motion
 from .robot_section import load_robot
 from .schema import boolean, check_keys, matrix, number, read_toml, strings, table, vector
 from .search_settings import SearchSettings, read_search
@@ -46,7 +47,7 @@ _TASK_KEYS = {
 }
 
 
-TOP_KEYS = frozenset({"robot", "task", "drives", "targets", "search"})
+TOP_KEYS = frozenset({"robot", "task", "drives", "targets", "search", "motion"})
 
 
 @dataclass(frozen=True)
@@ -74,6 +75,7 @@ class Task:
     drives: dict[str, JointDrive] = field(default_factory=dict)
     targets: Targets = field(default_factory=Targets)
     search: SearchSettings | None = None
+    motion: Motion | None = None
     sections: frozenset[str] = frozenset()
 
     @property
@@ -104,6 +106,11 @@ class Task:
                 f"{self.path}: drives: [drives] fixes every joint's drive, which is what search "
                 f"chooses: run 'motorsel evaluate {self.path}' to evaluate those drives, or fix "
                 'single joints in the search with [search.joints.JOINT] drive = "MOTOR+GEAR"'
+            )
+        if "motion" in has:
+            raise TaskError(
+                f"{self.path}: motion: the search does not size drives for a [motion] yet; "
+                f"run 'motorsel evaluate' with [drives] to check a motion, or leave [motion] out"
             )
         if "search" not in has and "targets" not in has:
             raise TaskError(
@@ -290,6 +297,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         drives=drives,
         targets=targets,
         search=search,
+        motion=read_motion(data.get("motion"), robot.n),
         sections=frozenset(data),
     )
 
