@@ -335,12 +335,13 @@ def cmd_evaluate(args) -> int:
     task = load_task(args.task, cat)
     for note in task.check_for("evaluate"):
         print(f"motorsel: note: {note}", file=sys.stderr)
-    result = evaluate(task)
+    evaluation = evaluate(task)
+    result = evaluation.to_dict()
     if args.report:
         from .report.writer import write_report
         from .results import evaluation_record
 
-        write_report(evaluation_record(task, result), args.report, force=args.force)
+        write_report(evaluation_record(task, evaluation), args.report, force=args.force)
         print(
             f"report written: {args.report}/report.html (and report.xlsx, result.json)",
             file=sys.stderr,

@@ -22,6 +22,7 @@ from .configuration import (
     usable_torques,
 )
 from .envelope import Envelope
+from .evaluation import ConfigurationResult, EvaluatedDrive, Evaluation
 from .measures import EMPTY_FORCE_POLYTOPE, ForcePolytope, yoshikawa
 from .requirements import Point, requirements_of
 from .task import Task
@@ -130,8 +131,8 @@ def null_space_force(
     return out
 
 
-def evaluate(task: Task) -> dict:
-    """The result of `motorsel evaluate` as a JSON-ready dict."""
+def evaluate(task: Task) -> Evaluation:
+    """The result of `motorsel evaluate` (`Evaluation.to_dict()` is its JSON form)."""
     joints = task.robot.joints
     drives = [task.drives[j] for j in joints]
     envelopes = [d.envelope for d in drives]
@@ -217,32 +218,33 @@ def evaluate(task: Task) -> dict:
                 for r in reqs
                 for by in [r.shortfall(pt) if holds.all() else None]
             ]
-        out_cfgs.append(entry)
-    out = {
-        "task": str(task.path),
-        "robot": task.robot.source,
-        "tip": task.robot.tip,
-        "joints": joints,
-        "space": task.space,
-        "payload_kg": task.payload_kg,
-        "drives": {
-            d.joint: {
-                "drive": d.drive_id,
-                "mode": d.mode,
-                "mass_kg": d.mass_kg,
-                "max_torque_Nm": d.envelope.max_torque,
-                "max_speed_rad_s": d.envelope.max_speed,
-                "vertices": d.envelope.vertices.tolist(),
-            }
-            for d in drives
-        },
-        "configurations": out_cfgs,
-        "targets": task.targets.given(margin),
-        "targets_met": all(t["met"] for c in out_cfgs for t in c.get("targets", []))
-        and all(c["feasible"] for c in out_cfgs),
-    }
+        out_cfgs.append(ConfigurationResult.from_dict(entry))
+    motion = None
     if task.motion is not None:
         from .motion import motion_checks
 
-        out["motion"] = motion_checks(task)
-    return out
+        motion = motion_checks(task)
+    return Evaluation(
+        task=str(task.path),
+        robot=task.robot.source,
+        tip=task.robot.tip,
+        joints=tuple(joints),
+        space=tuple(task.space),
+        payload_kg=task.payload_kg,
+        drives={
+            d.joint: EvaluatedDrive(
+                d.drive_id,
+                d.mode,
+                d.mass_kg,
+                float(d.envelope.max_torque),
+                float(d.envelope.max_speed),
+                tuple(tuple(v) for v in d.envelope.vertices.tolist()),
+            )
+            for d in drives
+        },
+        configurations=tuple(out_cfgs),
+        targets=task.targets.given(margin),
+        targets_met=all(c.feasible for c in out_cfgs)
+        and all(t["met"] for c in out_cfgs for t in c.targets or ()),
+        motion=motion,
+    )

@@ -19,6 +19,7 @@ from .configuration import prepare
 from .envelope import MODES, Drive, drive_from_id
 from .errors import EnvelopeError
 from .evaluate import evaluate
+from .evaluation import Evaluation
 from .record import RECORD_VERSION
 from .search.result import SearchResult
 from .task import JointDrive, Task
@@ -182,11 +183,11 @@ def _alternative(
     drives: dict[str, JointDrive],
     rank: int | None,
     label: str,
-    result: dict | None = None,
+    result: Evaluation | None = None,
 ) -> dict:
     """One set of drives evaluated along the task (`result`: its evaluation, where done already)."""
     t = replace(task, drives=drives)
-    res = result if result is not None else evaluate(t)
+    res = (result if result is not None else evaluate(t)).to_dict()
     joints = task.robot.joints
     ops = {
         j: [(c["torque_required_Nm"][i], c["speed_usable_rad_s"][i]) for c in res["configurations"]]
@@ -221,7 +222,7 @@ def _finish(record: dict, alternatives: list[dict], task: Task) -> dict:
     return record
 
 
-def evaluation_record(task: Task, result: dict | None = None) -> dict:
+def evaluation_record(task: Task, result: Evaluation | None = None) -> dict:
     """The record of `motorsel evaluate`: the given drives along the task (`result`: the
     evaluation already made, so that it is not made twice)."""
     alt = _alternative(task, task.drives, None, "given drives", result)

@@ -112,7 +112,7 @@ def test_motion_torques_and_rms_recomputed_by_hand(tmp_path):
     from motorsel.task import load_task
 
     p, times, q = _motion_task(tmp_path, t1=2.0)
-    res = evaluate(load_task(p))["motion"]
+    res = evaluate(load_task(p)).to_dict()["motion"]
     qd = np.gradient(q, times, axis=0, edge_order=2)
     qdd = np.gradient(qd, times, axis=0, edge_order=2)
     kw = dict(L=(0.1, 0.12), m=(0.06, 0.04), c=(0.5, 0.4), g0=9.81, mp=0.2, md2=0.05)

@@ -55,7 +55,7 @@ mass_kg = 0.05
 def test_planar_example_by_hand(tmp_path):
     """Independent computation for one configuration of a 2-link arm with given envelopes."""
     task = load_task(_write(tmp_path, PLANAR.format(dm="true", payload=0.2, env=ENVELOPE)))
-    res = evaluate(task)["configurations"][0]
+    res = evaluate(task).to_dict()["configurations"][0]
     q1, q2, L, m, g, mp, md = 0.3, 0.5, 0.1, 0.051, 9.81, 0.2, 0.05
     c1, c12 = math.cos(q1), math.cos(q1 + q2)
     tau2 = g * (m * 0.05 * c12 + mp * L * c12)
@@ -79,10 +79,12 @@ def test_planar_example_by_hand(tmp_path):
 
 
 def test_drive_masses_switch(tmp_path):
-    on = evaluate(load_task(_write(tmp_path, PLANAR.format(dm="true", payload=0, env=ENVELOPE))))
+    on = evaluate(
+        load_task(_write(tmp_path, PLANAR.format(dm="true", payload=0, env=ENVELOPE)))
+    ).to_dict()
     off = evaluate(
         load_task(_write(tmp_path, PLANAR.format(dm="false", payload=0, env=ENVELOPE), "b.toml"))
-    )
+    ).to_dict()
     t_on = on["configurations"][0]["torque_required_Nm"]
     t_off = off["configurations"][0]["torque_required_Nm"]
     assert t_on[1] == pytest.approx(t_off[1])  # the drive at j2 sits on j2's axis
@@ -90,7 +92,9 @@ def test_drive_masses_switch(tmp_path):
 
 
 def test_drive_that_cannot_hold_is_reported(tmp_path):
-    res = evaluate(load_task(_write(tmp_path, PLANAR.format(dm="true", payload=1.0, env=ENVELOPE))))
+    res = evaluate(
+        load_task(_write(tmp_path, PLANAR.format(dm="true", payload=1.0, env=ENVELOPE)))
+    ).to_dict()
     c = res["configurations"][0]
     assert not c["feasible"]
     assert c["velocity"] == {"volume": 0.0, "isotropic": 0.0, "peak": 0.0, "dimension": 0}
@@ -150,7 +154,7 @@ def test_planar_urdf_agrees_with_builtin_chain(tmp_path):
         ),
         "chain.toml",
     )
-    a, b = evaluate(load_task(urdf)), evaluate(load_task(chain))
+    a, b = evaluate(load_task(urdf)).to_dict(), evaluate(load_task(chain)).to_dict()
     for ca, cb in zip(a["configurations"], b["configurations"], strict=True):
         for key in ("torque_required_Nm", "speed_usable_rad_s", "torque_usable_Nm"):
             assert ca[key] == pytest.approx(cb[key], rel=1e-12, abs=1e-15)
@@ -162,7 +166,8 @@ def test_planar_urdf_agrees_with_builtin_chain(tmp_path):
 def test_paper_example_1_measures_fall_with_payload():
     base = load_task(EXAMPLES / "planar2" / "task.toml")
     runs = [
-        evaluate(replace(base, payload_kg=m))["configurations"] for m in (0, 0.1, 0.2, 0.3, 0.4)
+        evaluate(replace(base, payload_kg=m)).to_dict()["configurations"]
+        for m in (0, 0.1, 0.2, 0.3, 0.4)
     ]
     for key in ("volume", "isotropic", "peak"):
         for k in range(len(runs[0]) - 1):  # every tip position short of full extension
@@ -179,8 +184,8 @@ def test_paper_example_2_and_3_trends():
     """q2 = 0 vs -pi/4 (the paper's Fig. 6, 8): at theta = 0 the smaller q2 gives the larger
     alpha_v and beta_v; at theta = pi/4 the larger q2 gives the larger alpha_v and beta_iso;
     beta_iso falls as theta grows."""
-    r0 = evaluate(load_task(EXAMPLES / "arm4" / "task-q2-0.toml"))["configurations"]
-    r4 = evaluate(load_task(EXAMPLES / "arm4" / "task-q2-pi4.toml"))["configurations"]
+    r0 = evaluate(load_task(EXAMPLES / "arm4" / "task-q2-0.toml")).to_dict()["configurations"]
+    r4 = evaluate(load_task(EXAMPLES / "arm4" / "task-q2-pi4.toml")).to_dict()["configurations"]
     assert r4[0]["velocity"]["volume"] > r0[0]["velocity"]["volume"]
     assert r0[-1]["velocity"]["volume"] > r4[-1]["velocity"]["volume"]
     assert r4[0]["force"]["volume"] > r0[0]["force"]["volume"]
@@ -386,7 +391,7 @@ max_torque_Nm = 1.0
 mass_kg = 0.05
 """,
     )
-    for c in evaluate(load_task(p))["configurations"]:
+    for c in evaluate(load_task(p)).to_dict()["configurations"]:
         t = c["torque_required_Nm"]
         assert c["speed_usable_rad_s"] == pytest.approx(
             [min(5.0, 1.0 / t[0]), min(5.0, 0.5 / t[1])]
@@ -426,7 +431,7 @@ def test_null_space_force_polytope_contains_the_pseudo_inverse_one():
         assert exact["peak"] >= pinv["peak"] * (1 - 1e-9)
         grew += exact["volume"] > pinv["volume"] * 1.01
     assert grew >= 1  # the null space matters in this task
-    res = evaluate(task)["configurations"][0]["force"]
+    res = evaluate(task).to_dict()["configurations"][0]["force"]
     assert res["method"].startswith("null space (M-27)")
 
 
@@ -447,7 +452,23 @@ envelope = {ENVELOPE}
 mass_kg = 0.05
 """,
     )
-    c = evaluate(load_task(p))["configurations"][0]
+    c = evaluate(load_task(p)).to_dict()["configurations"][0]
     tau = 9.81 * (0.1 * 0.1 + 0.1 * 0.2)
     assert c["torque_required_Nm"] == pytest.approx([tau])
     assert c["velocity"]["peak"] == pytest.approx(0.2 * (3 - 2 * tau))  # first edge: tau < 0.5
+
+
+def test_evaluation_round_trips_through_its_plain_form(tmp_path):
+    import json as _json
+
+    from motorsel.evaluation import Evaluation
+
+    for path in (EXAMPLES / "planar2" / "task.toml", EXAMPLES / "motion-planar2" / "task.toml"):
+        ev = evaluate(load_task(path))
+        d = _json.loads(_json.dumps(ev.to_dict()))
+        back = Evaluation.from_dict(d)
+        assert back.to_dict() == d
+        assert back.configurations == ev.configurations and back.drives == ev.drives
+    with pytest.raises(Exception, match=r"evaluation.configurations\[0\]: missing key 'velocity'"):
+        del d["configurations"][0]["velocity"]
+        Evaluation.from_dict(d)

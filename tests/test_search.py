@@ -144,7 +144,7 @@ def test_search_equals_brute_force(tmp_path, seed):
         for j, d in r.ranking[0].drives.items():
             cand = next(c for c in p.cands[task.robot.joints.index(j)] if c.id == d.drive)
             task.drives[j] = JointDrive(j, cand.envelope, cand.mass_kg, cand.id, "continuous")
-        res = evaluate(task)
+        res = evaluate(task).to_dict()
         for c in res["configurations"]:
             assert c["feasible"]
             assert c["velocity"]["isotropic"] >= tg.velocity_isotropic * (1 - 1e-6)
@@ -364,7 +364,7 @@ def test_evaluate_checks_the_targets_as_the_search_does(tmp_path):
             + f'[drives.j1]\ndrive = "{ids[0][a]}"\nmode = "line"\n'
             + f'[drives.j2]\ndrive = "{ids[1][b]}"\nmode = "line"\n'
         )
-        ev = evaluate(load_task(e, cat))
+        ev = evaluate(load_task(e, cat)).to_dict()
         feasible = assess(p, [a, b])["feasible"]
         assert ev["targets_met"] == feasible, (ids[0][a], ids[1][b])
         verdicts.add(feasible)

@@ -37,7 +37,7 @@ def main(out: Path) -> None:
     print(f"{'theta:':12s}" + "       0     pi/4" * 6)
     for key, label in NAMES.items():
         task = load_task(HERE / f"task-q2-{key}.toml")
-        res = evaluate(task)["configurations"]
+        res = evaluate(task).to_dict()["configurations"]
         n = len(res)
         thetas = [math.pi / 4 * i / (n - 1) for i in range(n)]
         v = {k: [c["velocity"][k] for c in res] for k in ("volume", "isotropic", "peak")}

@@ -29,7 +29,7 @@ def main(out: Path) -> None:
     print(f"{'payload':>8s} {'max vol':>9s} {'max iso':>9s} {'iso@0.195':>10s} {'peak@0.2':>9s}")
     for m in (0.0, 0.1, 0.2, 0.3, 0.4):
         task = replace(base, payload_kg=m)
-        res = evaluate(task)
+        res = evaluate(task).to_dict()
         cfgs = res["configurations"]
         s = {k: [c["velocity"][k] for c in cfgs] for k in ("volume", "isotropic", "peak")}
         s["yoshikawa"] = [c["yoshikawa"]["measure"] for c in cfgs]
