@@ -107,6 +107,7 @@ class Robot:
         p = Path(path)
         if not p.is_file():
             raise TaskError(f"robot.urdf: no such file {str(p)!r}")
+        _check_urdf_masses(p)
         try:
             model = pin.buildModelFromUrdf(str(p))
         except (RuntimeError, ValueError) as e:
@@ -331,6 +332,32 @@ def _set(model, qf: np.ndarray, jid: int, value: float) -> None:
         qf[j.idx_q + 1] = np.sin(value)
     else:
         raise TaskError(f"joint {model.names[jid]!r} is not a 1-DoF joint")
+
+
+def _check_urdf_masses(path: Path) -> None:
+    """Every link mass in a URDF is a finite number >= 0. The URDF parser would print an error for
+    an unreadable one and go on with the link massless: a silent change of the robot."""
+    import math
+    import xml.etree.ElementTree as ET  # no external entities are fetched or expanded
+
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError:
+        return  # not XML: Pinocchio's parser says why
+    for link in root.iter("link"):
+        m = link.find("inertial/mass")
+        if m is None:
+            continue
+        text = m.get("value")
+        try:
+            x = float(text)
+        except (TypeError, ValueError):
+            x = math.nan
+        if not (math.isfinite(x) and x >= 0):
+            raise TaskError(
+                f"robot.urdf: {path}: link {link.get('name')!r}: mass {text!r}, expected a finite "
+                "mass >= 0 [kg]"
+            )
 
 
 def _skew(v: np.ndarray) -> np.ndarray:

@@ -928,3 +928,17 @@ def test_catalogue_directories(tmp_path, capsys):
     (nul / "x-motors.csv").write_bytes(b"id,manufacturer\x00\n")
     code, _, err = _run(tmp_path, capsys, ["catalog", "validate", str(nul)])
     assert code == 2 and "x-motors.csv" in err and "Traceback" not in err, err
+
+
+@pytest.mark.parametrize("mass", ["-0.5", "nan"])
+def test_a_urdf_link_with_a_bad_mass(tmp_path, capsys, mass):
+    from test_evaluate import PLANAR_URDF
+
+    (tmp_path / "arm.urdf").write_text(
+        PLANAR_URDF.replace('<mass value="0.051"/>', f'<mass value="{mass}"/>', 1)
+    )
+    p = tmp_path / "t.toml"
+    p.write_text('[robot]\nurdf = "arm.urdf"\ntip = "tool"\n[task]\nconfigurations = [[0, 0]]\n')
+    code, _, err = _run(tmp_path, capsys, ["evaluate", str(p)])
+    assert code == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert "robot.urdf" in err and ("expected a finite mass >= 0" in err or "cannot be read" in err)
