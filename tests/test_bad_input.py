@@ -942,3 +942,18 @@ def test_a_urdf_link_with_a_bad_mass(tmp_path, capsys, mass):
     code, _, err = _run(tmp_path, capsys, ["evaluate", str(p)])
     assert code == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
     assert "robot.urdf" in err and ("expected a finite mass >= 0" in err or "cannot be read" in err)
+
+
+@pytest.mark.parametrize(("kind", "value"), [("motors", "hydraulic"), ("gears", "harmonic drive")])
+def test_a_part_type_outside_the_documented_ones(tmp_path, capsys, kind, value):
+    import csv
+
+    src = REPO / "catalogs" / ("curated-motors.csv" if kind == "motors" else "curated-gears.csv")
+    rows = list(csv.reader(src.open()))
+    col = rows[0].index("type")
+    rows[1][col] = value
+    out = tmp_path / f"x-{kind}.csv"
+    with out.open("w", newline="") as fh:
+        csv.writer(fh).writerows(rows[:2])
+    code, _, err = _run(tmp_path, capsys, ["catalog", "validate", str(out)])
+    assert code == 2 and f":2:type: {value!r}, expected one of" in err, err

@@ -1,8 +1,9 @@
 """A cache of validated catalogues on disk, so that every command after the first starts fast.
 
-The key is a SHA-256 over motorsel's version, this cache's format and every catalogue file's name
-and bytes: a changed, added or removed file gives another key, so a stale entry is never used,
-and every set of catalogue files (the shipped ones, a user's directory beside them) has its own
+The key is a SHA-256 over motorsel's version, this cache's format, the source of the code that
+validates (this package and units.py) and every catalogue file's name and bytes: a changed,
+added or removed file gives another key, so a stale entry is never used, and every set of
+catalogue files (the shipped ones, a user's directory beside them) has its own
 entry. An entry that cannot be read back whole, or whose stored key differs, is rebuilt, never
 trusted. The cache lives in `$MOTORSEL_CACHE_DIR`, else `$XDG_CACHE_HOME/motorsel`, else
 `~/.cache/motorsel`; `MOTORSEL_CACHE_DIR=off` turns it off. It holds pickles of motorsel's own
@@ -35,6 +36,11 @@ def key_of(files: Sequence[Path]) -> str | None:
     from .. import __version__
 
     h = hashlib.sha256(f"motorsel {__version__} cache {FORMAT}\n".encode())
+    # the code that validates is part of the key too: a changed rule is never answered from an
+    # entry that the old rules wrote (during development the version does not change)
+    here = Path(__file__).resolve().parent
+    for src in sorted([*here.glob("*.py"), here.parent / "units.py"]):
+        h.update(src.read_bytes())
     for f in files:
         try:
             data = Path(f).read_bytes()

@@ -203,6 +203,14 @@ def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
 
+# the part types docs/catalog.md documents, per kind (the `type` column may also be empty)
+PART_TYPES = {
+    "motor": ("brushed_dc", "bldc"),
+    "gear": ("planetary", "spur", "koaxdrive"),
+    "actuator": ("integrated_servo",),
+}
+
+
 def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
     """Problems of one parsed row as (column, message): required cells, ranges, consistency."""
     cols = columns(kind)
@@ -219,6 +227,11 @@ def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
                 problems.append((name, p))
     if kind == "motor" and not problems:
         problems += motor_consistency(values)
+    kind_type = values.get("type")
+    if kind in PART_TYPES and kind_type is not None and kind_type not in PART_TYPES[kind]:
+        problems.append(
+            ("type", f"{kind_type!r}, expected one of {', '.join(PART_TYPES[kind])} (or empty)")
+        )
     if kind in ("motor", "gear", "actuator"):
         pid = values.get("id")
         if isinstance(pid, str) and "+" in pid:
