@@ -359,7 +359,7 @@ def cmd_evaluate(args) -> int:
             f"max {d['max_torque_Nm']:.4g} N*m / {d['max_speed_rad_s']:.4g} rad/s"
         )
     force = task.has_rvs
-    unit = _speed_unit(task.space)
+    unit = task.speed_unit
     head = (
         f"  {'#':>3s} {'tip position [m]':>26s} {'ok':>3s} {'vol':>10s} "
         f"{'iso [' + unit + ']':>10s} {'peak [' + unit + ']':>10s} {'Yoshikawa':>10s}"
@@ -384,6 +384,12 @@ def cmd_evaluate(args) -> int:
             missed = [t["target"] for t in c["targets"] if not t["met"]]
             line += "  " + ("met" if not missed else "missed: " + ", ".join(missed))
         print(line)
+        if c["singular"]:
+            print(
+                f"        warning: singular or nearly (smallest singular value of the task "
+                f"Jacobian {c['smallest_singular_value']:.3g}): the tip can hardly move in some "
+                "direction here"
+            )
         for bad in c["infeasible_joints"]:
             print(
                 f"        {bad['joint']} cannot hold {bad['torque_required_Nm']:.4g} N*m "
@@ -513,15 +519,6 @@ def _print_ranking(task, r) -> None:
         )
     if r.ranking:
         print("  optimal: " + ("proven (MILP gap 0)" if r.optimal else "not proven"))
-
-
-def _speed_unit(space: list[str]) -> str:
-    """The unit of tip speeds in a task space (unweighted)."""
-    if all(c in ("x", "y", "z") for c in space):
-        return "m/s"
-    if all(c.startswith("r") for c in space):
-        return "rad/s"
-    return "mixed"
 
 
 def _num(x) -> str:

@@ -129,3 +129,21 @@ def required_torque(cfg: Configuration, drive_mass_kg: np.ndarray) -> np.ndarray
     b = holding_torque(cfg, drive_mass_kg)
     worst = np.abs(b[:, None, :] + cfg.refs_torque[None, :, :]).max(axis=1)
     return worst + cfg.refs_ellipsoid[None, :]
+
+
+SINGULAR_RATIO = (
+    1e-3  # smallest / largest singular value of M J below which a pose is near-singular
+)
+
+
+def conditioning(cfg: Configuration) -> tuple[float, float, bool]:
+    """(smallest, largest) singular value of the weighted task Jacobian M J at a configuration,
+    and whether it is singular or nearly so: rank below the task space's dimension, or the
+    smallest below SINGULAR_RATIO times the largest. There the tip cannot move (or hardly) in
+    some direction, so no isotropic speed target can be met, whatever the drives."""
+    MJ = cfg.velocity.MJ
+    sv = np.linalg.svd(MJ, compute_uv=False)
+    k = MJ.shape[0]
+    smallest = float(sv[k - 1]) if len(sv) >= k else 0.0
+    largest = float(sv[0]) if len(sv) else 0.0
+    return smallest, largest, bool(smallest <= SINGULAR_RATIO * max(largest, 1e-300))

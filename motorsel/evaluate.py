@@ -17,6 +17,7 @@ import numpy as np
 
 from .configuration import (
     Configuration,
+    conditioning,
     operating_point,
     prepare,
     usable_torques,
@@ -168,6 +169,9 @@ def evaluate(task: Task) -> Evaluation:
             "null_space_dimension": int(task.robot.n - np.linalg.matrix_rank(cfg.J)),
             "yoshikawa": yoshikawa(cfg.velocity.MJ),
         }
+        smallest, _, singular = conditioning(cfg)
+        entry["smallest_singular_value"] = smallest
+        entry["singular"] = singular
         vel = (
             cfg.velocity.measures(qdot)
             if holds.all()

@@ -39,6 +39,8 @@ class ConfigurationResult:
     null_space_dimension: int
     yoshikawa: dict
     velocity: dict
+    smallest_singular_value: float | None = None  # of the weighted task Jacobian M J
+    singular: bool = False  # near-singular pose (configuration.SINGULAR_RATIO)
     speed_required_rad_s: tuple[float, ...] | None = None
     torque_usable_Nm: tuple[float, ...] | None = None
     force: dict | None = None
@@ -57,6 +59,8 @@ class ConfigurationResult:
             "null_space_dimension": self.null_space_dimension,
             "yoshikawa": dict(self.yoshikawa),
             "velocity": dict(self.velocity),
+            "smallest_singular_value": self.smallest_singular_value,
+            "singular": self.singular,
         }
         for key in _OPTIONAL:
             value = getattr(self, key)
@@ -85,6 +89,8 @@ class ConfigurationResult:
             null_space_dimension=int(_get(d, "null_space_dimension", where)),
             yoshikawa=dict(_get(d, "yoshikawa", where)),
             velocity=dict(_get(d, "velocity", where)),
+            smallest_singular_value=d.get("smallest_singular_value"),
+            singular=bool(d.get("singular", False)),
             speed_required_rad_s=opt("speed_required_rad_s", _floats),
             torque_usable_Nm=opt("torque_usable_Nm", _floats),
             force=opt("force", dict),

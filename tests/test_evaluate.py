@@ -223,7 +223,11 @@ def test_evaluate_json_is_one_object_even_with_highs():
 def test_evaluate_table(capsys):
     assert main(["evaluate", str(EXAMPLES / "planar2" / "task.toml")]) == 0
     out = capsys.readouterr().out
-    assert "iso [m/s]" in out and len(out.splitlines()) == 3 + 1 + 21
+    # header 3 lines, table head, 21 configurations, and a warning at the last one: full
+    # extension (x = 0.2 m) is a near-singular pose
+    lines = out.splitlines()
+    assert "iso [m/s]" in out and len(lines) == 3 + 1 + 21 + 1
+    assert lines[-1].strip().startswith("warning: singular or nearly")
 
 
 @pytest.mark.parametrize(
@@ -472,3 +476,40 @@ def test_evaluation_round_trips_through_its_plain_form(tmp_path):
     with pytest.raises(Exception, match=r"evaluation.configurations\[0\]: missing key 'velocity'"):
         del d["configurations"][0]["velocity"]
         Evaluation.from_dict(d)
+
+
+def test_singular_poses_are_flagged_and_named(tmp_path, capsys):
+    text = """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[task]
+payload_kg = 0.1
+configurations = [[0.3, 0.5], [0.0, 0.0], [0.2, 1e-5]]
+[drives.j1]
+envelope = [[0, 0], [1.0, 0], [0, 3.0]]
+mass_kg = 0.05
+[drives.j2]
+envelope = [[0, 0], [1.0, 0], [0, 3.0]]
+mass_kg = 0.05
+"""
+    p = _write(tmp_path, text)
+    cfgs = evaluate(load_task(p)).to_dict()["configurations"]
+    assert [c["singular"] for c in cfgs] == [False, True, True]
+    # stretched: J has rank 1, its smallest singular value is 0 (det J = L1 L2 sin q2 = 0)
+    assert cfgs[1]["smallest_singular_value"] == pytest.approx(0.0, abs=1e-12)
+    assert cfgs[0]["smallest_singular_value"] > 1e-3
+    assert main(["evaluate", str(p)]) == 0
+    out = capsys.readouterr().out
+    assert out.count("warning: singular or nearly") == 2
+    # the search's diagnosis names the singular configuration and gives units
+    s = tmp_path / "s.toml"
+    s.write_text(
+        text.split("[drives.j1]")[0]
+        + '[targets]\nvelocity_isotropic = 0.05\n[search]\nmode = "line"\n'
+        + 'candidates = ["maxon-110064+maxon-110324"]\n'
+    )
+    assert main(["search", str(s), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "configuration 1 is singular or nearly" in err and "configuration 2 is singular" in err
+    assert "(misses by 0.05 m/s)" in err

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..configuration import conditioning
 from .assess import assess
 from .problem import Problem, torque_bounds
 
@@ -18,6 +19,14 @@ def diagnose(p: Problem) -> list[str]:
     if out:
         # how far the strongest candidate misses the torque, with the lightest drives elsewhere
         return out + torque_misses(p)
+    for k, cfg in enumerate(p.cfgs):
+        smallest, largest, singular = conditioning(cfg)
+        if singular:
+            out.append(
+                f"configuration {k} is singular or nearly (smallest singular value of the task "
+                f"Jacobian {smallest:.3g}, largest {largest:.3g}): the tip can hardly move in "
+                "some direction there, whatever the drives"
+            )
     best = [int(np.argmax([c.W for c in cs])) for cs in p.cands]
     strongest = [int(np.argmax([c.T for c in cs])) for cs in p.cands]
     for name, choice in (("the fastest", best), ("the strongest", strongest)):
@@ -25,7 +34,7 @@ def diagnose(p: Problem) -> list[str]:
         for k, what, by in a["violations"][:5]:
             out.append(
                 f"{what} fails at configuration {k} with {name} candidates at every joint "
-                f"(misses by {by:.4g})"
+                f"(misses by {by:.4g} {_unit(p, what)})"
             )
     if not out:
         out.append(
@@ -33,6 +42,15 @@ def diagnose(p: Problem) -> list[str]:
             "target alone can be met)"
         )
     return out
+
+
+def _unit(p: Problem, what: str) -> str:
+    """The unit of a shortfall: N*m for a torque, N for a force, the task space's speed unit."""
+    if what.startswith("torque"):
+        return "N*m"
+    if what.startswith("force"):
+        return "N"
+    return p.task.speed_unit
 
 
 def torque_misses(p: Problem) -> list[str]:

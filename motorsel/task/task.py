@@ -83,6 +83,15 @@ class Task:
         return len(self.space)
 
     @property
+    def speed_unit(self) -> str:
+        """The unit of tip speeds in the task space (unweighted): m/s, rad/s or mixed."""
+        if all(c in ("x", "y", "z") for c in self.space):
+            return "m/s"
+        if all(c.startswith("r") for c in self.space):
+            return "rad/s"
+        return "mixed units"
+
+    @property
     def has_rvs(self) -> bool:
         return self.rvs_vertices is not None or self.rvs_generators is not None
 
