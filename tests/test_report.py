@@ -241,3 +241,17 @@ def test_evaluate_report_evaluates_once(tmp_path, monkeypatch, capsys):
     task = REPO / "examples" / "planar2" / "task.toml"
     assert main(["evaluate", str(task), "--report", str(tmp_path / "r")]) == 0
     assert len(calls) == 1
+
+
+def test_workbook_task_sheet_states_the_run_as_it_was(tmp_path, capsys):
+    """The Task sheet gives the top the run used (--top over [search] top) and one row per joint
+    setting, not a Python dict as text."""
+    (tmp_path / "task.toml").write_text(TASK)  # [search] top = 3
+    args = ["search", str(tmp_path / "task.toml"), "--top", "2", "--quiet"]
+    assert main([*args, "--report", str(tmp_path / "r")]) == 0
+    wb = openpyxl.load_workbook(tmp_path / "r" / "report.xlsx")
+    rows = {r[0]: r[1] for r in wb["Task"].iter_rows(min_row=2, values_only=True)}
+    assert rows["search top"] == 2
+    assert rows["search joints.j1 mode"] == "line"
+    assert rows["search joints.j1 candidates"].startswith("maxon-110064+maxon-110324, ")
+    assert not any(isinstance(v, str) and v.startswith(("{", "[")) for v in rows.values())

@@ -155,8 +155,20 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
         ["torque margin", t["torque_margin"]],
         ["configurations", len(t["configurations"])],
     ]
-    rows += [[f"target {k}", str(v)] for k, v in t.get("targets", {}).items()]
-    rows += [[f"search {k}", str(v)] for k, v in t.get("search", {}).items()]
+    rows += [[f"target {k}", _plain(v)] for k, v in t.get("targets", {}).items()]
+    search = dict(t.get("search", {}))
+    used_top = record.get("settings", {}).get("top")
+    if used_top is not None:  # what the run used (--top overrides the task file's [search] top)
+        search["top"] = used_top
+    for k, v in search.items():
+        if k == "joints" and isinstance(v, dict):  # one row per joint and setting
+            rows += [
+                [f"search joints.{j} {key}", _plain(x)]
+                for j, f in v.items()
+                for key, x in (f.items() if isinstance(f, dict) else [("", f)])
+            ]
+        else:
+            rows.append([f"search {k}", _plain(v)])
     rows += [[f"{k} version", v] for k, v in record.get("versions", {}).items()]
     rows += [["generated", record.get("generated_at")]]
     out["Task"] = (["key", "value"], rows)
@@ -206,6 +218,15 @@ def workbook_bytes(record: dict) -> bytes:
     buf = io.BytesIO()
     wb.save(buf)
     return buf.getvalue()
+
+
+def _plain(v):
+    """A setting as a cell: numbers and text as they are, lists joined by commas."""
+    if isinstance(v, list | tuple):
+        return ", ".join(str(_plain(x)) for x in v)
+    if isinstance(v, dict):
+        return "; ".join(f"{k} = {_plain(x)}" for k, x in v.items())
+    return v
 
 
 def _cell(v):
