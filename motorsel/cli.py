@@ -513,7 +513,7 @@ def _print_ranking(task, r) -> None:
         f = e.min_force_isotropic
         drives = ", ".join(f"{j}: {d.drive}" for j, d in e.drives.items())
         print(
-            f"  {e.rank:4d} {e.objective:10.4g} {e.total_mass_kg:10.4g} "
+            f"  {e.rank:4d} {e.objective:10.4g} {e.total_mass_kg:10.3f} "
             f"{'-' if v is None else format(v, '.4g'):>14s} "
             f"{'-' if f is None else format(f, '.4g'):>14s}  {drives}"
         )

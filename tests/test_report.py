@@ -255,3 +255,14 @@ def test_workbook_task_sheet_states_the_run_as_it_was(tmp_path, capsys):
     assert rows["search joints.j1 mode"] == "line"
     assert rows["search joints.j1 candidates"].startswith("maxon-110064+maxon-110324, ")
     assert not any(isinstance(v, str) and v.startswith(("{", "[")) for v in rows.values())
+
+
+def test_masses_print_to_the_gram(report):
+    """Ranked sets of 10.0019 and 10.0003 kg must not both read '10'."""
+    from motorsel.report.html import _kg
+
+    assert _kg(10.0019) == "10.002" and _kg(10.0003) == "10.000" and _kg(None) == "–"
+    rec = json.loads((report / "result.json").read_text())
+    text = (report / "report.html").read_text()
+    for e in rec["ranking"]:
+        assert f">{e['total_mass_kg']:.3f}<" in text

@@ -14,6 +14,11 @@ def _img(fig) -> str:
     return "data:image/png;base64," + base64.b64encode(plots.figure_png(fig)).decode("ascii")
 
 
+def _kg(x) -> str:
+    """A mass in kg to the gram: alternatives of 10.0019 and 10.0003 kg must not both read 10."""
+    return "–" if x is None else f"{x:.3f}"
+
+
 def _fmt(x, digits: int = 4) -> str:
     if x is None:
         return "–"
@@ -108,6 +113,7 @@ def render(record: dict) -> str:
         keep_trailing_newline=True,
     )
     env.filters["fmt"] = _fmt
+    env.filters["kg"] = _kg
     env.filters["pos"] = lambda v: "[" + ", ".join(f"{x:.4f}" for x in v) + "]"
     tpl = env.get_template("report.html.j2")
     return tpl.render(r=record, fig=figures(record))
