@@ -7,6 +7,27 @@ fault and says what was expected. The CLI prints the message on one line and exi
 from __future__ import annotations
 
 
+def shown(value) -> str:
+    """A value as an error message quotes it: its repr, cut to 60 characters."""
+    s = repr(value)
+    return s if len(s) <= 60 else s[:57] + "..."
+
+
+def required(data, key: str, where: str, types=None):
+    """`data[key]`, or a MotorselError naming `where` when data is no table or lacks the key, or
+    (with `types`) when the value is not of those types (a boolean is no number)."""
+    if not isinstance(data, dict) or key not in data:
+        raise MotorselError(f"{where}: missing key {key!r}")
+    value = data[key]
+    if types is None:
+        return value
+    kinds = types if isinstance(types, tuple) else (types,)
+    if not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds):
+        names = " or ".join("null" if t is type(None) else t.__name__ for t in kinds)
+        raise MotorselError(f"{where}.{key}: got {shown(value)}, expected {names}")
+    return value
+
+
 class MotorselError(Exception):
     """Base of every error motorsel raises on bad input."""
 

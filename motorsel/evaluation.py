@@ -5,17 +5,10 @@ definitions. Units: N*m, rad/s, m, kg; measures in the task space's units."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
-from .errors import MotorselError
+from .errors import required
 
 _OPTIONAL = ("speed_required_rad_s", "torque_usable_Nm", "force", "targets")
-
-
-def _get(d: Any, key: str, where: str):
-    if not isinstance(d, dict) or key not in d:
-        raise MotorselError(f"{where}: missing key {key!r}")
-    return d[key]
 
 
 def _floats(values) -> tuple[float, ...]:
@@ -78,17 +71,17 @@ class ConfigurationResult:
             return conv(d[key]) if key in d and d[key] is not None else None
 
         return cls(
-            q=_floats(_get(d, "q", where)),
-            tip_position_m=_floats(_get(d, "tip_position_m", where)),
-            torque_required_Nm=_floats(_get(d, "torque_required_Nm", where)),
-            torque_holding_Nm=_floats(_get(d, "torque_holding_Nm", where)),
-            torque_available_Nm=_floats(_get(d, "torque_available_Nm", where)),
-            speed_usable_rad_s=_floats(_get(d, "speed_usable_rad_s", where)),
-            feasible=bool(_get(d, "feasible", where)),
-            infeasible_joints=tuple(_get(d, "infeasible_joints", where)),
-            null_space_dimension=int(_get(d, "null_space_dimension", where)),
-            yoshikawa=dict(_get(d, "yoshikawa", where)),
-            velocity=dict(_get(d, "velocity", where)),
+            q=_floats(required(d, "q", where)),
+            tip_position_m=_floats(required(d, "tip_position_m", where)),
+            torque_required_Nm=_floats(required(d, "torque_required_Nm", where)),
+            torque_holding_Nm=_floats(required(d, "torque_holding_Nm", where)),
+            torque_available_Nm=_floats(required(d, "torque_available_Nm", where)),
+            speed_usable_rad_s=_floats(required(d, "speed_usable_rad_s", where)),
+            feasible=bool(required(d, "feasible", where)),
+            infeasible_joints=tuple(required(d, "infeasible_joints", where)),
+            null_space_dimension=int(required(d, "null_space_dimension", where)),
+            yoshikawa=dict(required(d, "yoshikawa", where)),
+            velocity=dict(required(d, "velocity", where)),
             smallest_singular_value=d.get("smallest_singular_value"),
             singular=bool(d.get("singular", False)),
             speed_required_rad_s=opt("speed_required_rad_s", _floats),
@@ -123,12 +116,12 @@ class EvaluatedDrive:
     @classmethod
     def from_dict(cls, d: dict, where: str = "drive") -> EvaluatedDrive:
         return cls(
-            drive=_get(d, "drive", where),
-            mode=str(_get(d, "mode", where)),
-            mass_kg=float(_get(d, "mass_kg", where)),
-            max_torque_Nm=float(_get(d, "max_torque_Nm", where)),
-            max_speed_rad_s=float(_get(d, "max_speed_rad_s", where)),
-            vertices=tuple(tuple(v) for v in _get(d, "vertices", where)),
+            drive=required(d, "drive", where),
+            mode=str(required(d, "mode", where)),
+            mass_kg=float(required(d, "mass_kg", where)),
+            max_torque_Nm=float(required(d, "max_torque_Nm", where)),
+            max_speed_rad_s=float(required(d, "max_speed_rad_s", where)),
+            vertices=tuple(tuple(v) for v in required(d, "vertices", where)),
         )
 
 
@@ -168,17 +161,17 @@ class Evaluation:
 
     @classmethod
     def from_dict(cls, d: dict, where: str = "evaluation") -> Evaluation:
-        cfgs = _get(d, "configurations", where)
+        cfgs = required(d, "configurations", where)
         return cls(
-            task=str(_get(d, "task", where)),
-            robot=str(_get(d, "robot", where)),
-            tip=str(_get(d, "tip", where)),
-            joints=tuple(_get(d, "joints", where)),
-            space=tuple(_get(d, "space", where)),
-            payload_kg=float(_get(d, "payload_kg", where)),
+            task=str(required(d, "task", where)),
+            robot=str(required(d, "robot", where)),
+            tip=str(required(d, "tip", where)),
+            joints=tuple(required(d, "joints", where)),
+            space=tuple(required(d, "space", where)),
+            payload_kg=float(required(d, "payload_kg", where)),
             drives={
                 j: EvaluatedDrive.from_dict(v, f"{where}.drives.{j}")
-                for j, v in _get(d, "drives", where).items()
+                for j, v in required(d, "drives", where).items()
             },
             configurations=tuple(
                 ConfigurationResult.from_dict(c, f"{where}.configurations[{k}]")

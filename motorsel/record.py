@@ -11,7 +11,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from .errors import MotorselError
+from .errors import MotorselError, shown
 from .search.result import SearchResult
 
 RECORD_VERSION = 1  # the version this motorsel writes
@@ -145,10 +145,7 @@ def _check(value: Any, spec, where: str) -> None:
 
 
 def _bad(where: str, value: Any, want: str) -> MotorselError:
-    shown = repr(value)
-    if len(shown) > 60:
-        shown = shown[:57] + "..."
-    return MotorselError(f"{where or 'the record'}: got {shown}, expected {want}")
+    return MotorselError(f"{where or 'the record'}: got {shown(value)}, expected {want}")
 
 
 def migrate(record: dict) -> dict:

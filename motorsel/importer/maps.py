@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..catalog import SCHEMA
-from ..errors import MotorselError
+from ..errors import MotorselError, shown
 
 
 @dataclass(frozen=True)
@@ -67,9 +67,7 @@ class _MapReader:
         self.path = path
 
     def fail(self, key: str, value, expected: str) -> MotorselError:
-        shown = repr(value)
-        shown = shown if len(shown) <= 60 else shown[:57] + "..."
-        return MotorselError(f"{self.path}: {key}: got {shown}, expected {expected}")
+        return MotorselError(f"{self.path}: {key}: got {shown(value)}, expected {expected}")
 
     def text(self, value, key: str) -> str:
         if not isinstance(value, str):

@@ -5,27 +5,8 @@ definitions. Units: kg, N*m, rad/s, m/s (or the task space's units), N."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
-from ..errors import MotorselError
-
-
-def _need(data: Any, key: str, types, where: str):
-    if not isinstance(data, dict) or key not in data:
-        raise MotorselError(f"{where}: missing key {key!r}")
-    value = data[key]
-    if not isinstance(value, types) or isinstance(value, bool) and bool not in _tuple(types):
-        raise MotorselError(f"{where}.{key}: got {value!r:.60}, expected {_names(types)}")
-    return value
-
-
-def _tuple(types) -> tuple:
-    return types if isinstance(types, tuple) else (types,)
-
-
-def _names(types) -> str:
-    return " or ".join("null" if t is type(None) else t.__name__ for t in _tuple(types))
-
+from ..errors import required
 
 _NUM = (int, float)
 _OPT_NUM = (int, float, type(None))
@@ -54,13 +35,13 @@ class ChosenDrive:
 
     @classmethod
     def from_dict(cls, d: dict, where: str = "drive") -> ChosenDrive:
-        parts = _need(d, "parts", list, where)
+        parts = required(d, "parts", where, list)
         return cls(
-            drive=_need(d, "drive", str, where),
-            mass_kg=float(_need(d, "mass_kg", _NUM, where)),
-            objective=float(_need(d, "objective", _NUM, where)),
-            max_torque_Nm=float(_need(d, "max_torque_Nm", _NUM, where)),
-            max_speed_rad_s=float(_need(d, "max_speed_rad_s", _NUM, where)),
+            drive=required(d, "drive", where, str),
+            mass_kg=float(required(d, "mass_kg", where, _NUM)),
+            objective=float(required(d, "objective", where, _NUM)),
+            max_torque_Nm=float(required(d, "max_torque_Nm", where, _NUM)),
+            max_speed_rad_s=float(required(d, "max_speed_rad_s", where, _NUM)),
             parts=tuple(parts),
         )
 
@@ -96,15 +77,15 @@ class RankedSet:
 
     @classmethod
     def from_dict(cls, d: dict, where: str = "ranking[]") -> RankedSet:
-        drives = _need(d, "drives", dict, where)
+        drives = required(d, "drives", where, dict)
         return cls(
-            rank=_need(d, "rank", int, where),
-            objective=float(_need(d, "objective", _NUM, where)),
-            total_mass_kg=float(_need(d, "total_mass_kg", _NUM, where)),
+            rank=required(d, "rank", where, int),
+            objective=float(required(d, "objective", where, _NUM)),
+            total_mass_kg=float(required(d, "total_mass_kg", where, _NUM)),
             drives={j: ChosenDrive.from_dict(v, f"{where}.drives.{j}") for j, v in drives.items()},
-            min_velocity_isotropic=_need(d, "min_velocity_isotropic", _OPT_NUM, where),
-            min_force_isotropic=_need(d, "min_force_isotropic", _OPT_NUM, where),
-            margins=dict(_need(d, "margins", dict, where)),
+            min_velocity_isotropic=required(d, "min_velocity_isotropic", where, _OPT_NUM),
+            min_force_isotropic=required(d, "min_force_isotropic", where, _OPT_NUM),
+            margins=dict(required(d, "margins", where, dict)),
             velocity_isotropic=tuple(d.get("velocity_isotropic", [])),
             force_isotropic=tuple(d.get("force_isotropic", [])),
         )
@@ -141,17 +122,17 @@ class SearchResult:
 
     @classmethod
     def from_dict(cls, d: dict, where: str = "result") -> SearchResult:
-        ranking = _need(d, "ranking", list, where)
+        ranking = required(d, "ranking", where, list)
         return cls(
-            optimal=bool(_need(d, "optimal", (bool, type(None)), where)),
-            feasible=_need(d, "feasible", bool, where),
+            optimal=bool(required(d, "optimal", where, (bool, type(None)))),
+            feasible=required(d, "feasible", where, bool),
             ranking=tuple(
                 RankedSet.from_dict(e, f"{where}.ranking[{k}]") for k, e in enumerate(ranking)
             ),
-            rejected=dict(_need(d, "rejected", dict, where)),
-            diagnosis=tuple(_need(d, "diagnosis", list, where)),
-            settings=dict(_need(d, "settings", dict, where)),
-            stats=dict(_need(d, "stats", dict, where)),
+            rejected=dict(required(d, "rejected", where, dict)),
+            diagnosis=tuple(required(d, "diagnosis", where, list)),
+            settings=dict(required(d, "settings", where, dict)),
+            stats=dict(required(d, "stats", where, dict)),
             task=str(d.get("task", "")),
             joints=tuple(d.get("joints", ())),
         )

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import TaskError
+from ..errors import TaskError, shown
 
 
 def read_toml(path: str | Path) -> dict:
@@ -38,14 +38,9 @@ def read_toml(path: str | Path) -> dict:
         raise TaskError(f"{p}: not valid TOML ({e})") from None
 
 
-def _shown(value: Any) -> str:
-    s = repr(value)
-    return s if len(s) <= 60 else s[:57] + "..."
-
-
 def fail(key: str, value: Any, expected: str) -> TaskError:
     """The error for a value that is not what `key` takes."""
-    return TaskError(f"{key}: got {_shown(value)}, expected {expected}")
+    return TaskError(f"{key}: got {shown(value)}, expected {expected}")
 
 
 def check_keys(table: dict, allowed: set[str] | frozenset[str], where: str) -> None:
