@@ -324,9 +324,13 @@ def print_json(obj) -> None:
 
 
 def cmd_evaluate(args) -> int:
+    from .cli_grasp import evaluate_command, is_grasp_task
     from .evaluate import evaluate
     from .task import load_task
 
+    if is_grasp_task(args.task):
+        cat = load_catalog(args.catalog) if args.catalog else None
+        return evaluate_command(args, cat, print_json)
     if args.report:
         from .report.writer import check_report_dir
 
@@ -434,6 +438,7 @@ def cmd_report(args) -> int:
 
 
 def cmd_search(args) -> int:
+    from .cli_grasp import is_grasp_task, search_command
     from .search import search
     from .task import load_task
 
@@ -448,6 +453,8 @@ def cmd_search(args) -> int:
 
         check_report_dir(args.report, force=args.force)
     cat = load_catalog(args.catalog)
+    if is_grasp_task(args.task):
+        return search_command(args, cat, print_json)
     task = load_task(args.task, cat, need_drives=False)
     task.check_for("search")
     bar = _ProgressBar() if not args.quiet and sys.stderr.isatty() else None

@@ -52,11 +52,67 @@ def solve(
     A_ub and A_eq may be dense arrays or scipy.sparse matrices. `mip_gap` = 0 asks HiGHS to prove
     optimality (relative and absolute gap 0, up to its feasibility tolerance).
     """
-    import highspy
+    c = np.asarray(c, float).ravel()
+    A, rlo, rup, lo, up = _stack(c.size, A_ub, b_ub, A_eq, b_eq, lower, upper)
+    h = _highs(time_limit_s=time_limit_s, mip_gap=mip_gap, threads=threads)
+    _pass_model(h, -c if maximize else c, A, rlo, rup, lo, up, integer)
+    return _result(h, c)
+
+
+class ReusableLP:
+    """One LP built once and solved many times with changed costs, bounds or coefficients:
+    HiGHS keeps its basis between solves, so a changed objective or right-hand side starts
+    from the last optimum (the grasp measures solve hundreds of LPs of one structure).
+
+    Rows are A_ub x <= b_ub first, then A_eq x = b_eq, numbered in that order. Minimises
+    c @ x; `solve(cost=...)` sets a new cost vector first.
+    """
+
+    def __init__(self, c, *, A_ub=None, b_ub=None, A_eq=None, b_eq=None, lower=None, upper=None):
+        c = np.asarray(c, float).ravel()
+        self.n = c.size
+        A, rlo, rup, lo, up = _stack(self.n, A_ub, b_ub, A_eq, b_eq, lower, upper)
+        self.m = A.shape[0]
+        self.c = c.copy()
+        self._h = _highs()
+        _pass_model(self._h, c, A, rlo, rup, lo, up, None)
+        self.solves = 0
+
+    def set_cost(self, c) -> None:
+        c = np.asarray(c, float).ravel()
+        if c.size != self.n:
+            raise MotorselError(f"cost vector of {c.size} values, expected {self.n}")
+        changed = np.flatnonzero(c != self.c)
+        if len(changed):
+            self._h.changeColsCost(len(changed), changed.astype(np.int32), c[changed])
+            self.c = c.copy()
+
+    def set_row_bounds(self, rows, lower, upper) -> None:
+        rows = np.asarray(rows, np.int32).ravel()
+        lo = np.broadcast_to(np.asarray(lower, float), rows.shape).copy()
+        up = np.broadcast_to(np.asarray(upper, float), rows.shape).copy()
+        self._h.changeRowsBounds(len(rows), rows, lo, up)
+
+    def set_col_bounds(self, cols, lower, upper) -> None:
+        cols = np.asarray(cols, np.int32).ravel()
+        lo = np.broadcast_to(np.asarray(lower, float), cols.shape).copy()
+        up = np.broadcast_to(np.asarray(upper, float), cols.shape).copy()
+        self._h.changeColsBounds(len(cols), cols, lo, up)
+
+    def set_coefficient(self, row: int, col: int, value: float) -> None:
+        self._h.changeCoeff(int(row), int(col), float(value))
+
+    def solve(self, cost=None) -> LPResult:
+        if cost is not None:
+            self.set_cost(cost)
+        self.solves += 1
+        return _result(self._h, self.c)
+
+
+def _stack(n, A_ub, b_ub, A_eq, b_eq, lower, upper):
+    """The rows of A_ub x <= b_ub and A_eq x = b_eq as one CSC matrix with row bounds."""
     import scipy.sparse as sp
 
-    c = np.asarray(c, float).ravel()
-    n = c.size
     lo = np.full(n, -INF) if lower is None else np.asarray(lower, float).ravel()
     up = np.full(n, INF) if upper is None else np.asarray(upper, float).ravel()
     rows_A, rows_lo, rows_up = [], [], []
@@ -75,6 +131,11 @@ def solve(
     A = sp.vstack(rows_A).tocsc() if rows_A else sp.csc_matrix((0, n))
     rlo = np.concatenate(rows_lo) if rows_lo else np.zeros(0)
     rup = np.concatenate(rows_up) if rows_up else np.zeros(0)
+    return A, rlo, rup, lo, up
+
+
+def _highs(*, time_limit_s=None, mip_gap=None, threads=None):
+    import highspy
 
     with _stdout_silenced():  # HiGHS prints a banner on the first Highs() of a process
         h = highspy.Highs()
@@ -87,10 +148,16 @@ def solve(
     if threads is not None:  # the thread pool is per process: rebuild it at the new size
         highspy.Highs.resetGlobalScheduler(True)
         h.setOptionValue("threads", int(threads))
+    return h
+
+
+def _pass_model(h, cost, A, rlo, rup, lo, up, integer) -> None:
+    import highspy
+
     lp = highspy.HighsLp()
-    lp.num_col_ = n
+    lp.num_col_ = len(cost)
     lp.num_row_ = A.shape[0]
-    lp.col_cost_ = -c if maximize else c
+    lp.col_cost_ = cost
     lp.col_lower_ = lo
     lp.col_upper_ = up
     lp.row_lower_ = rlo
@@ -106,6 +173,12 @@ def solve(
             for flag in np.asarray(integer, bool)
         ]
     h.passModel(lp)
+
+
+def _result(h, c) -> LPResult:
+    """Run HiGHS and read its status: `c` is the caller's cost (for the objective's sign)."""
+    import highspy
+
     run = h.run()
     status = h.modelStatusToString(h.getModelStatus()).lower()
     if run == highspy.HighsStatus.kError or status in (

@@ -23,22 +23,41 @@ TOL = 1e-9
 
 @dataclass(frozen=True)
 class Projection:
-    """The projected polytope: its vertices, and its facets n . x <= c (unit n) when full."""
+    """The projected polytope: its vertices, and its facets n . x <= c (unit n) when full.
+
+    `dimension`: of its affine hull; `origin` + span of the orthonormal columns of `basis`
+    (d, dimension) is that hull. A flat polytope has no facets in d dimensions: `volume()` is
+    0 and `hull_volume()` its volume in its own hull (a length for dimension 1)."""
 
     vertices: np.ndarray
     normals: np.ndarray
     offsets: np.ndarray
     dimension: int
     lps: int
+    origin: np.ndarray | None = None
+    basis: np.ndarray | None = None
 
     def volume(self) -> float:
         if self.dimension < self.vertices.shape[1]:
             return 0.0
-        if self.vertices.shape[1] == 1:
-            return float(self.vertices.max() - self.vertices.min())
+        return self.hull_volume()
+
+    def hull_volume(self) -> float:
+        """The volume in the polytope's own affine hull (dimension-dimensional)."""
+        if self.dimension == 0:
+            return 0.0
+        local = self.local_vertices()
+        if self.dimension == 1:
+            return float(local.max() - local.min())
         from scipy.spatial import ConvexHull
 
-        return float(ConvexHull(self.vertices).volume)
+        return float(ConvexHull(local).volume)
+
+    def local_vertices(self) -> np.ndarray:
+        """Vertices in the coordinates of `basis` (about `origin`)."""
+        if self.basis is None:
+            return self.vertices
+        return (self.vertices - self.origin) @ self.basis
 
     def inradius_at_origin(self) -> float:
         """Radius of the largest ball centred at the origin inside (0 if the origin is not)."""
@@ -55,12 +74,8 @@ def project(A: np.ndarray, b: np.ndarray, d: int, *, max_rounds: int = 200) -> P
     A = np.asarray(A, float)
     b = np.asarray(b, float)
     n = A.shape[1]
-    lps = 0
-    scale = max(1.0, float(np.abs(b).max()))
 
     def support(u: np.ndarray) -> np.ndarray:
-        nonlocal lps
-        lps += 1
         c = np.zeros(n)
         c[:d] = -u
         res = solve(c, A_ub=A, b_ub=b)
@@ -70,45 +85,85 @@ def project(A: np.ndarray, b: np.ndarray, d: int, *, max_rounds: int = 200) -> P
             raise MotorselError(f"the set to project is empty ({res.status})")
         return res.x[:d]
 
+    return project_support(
+        support, d, scale=max(1.0, float(np.abs(b).max())), max_rounds=max_rounds
+    )
+
+
+def project_support(
+    support,
+    d: int,
+    *,
+    scale: float = 1.0,
+    flat_tol: float = 1e-9,
+    max_rounds: int = 200,
+) -> Projection:
+    """The polytope whose support point in direction u (a d-vector) is `support(u)`, exactly:
+    its affine hull first (support points along the axes, then straight out of the hull found
+    so far until nothing grows: a direction in which max and min agree is orthogonal to the
+    polytope), then the iterative hull within that hull. `flat_tol`: the relative size below
+    which a spread of support points counts as flat (LP round-off)."""
+    lps = 0
+
+    def sup(u: np.ndarray) -> np.ndarray:
+        nonlocal lps
+        lps += 1
+        return np.asarray(support(u), float)
+
+    def dim_of(p: np.ndarray) -> int:
+        return _affine_dim(p, flat_tol)
+
     dirs = [s * e for e in np.eye(d) for s in (1.0, -1.0)]
-    pts_arr = np.unique(np.round(np.array([support(u) for u in dirs]), 12), axis=0)
-    dim = _affine_dim(pts_arr)
+    pts_arr = np.unique(np.round(np.array([sup(u) for u in dirs]), 12), axis=0)
+    dim = dim_of(pts_arr)
     while dim < d:  # look straight out of the points' affine hull: new points, or truly flat
         _, _, Vt = np.linalg.svd(pts_arr - pts_arr.mean(axis=0))
         out = [s * v for v in Vt[dim:] for s in (1.0, -1.0)]
-        new = np.array([support(u) for u in out])
+        new = np.array([sup(u) for u in out])
         grown = np.unique(np.round(np.vstack([pts_arr, new]), 12), axis=0)
-        if _affine_dim(grown) == dim:
+        if dim_of(grown) == dim:
             break
-        pts_arr, dim = grown, _affine_dim(grown)
-    if dim < d or d == 1:
+        pts_arr, dim = grown, dim_of(grown)
+    origin = pts_arr.mean(axis=0)
+    _, _, Vt = np.linalg.svd(pts_arr - origin)
+    basis = Vt[:dim].T  # (d, dim)
+    if dim == 0:
+        return Projection(pts_arr[:1], np.zeros((0, d)), np.zeros(0), 0, lps, origin, basis)
+    if dim == 1:
+        t = (pts_arr - origin) @ basis[:, 0]
+        ends = np.array([origin + t.min() * basis[:, 0], origin + t.max() * basis[:, 0]])
         if d == 1:
             return Projection(
                 np.array([[pts_arr.min()], [pts_arr.max()]]),
                 np.array([[1.0], [-1.0]]),
                 np.array([pts_arr.max(), -pts_arr.min()]),
-                dim,
+                1,
                 lps,
+                origin,
+                basis,
             )
-        return Projection(pts_arr, np.zeros((0, d)), np.zeros(0), dim, lps)
+        return Projection(ends, np.zeros((0, d)), np.zeros(0), 1, lps, origin, basis)
 
     from scipy.spatial import ConvexHull
 
-    done = np.zeros((0, d))  # unit normals already known to be facets of the projection
+    def local(p: np.ndarray) -> np.ndarray:
+        return (p - origin) @ basis
+
+    done = np.zeros((0, dim))  # unit normals (hull coordinates) known to be facets
     for _ in range(max_rounds):
-        hull = ConvexHull(pts_arr)
+        hull = ConvexHull(local(pts_arr))
         eqs = merge_facets(hull.equations)
         # facets confirmed in an earlier round need no LP again (one matrix product, not a loop)
         known = (
-            np.any(np.abs(eqs[:, :d] @ done.T - 1.0) < 1e-12, axis=1)
+            np.any(np.abs(eqs[:, :dim] @ done.T - 1.0) < 1e-12, axis=1)
             if len(done)
             else np.zeros(len(eqs), bool)
         )
         new_pts, confirmed = [], []
         for eq in eqs[~known]:
-            normal, off = eq[:d], -eq[d]
-            p = support(normal)
-            if normal @ p > off + TOL * scale:
+            normal, off = eq[:dim], -eq[dim]
+            p = sup(basis @ normal)
+            if normal @ local(p[None])[0] > off + TOL * scale:
                 new_pts.append(p)
             else:
                 confirmed.append(normal)
@@ -119,16 +174,22 @@ def project(A: np.ndarray, b: np.ndarray, d: int, *, max_rounds: int = 200) -> P
         pts_arr = np.vstack([pts_arr, new_pts])
     else:
         raise MotorselError(f"projection did not converge in {max_rounds} rounds")
-    hull = ConvexHull(pts_arr)
+    hull = ConvexHull(local(pts_arr))
     eqs = merge_facets(hull.equations)
-    return Projection(pts_arr[hull.vertices], eqs[:, :d], -eqs[:, d], d, lps)
+    verts = pts_arr[hull.vertices]
+    if dim < d:  # facets live in the hull's coordinates: none in d dimensions
+        return Projection(verts, np.zeros((0, d)), np.zeros(0), dim, lps, origin, basis)
+    # full: back to d coordinates (basis is orthonormal: n_d = basis n, offset shifted)
+    normals = eqs[:, :dim] @ basis.T
+    offsets = -eqs[:, dim] + normals @ origin
+    return Projection(verts, normals, offsets, d, lps, origin, basis)
 
 
-def _affine_dim(pts: np.ndarray) -> int:
+def _affine_dim(pts: np.ndarray, tol: float = 1e-9) -> int:
     if len(pts) < 2:
         return 0
     s = np.linalg.svd(pts - pts.mean(axis=0), compute_uv=False)
-    return int(np.sum(s > 1e-9 * max(1.0, s.max())))
+    return int(np.sum(s > tol * max(1.0, s.max())))
 
 
 def merge_facets(eqs: np.ndarray) -> np.ndarray:

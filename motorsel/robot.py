@@ -384,3 +384,216 @@ def example_robot_path(rel: str) -> Path:
     if not p.is_file():
         raise TaskError(f"robot.example_robot_data: no file {rel!r} in example-robot-data")
     return p
+
+
+@dataclass(frozen=True)
+class FingerSpec:
+    """One finger of a hand defined link by link: a serial chain from `base_m` (hand frame),
+    pointing along the base frame's +z at zero joint angles. Joint k turns about `axes[k]`
+    ("x", "y" or "z" of the finger frame, which every joint frame shares at zero angles) and sits
+    at the end of link k-1; link k has length `lengths_m[k]` along z and mass `masses_kg[k]`
+    with its centre at `com_fraction[k]` of its length. `base_rpy_deg` turns the finger frame
+    (roll, pitch, yaw about the hand's x, y, z)."""
+
+    name: str
+    base_m: tuple[float, float, float]
+    axes: tuple[str, ...]
+    lengths_m: tuple[float, ...]
+    masses_kg: tuple[float, ...]
+    com_fraction: tuple[float, ...]
+    base_rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        n = len(self.axes)
+        where = f"hand.fingers.{self.name}"
+        if n == 0:
+            raise TaskError(f"{where}.axes: no joints, expected at least one axis")
+        for key in ("lengths_m", "masses_kg", "com_fraction"):
+            if len(getattr(self, key)) != n:
+                raise TaskError(
+                    f"{where}.{key}: {len(getattr(self, key))} values, expected {n} (one per joint)"
+                )
+        bad = [a for a in self.axes if a not in ("x", "y", "z")]
+        if bad:
+            raise TaskError(f"{where}.axes: {bad[0]!r}, expected 'x', 'y' or 'z'")
+        if any(v < 0 for v in self.lengths_m) or any(v < 0 for v in self.masses_kg):
+            raise TaskError(f"{where}: link lengths and masses must be >= 0")
+        if any(not 0 <= c <= 1 for c in self.com_fraction):
+            raise TaskError(f"{where}.com_fraction: expected values in [0, 1]")
+
+
+class Hand:
+    """A hand: several serial fingers on one fixed palm, as one Pinocchio model.
+
+    Joint names are the model's (`{finger}_j{k}` for a hand defined finger by finger), links
+    are body frames (`{finger}_link{k}`); `base` names the palm (fixed, zero Jacobian). Gives
+    at a configuration what the grasp constraints need: the world-aligned Jacobian of a point
+    fixed to a link (G-6) and the torques that hold the fingers against gravity (g_f of G-18)."""
+
+    PALM = "base"
+
+    def __init__(self, model, joints: Sequence[str], gravity: Sequence[float], source: str):
+        import pinocchio as pin
+
+        self._pin = pin
+        self.model = model
+        self.source = source
+        names = list(model.names)[1:]
+        for nm in joints:
+            if nm not in names or model.joints[model.getJointId(nm)].nv != 1:
+                raise TaskError(
+                    f"hand.joints: {nm!r} is not a 1-DoF joint of the hand, expected one of "
+                    f"{', '.join(names)}"
+                )
+        self.joints = list(joints)
+        self._jids = [model.getJointId(nm) for nm in self.joints]
+        self._iv = np.array([model.joints[j].idx_v for j in self._jids], int)
+        g = np.asarray(gravity, float)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise TaskError(f"hand.gravity: {g.tolist()}, expected 3 finite values [m/s^2]")
+        model.gravity.linear = g
+        self.gravity = g
+        self._data = model.createData()
+        self._q = None
+
+    @classmethod
+    def from_fingers(cls, fingers: Sequence[FingerSpec], gravity: Sequence[float]) -> Hand:
+        import pinocchio as pin
+
+        model = pin.Model()
+        joints = []
+        joint_type = {"x": pin.JointModelRX, "y": pin.JointModelRY, "z": pin.JointModelRZ}
+        for f in fingers:
+            rot = pin.rpy.rpyToMatrix(*np.radians(f.base_rpy_deg))
+            place = pin.SE3(rot, np.asarray(f.base_m, float))
+            parent = 0
+            for k, (axis, length, mass, c) in enumerate(
+                zip(f.axes, f.lengths_m, f.masses_kg, f.com_fraction, strict=True)
+            ):
+                name = f"{f.name}_j{k + 1}"
+                jid = model.addJoint(parent, joint_type[axis](), place, name)
+                rod = np.diag([mass * length**2 / 12, mass * length**2 / 12, 0.0])
+                model.appendBodyToJoint(
+                    jid, pin.Inertia(mass, np.array([0, 0, c * length]), rod), pin.SE3.Identity()
+                )
+                model.addFrame(
+                    pin.Frame(
+                        f"{f.name}_link{k + 1}", jid, 0, pin.SE3.Identity(), pin.FrameType.BODY
+                    )
+                )
+                joints.append(name)
+                parent = jid
+                place = pin.SE3(np.eye(3), np.array([0.0, 0.0, length]))
+        return cls(model, joints, gravity, "hand defined finger by finger")
+
+    @classmethod
+    def from_urdf(cls, path: str | Path, joints: Sequence[str] | None, gravity) -> Hand:
+        import pinocchio as pin
+
+        p = Path(path)
+        if not p.is_file():
+            raise TaskError(f"hand.urdf: no such file {str(p)!r}")
+        _check_urdf_masses(p)
+        try:
+            model = pin.buildModelFromUrdf(str(p))
+        except (RuntimeError, ValueError) as e:
+            raise TaskError(f"hand.urdf: {p}: cannot be read as URDF ({e})") from None
+        if not joints:
+            joints = [
+                nm for nm in list(model.names)[1:] if model.joints[model.getJointId(nm)].nv == 1
+            ]
+        return cls(model, joints, gravity, str(p))
+
+    # ------------------------------------------------------------------ queries
+
+    @property
+    def n(self) -> int:
+        return len(self.joints)
+
+    @property
+    def links(self) -> list[str]:
+        return [f.name for f in self.model.frames if f.type == self._pin.FrameType.BODY]
+
+    def _frame(self, link: str) -> int:
+        if link not in self.links:
+            raise TaskError(
+                f"link {link!r}: not a link of the hand, expected {self.PALM!r} or one of "
+                f"{', '.join(self.links)}"
+            )
+        return self.model.getFrameId(link)
+
+    def check_link(self, link: str) -> None:
+        if link != self.PALM:
+            self._frame(link)
+
+    def _update(self, q) -> None:
+        pin, m, d = self._pin, self.model, self._data
+        q = np.asarray(q, float)
+        if q.shape != (self.n,):
+            raise TaskError(f"hand configuration: {q.size} values, expected {self.n}")
+        if self._q is not None and np.array_equal(self._q, q):
+            return
+        qf = pin.neutral(m)
+        for jid, val in zip(self._jids, q, strict=True):
+            _set(m, qf, jid, float(val))
+        pin.computeJointJacobians(m, d, qf)
+        pin.updateFramePlacements(m, d)
+        self._qf = qf
+        self._q = q.copy()
+
+    def point_jacobian(self, q, link: str, point_m) -> np.ndarray:
+        """(3, n): velocity of the point `point_m` (world, m) fixed to `link`, per joint speed."""
+        if link == self.PALM:
+            return np.zeros((3, self.n))
+        pin, m, d = self._pin, self.model, self._data
+        self._update(q)
+        jid = m.frames[self._frame(link)].parentJoint
+        Jj = np.asarray(pin.getJointJacobian(m, d, jid, pin.LOCAL_WORLD_ALIGNED)).reshape(6, m.nv)
+        r = np.asarray(point_m, float) - d.oMi[jid].translation
+        return (Jj[:3] - _skew(r) @ Jj[3:])[:, self._iv]
+
+    def link_pose(self, q, link: str) -> tuple[np.ndarray, np.ndarray]:
+        """(rotation, translation) of the link frame in the hand frame."""
+        if link == self.PALM:
+            return np.eye(3), np.zeros(3)
+        self._update(q)
+        oMf = self._data.oMf[self._frame(link)]
+        return oMf.rotation.copy(), oMf.translation.copy()
+
+    def gravity_torque(self, q) -> np.ndarray:
+        """g_f (G-18): joint torques [N*m] that hold the fingers' links against gravity."""
+        self._update(q)
+        g = self._pin.computeGeneralizedGravity(self.model, self._data, self._qf)
+        return np.atleast_1d(np.asarray(g, float))[self._iv].copy()
+
+    def solve_points(
+        self,
+        q0,
+        targets: Sequence[tuple[str, np.ndarray, np.ndarray]],
+        *,
+        tol: float = 1e-10,
+        max_iter: int = 500,
+    ) -> tuple[np.ndarray, float]:
+        """Joint angles putting points fixed to links at targets: each target is (link, point
+        in the link frame [m], target in the hand frame [m]). Damped least squares from q0,
+        minimum-norm steps (the solution closest to q0). Returns (q, largest miss in m)."""
+        q = np.asarray(q0, float).copy()
+        err = np.inf
+        for _ in range(max_iter):
+            rows, misses = [], []
+            for link, local, target in targets:
+                R, t = self.link_pose(q, link)
+                p = t + R @ np.asarray(local, float)
+                misses.append(np.asarray(target, float) - p)
+                rows.append(self.point_jacobian(q, link, p))
+            e = np.concatenate(misses)
+            err = float(np.abs(e).max())
+            if err < tol:
+                break
+            J = np.vstack(rows)
+            step = J.T @ np.linalg.solve(J @ J.T + 1e-8 * np.eye(len(e)), e)
+            nrm = np.linalg.norm(step)
+            if nrm > 0.2:
+                step *= 0.2 / nrm
+            q += step
+        return q, err

@@ -50,6 +50,13 @@ def test_evaluate_on_a_search_example_says_search(task, capsys):
 
 @pytest.mark.parametrize("task", SEARCH_TASKS, ids=_id)
 def test_search_examples_parse_for_search(task):
+    if "[hand]" in task.read_text():
+        from motorsel.task.grasp import load_grasp_task
+
+        g = load_grasp_task(task)
+        g.check_for("search")
+        assert g.tvmmp_target is not None
+        return
     t = load_task(task, need_drives=False)
     assert t.check_for("search") == []
     assert t.search is not None and t.targets.velocity_isotropic is not None

@@ -1,0 +1,121 @@
+"""The `evaluate` and `search` sub-commands for grasp task files (a [hand] table): parse,
+call the library, print. Kept apart from cli.py, which serves the arm tasks."""
+
+from __future__ import annotations
+
+from .errors import InfeasibleError, TaskError
+
+
+def is_grasp_task(path: str) -> bool:
+    from .task.grasp import is_grasp_file
+    from .task.schema import read_toml
+
+    return is_grasp_file(read_toml(path))
+
+
+def _no_report(args) -> None:
+    if getattr(args, "report", None):
+        raise TaskError(
+            f"{args.task}: --report: reports for grasp tasks are not written yet; use --json "
+            "(the TVMMP per configuration) and plot from it"
+        )
+
+
+def evaluate_command(args, catalog, print_json) -> int:
+    from .grasp.evaluate import evaluate_grasp
+    from .task.grasp import load_grasp_task
+
+    _no_report(args)
+    task = load_grasp_task(args.task, catalog)
+    task.check_for("evaluate")
+    results = evaluate_grasp(task)
+    out = {
+        "kind": "grasp-evaluation",
+        "task": str(task.path),
+        "joints": task.hand.joints,
+        "drives": {
+            j: {"drive": d.drive_id, "mode": d.mode, "mass_kg": d.mass_kg}
+            for j, d in task.drives.items()
+        },
+        "configurations": [r.to_dict(task.space) for r in results],
+    }
+    if task.tvmmp_target is not None:
+        out["target_tvmmp"] = task.tvmmp_target
+        out["target_met"] = all(
+            r.tvmmp is not None and r.tvmmp.alpha >= task.tvmmp_target for r in results
+        )
+    if args.json:
+        print_json(out)
+        return 0
+    contacts = task.configurations[0].contacts
+    print(
+        f"{args.task}: hand of {task.hand.n} joints, {len(contacts)} contacts "
+        f"({', '.join(f'{c.name} {c.state}' for c in contacts)}), REFS {len(task.refs)} "
+        f"wrench(es), {len(results)} configuration(s)"
+    )
+    head = f"  {'#':>3s} {'lift [mm]':>9s} {'balanced':>8s}"
+    if task.rvds is not None:
+        head += f" {'TVMMP':>9s} {'binding (REFS, RVDS)':>20s}"
+    if task.with_tvmp:
+        head += f" {'TVMP dim':>8s} {'hull volume':>12s}"
+    print(head)
+    for k, r in enumerate(results):
+        line = f"  {k:3d} {r.lift_m * 1e3:9.2f} {'yes' if r.feasible else 'NO':>8s}"
+        if r.tvmmp is not None:
+            b = r.tvmmp.binding
+            line += f" {r.tvmmp.alpha:9.4g} {'-' if b is None else f'({b[0]}, {b[1]})':>20s}"
+        if r.tvmp is not None:
+            p = r.tvmp.projection
+            line += (
+                f" {'-':>8s} {'-':>12s}"
+                if p is None
+                else f" {p.dimension:8d} {p.hull_volume():12.4g}"
+            )
+        print(line)
+    if task.with_tvmp:
+        print(
+            f"  TVMP: the object velocities in {'/'.join(task.space)} [m/s, rad/s]; its volume "
+            "in its own affine hull (of dimension 'dim')"
+        )
+    if task.tvmmp_target is not None:
+        verdict = "met at every configuration" if out["target_met"] else "NOT met everywhere"
+        print(f"  target tvmmp = {task.tvmmp_target:g}: {verdict}")
+    if not all(r.feasible for r in results):
+        print(
+            "  balanced NO: the drives' torques cannot balance the REFS at that configuration "
+            "(the grasp is lost there)"
+        )
+    return 0
+
+
+def search_command(args, catalog, print_json) -> int:
+    from .grasp.search import search_grasp
+    from .task.grasp import load_grasp_task
+
+    _no_report(args)
+    task = load_grasp_task(args.task, catalog)
+    task.check_for("search")
+    r = search_grasp(task, catalog, top=args.top)
+    out = r.to_dict(task)
+    if args.json:
+        print_json(out)
+    else:
+        print(
+            f"{args.task}: {task.hand.n} finger joints, one drive for all, TVMMP >= "
+            f"{task.tvmmp_target:g} at {len(task.configurations)} configuration(s)"
+        )
+        print(
+            f"  {r.candidates} catalogue drives, {r.pruned} after dominance pruning, "
+            f"{r.checked} checked ({r.lps} LPs)"
+        )
+        for c in out["ranked"]:
+            print(
+                f"  #{c['rank']} {c['drive']}: {c['mass_per_joint_kg'] * 1e3:.1f} g per joint "
+                f"({c['mass_total_kg'] * 1e3:.0f} g for all), smallest TVMMP {c['min_tvmmp']:.4g}"
+            )
+    if not r.feasible:
+        raise InfeasibleError(
+            f"no catalogue drive meets TVMMP >= {task.tvmmp_target:g} at every configuration "
+            f"({r.checked} checked)"
+        )
+    return 0

@@ -1,0 +1,356 @@
+"""Grasp measures (grasp paper, G-2 to G-30): LPs against an independent scipy formulation,
+the TVMP projection against its constraints and LP maxima, the paper's Cases 1 and 2, the
+search against brute force, bad input."""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+from motorsel.cli import main
+from motorsel.envelope import Envelope, four_quadrant
+from motorsel.errors import TaskError
+from motorsel.grasp.evaluate import evaluate_grasp
+from motorsel.grasp.lp import GraspLP
+from motorsel.grasp.measures import tvmmp, tvmp
+from motorsel.grasp.model import Contact, grasp_matrices
+from motorsel.grasp.search import brute_force_grasp, candidates_for, search_grasp
+from motorsel.task.grasp import load_grasp_task
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE1 = ROOT / "examples" / "grasp-case1"
+CASE2 = ROOT / "examples" / "grasp-case2"
+
+
+# ---------------------------------------------------------------- an independent formulation
+
+
+def linprog_alpha(mats, env: Envelope, w, r_hat) -> float | None:
+    """(G-28) written again for scipy: the TVS as |tau|, |qdot| in the envelope (four sign rows
+    per edge, no auxiliary variables: valid for envelopes closed downwards, as drives' are).
+    Variables [f, tau, qdot, rdot, rho, alpha]. None where infeasible."""
+    M = mats.T.shape[0]
+    nf, ns = mats.n_force, mats.n_slide
+    n = nf + 2 * M + 6 + ns + 1
+    i_f, i_t, i_q, i_r, i_s, i_a = 0, nf, nf + M, nf + 2 * M, nf + 2 * M + 6, n - 1
+    eq, beq, ub, bub = [], [], [], []
+
+    def row(pairs):
+        r = np.zeros(n)
+        for start, vals in pairs:
+            vals = np.atleast_1d(vals)
+            r[start : start + len(vals)] = vals
+        return r
+
+    for k in range(6):
+        eq.append(row([(i_f, mats.W[k])]))
+        beq.append(-w[k])
+    for j in range(M):
+        r = row([(i_f, -mats.T[j])])
+        r[i_t + j] = 1.0
+        eq.append(r)
+        beq.append(mats.g_f[j])
+    for K in mats.K_eq:
+        eq.append(row([(i_q, K[:M]), (i_r, K[M:])]))
+        beq.append(0.0)
+    for K, S in zip(mats.K_slide, mats.S_rho, strict=True):
+        eq.append(row([(i_q, K[:M]), (i_r, K[M:]), (i_s, S)]))
+        beq.append(0.0)
+    for K in mats.K_d:
+        ub.append(row([(i_q, K[:M]), (i_r, K[M:])]))
+        bub.append(0.0)
+    for F in mats.friction:
+        ub.append(row([(i_f, F)]))
+        bub.append(0.0)
+    for k in range(6):
+        r = np.zeros(n)
+        r[i_r + k] = 1.0
+        r[i_a] = -r_hat[k]
+        eq.append(r)
+        beq.append(0.0)
+    for j in range(M):
+        for (at, aw), b in zip(env.A, env.b, strict=True):
+            if at <= 0 and aw <= 0:
+                continue  # tau >= 0, qdot >= 0 of the first quadrant: mirrored away here
+            assert at >= 0 and aw >= 0  # closed downwards
+            for s1 in (1, -1):
+                for s2 in (1, -1):
+                    r = np.zeros(n)
+                    r[i_t + j] = s1 * at
+                    r[i_q + j] = s2 * aw
+                    ub.append(r)
+                    bub.append(b)
+    bounds = [(None, None)] * n
+    for k in range(nf):
+        if mats.nonneg[k]:
+            bounds[i_f + k] = (0, None)
+    for k in range(ns):
+        bounds[i_s + k] = (0, None)
+    bounds[i_a] = (0, None)
+    c = np.zeros(n)
+    c[i_a] = -1.0
+    res = linprog(c, A_ub=np.array(ub), b_ub=bub, A_eq=np.array(eq), b_eq=beq, bounds=bounds)
+    if res.status == 2:
+        return None
+    assert res.status == 0, res.message
+    return float(res.x[i_a])
+
+
+_CASE2_TASK = []
+
+
+def random_grasp(rng):
+    """Case 2's hand holding the ball at a random step of the lift, every contact in a random
+    state (F, N, S with a random sliding direction, D) with a random mu."""
+    if not _CASE2_TASK:
+        _CASE2_TASK.append(load_grasp_task(CASE2 / "task.toml"))
+    task = _CASE2_TASK[0]
+    cfg = task.configurations[int(rng.integers(len(task.configurations)))]
+    contacts = []
+    for c in cfg.contacts:
+        state = "D" if c.link == "base" else str(rng.choice(["F", "F", "N", "S", "D"]))
+        contacts.append(
+            Contact(
+                c.name,
+                c.link,
+                c.point_m,
+                c.normal,
+                float(rng.uniform(0.2, 0.8)),
+                state,
+                sliding=rng.normal(size=3) if state == "S" else None,
+            )
+        )
+    return task.hand, cfg.q, cfg.object_position_m, contacts
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_tvmmp_lp_agrees_with_scipy_on_random_grasps(seed):
+    rng = np.random.default_rng(seed)
+    hand, q, po, contacts = random_grasp(rng)
+    mats = grasp_matrices(hand, q, po, contacts, n_fric=8)
+    env = Envelope.from_vertices([[0, 0], [0, 20.0], [0.8, 16.0], [1.2, 0.0]])
+    tvs = [four_quadrant(env)] * hand.n
+    refs = np.vstack([[0, 0, -1.0, 0, 0, 0] + rng.normal(0, 0.1, 6) for _ in range(2)])
+    dirs = rng.normal(size=(3, 6))
+    ours = tvmmp(mats, tvs, refs, dirs)
+    seen = 0
+    for k, w in enumerate(refs):
+        for ell, r in enumerate(dirs):
+            theirs = linprog_alpha(mats, env, w, r)
+            got = ours.alphas[k, ell]
+            if theirs is None:
+                assert k in ours.unbalanced
+            else:
+                assert got == pytest.approx(theirs, rel=1e-6, abs=1e-7)
+                seen += theirs > 1e-6
+    FEASIBLE.append(seen)
+
+
+FEASIBLE: list[int] = []
+
+
+def test_the_random_grasps_include_moving_ones():
+    """The seeded cases above are not all unbalanced or frozen (else they would test little)."""
+    assert len(FEASIBLE) == 12 and sum(x > 0 for x in FEASIBLE) >= 4
+
+
+def test_the_lp_is_built_once_and_resolved():
+    task = load_grasp_task(CASE2 / "task.toml")
+    cfg = task.configurations[0]
+    mats = grasp_matrices(task.hand, cfg.q, cfg.object_position_m, list(cfg.contacts))
+    r = tvmmp(mats, [four_quadrant(task.drives["f1_j1"].envelope)] * 16, task.refs, task.rvds)
+    assert r.lps == len(task.rvds)  # one model, one solve per direction
+
+
+# ---------------------------------------------------------------- the TVMP projection
+
+
+def _case1():
+    task = load_grasp_task(CASE1 / "task.toml")
+    cfg = task.configurations[0]
+    mats = grasp_matrices(task.hand, cfg.q, cfg.object_position_m, list(cfg.contacts))
+    tvs = [four_quadrant(task.drives[j].envelope) for j in task.hand.joints]
+    return task, mats, tvs
+
+
+def test_tvmp_vertices_are_feasible_and_support_values_match_lp_maxima():
+    task, mats, tvs = _case1()
+    res = tvmp(mats, tvs, task.refs)
+    P = res.projection
+    lp = GraspLP(mats, tvs, task.refs)
+    # every vertex is generable: alpha = 1 is reachable along it (scipy, from scratch)
+    env = task.drives["f1_j1"].envelope
+    for v in P.vertices[:: max(1, len(P.vertices) // 8)]:
+        a = linprog_alpha(mats, env, task.refs[0], v)
+        assert a is not None and a >= 1 - 1e-6
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        u = rng.normal(size=6)
+        best = lp.support(u, range(6))
+        assert best.ok
+        lp_max = float(u @ best.x[lp.layout.rdot])
+        assert float((P.vertices @ u).max()) == pytest.approx(lp_max, rel=1e-6, abs=1e-8)
+
+
+def test_case1_tvmp_is_four_dimensional_as_the_paper_says():
+    """Case 1, all F-points: the TVMP lies in the space of [beta, ydot, phidot, thetadot], beta
+    the turn about finger 3's knuckle (xdot : zdot = 4 : 1, the paper's beta)."""
+    task, mats, tvs = _case1()
+    P = tvmp(mats, tvs, task.refs).projection
+    assert P.dimension == 4
+    assert P.volume() == 0.0 and P.hull_volume() > 0
+    B = P.basis
+    knuckle = np.array([0.05, 0.0, 0.0])
+    r = task.configurations[0].object_position_m - knuckle
+    beta = np.r_[np.cross([0, 1, 0], r), 0, 1, 0]  # v = w x (p_o - c), w about +y
+    assert beta[0] / beta[2] == pytest.approx(-4.0)
+    for v in (beta, np.eye(6)[1], np.eye(6)[3], np.eye(6)[5]):
+        v = v / np.linalg.norm(v)
+        assert np.linalg.norm(B.T @ v) == pytest.approx(1.0, abs=1e-6)
+
+
+def test_tvmp_dimension_is_the_rank_of_the_contact_constraints():
+    """Independently: with torques inside their limits, the TVMP spans the projection of the
+    null space of the contact equations on rdot (linear algebra, no LP)."""
+    for name in ("task.toml", "task-yaw.toml"):
+        task = load_grasp_task(CASE1 / name)
+        cfg = task.configurations[0]
+        mats = grasp_matrices(task.hand, cfg.q, cfg.object_position_m, list(cfg.contacts))
+        tvs = [four_quadrant(task.drives[j].envelope) for j in task.hand.joints]
+        _, s, Vt = np.linalg.svd(mats.K_eq)
+        null = Vt[int(np.sum(s > 1e-10)) :]
+        rank = np.linalg.matrix_rank(null[:, task.hand.n :], tol=1e-9)
+        assert tvmp(mats, tvs, task.refs).projection.dimension == rank
+    assert rank == 3  # the yaw-and-flexion hand of task-yaw.toml
+
+
+def test_case1_sliding_point_moves_the_object_only_towards_plus_x():
+    task = load_grasp_task(CASE1 / "task-sliding.toml")
+    P = evaluate_grasp(task)[0].tvmp.projection
+    assert P.vertices[:, 0].min() >= -1e-9 and P.vertices[:, 0].max() > 0.5
+    # the same grasp all F: translation only along y (the paper's first finding)
+    fixed = dataclasses.replace(
+        task,
+        configurations=tuple(
+            dataclasses.replace(
+                c,
+                contacts=tuple(
+                    Contact(k.name, k.link, k.point_m, k.normal, k.mu, "F") for k in c.contacts
+                ),
+            )
+            for c in task.configurations
+        ),
+    )
+    Q = evaluate_grasp(fixed)[0].tvmp.projection
+    assert Q.dimension == 1
+    assert np.abs(Q.vertices[:, [0, 2]]).max() < 1e-9 and np.abs(Q.vertices[:, 1]).max() > 0.1
+
+
+# ---------------------------------------------------------------- Case 2 (Figs. 8, 9)
+
+sys.path.insert(0, str(CASE2))
+from sweep import variant  # noqa: E402
+
+
+def _curve(task):
+    return np.array([r.tvmmp.alpha for r in evaluate_grasp(task)])
+
+
+def test_case2_tvmmp_rises_then_falls_along_the_lift():
+    a = _curve(load_grasp_task(CASE2 / "task.toml"))
+    peak = int(np.argmax(a))
+    assert 0 < peak < len(a) - 1
+    assert np.all(np.diff(a[peak:]) < 0) and a[-1] < 0.8 * a[peak]
+
+
+def test_case2_tvmmp_grows_with_friction_and_falls_with_weight():
+    task = load_grasp_task(CASE2 / "task.toml")
+    by_mu = np.array([_curve(variant(task, mu=mu, weight_N=2.0)) for mu in (0.1, 0.3, 0.5)])
+    assert np.all(np.diff(by_mu, axis=0) >= -1e-9) and np.any(np.diff(by_mu, axis=0) > 1e-4)
+    by_mg = np.array([_curve(variant(task, mu=0.3, weight_N=mg)) for mg in (0.0, 1.0, 2.0, 3.0)])
+    assert np.all(np.diff(by_mg, axis=0) <= 1e-9) and np.any(np.diff(by_mg, axis=0) < -1e-4)
+
+
+def test_case2_sliding_and_frictionless_fingers_give_nearly_the_same_start():
+    n = _curve(load_grasp_task(CASE2 / "task.toml"))
+    s = _curve(load_grasp_task(CASE2 / "task-sliding.toml"))
+    assert np.allclose(n[:5], s[:5], rtol=0.02)
+
+
+# ---------------------------------------------------------------- search
+
+
+def test_grasp_search_equals_brute_force_on_a_small_candidate_set():
+    from motorsel.catalog import load_catalog
+
+    cat = load_catalog()
+    task = load_grasp_task(ROOT / "examples" / "search-grasp" / "task.toml", cat)
+    everything, _ = candidates_for(task, cat)
+    rng = np.random.default_rng(0)
+    pick = rng.choice(len(everything), size=40, replace=False)
+    ids = tuple(sorted(everything[i].id for i in pick))
+    small = dataclasses.replace(
+        task, joint_filter=dataclasses.replace(task.joint_filter, candidates=ids), top=3
+    )
+    cands, _ = candidates_for(small, cat)
+    brute = brute_force_grasp(small, cands)
+    ok = sorted((obj, i) for i, obj, a in brute if a >= small.tvmmp_target)
+    assert ok, "the seeded set should hold a feasible drive"
+    got = search_grasp(small, cat)
+    assert [c.drive_id for c in got.ranked] == [i for _, i in ok[:3]]
+    assert got.checked <= len(cands)
+
+
+# ---------------------------------------------------------------- CLI and bad input
+
+
+def test_evaluate_cli_prints_the_tvmmp_along_the_lift(capsys):
+    assert main(["evaluate", str(CASE2 / "task.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "TVMMP" in out and out.count("yes") == 10
+
+
+def _write(tmp_path, text: str) -> Path:
+    p = tmp_path / "task.toml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        ('link = "f3_link4"', 'link = "f3_link9"', "f3_link9': not a link of the hand"),
+        (
+            'state = "F"\n\n[[grasp.contacts]]\nname = "f3-base"',
+            'state = "F"\nnormal = [0, 0, 0]\n\n[[grasp.contacts]]\nname = "f3-base"',
+            "normal: [0.0, 0.0, 0.0], expected a non-zero 3-vector",
+        ),
+        ("\nmu = 0.3\n", "\nmu = -0.3\n", "object.mu: -0.3 must be >= 0"),
+        (
+            "refs_N = [[0.0, 0.0, -1.0, 0.0, 0.0, 0.0]]",
+            "refs_N = [[0.0, 0.0, 0.0, 0.0, 0.0, 9.0]]",
+            "grasp.refs_N[0]: the contacts cannot balance the wrench",
+        ),
+        ('state = "F"', 'state = "X"', "grasp.contacts[0].state: 'X', expected one of F, N, S, D"),
+    ],
+)
+def test_bad_grasp_input_is_one_line_and_exit_2(tmp_path, capsys, old, new, message):
+    text = (CASE1 / "task.toml").read_text()
+    assert old in text
+    if "refs_N" in old:  # a frictionless grasp cannot resist a twist about z
+        text = text.replace('state = "F"', 'state = "N"')
+    p = _write(tmp_path, text.replace(old, new, 1))
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err, err
+
+
+def test_solve_pose_that_cannot_reach_says_so(tmp_path):
+    text = (CASE1 / "task.toml").read_text().replace("[0.171, 0.0, 0.072]", "[0.9, 0.0, 0.072]")
+    with pytest.raises(TaskError, match="cannot put every contact on its link point"):
+        load_grasp_task(_write(tmp_path, text))
