@@ -354,3 +354,17 @@ def test_solve_pose_that_cannot_reach_says_so(tmp_path):
     text = (CASE1 / "task.toml").read_text().replace("[0.171, 0.0, 0.072]", "[0.9, 0.0, 0.072]")
     with pytest.raises(TaskError, match="cannot put every contact on its link point"):
         load_grasp_task(_write(tmp_path, text))
+
+
+def test_the_benchmark_baseline_gives_the_same_alphas():
+    """bench_grasp.py's scipy baseline (the LP's arrays, linprog) and the re-solved HiGHS model
+    agree on Case 2."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_grasp import from_scratch, reused
+
+    from motorsel.grasp.evaluate import joint_tvs
+
+    task = load_grasp_task(CASE2 / "task.toml")
+    task = dataclasses.replace(task, configurations=task.configurations[::4])
+    tvs = joint_tvs(task)
+    assert np.allclose(from_scratch(task, tvs), reused(task, tvs), atol=1e-7)

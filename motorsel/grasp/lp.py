@@ -199,3 +199,30 @@ class GraspLP:
         idx = np.arange(self.layout.n)[self.layout.rdot][list(components)]
         c[idx] = -np.asarray(u, float)
         return self.lp.solve(c)
+
+    def arrays(self, r_hat=None) -> dict:
+        """The LP as plain arrays for another solver (scipy's linprog), maximising alpha along
+        `r_hat` (or with the direction free and alpha = 0): c, A_ub, b_ub, A_eq, b_eq, bounds."""
+        L = self.layout
+        A_eq = self.A_eq.tolil(copy=True)
+        rows = self._direction_rows - len(self.b_ub)
+        lower, upper = self.lower.copy(), self.upper.copy()
+        b_eq = self.b_eq.copy()
+        A_ub, b_ub = self.A_ub, self.b_ub
+        if r_hat is None:
+            keep = np.setdiff1d(np.arange(A_eq.shape[0]), rows)
+            A_eq, b_eq = A_eq[keep], b_eq[keep]
+            upper[L.alpha] = 0.0
+        else:
+            for row, val in zip(rows, np.asarray(r_hat, float), strict=True):
+                A_eq[row, L.alpha] = -val
+        c = np.zeros(L.n)
+        c[L.alpha] = -1.0
+        return dict(
+            c=c,
+            A_ub=A_ub,
+            b_ub=b_ub,
+            A_eq=A_eq.tocsr(),
+            b_eq=b_eq,
+            bounds=list(zip(lower, upper, strict=True)),
+        )
