@@ -368,3 +368,28 @@ def test_the_benchmark_baseline_gives_the_same_alphas():
     task = dataclasses.replace(task, configurations=task.configurations[::4])
     tvs = joint_tvs(task)
     assert np.allclose(from_scratch(task, tvs), reused(task, tvs), atol=1e-7)
+
+
+def test_a_urdf_hand_gives_point_jacobians_equal_to_finite_differences():
+    pytest.importorskip("example_robot_data")
+    from motorsel.robot import Hand, example_robot_path
+
+    hand = Hand.from_urdf(
+        example_robot_path("allegro_hand_description/urdf/allegro_right_hand.urdf"),
+        None,
+        [0, 0, -9.81],
+    )
+    assert hand.n == 16
+    rng = np.random.default_rng(1)
+    q = rng.uniform(0, 0.8, hand.n)
+    link, local = "link_3.0_tip", np.array([0.01, 0.0, 0.02])
+
+    def point(qq):
+        R, t = hand.link_pose(qq, link)
+        return t + R @ local
+
+    J = hand.point_jacobian(q, link, point(q))
+    eps = 1e-7
+    fd = np.array([(point(q + eps * e) - point(q - eps * e)) / (2 * eps) for e in np.eye(16)]).T
+    assert np.allclose(J, fd, atol=1e-7)
+    assert np.count_nonzero(np.abs(J).sum(axis=0) > 1e-12) == 4  # one finger's joints only
