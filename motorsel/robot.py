@@ -102,22 +102,8 @@ class Robot:
         fixed: dict[str, float] | None = None,
         gravity: Sequence[float] | None = None,
     ) -> Robot:
-        import pinocchio as pin
-
         p = Path(path)
-        if not p.is_file():
-            raise TaskError(f"robot.urdf: no such file {str(p)!r}")
-        _check_urdf_masses(p)
-        try:
-            model = pin.buildModelFromUrdf(str(p))
-        except (RuntimeError, ValueError) as e:
-            raise TaskError(f"robot.urdf: {p}: cannot be read as URDF ({e})") from None
-        for name, inertia in zip(model.names, model.inertias, strict=True):
-            if not (np.isfinite(inertia.mass) and inertia.mass >= 0):
-                raise TaskError(
-                    f"robot.urdf: {p}: the links on joint {name!r} have mass {inertia.mass}, "
-                    "expected a finite mass >= 0"
-                )
+        model = _read_urdf(p, "robot.urdf")
         return cls(
             model,
             tip,
@@ -230,7 +216,7 @@ class Robot:
         oMf = d.oMf[self._fid]
         off = self.payload_offset if payload_offset is None else np.asarray(payload_offset, float)
         p_pay = oMf.translation + oMf.rotation @ off
-        Jpay = Jtip[:3] - _skew(p_pay - oMf.translation) @ Jtip[3:]
+        Jpay = Jtip[:3] - skew(p_pay - oMf.translation) @ Jtip[3:]
         g = self.gravity
         payload = -(Jpay.T @ g)[self._iv]
         joint_pos = np.array([d.oMi[j].translation for j in self._jids])
@@ -242,7 +228,7 @@ class Robot:
             Jp = np.asarray(pin.getJointJacobian(m, d, parent, pin.LOCAL_WORLD_ALIGNED)).reshape(
                 6, m.nv
             )
-            Jx = Jp[:3] - _skew(joint_pos[k] - d.oMi[parent].translation) @ Jp[3:]
+            Jx = Jp[:3] - skew(joint_pos[k] - d.oMi[parent].translation) @ Jp[3:]
             per_kg[:, k] = -(Jx.T @ g)[self._iv]
         return Kinematics(
             q,
@@ -334,7 +320,28 @@ def _set(model, qf: np.ndarray, jid: int, value: float) -> None:
         raise TaskError(f"joint {model.names[jid]!r} is not a 1-DoF joint")
 
 
-def _check_urdf_masses(path: Path) -> None:
+def _read_urdf(p: Path, key: str):
+    """A Pinocchio model from a URDF file, every link mass checked (`key` names the task-file
+    key in errors: robot.urdf or hand.urdf)."""
+    import pinocchio as pin
+
+    if not p.is_file():
+        raise TaskError(f"{key}: no such file {str(p)!r}")
+    _check_urdf_masses(p, key)
+    try:
+        model = pin.buildModelFromUrdf(str(p))
+    except (RuntimeError, ValueError) as e:
+        raise TaskError(f"{key}: {p}: cannot be read as URDF ({e})") from None
+    for name, inertia in zip(model.names, model.inertias, strict=True):
+        if not (np.isfinite(inertia.mass) and inertia.mass >= 0):
+            raise TaskError(
+                f"{key}: {p}: the links on joint {name!r} have mass {inertia.mass}, "
+                "expected a finite mass >= 0"
+            )
+    return model
+
+
+def _check_urdf_masses(path: Path, key: str = "robot.urdf") -> None:
     """Every link mass in a URDF is a finite number >= 0. The URDF parser would print an error for
     an unreadable one and go on with the link massless: a silent change of the robot."""
     import math
@@ -355,12 +362,13 @@ def _check_urdf_masses(path: Path) -> None:
             x = math.nan
         if not (math.isfinite(x) and x >= 0):
             raise TaskError(
-                f"robot.urdf: {path}: link {link.get('name')!r}: mass {text!r}, expected a finite "
+                f"{key}: {path}: link {link.get('name')!r}: mass {text!r}, expected a finite "
                 "mass >= 0 [kg]"
             )
 
 
-def _skew(v: np.ndarray) -> np.ndarray:
+def skew(v: np.ndarray) -> np.ndarray:
+    """[v x]: the matrix of the cross product with v."""
     return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
 
 
@@ -488,16 +496,8 @@ class Hand:
 
     @classmethod
     def from_urdf(cls, path: str | Path, joints: Sequence[str] | None, gravity) -> Hand:
-        import pinocchio as pin
-
         p = Path(path)
-        if not p.is_file():
-            raise TaskError(f"hand.urdf: no such file {str(p)!r}")
-        _check_urdf_masses(p)
-        try:
-            model = pin.buildModelFromUrdf(str(p))
-        except (RuntimeError, ValueError) as e:
-            raise TaskError(f"hand.urdf: {p}: cannot be read as URDF ({e})") from None
+        model = _read_urdf(p, "hand.urdf")
         if not joints:
             joints = [
                 nm for nm in list(model.names)[1:] if model.joints[model.getJointId(nm)].nv == 1
@@ -550,7 +550,7 @@ class Hand:
         jid = m.frames[self._frame(link)].parentJoint
         Jj = np.asarray(pin.getJointJacobian(m, d, jid, pin.LOCAL_WORLD_ALIGNED)).reshape(6, m.nv)
         r = np.asarray(point_m, float) - d.oMi[jid].translation
-        return (Jj[:3] - _skew(r) @ Jj[3:])[:, self._iv]
+        return (Jj[:3] - skew(r) @ Jj[3:])[:, self._iv]
 
     def link_pose(self, q, link: str) -> tuple[np.ndarray, np.ndarray]:
         """(rotation, translation) of the link frame in the hand frame."""

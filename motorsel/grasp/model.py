@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import TaskError
-from ..robot import Hand
+from ..robot import Hand, skew
 
 STATES = ("F", "N", "S", "D")
 STATE_NAMES = {
@@ -80,10 +80,6 @@ class Contact:
         t1 = np.cross(n, a)
         t1 /= np.linalg.norm(t1)
         return np.array([t1, np.cross(n, t1)])
-
-
-def skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
 
 
 @dataclass(frozen=True)

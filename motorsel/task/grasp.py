@@ -16,8 +16,8 @@ import numpy as np
 
 from ..catalog import Catalog
 from ..errors import TaskError
-from ..grasp.model import Contact, skew
-from ..robot import FingerSpec, Hand, example_robot_path
+from ..grasp.model import Contact
+from ..robot import FingerSpec, Hand, example_robot_path, skew
 from .drives import JointDrive, load_joint_drive
 from .schema import (
     boolean,
@@ -59,11 +59,13 @@ COMPONENT_NAMES = ("x", "y", "z", "rx", "ry", "rz")
 
 @dataclass(frozen=True)
 class ContactSpec:
-    """A contact as the task file gives it: the point is where it is at the first
-    configuration; `local_m` the same point in its link's frame (it moves with the link)."""
+    """A contact as the task file gives it: `point_m` is where it is at the first
+    configuration (hand frame); `local_m` the same point in its link's frame (it moves with the
+    link)."""
 
     name: str
     link: str
+    point_m: np.ndarray
     local_m: np.ndarray
     normal: np.ndarray | None  # None: from the ball object (towards its centre)
     mu: float
@@ -313,7 +315,9 @@ def _load(path: Path, data: dict, catalog: Catalog | None) -> GraspTask:
         R, t = hand.link_pose(q0, s["link"])
         locals_.append(R.T @ (s["point"] - t))
     contact_specs = [
-        ContactSpec(s["name"], s["link"], loc, s["normal"], s["mu"], s["state"], s["sliding"])
+        ContactSpec(
+            s["name"], s["link"], s["point"], loc, s["normal"], s["mu"], s["state"], s["sliding"]
+        )
         for s, loc in zip(specs, locals_, strict=True)
     ]
     for s in specs:
@@ -366,14 +370,10 @@ def _configurations(hand, q0, p_o, radius, specs, lift) -> list[GraspConfigurati
     out = []
     q = q0.copy()
     finger = [s for s in specs if s.link != Hand.PALM]
-    start = {}
-    for s in specs:
-        R, t = hand.link_pose(q0, s.link)
-        start[s.name] = t + R @ s.local_m
     for k, d in enumerate(steps):
         shift = np.zeros(3) if lift is None else d * lift[0]
         if k > 0:
-            targets = [(s.link, s.local_m, start[s.name] + shift) for s in finger]
+            targets = [(s.link, s.local_m, s.point_m + shift) for s in finger]
             q, miss = hand.solve_points(q, targets)
             if miss > 1e-6:
                 raise TaskError(
@@ -385,7 +385,7 @@ def _configurations(hand, q0, p_o, radius, specs, lift) -> list[GraspConfigurati
         for s in specs:
             if s.link == Hand.PALM and d > 0:
                 continue  # the object has left the palm
-            point = start[s.name] + shift
+            point = s.point_m + shift
             normal = s.normal if s.normal is not None else po - point
             if s.normal is None and abs(np.linalg.norm(normal) - radius) > 0.05 * radius:
                 raise TaskError(
