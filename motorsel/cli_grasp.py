@@ -7,10 +7,10 @@ from .errors import InfeasibleError, TaskError
 
 
 def is_grasp_task(path: str) -> bool:
-    from .task.grasp import is_grasp_file
+    """A task file with a [hand] table (read without importing the grasp code)."""
     from .task.schema import read_toml
 
-    return is_grasp_file(read_toml(path))
+    return "hand" in read_toml(path)
 
 
 def _no_report(args) -> None:

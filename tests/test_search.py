@@ -443,4 +443,5 @@ def test_vectorised_dominance_equals_the_per_candidate_filter(seed):
     expected = _undominated_reference(*arrays)
     assert undominated_indices(*arrays) == expected
     assert undominated_indices(*arrays, block=7) == expected
+    assert undominated_indices(*arrays, block=64, champions=1) == expected
     assert 0 < len(expected) < n

@@ -113,7 +113,7 @@ def search_grasp(task, catalog, *, top: int | None = None, prune: bool = True):
     cands, rejected = candidates_for(task, catalog)
     if prune:
         order, other, arrays = _dominance_arrays(cands)
-        kept = [order[i] for i in undominated_indices(*arrays)] + other
+        kept = list(cands.take(np.concatenate([order[undominated_indices(*arrays)], other])))
     else:
         kept = list(cands)
     kept.sort(key=lambda c: (c.objective, c.mass_kg, c.id))

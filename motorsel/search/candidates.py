@@ -1,9 +1,18 @@
 """Candidate drives per joint: every catalogue drive under a joint's filter, with the
-envelope bounds the MILP needs."""
+envelope bounds the MILP needs.
+
+The catalogue's motor-gear pairs are held as columns (`Columns`): the bounds of all of them are
+computed at once as array operations from per-motor and per-gearhead values, the same
+arithmetic, operation by operation, as a single drive's `Drive.bounds` (docs/method.md section
+1), so the numbers are equal to the last bit (tests compare the two on the whole catalogue). A
+joint's candidates are a `CandidateSet`: indices into the columns, with the arrays the
+pruning uses; a `Candidate` object, and its `Drive` and `Bounds`, are made only when asked for
+(the survivors of the pruning, reports)."""
 
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -13,21 +22,49 @@ from ..envelope import Bounds, Drive, Envelope, drive_from_id
 from ..errors import EnvelopeError, MotorselError, TaskError
 from ..task import JointFilter
 
+EDGE_TOL = 1e-15  # a bound's coefficient counts as zero below this (as in `milp_shape`)
 
-@dataclass
+
 class Candidate:
     """A drive for one joint, its envelope as the MILP sees it: tau <= T, qdot <= W, and the
-    sloped edges a_t tau + a_w qdot <= b (a_w = 1); the polygon itself is built on demand."""
+    sloped edges a_t tau + a_w qdot <= b (a_w = 1). The drive, its bounds and polygon are
+    built on demand."""
 
-    id: str
-    drive: Drive
-    bounds: Bounds
-    mass_kg: float
-    objective: float
-    T: float = 0.0
-    W: float = 0.0
-    edges: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    _envelope: Envelope | None = None
+    def __init__(
+        self,
+        id: str,
+        mass_kg: float,
+        objective: float,
+        T: float,
+        W: float,
+        edges: np.ndarray,
+        *,
+        drive: Drive | None = None,
+        bounds: Bounds | None = None,
+        source: Columns | None = None,
+    ):
+        self.id, self.mass_kg, self.objective = id, mass_kg, objective
+        self.T, self.W, self.edges = T, W, edges
+        self._drive, self._bounds, self._source = drive, bounds, source
+        self._envelope: Envelope | None = None
+
+    def __repr__(self) -> str:
+        return f"Candidate({self.id!r}, {self.mass_kg:g} kg, T={self.T:.4g}, W={self.W:.4g})"
+
+    @property
+    def drive(self) -> Drive:
+        if self._drive is None:
+            self._drive = drive_from_id(self._source.catalog, self.id)
+        return self._drive
+
+    @property
+    def bounds(self) -> Bounds:
+        if self._bounds is None:
+            s = self._source
+            self._bounds = self.drive.bounds(
+                s.mode, voltage_V=s.voltage_V, current_limit_A=s.current_limit_A
+            )
+        return self._bounds
 
     @property
     def envelope(self) -> Envelope:
@@ -66,64 +103,446 @@ def milp_shape(bd: Bounds) -> tuple[float, float, np.ndarray]:
     T = W = np.inf
     edges = []
     for (at, aw), bb in zip(bd.A.tolist(), bd.b.tolist(), strict=True):
-        if at > 1e-15:
+        if at > EDGE_TOL:
             T = min(T, bb / at)
-        if aw > 1e-15:
+        if aw > EDGE_TOL:
             W = min(W, bb / aw)
-            if at > 1e-15:
+            if at > EDGE_TOL:
                 edges.append((at / aw, 1.0, bb / aw))
     return T, W, np.array(edges).reshape(-1, 3)
 
 
+# ---------------------------------------------------------------------------------------------
+# columns
+
+
+@dataclass
+class Columns:
+    """Drives as arrays, for one mode, supply voltage and current limit. `fail[k]` is why drive
+    k has no candidate (no envelope, no objective value), or "" if it has one. Every drive has
+    at most one sloped edge here (qdot <= beta - alpha tau; alpha = 0, beta = inf if none);
+    drives with more are not made by the catalogue's part types."""
+
+    catalog: Catalog
+    mode: str
+    voltage_V: float | None
+    current_limit_A: float | None
+    ids: list[str]
+    fail: np.ndarray  # (k,) str
+    T: np.ndarray
+    W: np.ndarray
+    alpha: np.ndarray
+    beta: np.ndarray
+    mass: np.ndarray
+    objective: np.ndarray
+    makers: list[np.ndarray]  # per part slot (motor or actuator, gear): maker, series, diameter
+    series: list[np.ndarray]
+    diameter: list[np.ndarray]  # [mm], 0 where not given
+    _made: dict = field(default_factory=dict)
+
+    def candidate(self, k: int) -> Candidate:
+        c = self._made.get(k)
+        if c is None:
+            edges = (
+                np.array([[self.alpha[k], 1.0, self.beta[k]]])
+                if self.alpha[k] > EDGE_TOL
+                else np.zeros((0, 3))
+            )
+            c = Candidate(
+                self.ids[k],
+                float(self.mass[k]),
+                float(self.objective[k]),
+                float(self.T[k]),
+                float(self.W[k]),
+                edges,
+                source=self,
+            )
+            self._made[k] = c
+        return c
+
+
+class CandidateSet(Sequence):
+    """A joint's candidates: indices into `Columns` (or a plain list of `Candidate`s), with the
+    arrays T, W, mass, objective, alpha, beta and the number of sloped edges."""
+
+    def __init__(self, columns: Columns | None, idx: np.ndarray, items: list | None = None):
+        self.columns, self.idx, self._items = columns, np.asarray(idx, dtype=np.int64), items
+        if items is not None:
+            self.T = np.array([c.T for c in items], float)
+            self.W = np.array([c.W for c in items], float)
+            self.mass = np.array([c.mass_kg for c in items], float)
+            self.objective = np.array([c.objective for c in items], float)
+            self.n_edges = np.array([len(c.edges) for c in items], dtype=np.int64)
+            first = [c.edges[0] if len(c.edges) else (0.0, 1.0, np.inf) for c in items]
+            self.alpha = np.array([e[0] for e in first], float)
+            self.beta = np.array([e[2] for e in first], float)
+        else:
+            cols = columns
+            self.T, self.W = cols.T[self.idx], cols.W[self.idx]
+            self.mass, self.objective = cols.mass[self.idx], cols.objective[self.idx]
+            self.alpha, self.beta = cols.alpha[self.idx], cols.beta[self.idx]
+            self.n_edges = (self.alpha > EDGE_TOL).astype(np.int64)
+
+    @classmethod
+    def of(cls, items: list[Candidate]) -> CandidateSet:
+        items = list(items)
+        return cls(None, np.arange(len(items)), items)
+
+    def __len__(self) -> int:
+        return len(self.idx)
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            return self.take(np.arange(len(self))[k])
+        k = int(self.idx[k])
+        return self._items[k] if self._items is not None else self.columns.candidate(k)
+
+    def take(self, which) -> CandidateSet:
+        """The candidates at positions `which` (indices or a boolean mask), in that order."""
+        which = np.asarray(which)
+        if which.dtype == bool:
+            which = np.flatnonzero(which)
+        if self._items is not None:
+            return CandidateSet.of([self._items[int(self.idx[k])] for k in which])
+        return CandidateSet(self.columns, self.idx[which])
+
+    @property
+    def ids(self) -> list[str]:
+        if self._items is not None:
+            return [self[k].id for k in range(len(self))]
+        return [self.columns.ids[k] for k in self.idx]
+
+
+def _motor_columns(m, mode: str, U: float | None, I_lim: float | None) -> dict | str:
+    """A motor's values for the bounds in `mode` (as `envelope.drive._motor_bounds` reads them),
+    or why it has no envelope there."""
+    U_nom = m.voltage_V
+    U = U_nom if U is None else U
+    w0 = m.no_load_speed_rad_s
+    if U != U_nom:
+        kn, kt = m.speed_constant_rad_s_per_V, m.torque_constant_Nm_per_A
+        slope = kn if kn else (1.0 / kt if kt else w0 / U_nom)
+        w0 = w0 + (U - U_nom) * slope
+        if w0 <= 0:
+            return "no-load speed <= 0"
+    k, _ = m.gradient_rad_s_per_Nm()
+    I0 = m.si("no_load_current_mA") or 0.0
+    speed = m.si("max_speed_rpm")
+    if mode == "continuous" and m.si("max_continuous_speed_rpm"):
+        speed = m.si("max_continuous_speed_rpm")
+    kt = m.torque_constant_Nm_per_A
+    torque = np.nan  # before the gear's i * eta
+    if mode == "continuous":
+        tn = m.si("nominal_torque_mNm")
+        if tn is None:
+            In = m.si("nominal_current_A")
+            if In and kt:
+                tn = kt * (In - I0)
+        if tn is None:
+            return "no continuous rating"
+        torque = tn
+    elif mode == "intermittent":
+        mi = m.si("max_intermittent_torque_mNm")
+        if mi:
+            torque = mi
+    kt_lim = above = np.nan  # the current limit's torque is (i eta kt) * (I_lim - I0)
+    if I_lim is not None:
+        if not kt:
+            return "no torque constant"
+        kt_lim, above = kt, max(I_lim - I0, 0.0)
+    return {
+        "w0": w0,
+        "k": k,
+        "speed": speed or np.nan,
+        "torque": torque,
+        "kt": kt_lim,
+        "above": above,
+    }
+
+
+def _gear_columns(g, mode: str) -> tuple[float, float, float, float]:
+    """A gearhead's (i, eta, input speed limit, torque limit) in `mode` (nan: none)."""
+    cont, inter = g.si("max_continuous_input_speed_rpm"), g.si("max_intermittent_input_speed_rpm")
+    speed = (cont or inter) if mode == "continuous" else (inter or cont)
+    gc, gi = g.si("max_continuous_torque_Nm"), g.si("max_intermittent_torque_Nm")
+    torque = None
+    if mode == "continuous":
+        torque = gc or None
+    elif mode == "intermittent":
+        torque = gi or gc or None
+    return (
+        g.reduction,
+        g.efficiency,
+        speed or np.nan,
+        np.nan if torque is None else torque,
+    )
+
+
+def _nanmin(*xs: np.ndarray) -> np.ndarray:
+    """Elementwise minimum ignoring nan (nan where all are nan)."""
+    out = np.full(np.broadcast(*xs).shape, np.nan)
+    for x in xs:
+        out = np.where(np.isnan(out) | (x < out), x, out)
+    return out
+
+
+def drive_columns(
+    catalog: Catalog,
+    drives: list[tuple[str, str | None, str | None]],
+    mode: str,
+    voltage_V: float | None,
+    current_limit_A: float | None,
+    objective: str,
+) -> Columns:
+    """Columns of `drives`, each (id, motor id, gear id): a pair, a motor alone (gear None), or
+    an actuator (motor None, the actuator's id as the id). Pairs and motors alone are computed
+    as arrays; actuators (few) one by one."""
+    no_env = f"no {mode} envelope (datasheet values missing)"
+    no_obj = f"no value for objective {objective!r}"
+    n = len(drives)
+    ids = [d[0] for d in drives]
+    T, W = np.zeros(n), np.zeros(n)
+    alpha, beta = np.zeros(n), np.full(n, np.inf)
+    mass, obj = np.zeros(n), np.zeros(n)
+    fail = np.full(n, "", dtype=object)
+    maker = [np.full(n, "", dtype=object), np.full(n, "", dtype=object)]
+    series = [np.full(n, "None", dtype=object), np.full(n, None, dtype=object)]
+    dia = [np.zeros(n), np.zeros(n)]
+
+    def part_value(p, key):
+        v = p.values.get(key)
+        return np.nan if (key not in p.values or v is None) else float(v)
+
+    motored = [k for k, d in enumerate(drives) if d[1] is not None]
+    if motored:
+        k_idx = np.array(motored)
+        m_ids = sorted({drives[k][1] for k in motored})
+        g_ids = sorted({drives[k][2] for k in motored if drives[k][2] is not None})
+        m_pos = {m: a for a, m in enumerate(m_ids)}
+        g_pos = {g: a for a, g in enumerate(g_ids)}
+        mi = np.array([m_pos[drives[k][1]] for k in motored])
+        gi = np.array([g_pos.get(drives[k][2], -1) for k in motored])
+        has_gear = gi >= 0
+        mcols = [_motor_columns(catalog.motors[m], mode, voltage_V, current_limit_A) for m in m_ids]
+        m_ok = np.array([isinstance(c, dict) for c in mcols])
+
+        def mcol(key):
+            return np.array([c[key] if isinstance(c, dict) else np.nan for c in mcols], float)
+
+        w0, kk, m_speed, m_torque = mcol("w0"), mcol("k"), mcol("speed"), mcol("torque")
+        kt_c, cur_c = mcol("kt"), mcol("above")
+        gvals = np.array([_gear_columns(catalog.gears[g], mode) for g in g_ids], float).reshape(
+            -1, 4
+        )
+        gsel = np.where(has_gear, gi, 0)
+
+        def gcol(j, default):
+            if not len(g_ids):
+                return np.full(len(motored), default)
+            return np.where(has_gear, gvals[gsel, j], default)
+
+        i, eta, g_speed, g_torque = gcol(0, 1.0), gcol(1, 1.0), gcol(2, np.nan), gcol(3, np.nan)
+        w0, kk = w0[mi], kk[mi]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            at = kk / (i * i * eta)
+            bb = w0 / i
+            speed_lim = _nanmin(m_speed[mi], g_speed) / i
+            ie = i * eta
+            caps = [ie * m_torque[mi], g_torque]
+            if current_limit_A is not None:
+                caps.append(ie * kt_c[mi] * cur_c[mi])
+            t_lim = _nanmin(*caps)
+            t_line = np.where(at > EDGE_TOL, bb / at, np.inf)
+            Tk = np.minimum(t_line, np.where(np.isnan(t_lim), np.inf, t_lim))
+            Wk = np.minimum(bb, np.where(np.isnan(speed_lim), np.inf, speed_lim))
+            # the emptiness check of `Bounds.max_torque` (coefficients > 0, not > EDGE_TOL)
+            t_chk = np.minimum(
+                np.where(at > 0, bb / at, np.inf), np.where(np.isnan(t_lim), np.inf, t_lim)
+            )
+        ok = m_ok[mi] & (t_chk > 0) & (Wk > 0)
+        T[k_idx], W[k_idx] = Tk, Wk
+        alpha[k_idx] = np.where(at > EDGE_TOL, at, 0.0)
+        beta[k_idx] = np.where(at > EDGE_TOL, bb, np.inf)
+        fail[k_idx[~ok]] = no_env
+        motors = [catalog.motors[m] for m in m_ids]
+        gears = [catalog.gears[g] for g in g_ids]
+        m_mass = np.array([p.mass_kg for p in motors])
+        g_mass = np.array([p.mass_kg for p in gears] + [0.0])  # last: no gear
+        mass[k_idx] = np.where(has_gear, m_mass[mi] + g_mass[gi], m_mass[mi] + 0.0)
+        if objective == "mass":
+            obj[k_idx] = mass[k_idx]
+        else:
+            m_obj = np.array([part_value(p, objective) for p in motors])
+            g_obj = np.array([part_value(p, objective) for p in gears] + [0.0])
+            o = np.where(has_gear, 0.0 + m_obj[mi] + g_obj[gi], 0.0 + m_obj[mi])
+            obj[k_idx] = o
+            fail[k_idx[ok & np.isnan(o)]] = no_obj
+        maker[0][k_idx] = np.array([p.manufacturer for p in motors], dtype=object)[mi]
+        series[0][k_idx] = np.array([str(p.values.get("series")) for p in motors], object)[mi]
+        dia[0][k_idx] = np.array([p.values.get("diameter_mm") or 0.0 for p in motors])[mi]
+        if gears:
+            gm = np.array([p.manufacturer for p in gears] + [""], dtype=object)
+            gs = np.array([str(p.values.get("series")) for p in gears] + [None], dtype=object)
+            gd = np.array([p.values.get("diameter_mm") or 0.0 for p in gears] + [0.0])
+            maker[1][k_idx], series[1][k_idx], dia[1][k_idx] = gm[gi], gs[gi], gd[gi]
+
+    for k, (did, m_id, _) in enumerate(drives):
+        if m_id is not None:
+            continue
+        a = catalog.actuators[did]
+        d = Drive(did, actuator=a)
+        maker[0][k], series[0][k] = a.manufacturer, str(a.values.get("series"))
+        dia[0][k] = a.values.get("diameter_mm") or 0.0
+        mass[k] = d.mass_kg
+        try:
+            bd = d.bounds(mode, voltage_V=voltage_V, current_limit_A=current_limit_A)
+            if not (bd.max_torque > 0 and bd.max_speed > 0):
+                raise EnvelopeError(f"{did}: empty envelope")
+        except EnvelopeError:
+            fail[k] = no_env
+            continue
+        value = objective_value(d, objective)
+        if value is None:
+            fail[k] = no_obj
+            continue
+        obj[k] = value
+        T[k], W[k], edges = milp_shape(bd)
+        if len(edges) > 1:  # not made by an actuator's bounds today; kept honest
+            raise MotorselError(f"{did}: more than one sloped edge is not supported")
+        if len(edges):
+            alpha[k], beta[k] = edges[0, 0], edges[0, 2]
+    return Columns(
+        catalog,
+        mode,
+        voltage_V,
+        current_limit_A,
+        ids,
+        fail,
+        T,
+        W,
+        alpha,
+        beta,
+        mass,
+        obj,
+        maker,
+        series,
+        dia,
+    )
+
+
+def _drives_of(catalog: Catalog, f: JointFilter) -> list[tuple[str, str | None, str | None]]:
+    """(id, motor, gear) of every drive a joint's filter draws from, in the catalogue's order."""
+    if f.candidates is not None:
+        out = []
+        for did in f.candidates:
+            try:
+                d = drive_from_id(catalog, did)
+            except MotorselError as e:
+                raise TaskError(f"candidates: {e}") from None
+            if d.actuator is not None:
+                out.append((d.id, None, None))
+            else:
+                out.append((d.id, d.motor.id, d.gear.id if d.gear is not None else None))
+        return out
+    out = [(f"{m}+{g}", m, g) for m in sorted(catalog.compatibility) for g in catalog.gears_for(m)]
+    if f.actuators:
+        out += [(a, None, None) for a in sorted(catalog.actuators)]
+    if f.direct_drive:
+        out += [(m, m, None) for m in sorted(catalog.motors)]
+    return out
+
+
 def build_candidates(
     catalog: Catalog, f: JointFilter, objective: str, cache: dict, progress=None
-) -> tuple[list[Candidate], Counter]:
-    """Every drive the catalogue offers under a joint's filter, with its envelope.
-    `progress(done, total)` is called now and then."""
+) -> tuple[CandidateSet, Counter]:
+    """Every drive the catalogue offers under a joint's filter, with its envelope bounds, as a
+    `CandidateSet`; and how many were rejected, by reason (in the order the reasons first
+    occur in the catalogue). `cache` keeps columns between joints with the same settings."""
+    key = (
+        f.mode,
+        f.voltage_V,
+        f.current_limit_A,
+        objective,
+        f.candidates,
+        f.actuators,
+        f.direct_drive,
+    )
+    if progress is not None:
+        progress(0, 1)
+    cols = cache.get(key)
+    if cols is None:
+        cols = drive_columns(
+            catalog, _drives_of(catalog, f), f.mode, f.voltage_V, f.current_limit_A, objective
+        )
+        cache[key] = cols
+    reason = cols.fail.copy()
+    left = cols.fail == ""
+
+    def reject(mask: np.ndarray, why: str) -> None:
+        nonlocal left
+        hit = left & mask
+        reason[hit] = why
+        left = left & ~hit
+
+    if f.makers is not None:
+        allowed = set(f.makers)
+        reject(
+            ~(_isin(cols.makers[0], allowed) | _isin(cols.makers[1], allowed)), "maker not allowed"
+        )
+    if f.series is not None:
+        allowed = set(f.series)
+        reject(
+            ~(_isin(cols.series[0], allowed) | _isin(cols.series[1], allowed)), "series not allowed"
+        )
+    if f.max_mass_kg is not None:
+        reject(cols.mass > f.max_mass_kg, "heavier than max_mass_kg")
+    if f.min_torque_Nm is not None:
+        reject(cols.T < f.min_torque_Nm, "below min_torque_Nm")
+    if f.min_speed_rad_s is not None:
+        reject(cols.W < f.min_speed_rad_s, "below min_speed_rad_s")
+    if f.max_diameter_mm is not None:
+        d = np.maximum(cols.diameter[0], cols.diameter[1])
+        reject((d == 0) | (d > f.max_diameter_mm), "diameter unknown or above max_diameter_mm")
     rejected: Counter = Counter()
-    if f.candidates is not None:
-        ids = list(f.candidates)
-    else:
-        ids = [f"{m}+{g}" for m in sorted(catalog.compatibility) for g in catalog.gears_for(m)]
-        if f.actuators:
-            ids += sorted(catalog.actuators)
-        if f.direct_drive:
-            ids += sorted(catalog.motors)
+    bad = np.flatnonzero(reason != "")
+    if len(bad):
+        whys, first, counts = np.unique(
+            reason[bad].astype(str), return_index=True, return_counts=True
+        )
+        for a in np.argsort(first, kind="stable"):
+            rejected[str(whys[a])] = int(counts[a])
+    if progress is not None:
+        progress(1, 1)
+    return CandidateSet(cols, np.flatnonzero(left)), rejected
+
+
+def _isin(values: np.ndarray, allowed: set) -> np.ndarray:
+    return np.fromiter((v in allowed for v in values), dtype=bool, count=len(values))
+
+
+def build_candidates_per_drive(
+    catalog: Catalog, f: JointFilter, objective: str
+) -> tuple[list[Candidate], Counter]:
+    """The reference path: every drive built one by one through `Drive.bounds` and
+    `milp_shape`. Tests and benchmarks compare `build_candidates` against it."""
+    rejected: Counter = Counter()
     out = []
-    for n_done, did in enumerate(ids):
-        if progress is not None and n_done % 4096 == 0:
-            progress(n_done, len(ids))
-        key = (did, f.mode, f.voltage_V, f.current_limit_A)
-        if key in cache:
-            cand = cache[key]
-            if isinstance(cand, str):
-                rejected[cand] += 1
-                continue
-        else:
-            try:
-                drive = drive_from_id(catalog, did)
-            except MotorselError as e:
-                if f.candidates is not None:
-                    raise TaskError(f"candidates: {e}") from None
-                raise
-            try:
-                bd = drive.bounds(f.mode, voltage_V=f.voltage_V, current_limit_A=f.current_limit_A)
-                if not (bd.max_torque > 0 and bd.max_speed > 0):
-                    raise EnvelopeError(f"{did}: empty envelope")
-            except EnvelopeError:
-                cache[key] = f"no {f.mode} envelope (datasheet values missing)"
-                rejected[cache[key]] += 1
-                continue
-            obj = objective_value(drive, objective)
-            if obj is None:
-                cache[key] = f"no value for objective {objective!r}"
-                rejected[cache[key]] += 1
-                continue
-            T, W, edges = milp_shape(bd)
-            cand = Candidate(did, drive, bd, drive.mass_kg, obj, T, W, edges)
-            cache[key] = cand
-        d = cand.drive
-        parts = d.parts
+    for did, _, _ in _drives_of(catalog, f):
+        drive = drive_from_id(catalog, did)
+        try:
+            bd = drive.bounds(f.mode, voltage_V=f.voltage_V, current_limit_A=f.current_limit_A)
+            if not (bd.max_torque > 0 and bd.max_speed > 0):
+                raise EnvelopeError(f"{did}: empty envelope")
+        except EnvelopeError:
+            rejected[f"no {f.mode} envelope (datasheet values missing)"] += 1
+            continue
+        obj = objective_value(drive, objective)
+        if obj is None:
+            rejected[f"no value for objective {objective!r}"] += 1
+            continue
+        T, W, edges = milp_shape(bd)
+        cand = Candidate(did, drive.mass_kg, obj, T, W, edges, drive=drive, bounds=bd)
+        parts = drive.parts
         if f.makers is not None and not any(p.manufacturer in f.makers for p in parts):
             rejected["maker not allowed"] += 1
             continue

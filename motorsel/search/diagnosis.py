@@ -27,8 +27,8 @@ def diagnose(p: Problem) -> list[str]:
                 f"Jacobian {smallest:.3g}, largest {largest:.3g}): the tip can hardly move in "
                 "some direction there, whatever the drives"
             )
-    best = [int(np.argmax([c.W for c in cs])) for cs in p.cands]
-    strongest = [int(np.argmax([c.T for c in cs])) for cs in p.cands]
+    best = [int(np.argmax(cs.W)) for cs in p.cands]
+    strongest = [int(np.argmax(cs.T)) for cs in p.cands]
     for name, choice in (("the fastest", best), ("the strongest", strongest)):
         a = assess(p, choice)
         for k, what, by in a["violations"][:5]:

@@ -24,6 +24,18 @@ class Rows:
         self.v.append(vals[nz])
         self.b.append(rhs)
 
+    def add_rows(self, cols: np.ndarray, vals: np.ndarray, rhs: np.ndarray) -> None:
+        """Many rows at once: row r has columns cols[r] and coefficients vals[r] (m, k)."""
+        if not len(rhs):
+            return
+        k = len(self.b)
+        rows = np.broadcast_to((k + np.arange(len(rhs)))[:, None], cols.shape)
+        nz = vals != 0
+        self.r.append(rows[nz])
+        self.c.append(np.asarray(cols, dtype=np.int64)[nz])
+        self.v.append(vals[nz])
+        self.b.extend(np.asarray(rhs, float).tolist())
+
     def matrix(self, ncols: int):
         import scipy.sparse as sp
 
@@ -46,18 +58,18 @@ class Milp:
         self.threads = threads
         self.offsets = np.cumsum([0] + [len(cs) for cs in p.cands])
         self.nx = int(self.offsets[-1])
-        cat = [
-            np.array([getattr(c, a) for c in cs])
-            for a in ("mass_kg", "T", "W", "objective")
-            for cs in p.cands
-        ]
-        n = p.n
-        self.mass = np.concatenate(cat[0:n])
-        self.Tcap = np.concatenate(cat[n : 2 * n]) * (1 - p.margin)
-        self.Wcap = np.concatenate(cat[2 * n : 3 * n])
-        self.cost = np.concatenate(cat[3 * n : 4 * n])
+        self.mass = np.concatenate([cs.mass for cs in p.cands])
+        self.Tcap = np.concatenate([cs.T for cs in p.cands]) * (1 - p.margin)
+        self.Wcap = np.concatenate([cs.W for cs in p.cands])
+        self.cost = np.concatenate([cs.objective for cs in p.cands])
+        # every candidate's sloped edges a_t tau + a_w qdot <= b, in candidate order, per joint
+        self.edges = []
+        for i, cs in enumerate(p.cands):
+            e = [(self.offsets[i] + ci, *edge) for ci in range(len(cs)) for edge in cs[ci].edges]
+            self.edges.append(np.array(e, float).reshape(-1, 4))
 
     def solve(self, active: list[int], cuts: list[list[int]], time_limit: float | None):
+        """The best assignment for the active configurations, other than the cut ones."""
         p, n, nx, off = self.p, self.p.n, self.nx, self.offsets
         nv = nx + 2 * n * len(active)
         rows = Rows()
@@ -79,11 +91,15 @@ class Milp:
                 rows.add(np.r_[u, xi], np.r_[1.0, -self.Wcap[xi]], 0.0)  # u <= W(x)
                 t_top = min(float(t_hi[i]), float(self.Tcap[xi].max()))
                 w_top = float(self.Wcap[xi].max())
-                for ci, c in enumerate(p.cands[i]):
-                    for at, aw, bb in c.edges:  # at t + aw u <= bb where x_c = 1
-                        big = at * t_top + aw * w_top - bb
-                        if big > 0:
-                            rows.add([t, u, off[i] + ci], [at, aw, big], bb + big)
+                xc, at, aw, bb = self.edges[i].T  # at t + aw u <= bb where x_c = 1:
+                big = at * t_top + aw * w_top - bb  # at t + aw u + big x_c <= bb + big
+                on = big > 0
+                m = int(on.sum())
+                rows.add_rows(
+                    np.c_[np.full(m, t), np.full(m, u), xc[on].astype(np.int64)],
+                    np.c_[at[on], aw[on], big[on]],
+                    bb[on] + big[on],
+                )
             for r in p.requirements:
                 r.add_rows(slot, k, cfg, p.margin)
         for cut in cuts:  # no-good: not this assignment again

@@ -13,7 +13,7 @@ from ..configuration import Configuration, prepare
 from ..errors import TaskError
 from ..requirements import Requirement, requirements_of
 from ..task import JointFilter, Targets, Task
-from .candidates import Candidate, build_candidates
+from .candidates import CandidateSet, build_candidates
 from .progress import Progress, quiet
 
 
@@ -24,7 +24,7 @@ class Problem:
     task: Task
     targets: Targets
     cfgs: list[Configuration]
-    cands: list[list[Candidate]]
+    cands: list[CandidateSet]
     margin: float
     mass_lo: np.ndarray  # (n,) lightest candidate per joint
     mass_hi: np.ndarray
@@ -51,23 +51,19 @@ def torque_bounds(p: Problem, cfg: Configuration) -> tuple[np.ndarray, np.ndarra
     return lo + cfg.refs_ellipsoid, hi + cfg.refs_ellipsoid
 
 
-def torques_at_speed(cs: list[Candidate], speed: float) -> np.ndarray:
+def torques_at_speed(cs: CandidateSet, speed: float) -> np.ndarray:
     """xi^-1 of every candidate at one joint speed (-inf where the speed is out of reach)."""
-    T = np.array([c.T for c in cs])
-    W = np.array([c.W for c in cs])
-    t = T.copy()
-    for k, c in enumerate(cs):
-        if len(c.edges) == 1:
-            at, _, bb = c.edges[0]
-            t[k] = min(T[k], (bb - speed) / at)
-        elif len(c.edges) > 1:
-            t[k] = c.torque_at(speed)
-    return np.where(speed <= W * (1 + 1e-12), t, -np.inf)
+    t = cs.T.copy()
+    one = cs.n_edges == 1
+    t[one] = np.minimum(cs.T[one], (cs.beta[one] - speed) / cs.alpha[one])
+    for k in np.flatnonzero(cs.n_edges > 1):
+        t[k] = cs[int(k)].torque_at(speed)
+    return np.where(speed <= cs.W * (1 + 1e-12), t, -np.inf)
 
 
 def update_mass_range(p: Problem) -> None:
-    p.mass_lo = np.array([min((c.mass_kg for c in cs), default=0.0) for cs in p.cands])
-    p.mass_hi = np.array([max((c.mass_kg for c in cs), default=0.0) for cs in p.cands])
+    p.mass_lo = np.array([cs.mass.min() if len(cs) else 0.0 for cs in p.cands])
+    p.mass_hi = np.array([cs.mass.max() if len(cs) else 0.0 for cs in p.cands])
 
 
 def make_problem(

@@ -7,11 +7,11 @@ from collections import Counter
 
 import numpy as np
 
-from .candidates import Candidate
+from .candidates import CandidateSet
 from .problem import Problem, torque_bounds, update_mass_range
 
 
-def prune(p: Problem, rejected: list[Counter], workers: int = 1) -> None:
+def prune(p: Problem, rejected: list[Counter]) -> None:
     """Remove candidates that cannot be in any feasible or optimal assignment."""
     n = p.n
     # 1. feasibility whatever the other joints carry (torque lower bounds, RVS speeds)
@@ -21,15 +21,14 @@ def prune(p: Problem, rejected: list[Counter], workers: int = 1) -> None:
         for i in range(n):
             need_t = max(lo[i] for lo, _ in bounds) / max(1 - p.margin, 1e-12)
             need_w = max((float(w[i]) for w in speeds), default=-np.inf)
-            T = np.array([c.T for c in p.cands[i]])
-            W = np.array([c.W for c in p.cands[i]])
+            T, W = p.cands[i].T, p.cands[i].W
             weak = T < need_t * (1 - 1e-9)
             slow = ~weak & (need_w > W * (1 + 1e-9))
             if weak.any():
                 rejected[i]["cannot hold the required torque"] += int(weak.sum())
             if slow.any():
                 rejected[i]["too slow for the required velocities"] += int(slow.sum())
-            p.cands[i] = [c for c, bad in zip(p.cands[i], weak | slow, strict=True) if not bad]
+            p.cands[i] = p.cands[i].take(~(weak | slow))
         update_mass_range(p)
         if any(not c for c in p.cands):
             return
@@ -37,56 +36,41 @@ def prune(p: Problem, rejected: list[Counter], workers: int = 1) -> None:
     #    where a heavier drive at this joint never lowers another joint's required torque
     joints = [i for i in range(n) if len(p.cands[i]) > 1 and mass_never_helps(p, i)]
     prepared = {i: _dominance_arrays(p.cands[i]) for i in joints}
-    big = sum(len(prepared[i][0]) for i in joints) > 20_000
-    if workers > 1 and big and len(joints) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=min(workers, len(joints))) as pool:
-            futures = {i: pool.submit(undominated_indices, *prepared[i][2]) for i in joints}
-            kept = {i: f.result() for i, f in futures.items()}
-    else:
-        kept = {i: undominated_indices(*prepared[i][2]) for i in joints}
+    kept = {i: undominated_indices(*prepared[i][2]) for i in joints}
     for i in joints:
         order, other, _ = prepared[i]
-        p.cands[i] = [order[k] for k in kept[i]] + other
+        p.cands[i] = p.cands[i].take(np.concatenate([order[kept[i]], other]))
         dropped = len(order) - len(kept[i])
         if dropped:
             rejected[i]["dominated (heavier and weaker than another)"] += dropped
     update_mass_range(p)
 
 
-def _line(cs: list[Candidate]) -> tuple[np.ndarray, np.ndarray]:
-    """(alpha, beta) of the one sloped edge qdot <= beta - alpha tau (0, inf if none)."""
-    alpha = np.array([c.edges[0, 0] if len(c.edges) else 0.0 for c in cs])
-    beta = np.array([c.edges[0, 2] if len(c.edges) else np.inf for c in cs])
-    return alpha, beta
-
-
-def _dominance_arrays(cs: list[Candidate]):
-    simple = [c for c in cs if len(c.edges) <= 1]
-    other = [c for c in cs if len(c.edges) > 1]
-    order = sorted(simple, key=lambda c: (c.objective, c.mass_kg, -c.T, -c.W))
-    alpha, beta = _line(order)
-    arrays = (
-        np.array([c.T for c in order]),
-        np.array([c.W for c in order]),
-        alpha,
-        beta,
-        np.array([c.mass_kg for c in order]),
-        np.array([c.objective for c in order]),
-    )
+def _dominance_arrays(cs: CandidateSet):
+    """Positions of the candidates with at most one sloped edge, sorted by (objective, mass,
+    -T, -W) (stable), of the others, and the arrays `undominated_indices` takes."""
+    simple = np.flatnonzero(cs.n_edges <= 1)
+    other = np.flatnonzero(cs.n_edges > 1)
+    order = simple[
+        np.lexsort((-cs.W[simple], -cs.T[simple], cs.mass[simple], cs.objective[simple]))
+    ]
+    arrays = tuple(a[order] for a in (cs.T, cs.W, cs.alpha, cs.beta, cs.mass, cs.objective))
     return order, other, arrays
 
 
-def undominated_indices(T, W, alpha, beta, mass, obj, block: int = 256) -> list[int]:
+def undominated_indices(
+    T, W, alpha, beta, mass, obj, block: int = 256, champions: int = 32
+) -> list[int]:
     """Indices (into arrays sorted by objective) of the candidates no earlier kept one dominates:
     d dominates k where d is no heavier, no costlier, and its speed limit is at least k's at every
     torque up to k's max torque (checked exactly at the breakpoints of both: the speed cap, the
-    sloped line). Plain arrays in and out, so that joints can be pruned in parallel processes.
+    sloped line). Plain arrays in and out.
 
     Vectorised in blocks: each block of candidates is compared with every candidate kept before
     it in one array operation, and with the earlier members of the block in another; only the
-    choice within a block, which must follow the order, is a loop (over booleans)."""
+    choice within a block, which must follow the order, is a loop (over booleans). A block is
+    first compared with the `champions` kept candidates that have dominated most so far: most
+    candidates are dominated by one of a few, and only the others are compared with all."""
     with np.errstate(invalid="ignore", divide="ignore"):
         brk = np.where(alpha > 0, (beta - W) / alpha, 0.0)  # where the line meets the speed cap
     eps = 1e-12
@@ -113,16 +97,31 @@ def undominated_indices(T, W, alpha, beta, mass, obj, block: int = 256) -> list[
         return out
 
     kept = np.zeros(0, dtype=np.int64)
+    wins = np.zeros(0, dtype=np.int64)  # per kept candidate: how many it has dominated so far
     for start in range(0, len(T), block):
         ks = np.arange(start, min(len(T), start + block))
-        by_kept = dominates(kept, ks).any(axis=0) if len(kept) else np.zeros(len(ks), bool)
+        by_kept = np.zeros(len(ks), bool)
+        if len(kept):
+            # first against the few kept ones that dominated most so far (most candidates fall
+            # there), then the rest against every kept one: the same answer, fewer comparisons
+            top = np.argsort(-wins, kind="stable")[:champions]
+            hit = dominates(kept[top], ks)
+            by_kept = hit.any(axis=0)
+            wins[top] += hit.sum(axis=1)
+            open_ = np.flatnonzero(~by_kept)
+            if len(open_):
+                hit = dominates(kept, ks[open_])
+                by_kept[open_] = hit.any(axis=0)
+                wins += hit.sum(axis=1)
+        ks = ks[~by_kept]  # the block's members no kept one dominates, in order
         inside = dominates(ks, ks) & (ks[:, None] < ks[None, :])
         chosen: list[int] = []
         for j in range(len(ks)):
-            if by_kept[j] or (chosen and inside[chosen, j].any()):
+            if chosen and inside[chosen, j].any():
                 continue
             chosen.append(j)
         kept = np.concatenate([kept, ks[chosen]])
+        wins = np.concatenate([wins, inside[chosen].sum(axis=1)])
     return kept.tolist()
 
 

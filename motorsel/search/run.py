@@ -37,7 +37,7 @@ def search(
         task, catalog, objective=objective, filters=filters, targets=targets, progress=progress
     )
     progress("pruning candidates", None)
-    prune(p, rejected, workers=threads or 1)
+    prune(p, rejected)
     counts["after_pruning"] = [len(cs) for cs in p.cands]
     settings = {
         "objective": objective,
@@ -99,7 +99,7 @@ def search(
 
 def _initial_active(p: Problem) -> list[int]:
     """Start with the configurations hardest for the strongest drives."""
-    strongest = [int(np.argmax([c.T * c.W for c in cs])) for cs in p.cands]
+    strongest = [int(np.argmax(cs.T * cs.W)) for cs in p.cands]
     a = assess(p, strongest)
     picks = set()
     if a["velocity_isotropic"]:

@@ -125,10 +125,6 @@ class GraspTask:
                 )
 
 
-def is_grasp_file(data: dict) -> bool:
-    return "hand" in data
-
-
 def load_grasp_task(path: str | Path, catalog: Catalog | None = None) -> GraspTask:
     path = Path(path)
     try:
