@@ -1,7 +1,13 @@
-"""The search against brute force, and its scaling with the number of candidates per joint.
+"""The search on the whole catalogue by phase, against brute force, and its scaling with the
+number of candidates per joint.
 
     .venv/bin/python benchmarks/bench_search.py [--quick]
 
+0. The whole shipped catalogue (84,211 pairs per joint), the UR5 with 200 configurations,
+   velocity and torque-margin targets, proven optimal: the time of each phase (catalogue load,
+   candidates, configurations, pruning, MILP, exact checks), against the per-drive path (every
+   drive's envelope bounds built one by one through `Drive.bounds`, as before the candidates
+   became columns) and with `--workers 2`, measured in this run, same answer required.
 1. Same answer as brute-force enumeration on catalogues small enough to enumerate, and the time
    ratio, measured in this run.
 2. Scaling: 10, 100, 1,000 candidates per joint (random samples of the shipped catalogue's drives
@@ -131,12 +137,148 @@ def sample(tmp, cat, name, q, pool, size, rng) -> list[list[str]]:
     return out
 
 
+UR5_WHOLE = """
+[robot]
+example_robot_data = "ur_description/urdf/ur5_robot.urdf"
+tip = "tool0"
+drive_masses = false
+[task]
+space = "translation"
+payload_kg = 1.0
+configurations = {q}
+[targets]
+velocity_isotropic = 0.5
+torque_margin = 0.1
+[search]
+mode = "continuous"
+top = 1
+[search.joints.shoulder_pan_joint]
+min_torque_Nm = 20.0
+[search.joints.wrist_3_joint]
+min_torque_Nm = 2.0
+"""
+
+
+class Phases:
+    """Wall time per phase of one `search` call, by wrapping the functions it calls."""
+
+    def __init__(self):
+        import importlib
+
+        self.t: dict[str, float] = {}
+        self.mods = {
+            "problem": importlib.import_module("motorsel.search.problem"),
+            "run": importlib.import_module("motorsel.search.run"),
+            "milp": importlib.import_module("motorsel.search.milp"),
+        }
+        self.saved = []
+
+    def wrap(self, owner, name: str, phase: str, replacement=None) -> None:
+        f = getattr(owner, name)
+        inner = replacement or f
+
+        def timed(*a, **k):
+            t = time.perf_counter()
+            try:
+                return inner(*a, **k)
+            finally:
+                self.t[phase] = self.t.get(phase, 0.0) + time.perf_counter() - t
+
+        self.saved.append((owner, name, f))
+        setattr(owner, name, timed)
+
+    def __enter__(self):
+        m = self.mods
+        self.wrap(m["problem"], "build_candidates", "candidates", getattr(self, "builder", None))
+        self.wrap(m["problem"], "prepare", "configurations")
+        self.wrap(m["run"], "prune", "pruning")
+        self.wrap(m["milp"].Milp, "solve", "MILP")
+        self.wrap(m["run"], "assess", "exact checks")
+        return self
+
+    def __exit__(self, *exc):
+        for owner, name, f in reversed(self.saved):
+            setattr(owner, name, f)
+
+
+def per_drive_builder(catalog, f, objective, cache, progress=None):
+    """The candidates built drive by drive (the reference path), as a CandidateSet."""
+    from motorsel.search.candidates import CandidateSet, build_candidates_per_drive
+
+    cands, rejected = build_candidates_per_drive(catalog, f, objective, cache)
+    return CandidateSet.of(cands), rejected
+
+
+def whole_catalogue(tmp) -> None:
+    import os
+
+    q = configurations("UR5 (6 axes)", 200, np.random.default_rng(7))
+    path = tmp / "ur5-whole.toml"
+    path.write_text(UR5_WHOLE.format(q=q))
+    with tempfile_cache() as cache:
+        os.environ["MOTORSEL_CACHE_DIR"] = "off"
+        t = time.perf_counter()
+        load_catalog()
+        no_cache = time.perf_counter() - t
+        os.environ["MOTORSEL_CACHE_DIR"] = cache
+        load_catalog()
+        t = time.perf_counter()
+        cat = load_catalog()
+        warm = time.perf_counter() - t
+    task = load_task(path, cat)
+    runs = {}
+    for label, builder, threads in (
+        ("columns", None, None),
+        ("per drive", per_drive_builder, None),
+        ("columns, --workers 2", None, 2),
+    ):
+        for _ in range(2):  # the better of two runs (the first also imports and warms up)
+            ph = Phases()
+            ph.builder = builder
+            with ph:
+                t = time.perf_counter()
+                r = search(task, cat, top=1, threads=threads)
+                total = time.perf_counter() - t
+            if label not in runs or total < runs[label][0]:
+                runs[label] = (total, ph.t, r)
+    best = runs["columns"][2]
+    same = all(
+        [d.drive for d in x[2].ranking[0].drives.values()]
+        == [d.drive for d in best.ranking[0].drives.values()]
+        for x in runs.values()
+    )
+    print(
+        "0. whole catalogue: UR5, 200 configurations, velocity 0.5 m/s + 10 % torque margin, "
+        f"top 1 ({best.stats['candidates']} -> {best.stats['after_pruning']} candidates, "
+        f"{best.stats['rounds']} MILP rounds, optimal: {best.optimal}, same answer on every "
+        f"path: {'yes' if same else 'NO'})"
+    )
+    print(f"   catalogue load: {no_cache:.3f} s validated from CSV, {warm:.3f} s from the cache")
+    phases = ["candidates", "configurations", "pruning", "MILP", "exact checks"]
+    print(f"   {'path':22s} " + " ".join(f"{p:>14s}" for p in phases) + f" {'search':>8s}")
+    for label, (total, t, _) in runs.items():
+        cells = " ".join(f"{t.get(p, 0.0):13.3f}s" for p in phases)
+        ratio = "" if label == "columns" else f"  ({total / runs['columns'][0]:.2f}x columns)"
+        print(f"   {label:22s} {cells} {total:7.3f}s{ratio}")
+    print(
+        f"   end to end with a warm cache: {warm + runs['columns'][0]:.2f} s "
+        f"(catalogue + search; the per-drive path {warm + runs['per drive'][0]:.2f} s)\n"
+    )
+
+
+def tempfile_cache():
+    import tempfile
+
+    return tempfile.TemporaryDirectory()
+
+
 def main(quick: bool) -> None:
     import tempfile
     from pathlib import Path
 
     tmp = Path(tempfile.mkdtemp())
     rng = np.random.default_rng(0)
+    whole_catalogue(tmp)
     cat = load_catalog()
     pool = usable_drives(cat)
     maxon = [d for d in pool if d.startswith("maxon-")]

@@ -521,28 +521,23 @@ def _isin(values: np.ndarray, allowed: set) -> np.ndarray:
 
 
 def build_candidates_per_drive(
-    catalog: Catalog, f: JointFilter, objective: str
+    catalog: Catalog, f: JointFilter, objective: str, cache: dict | None = None
 ) -> tuple[list[Candidate], Counter]:
     """The reference path: every drive built one by one through `Drive.bounds` and
-    `milp_shape`. Tests and benchmarks compare `build_candidates` against it."""
+    `milp_shape` (`cache` shares them between joints with the same envelope settings). Tests
+    and benchmarks compare `build_candidates` against it."""
+    cache = {} if cache is None else cache
     rejected: Counter = Counter()
     out = []
     for did, _, _ in _drives_of(catalog, f):
-        drive = drive_from_id(catalog, did)
-        try:
-            bd = drive.bounds(f.mode, voltage_V=f.voltage_V, current_limit_A=f.current_limit_A)
-            if not (bd.max_torque > 0 and bd.max_speed > 0):
-                raise EnvelopeError(f"{did}: empty envelope")
-        except EnvelopeError:
-            rejected[f"no {f.mode} envelope (datasheet values missing)"] += 1
+        key = (did, f.mode, f.voltage_V, f.current_limit_A, objective)
+        cand = cache.get(key)
+        if cand is None:
+            cand = cache[key] = _one_drive(catalog, did, f, objective)
+        if isinstance(cand, str):
+            rejected[cand] += 1
             continue
-        obj = objective_value(drive, objective)
-        if obj is None:
-            rejected[f"no value for objective {objective!r}"] += 1
-            continue
-        T, W, edges = milp_shape(bd)
-        cand = Candidate(did, drive.mass_kg, obj, T, W, edges, drive=drive, bounds=bd)
-        parts = drive.parts
+        parts = cand.drive.parts
         if f.makers is not None and not any(p.manufacturer in f.makers for p in parts):
             rejected["maker not allowed"] += 1
             continue
@@ -565,3 +560,19 @@ def build_candidates_per_drive(
                 continue
         out.append(cand)
     return out, rejected
+
+
+def _one_drive(catalog: Catalog, did: str, f: JointFilter, objective: str) -> Candidate | str:
+    """One drive's candidate through `Drive.bounds`, or why it has none."""
+    drive = drive_from_id(catalog, did)
+    try:
+        bd = drive.bounds(f.mode, voltage_V=f.voltage_V, current_limit_A=f.current_limit_A)
+        if not (bd.max_torque > 0 and bd.max_speed > 0):
+            raise EnvelopeError(f"{did}: empty envelope")
+    except EnvelopeError:
+        return f"no {f.mode} envelope (datasheet values missing)"
+    obj = objective_value(drive, objective)
+    if obj is None:
+        return f"no value for objective {objective!r}"
+    T, W, edges = milp_shape(bd)
+    return Candidate(did, drive.mass_kg, obj, T, W, edges, drive=drive, bounds=bd)
