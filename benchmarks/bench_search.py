@@ -205,7 +205,7 @@ def per_drive_builder(catalog, f, objective, cache, progress=None):
     """The candidates built drive by drive (the reference path), as a CandidateSet."""
     from motorsel.search.candidates import CandidateSet, build_candidates_per_drive
 
-    cands, rejected = build_candidates_per_drive(catalog, f, objective, cache)
+    cands, rejected, _ = build_candidates_per_drive(catalog, f, objective, cache)
     return CandidateSet.of(cands), rejected
 
 

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 from . import __version__
 from .catalog import load_catalog, validate
+from .catalog.parts import drive_name
 from .envelope import MODES, drive_from_id
 from .errors import CatalogError, InfeasibleError, MotorselError
 from .fileio import to_json
@@ -467,6 +468,14 @@ def cmd_search(args) -> int:
         threads=args.workers,
     )
     result = r.to_dict()
+    for j, fields in r.stats.get("kept_unknown", {}).items():
+        for name, n in fields.items():
+            print(
+                f"motorsel: warning: joint {j}: {n} candidates kept whose {name} the catalogue "
+                f'does not give (unknown = "keep"; set unknown = "drop" in [search] to leave '
+                "them out)",
+                file=sys.stderr,
+            )
     if args.report:
         from .report.writer import write_report
         from .results import search_record
@@ -511,19 +520,22 @@ def _print_ranking(task, r) -> None:
         f"configurations; candidates per joint {st['candidates']} -> {st['after_pruning']} "
         f"after pruning; {st.get('rounds', 0)} MILP rounds, {st['time_s']:.1f} s"
     )
-    print(
-        f"  {'rank':>4s} {'objective':>10s} {'mass [kg]':>10s} {'min iso [m/s]':>14s} "
-        f"{'min F iso [N]':>14s}  drives"
-    )
+    unit = task.speed_unit
     for e in r.ranking:
-        v = e.min_velocity_isotropic
-        f = e.min_force_isotropic
-        drives = ", ".join(f"{j}: {d.drive}" for j, d in e.drives.items())
-        print(
-            f"  {e.rank:4d} {e.objective:10.4g} {e.total_mass_kg:10.3f} "
-            f"{'-' if v is None else format(v, '.4g'):>14s} "
-            f"{'-' if f is None else format(f, '.4g'):>14s}  {drives}"
-        )
+        v, f = e.min_velocity_isotropic, e.min_force_isotropic
+        line = f"  rank {e.rank}: objective {e.objective:.4g}, drives {e.total_mass_kg:.4g} kg"
+        if v is not None:
+            line += f", min isotropic speed {v:.4g} {unit}"
+        if f is not None:
+            line += f", min isotropic force {f:.4g} N"
+        print(line)
+        width = max(len(j) for j in e.drives)
+        for j, d in e.drives.items():
+            print(
+                f"    {j:{width}s}  {drive_name(list(d.parts)) if d.parts else d.drive}, "
+                f"{d.mass_kg * 1e3:.4g} g, {d.max_torque_Nm:.4g} N*m / "
+                f"{d.max_speed_rad_s:.4g} rad/s  [{d.drive}]"
+            )
     if r.ranking:
         print("  optimal: " + ("proven (MILP gap 0)" if r.optimal else "not proven"))
 

@@ -21,7 +21,8 @@ def cat():
 
 def _same(cat, f: JointFilter, objective: str = "mass") -> int:
     cols, rej = build_candidates(cat, f, objective, {})
-    ref, rej_ref = build_candidates_per_drive(cat, f, objective)
+    ref, rej_ref, unknown_ref = build_candidates_per_drive(cat, f, objective)
+    assert cols.kept_unknown == unknown_ref
     assert cols.ids == [c.id for c in ref]
     for name, got, want in (
         ("T", cols.T, [c.T for c in ref]),
@@ -56,7 +57,9 @@ def test_whole_catalogue_continuous(cat):
         {"mode": "continuous", "direct_drive": True, "actuators": True},
         {"max_mass_kg": 0.2, "min_torque_Nm": 0.5, "min_speed_rad_s": 2.0},
         {"makers": ("Faulhaber", "ROBOTIS")},
-        {"max_diameter_mm": 30.0},  # diameters are mostly unknown today: mostly rejected
+        {"max_diameter_mm": 30.0},
+        {"max_diameter_mm": 22.0, "unknown": "drop"},
+        {"series": ("DCX", "GPX 22", "2232"), "unknown": "drop"},
         {"series": ("RE 25", "GP 16 A", "DYNAMIXEL X")},
     ],
 )
@@ -67,7 +70,7 @@ def test_modes_voltages_limits_and_filters_on_a_sample(cat, settings):
     ids += sorted(cat.actuators) + list(rng.choice(sorted(cat.motors), 50, replace=False))
     ids += ids[:20]  # repeated ids stay repeated
     n = _same(cat, JointFilter(candidates=tuple(ids), **settings))
-    assert n > 0 or "max_diameter_mm" in settings
+    assert n > 0
 
 
 def test_catalogue_order_with_direct_drive_and_filters(cat):

@@ -302,7 +302,17 @@ def test_grasp_search_equals_brute_force_on_a_small_candidate_set():
     ok = sorted((obj, i) for i, obj, a in brute if a >= small.tvmmp_target)
     assert ok, "the seeded set should hold a feasible drive"
     got = search_grasp(small, cat)
-    assert [c.drive_id for c in got.ranked] == [i for _, i in ok[:3]]
+    # the optimum is brute force's; the next ones are brute force's in order, without the
+    # drives another no heavier one dominates (a larger envelope: never a worse TVMMP)
+    import importlib
+
+    prune = importlib.import_module("motorsel.search.prune")
+    order, other, arrays = prune._dominance_arrays(cands)
+    kept = {cands[int(k)].id for k in [*order[prune.undominated_indices(*arrays)], *other]}
+    assert got.ranked[0].drive_id == ok[0][1]
+    assert [c.drive_id for c in got.ranked] == [i for _, i in ok if i in kept][:3]
+    by_id = {i: a for i, _, a in brute}
+    assert all(by_id[c.drive_id] >= small.tvmmp_target for c in got.ranked)
     assert got.checked <= len(cands)
 
 

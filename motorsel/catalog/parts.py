@@ -65,13 +65,31 @@ class Part:
             "kind": self.kind,
             "manufacturer": self.manufacturer,
             "part_number": self.values.get("part_number"),
+            "series": self.values.get("series"),
             "label": self.label,
             "mass_kg": self.mass_kg,
             "source": self.source,
         }
+        if self.kind == "gear":
+            out["reduction"] = self.values.get("reduction_nominal") or self.values["reduction"]
         if datasheet:
             out["datasheet"] = {k: v for k, v in self.values.items() if v is not None}
         return out
+
+
+def drive_name(parts: list[dict]) -> str:
+    """A drive as an engineer names it, from its parts' summaries: maker and series (the part
+    number where the series is unknown), a gearhead's ratio: "maxon DCX 12 L + GPX 14 HP 243:1"."""
+    bits, makers = [], set()
+    for p in parts:
+        name = p.get("series") or p.get("part_number") or p["id"]
+        maker = p.get("manufacturer")
+        text = name if maker in makers else f"{maker} {name}"
+        makers.add(maker)
+        if p.get("kind") == "gear" and p.get("reduction"):
+            text += f" {float(p['reduction']):g}:1"
+        bits.append(text)
+    return " + ".join(bits)
 
 
 class Motor(Part):

@@ -242,6 +242,10 @@ def convert(
             continue
         if bad:
             continue
+        wrong = _fill_identity(kind, values)
+        if wrong:
+            problems.append(f"{shown}:{r}:part_number: {wrong}")
+            continue
         for c, msg in check_row(kind, values):
             where = next((sc.header for sc in mapping if sc.column == c), c)
             problems.append(f"{shown}:{r}:{where}: {msg}")
@@ -264,6 +268,44 @@ def convert(
     if problems:
         raise CatalogError(problems)
     return result
+
+
+def _fill_identity(kind: str, values: dict) -> str | None:
+    """Fill a row's empty series, description, diameter, length (and a gearhead's nominal
+    ratio) from its part number where a rule of `catalog.identity` reads it, and say so in the
+    notes; or say how the part number contradicts the row (then nothing is filled)."""
+    from ..catalog.identity import contradictions, describe, identify
+
+    if kind not in ("motor", "gear", "actuator") or not values.get("part_number"):
+        return None
+    ident = identify(str(values.get("manufacturer") or ""), kind, str(values["part_number"]))
+    if ident is None:
+        return None
+    wrong = contradictions(ident, values)
+    if wrong:
+        return (
+            f"{'; '.join(wrong)} (rule {ident.rule}, docs/catalog.md): correct the row or "
+            "leave it out with the reason (map file [exclude])"
+        )
+    filled = []
+    for col, v in (
+        ("series", ident.series),
+        ("diameter_mm", ident.diameter_mm),
+        ("length_mm", ident.length_mm),
+        ("reduction_nominal", ident.encoded.get("reduction_nominal")),
+    ):
+        if v is not None and col in values and values[col] in (None, ""):
+            values[col] = v
+            filled.append(col)
+    if "description" in values and values["description"] in (None, ""):
+        values["description"] = describe(
+            str(values["manufacturer"]), kind, ident, values.get("type")
+        )
+        filled.append("description")
+    if filled and "notes" in values:
+        note = f"{', '.join(filled)} read from the part number (rule {ident.rule}, docs/catalog.md)"
+        values["notes"] = " ".join([str(values.get("notes") or ""), note]).strip()
+    return None
 
 
 def _expect(column: str) -> str:

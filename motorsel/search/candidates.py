@@ -135,9 +135,12 @@ class Columns:
     beta: np.ndarray
     mass: np.ndarray
     objective: np.ndarray
-    makers: list[np.ndarray]  # per part slot (motor or actuator, gear): maker, series, diameter
+    # per part slot (0: motor or actuator, 1: gearhead): is there a part, its maker, its series
+    # (lower case, None where the catalogue gives none), its diameter [mm] (nan: not given)
+    present: list[np.ndarray]
+    makers: list[np.ndarray]
     series: list[np.ndarray]
-    diameter: list[np.ndarray]  # [mm], 0 where not given
+    diameter: list[np.ndarray]
     _made: dict = field(default_factory=dict)
 
     def candidate(self, k: int) -> Candidate:
@@ -167,6 +170,7 @@ class CandidateSet(Sequence):
 
     def __init__(self, columns: Columns | None, idx: np.ndarray, items: list | None = None):
         self.columns, self.idx, self._items = columns, np.asarray(idx, dtype=np.int64), items
+        self.kept_unknown: dict[str, int] = {}  # filter field -> kept although not given
         if items is not None:
             self.T = np.array([c.T for c in items], float)
             self.W = np.array([c.W for c in items], float)
@@ -305,9 +309,10 @@ def drive_columns(
     alpha, beta = np.zeros(n), np.full(n, np.inf)
     mass, obj = np.zeros(n), np.zeros(n)
     fail = np.full(n, "", dtype=object)
+    present = [np.ones(n, bool), np.zeros(n, bool)]
     maker = [np.full(n, "", dtype=object), np.full(n, "", dtype=object)]
-    series = [np.full(n, "None", dtype=object), np.full(n, None, dtype=object)]
-    dia = [np.zeros(n), np.zeros(n)]
+    series = [np.full(n, None, dtype=object), np.full(n, None, dtype=object)]
+    dia = [np.full(n, np.nan), np.full(n, np.nan)]
 
     def part_value(p, key):
         v = p.values.get(key)
@@ -378,12 +383,13 @@ def drive_columns(
             obj[k_idx] = o
             fail[k_idx[ok & np.isnan(o)]] = no_obj
         maker[0][k_idx] = np.array([p.manufacturer for p in motors], dtype=object)[mi]
-        series[0][k_idx] = np.array([str(p.values.get("series")) for p in motors], object)[mi]
-        dia[0][k_idx] = np.array([p.values.get("diameter_mm") or 0.0 for p in motors])[mi]
+        series[0][k_idx] = np.array([_series_of(p) for p in motors] + [None], object)[mi]
+        dia[0][k_idx] = np.array([_diameter_of(p) for p in motors])[mi]
+        present[1][k_idx] = has_gear
         if gears:
             gm = np.array([p.manufacturer for p in gears] + [""], dtype=object)
-            gs = np.array([str(p.values.get("series")) for p in gears] + [None], dtype=object)
-            gd = np.array([p.values.get("diameter_mm") or 0.0 for p in gears] + [0.0])
+            gs = np.array([_series_of(p) for p in gears] + [None], dtype=object)
+            gd = np.array([_diameter_of(p) for p in gears] + [np.nan])
             maker[1][k_idx], series[1][k_idx], dia[1][k_idx] = gm[gi], gs[gi], gd[gi]
 
     for k, (did, m_id, _) in enumerate(drives):
@@ -391,8 +397,7 @@ def drive_columns(
             continue
         a = catalog.actuators[did]
         d = Drive(did, actuator=a)
-        maker[0][k], series[0][k] = a.manufacturer, str(a.values.get("series"))
-        dia[0][k] = a.values.get("diameter_mm") or 0.0
+        maker[0][k], series[0][k], dia[0][k] = a.manufacturer, _series_of(a), _diameter_of(a)
         mass[k] = d.mass_kg
         try:
             bd = d.bounds(mode, voltage_V=voltage_V, current_limit_A=current_limit_A)
@@ -412,22 +417,32 @@ def drive_columns(
         if len(edges):
             alpha[k], beta[k] = edges[0, 0], edges[0, 2]
     return Columns(
-        catalog,
-        mode,
-        voltage_V,
-        current_limit_A,
-        ids,
-        fail,
-        T,
-        W,
-        alpha,
-        beta,
-        mass,
-        obj,
-        maker,
-        series,
-        dia,
-    )
+        catalog, mode, voltage_V, current_limit_A, ids, fail, T, W, alpha, beta, mass, obj,
+        present, maker, series, dia,
+    )  # fmt: skip
+
+
+def _series_of(p) -> str | None:
+    v = p.values.get("series")
+    return str(v).strip().lower() if v not in (None, "") and str(v).strip() else None
+
+
+def _diameter_of(p) -> float:
+    v = p.values.get("diameter_mm")
+    return float(v) if v not in (None, "") else np.nan
+
+
+def series_matches(value: str | None, patterns: tuple[str, ...]) -> bool:
+    """A part's series is allowed by a `series` filter: equal to one of the names or starting
+    with it and a space, ignoring case ("DCX" allows "DCX 16 L", "GPX 22" allows "GPX 22 C")."""
+    if value is None:
+        return False
+    v = value.lower()
+    return any(v == p or v.startswith(p + " ") for p in (q.strip().lower() for q in patterns))
+
+
+UNKNOWN_SERIES = 'series not given in the catalogue (unknown = "drop")'
+UNKNOWN_DIAMETER = 'diameter not given in the catalogue (unknown = "drop")'
 
 
 def _drives_of(catalog: Catalog, f: JointFilter) -> list[tuple[str, str | None, str | None]]:
@@ -484,16 +499,30 @@ def build_candidates(
         reason[hit] = why
         left = left & ~hit
 
+    unknown: dict[str, np.ndarray] = {}  # kept although the filter's field is not given
+
+    def unknown_field(mask: np.ndarray, field_name: str, why: str) -> None:
+        if f.unknown == "drop":
+            reject(mask, why)
+        else:
+            unknown[field_name] = mask
+
     if f.makers is not None:
         allowed = set(f.makers)
         reject(
-            ~(_isin(cols.makers[0], allowed) | _isin(cols.makers[1], allowed)), "maker not allowed"
+            ~(_isin(cols.makers[0], allowed) | _isin(cols.makers[1], allowed)),
+            "maker not allowed",
         )
     if f.series is not None:
-        allowed = set(f.series)
-        reject(
-            ~(_isin(cols.series[0], allowed) | _isin(cols.series[1], allowed)), "series not allowed"
-        )
+        ok = np.zeros(len(cols.ids), bool)
+        unk = np.zeros(len(cols.ids), bool)
+        names = {v for v in (*cols.series[0], *cols.series[1]) if v is not None}
+        allowed = {v for v in names if series_matches(v, f.series)}
+        for k in (0, 1):
+            ok |= cols.present[k] & _isin(cols.series[k], allowed)
+            unk |= cols.present[k] & np.equal(cols.series[k], None)
+        reject(~ok & ~unk, "series not allowed")
+        unknown_field(~ok & unk, "series", UNKNOWN_SERIES)
     if f.max_mass_kg is not None:
         reject(cols.mass > f.max_mass_kg, "heavier than max_mass_kg")
     if f.min_torque_Nm is not None:
@@ -501,8 +530,15 @@ def build_candidates(
     if f.min_speed_rad_s is not None:
         reject(cols.W < f.min_speed_rad_s, "below min_speed_rad_s")
     if f.max_diameter_mm is not None:
-        d = np.maximum(cols.diameter[0], cols.diameter[1])
-        reject((d == 0) | (d > f.max_diameter_mm), "diameter unknown or above max_diameter_mm")
+        over = np.zeros(len(cols.ids), bool)
+        unk = np.zeros(len(cols.ids), bool)
+        for k in (0, 1):
+            d = cols.diameter[k]
+            with np.errstate(invalid="ignore"):
+                over |= cols.present[k] & (d > f.max_diameter_mm)
+            unk |= cols.present[k] & np.isnan(d)
+        reject(over, "diameter above max_diameter_mm")
+        unknown_field(unk, "diameter", UNKNOWN_DIAMETER)
     rejected: Counter = Counter()
     bad = np.flatnonzero(reason != "")
     if len(bad):
@@ -513,7 +549,9 @@ def build_candidates(
             rejected[str(whys[a])] = int(counts[a])
     if progress is not None:
         progress(1, 1)
-    return CandidateSet(cols, np.flatnonzero(left)), rejected
+    out = CandidateSet(cols, np.flatnonzero(left))
+    out.kept_unknown = {k: int((left & m).sum()) for k, m in unknown.items()}
+    return out, rejected
 
 
 def _isin(values: np.ndarray, allowed: set) -> np.ndarray:
@@ -522,12 +560,14 @@ def _isin(values: np.ndarray, allowed: set) -> np.ndarray:
 
 def build_candidates_per_drive(
     catalog: Catalog, f: JointFilter, objective: str, cache: dict | None = None
-) -> tuple[list[Candidate], Counter]:
+) -> tuple[list[Candidate], Counter, dict]:
     """The reference path: every drive built one by one through `Drive.bounds` and
-    `milp_shape` (`cache` shares them between joints with the same envelope settings). Tests
+    `milp_shape` (`cache` shares them between joints with the same envelope settings); with
+    the rejection counts and how many were kept although a filter's field is not given. Tests
     and benchmarks compare `build_candidates` against it."""
     cache = {} if cache is None else cache
     rejected: Counter = Counter()
+    unknown: Counter = Counter()
     out = []
     for did, _, _ in _drives_of(catalog, f):
         key = (did, f.mode, f.voltage_V, f.current_limit_A, objective)
@@ -538,12 +578,20 @@ def build_candidates_per_drive(
             rejected[cand] += 1
             continue
         parts = cand.drive.parts
+        unknown_here: list[str] = []
         if f.makers is not None and not any(p.manufacturer in f.makers for p in parts):
             rejected["maker not allowed"] += 1
             continue
-        if f.series is not None and not any(str(p.values.get("series")) in f.series for p in parts):
-            rejected["series not allowed"] += 1
-            continue
+        if f.series is not None:
+            found = [_series_of(p) for p in parts]
+            if not any(series_matches(v, f.series) for v in found):
+                if None not in found:
+                    rejected["series not allowed"] += 1
+                    continue
+                if f.unknown == "drop":
+                    rejected[UNKNOWN_SERIES] += 1
+                    continue
+                unknown_here.append("series")
         if f.max_mass_kg is not None and cand.mass_kg > f.max_mass_kg:
             rejected["heavier than max_mass_kg"] += 1
             continue
@@ -554,12 +602,23 @@ def build_candidates_per_drive(
             rejected["below min_speed_rad_s"] += 1
             continue
         if f.max_diameter_mm is not None:
-            dia = [p.values.get("diameter_mm") for p in parts if p.values.get("diameter_mm")]
-            if not dia or max(dia) > f.max_diameter_mm:
-                rejected["diameter unknown or above max_diameter_mm"] += 1
+            dia = [_diameter_of(p) for p in parts]
+            if any(d > f.max_diameter_mm for d in dia if not np.isnan(d)):
+                rejected["diameter above max_diameter_mm"] += 1
                 continue
+            if any(np.isnan(d) for d in dia):
+                if f.unknown == "drop":
+                    rejected[UNKNOWN_DIAMETER] += 1
+                    continue
+                unknown_here.append("diameter")
         out.append(cand)
-    return out, rejected
+        for name in unknown_here:
+            unknown[name] += 1
+    if f.series is not None and f.unknown == "keep":
+        unknown.setdefault("series", 0)
+    if f.max_diameter_mm is not None and f.unknown == "keep":
+        unknown.setdefault("diameter", 0)
+    return out, rejected, dict(unknown)
 
 
 def _one_drive(catalog: Catalog, did: str, f: JointFilter, objective: str) -> Candidate | str:

@@ -97,5 +97,9 @@ def make_problem(
     n = len(cands)
     p = Problem(task, targets, cfgs, cands, task.torque_margin, np.zeros(n), np.zeros(n), reqs)
     update_mass_range(p)
-    counts = {"candidates": [len(cs) for cs in cands]}
+    counts: dict = {"candidates": [len(cs) for cs in cands]}
+    unknown = {j: cs.kept_unknown for j, cs in zip(task.robot.joints, cands, strict=True)}
+    unknown = {j: {k: n for k, n in u.items() if n} for j, u in unknown.items()}
+    if any(unknown.values()):
+        counts["kept_unknown"] = {j: u for j, u in unknown.items() if u}
     return p, rejected, counts

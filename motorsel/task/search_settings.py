@@ -23,6 +23,7 @@ FILTER_KEYS = frozenset(
         "actuators",
         "candidates",
         "drive",
+        "unknown",
     }
 )
 SEARCH_KEYS = FILTER_KEYS | {"objective", "top", "joints"}
@@ -52,6 +53,7 @@ class JointFilter:
     direct_drive: bool = False
     actuators: bool = True
     candidates: tuple[str, ...] | None = None
+    unknown: str = "keep"  # a drive whose series or diameter the catalogue does not give
 
     def to_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
@@ -87,6 +89,8 @@ def joint_filter(spec: dict, base: JointFilter, where: str) -> JointFilter:
         key = f"{where}.{k}"
         if k == "mode":
             v = string(v, key, MODES)
+        elif k == "unknown":
+            v = string(v, key, ("keep", "drop"))
         elif k in ("makers", "series", "candidates"):
             v = tuple(strings(v, key))
         elif k in ("direct_drive", "actuators"):
