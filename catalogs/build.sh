@@ -26,4 +26,4 @@ imp mgdb/Tmotor/Tmotor_G_motors.csv motor tmotor-g-motors
 imp mgdb/Tmotor/Tmotor_AK_motors.csv motor tmotor-ak-motors
 imp mgdb/Tmotor/Tmotor_AK_gearboxes.csv gear tmotor-ak-gears
 imp mgdb/Tmotor/Tmotor_AK_compatibility.csv compatibility tmotor-ak-compatibility
-$ms catalog validate "$here"
+$ms catalog validate --no-shipped "$here"

@@ -56,8 +56,24 @@ def _catalog_option(p: argparse.ArgumentParser) -> None:
         "--catalog",
         action="append",
         metavar="DIR",
-        help="catalogue file or directory (repeatable; default: the shipped ones)",
+        help="your catalogue file or directory, added to the shipped ones (repeatable)",
     )
+    _no_shipped_option(p)
+
+
+def _no_shipped_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--no-shipped",
+        action="store_true",
+        help="leave the shipped catalogues out: only the files given (default: both)",
+    )
+
+
+def _load(args):
+    """The catalogue a command's --catalog / --no-shipped options say."""
+    if args.no_shipped and not args.catalog:
+        raise MotorselError("--no-shipped: give the catalogue to use with --catalog DIR")
+    return load_catalog(args.catalog, shipped=not args.no_shipped)
 
 
 def _force_option(p: argparse.ArgumentParser) -> None:
@@ -81,13 +97,25 @@ def build_parser() -> argparse.ArgumentParser:
     cat = sub.add_parser("catalog", help="validate, import and browse catalogues")
     csub = cat.add_subparsers(dest="catalog_command", required=True, parser_class=_Parser)
     v = csub.add_parser("validate", help="check catalogue files (default: the shipped ones)")
-    v.add_argument("paths", nargs="*", metavar="PATH", help="catalogue files or directories")
+    v.add_argument(
+        "paths",
+        nargs="*",
+        metavar="PATH",
+        help="your catalogue files or directories, checked with the shipped ones they may name",
+    )
+    _no_shipped_option(v)
     v.set_defaults(func=cmd_validate)
     im = csub.add_parser("import", help="convert a vendor spreadsheet into a catalogue file")
     im.add_argument("file", metavar="FILE", help=".xlsx or .csv")
     im.add_argument("--kind", required=True, choices=["motor", "gear", "actuator", "compatibility"])
     im.add_argument("--sheet", help="worksheet name (.xlsx; default: the first)")
     im.add_argument("--map", dest="map_file", metavar="MAP.toml", help="column map and row rules")
+    im.add_argument(
+        "--header-row",
+        type=int,
+        metavar="N",
+        help="the row with the column names, from 1 (default: found, skipping title rows)",
+    )
     im.add_argument("-o", "--output", required=True, metavar="OUT.csv")
     im.add_argument("--force", action="store_true", help="overwrite OUT.csv if it exists")
     im.set_defaults(func=cmd_import)
@@ -204,7 +232,9 @@ def _silence_stdout() -> None:
 
 
 def cmd_validate(args) -> int:
-    problems, cat = validate(args.paths or None)
+    if args.no_shipped and not args.paths:
+        raise MotorselError("--no-shipped: give the catalogue files or directories to check")
+    problems, cat = validate(args.paths or None, shipped=not args.no_shipped)
     for line in problems:
         print(line, file=sys.stderr)
     n_pairs = sum(len(v) for v in cat.compatibility.values())
@@ -212,6 +242,8 @@ def cmd_validate(args) -> int:
         f"{len(cat.files)} files: {len(cat.motors)} motors, {len(cat.gears)} gearheads, "
         f"{len(cat.actuators)} actuators, {n_pairs} motor-gearhead pairs"
     )
+    if args.paths and not args.no_shipped:
+        summary += " (your files checked together with the shipped catalogues)"
     if problems:
         n = len(problems)
         print(f"{n} problem{'s' if n != 1 else ''}; {summary}", file=sys.stderr)
@@ -221,6 +253,8 @@ def cmd_validate(args) -> int:
 
 
 def cmd_import(args) -> int:
+    if args.header_row is not None and args.header_row < 1:
+        raise MotorselError(f"--header-row {args.header_row}: expected a row number >= 1")
     r = import_file(
         args.file,
         args.kind,
@@ -228,6 +262,7 @@ def cmd_import(args) -> int:
         sheet=args.sheet,
         map_file=args.map_file,
         force=args.force,
+        header_row=args.header_row,
     )
     msg = [f"wrote {args.output}: {len(r.rows)} {args.kind} rows"]
     if r.filtered:
@@ -245,7 +280,7 @@ def cmd_import(args) -> int:
 
 
 def cmd_list(args) -> int:
-    cat = load_catalog(args.catalog)
+    cat = _load(args)
     g = args.grep.lower()
     if args.what == "drives":
         for d in cat.drive_ids():
@@ -261,7 +296,7 @@ def cmd_list(args) -> int:
 
 
 def cmd_show(args) -> int:
-    cat = load_catalog(args.catalog)
+    cat = _load(args)
     part = cat.part(args.part_id)
     print(f"{part.id} ({part.kind}, {part.file} row {part.row})")
     for k, v in part.values.items():
@@ -284,7 +319,7 @@ def cmd_envelope(args) -> int:
         from .report.plots import check_plot_path
 
         check_plot_path(args.plot, force=args.force)
-    cat = load_catalog(args.catalog)
+    cat = _load(args)
     drive = drive_from_id(cat, args.drive)
     env = drive.envelope(args.mode, voltage_V=args.voltage, current_limit_A=args.current_limit)
     if args.plot:
@@ -330,13 +365,13 @@ def cmd_evaluate(args) -> int:
     from .task import load_task
 
     if is_grasp_task(args.task):
-        cat = load_catalog(args.catalog) if args.catalog else None
+        cat = _load(args) if args.catalog else None
         return evaluate_command(args, cat, print_json)
     if args.report:
         from .report.writer import check_report_dir
 
         check_report_dir(args.report, force=args.force)
-    cat = load_catalog(args.catalog) if args.catalog else None
+    cat = _load(args) if args.catalog else None
     task = load_task(args.task, cat)
     for note in task.check_for("evaluate"):
         print(f"motorsel: note: {note}", file=sys.stderr)
@@ -453,7 +488,7 @@ def cmd_search(args) -> int:
         from .report.writer import check_report_dir
 
         check_report_dir(args.report, force=args.force)
-    cat = load_catalog(args.catalog)
+    cat = _load(args)
     if is_grasp_task(args.task):
         return search_command(args, cat, print_json)
     task = load_task(args.task, cat, need_drives=False)

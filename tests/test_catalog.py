@@ -227,14 +227,14 @@ def test_file_of_unknown_kind(tmp_path):
 
 
 def test_cli_validate_exit_codes(tmp_path, capsys, small_catalog):
-    assert main(["catalog", "validate", str(small_catalog)]) == 0
+    assert main(["catalog", "validate", "--no-shipped", str(small_catalog)]) == 0
     assert capsys.readouterr().out.startswith("ok: 4 files: 1 motors, 1 gearheads, 1 actuators")
     write_csv(
         small_catalog / "bad-gears.csv",
         GEAR_HEADER,
         [["x-1", "x", "1", 0.5, 0.9, "", "", "", "", 10, "s"]],
     )
-    assert main(["catalog", "validate", str(small_catalog)]) == 2
+    assert main(["catalog", "validate", "--no-shipped", str(small_catalog)]) == 2
     out, err = capsys.readouterr()
     lines = err.strip().splitlines()
     assert out == ""  # problems go to stderr

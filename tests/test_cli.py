@@ -40,6 +40,7 @@ def test_envelope_with_catalog_option_and_voltage(small_catalog, capsys):
         "maxon-118752+maxon-166167",
         "--catalog",
         str(small_catalog),
+        "--no-shipped",
         "--mode",
         "line",
         "--voltage",

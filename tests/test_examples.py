@@ -12,7 +12,8 @@ from conftest import REPO
 from motorsel.cli import main
 from motorsel.task import load_task
 
-TASKS = sorted((REPO / "examples").glob("*/task*.toml"))
+# examples/own-parts needs its imported catalogue first: tests/test_own_parts.py runs it
+TASKS = sorted(p for p in (REPO / "examples").glob("*/task*.toml") if p.parent.name != "own-parts")
 SEARCH_TASKS = [p for p in TASKS if p.parent.name.startswith("search-")]
 EVALUATE_TASKS = [p for p in TASKS if p not in SEARCH_TASKS]
 

@@ -148,7 +148,7 @@ def test_vendor_spreadsheet_round_trip(vendor_book, tmp_path, capsys):
         )
         == 0
     )
-    assert main(["catalog", "validate", str(out)]) == 0
+    assert main(["catalog", "validate", "--no-shipped", str(out)]) == 0
     cat = load_catalog([out])
     m = cat.motor("maxon-118752")
     assert m.values["stall_torque_mNm"] == pytest.approx(243)  # 0.243 N*m

@@ -186,8 +186,24 @@ class Catalog:
         return pairs + sorted(self.actuators)
 
 
-def _expand(pattern: str, gear_ids: list[str], gear_set: set[str]) -> list[str]:
-    """Gear ids a compatibility entry names: itself, or all ids with a prefix ending in '*'."""
+def _expand(pattern: str, gear_ids: list[str], gear_set: set[str], gears: dict) -> list[str]:
+    """Gear ids a compatibility entry names: itself; all ids with a prefix ending in '*';
+    `series:NAME`, every gearhead of a series (word by word, as the search's series filter:
+    `series:GPX 22` is GPX 22 A, C, HP, ...); `diameter:D`, every gearhead of D mm."""
+    if pattern.startswith("series:"):
+        name = pattern[len("series:") :].strip().lower()
+        out = []
+        for g in gear_ids:
+            v = str(gears[g].values.get("series") or "").strip().lower()
+            if v and (v == name or v.startswith(name + " ")):
+                out.append(g)
+        return out
+    if pattern.startswith("diameter:"):
+        try:
+            d = float(pattern[len("diameter:") :])
+        except ValueError:
+            return []
+        return [g for g in gear_ids if gears[g].values.get("diameter_mm") == d]
     if pattern.endswith("*"):
         prefix = pattern[:-1]
         start = bisect.bisect_left(gear_ids, prefix)
@@ -207,20 +223,30 @@ def _display(path: Path) -> str:
         return str(path)
 
 
-def validate(paths: Iterable[str | Path] | None = None) -> tuple[list[str], Catalog]:
+def validate(
+    paths: Iterable[str | Path] | None = None, *, shipped: bool | None = None
+) -> tuple[list[str], Catalog]:
     """Validate catalogue files together; returns (problems, catalogue of the valid rows).
+    `shipped`: the shipped catalogues too (default: only where no paths are given); a user's
+    directory beside them may name their parts (compatibility) but not reuse their ids.
 
     Checks per file: kind, unknown/missing/duplicate columns, numbers, ranges, self-consistency
     of motor data; across files: duplicate ids, compatibility rows naming parts that do not exist.
     """
-    files = catalog_files(paths if paths is not None else default_catalog_dirs())
+    shipped = paths is None if shipped is None else shipped
+    given = catalog_files(paths) if paths is not None else []
+    files = catalog_files(default_catalog_dirs()) if shipped else []
+    seen = {f.resolve() for f in files}
+    ours = tuple(files)
+    files += [f for f in given if f.resolve() not in seen]
     if all(f.is_file() for f in files):
-        return cached(files, lambda: _validate(files))
-    return _validate(files)
+        return cached(files, lambda: _validate(files, ours))
+    return _validate(files, ours)
 
 
-def _validate(files: list[Path]) -> tuple[list[str], Catalog]:
+def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[str], Catalog]:
     problems: list[str] = []
+    shipped_shown = {_display(f) for f in shipped}
     cat = Catalog()
     first_seen: dict[str, str] = {}
     compat_rows: list[tuple[str, int, dict[str, Value]]] = []
@@ -245,7 +271,14 @@ def _validate(files: list[Path]) -> tuple[list[str], Catalog]:
             pid = part.id
             where = f"{shown}:{i}"
             if pid in first_seen:
-                problems.append(f"{where}:id: duplicate id {pid!r}, first at {first_seen[pid]}")
+                hint = (
+                    " (a shipped part: give yours another id, or use --no-shipped)"
+                    if first_seen[pid].split(":")[0] in shipped_shown
+                    else ""
+                )
+                problems.append(
+                    f"{where}:id: duplicate id {pid!r}, first at {first_seen[pid]}{hint}"
+                )
                 continue
             first_seen[pid] = where
             {"motor": cat.motors, "gear": cat.gears, "actuator": cat.actuators}[table.kind][pid] = (
@@ -261,9 +294,10 @@ def _validate(files: list[Path]) -> tuple[list[str], Catalog]:
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             problems.append(f"{shown}:{i}:motor_id: {mid!r} names no motor in the catalogue{hint}")
             ok = False
-        matched = _expand(gid, gear_ids, gear_set)
+        matched = _expand(gid, gear_ids, gear_set, cat.gears)
         if not matched:
-            what = "matches no gearhead" if gid.endswith("*") else "names no gearhead"
+            rule = gid.endswith("*") or gid.startswith(("series:", "diameter:"))
+            what = "matches no gearhead" if rule else "names no gearhead"
             problems.append(f"{shown}:{i}:gear_id: {gid!r} {what} in the catalogue")
             ok = False
         if ok:
@@ -273,9 +307,12 @@ def _validate(files: list[Path]) -> tuple[list[str], Catalog]:
     return problems, cat
 
 
-def load_catalog(paths: Iterable[str | Path] | None = None) -> Catalog:
-    """Load catalogue files (default: the shipped catalogues); CatalogError lists every problem."""
-    problems, cat = validate(paths)
+def load_catalog(
+    paths: Iterable[str | Path] | None = None, *, shipped: bool | None = None
+) -> Catalog:
+    """Load catalogue files (default: the shipped catalogues; `shipped=True` adds them to the
+    paths given); CatalogError lists every problem."""
+    problems, cat = validate(paths, shipped=shipped)
     if problems:
         raise CatalogError(problems)
     return cat

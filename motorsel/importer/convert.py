@@ -134,9 +134,16 @@ class ImportResult:
 
 
 def convert(
-    path: str | Path, kind: str, sheet: str | None = None, map_file: str | Path | None = None
+    path: str | Path,
+    kind: str,
+    sheet: str | None = None,
+    map_file: str | Path | None = None,
+    header_row: int | None = None,
 ) -> ImportResult:
-    """Read and convert a spreadsheet to catalogue rows; CatalogError lists every bad row."""
+    """Read and convert a spreadsheet to catalogue rows; CatalogError lists every bad row.
+    `header_row` (from 1): where the column names are; default: the map's, else found (the
+    first of the top rows whose cells name the most catalogue columns: title rows above the
+    header, common in vendor exports, are skipped)."""
     src = Path(path)
     if not src.exists():
         raise MotorselError(f"{src}: no such file")
@@ -147,7 +154,8 @@ def convert(
         raise MotorselError(f"{m.path}: kind = {m.kind!r}, but --kind {kind} was given")
     if m.format == "wide":
         return _convert_wide(src, kind, m)
-    header, rows = read_sheet(src, sheet or m.sheet)
+    row_of_header = header_row or m.header_row or find_header(src, sheet or m.sheet, kind, m)
+    header, rows = read_sheet(src, sheet or m.sheet, row_of_header)
     mapping, unmapped = guess_columns(kind, header, m)
     cols = columns(kind)
     shown = src.name
@@ -161,7 +169,9 @@ def convert(
     for c in set(targets):
         if targets.count(c) > 1:
             hs = [sc.header for sc in mapping if sc.column == c]
-            problems.append(f"{shown}:1:{hs[1]}: {hs} all map to {c!r}; map one in a map file")
+            problems.append(
+                f"{shown}:{row_of_header}:{hs[1]}: {hs} all map to {c!r}; map one in a map file"
+            )
     assumed: list[str] = []
     for sc in mapping:
         qu = column_unit(sc.column) if sc.column in cols else None
@@ -175,7 +185,8 @@ def convert(
         except KeyError:
             known = ", ".join(k for k in QUANTITY_UNITS[qu[0]] if k)
             problems.append(
-                f"{shown}:1:{sc.header}: unit {sc.unit!r} is not a {qu[0].replace('_', ' ')} "
+                f"{shown}:{row_of_header}:{sc.header}: unit {sc.unit!r} is not a "
+                f"{qu[0].replace('_', ' ')} "
                 f"unit, expected one of {known}"
             )
     if problems:
@@ -183,7 +194,7 @@ def convert(
     index = {h: i for i, h in enumerate(header)}
     result = ImportResult(kind, [c.name for c in SCHEMA[kind]], [], unmapped, [], [], 0, assumed)
     ids_seen: dict[str, int] = {}
-    for r, raw in enumerate(rows, start=2):
+    for r, raw in enumerate(rows, start=row_of_header + 1):
         if not any(str(c).strip() for c in raw):
             continue
         raw = list(raw) + [""] * (len(header) - len(raw))
@@ -268,6 +279,23 @@ def convert(
     if problems:
         raise CatalogError(problems)
     return result
+
+
+def find_header(src: Path, sheet: str | None, kind: str, m: ImportMap, look: int = 30) -> int:
+    """The row (from 1) among the first `look` whose cells name the most catalogue columns
+    (map file, catalogue names, vendor spellings); row 1 where none names two."""
+    from .sheets import read_rows
+
+    rows = read_rows(src, sheet)[:look]
+    best, best_n = 1, 1
+    for i, row in enumerate(rows, start=1):
+        cells = [str(c).strip() for c in row if str(c).strip()]
+        if len(cells) < 2:
+            continue
+        mapped, _ = guess_columns(kind, cells, m)
+        if len(mapped) > best_n:
+            best, best_n = i, len(mapped)
+    return best
 
 
 def _fill_identity(kind: str, values: dict) -> str | None:
@@ -376,10 +404,11 @@ def import_file(
     sheet: str | None = None,
     map_file: str | Path | None = None,
     force: bool = False,
+    header_row: int | None = None,
 ) -> ImportResult:
     """Convert and write a catalogue file atomically; refuses to overwrite unless `force`."""
     out = check_output_file(out, force=force)
-    result = convert(path, kind, sheet, map_file)
+    result = convert(path, kind, sheet, map_file, header_row)
     if not result.rows:
         raise MotorselError(f"{path}: no rows to import (after filters and exclusions)")
     check_output_file(out, force=force)  # again: it may have appeared while converting

@@ -26,6 +26,7 @@ class ImportMap:
 
     kind: str | None = None
     sheet: str | None = None
+    header_row: int | None = None  # from 1; None: found by `convert.find_header`
     format: str = "table"  # table | wide
     id: str | None = None  # template over source headers, e.g. "maxon-{ID}"
     constants: dict[str, str] = field(default_factory=dict)
@@ -45,6 +46,7 @@ _MAP_KEYS = frozenset(
     {
         "kind",
         "sheet",
+        "header_row",
         "format",
         "id",
         "constants",
@@ -129,6 +131,11 @@ def load_map(path: str | Path) -> ImportMap:
         if m.kind not in SCHEMA:
             raise r.fail("kind", m.kind, f"one of {', '.join(SCHEMA)}")
     m.sheet = r.text(data["sheet"], "sheet") if "sheet" in data else None
+    if "header_row" in data:
+        h = data["header_row"]
+        if isinstance(h, bool) or not isinstance(h, int) or h < 1:
+            raise r.fail("header_row", h, "a row number >= 1")
+        m.header_row = h
     m.format = r.text(data.get("format", "table"), "format")
     if m.format not in ("table", "wide"):
         raise MotorselError(f"{p}: format = {m.format!r}, expected 'table' or 'wide'")

@@ -9,8 +9,27 @@ from pathlib import Path
 from ..errors import MotorselError
 
 
-def read_sheet(path: Path, sheet: str | None) -> tuple[list[str], list[list[str]]]:
-    """Header and rows (as text) of an .xlsx sheet or a .csv file."""
+def read_sheet(
+    path: Path, sheet: str | None, header_row: int = 1
+) -> tuple[list[str], list[list[str]]]:
+    """Header (row `header_row`, counted from 1 as a spreadsheet does) and the rows below it
+    (as text) of an .xlsx sheet or a .csv file."""
+    rows = read_rows(path, sheet)
+    if header_row > len(rows):
+        raise MotorselError(
+            f"{path}: header row {header_row} asked for, but the sheet has {len(rows)} rows"
+        )
+    head = rows[header_row - 1]
+    width = len(head)
+    while width and str(head[width - 1]).strip() == "":
+        width -= 1
+    return [str(h).strip() for h in head[:width]], [
+        r[:width] + [""] * (width - len(r)) for r in rows[header_row:]
+    ]
+
+
+def read_rows(path: Path, sheet: str | None) -> list[list[str]]:
+    """Every row (as text) of an .xlsx sheet or a .csv file."""
     suffix = path.suffix.lower()
     if suffix in (".xlsx", ".xlsm"):
         return _read_xlsx(path, sheet)
@@ -21,7 +40,7 @@ def read_sheet(path: Path, sheet: str | None) -> tuple[list[str], list[list[str]
     raise MotorselError(f"{path}: unsupported file type {suffix!r}, expected .xlsx or .csv")
 
 
-def _read_csv(path: Path) -> tuple[list[str], list[list[str]]]:
+def _read_csv(path: Path) -> list[list[str]]:
     try:
         text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
@@ -33,10 +52,10 @@ def _read_csv(path: Path) -> tuple[list[str], list[list[str]]]:
     rows = list(csv.reader(io.StringIO(text), dialect))
     if not rows:
         raise MotorselError(f"{path}: empty file, expected a header row")
-    return [h.strip() for h in rows[0]], rows[1:]
+    return rows
 
 
-def _read_xlsx(path: Path, sheet: str | None) -> tuple[list[str], list[list[str]]]:
+def _read_xlsx(path: Path, sheet: str | None) -> list[list[str]]:
     import openpyxl  # only the importer reads workbooks
 
     try:
@@ -61,12 +80,7 @@ def _read_xlsx(path: Path, sheet: str | None) -> tuple[list[str], list[list[str]
     _no_uncached_formulas(path, title, rows)
     if not rows:
         raise MotorselError(f"{path}: sheet is empty, expected a header row")
-    width = len(rows[0])
-    while width and rows[0][width - 1] == "":
-        width -= 1
-    return [h.strip() for h in rows[0][:width]], [
-        r[:width] + [""] * (width - len(r)) for r in rows[1:]
-    ]
+    return rows
 
 
 def _no_uncached_formulas(path: Path, sheet: str, rows: list[list[str]]) -> None:
