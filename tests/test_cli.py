@@ -30,7 +30,8 @@ def test_envelope_json_is_one_object(capsys):
     for key in ("vertices", "max_torque_Nm", "max_speed_rad_s", "mass_kg"):
         assert key in data
     assert data["mass_kg"] == pytest.approx(0.052)
-    assert data["max_torque_Nm"] == pytest.approx(369.59493715206 * 0.65 * 11500 / 2580e3)
+    # line mode: the datasheet stall torque 4.84 mNm through the gear (not 11500 rpm / 2580)
+    assert data["max_torque_Nm"] == pytest.approx(369.59493715206 * 0.65 * 4.84e-3)
     assert [p["id"] for p in data["parts"]] == ["maxon-110064", "maxon-110324"]
 
 

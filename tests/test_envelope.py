@@ -53,21 +53,36 @@ def test_re25_on_gp32a_continuous(shipped):
 def test_amax16_on_gp16a_line_and_intermittent(shipped):
     """A-max 16 110064 (9 V) on GP 16 A 110324 (369.59:1, 65 %): the papers' drive.
 
-    line: w0 = 11500 rpm / 369.5949 = 31.115 rpm; stall at the output =
-    i * eta * n0 / gradient = 369.5949 * 0.65 * (11500 / 2580) mNm = 1.07083 N*m.
-    intermittent: gear 0.375 N*m -> motor 0.375 / (369.5949 * 0.65) = 1.56097 mNm ->
-    n = 11500 - 2580 * 1.56097 = 7472.7 rpm -> 20.219 rpm at the output."""
+    The line as the datasheet draws it, through n0 = 11500 rpm and the stall torque 4.84 mNm
+    (slope 11500 / 4.84 = 2376 rpm/mNm; the datasheet's gradient 2580 rpm/mNm would give a
+    4.46 mNm stall: the difference is friction). line: w0 = 11500 rpm / 369.5949 = 31.115 rpm;
+    stall at the output = i * eta * 4.84 mNm = 1.16275 N*m. intermittent: gear 0.375 N*m ->
+    motor 0.375 / (369.5949 * 0.65) = 1.56097 mNm -> n = 11500 - 2376.0 * 1.56097 = 7791.0 rpm
+    -> 21.080 rpm at the output."""
     drive = drive_from_id(shipped, "maxon-110064+maxon-110324")
     i, eta = 369.59493715206, 0.65
     line = drive.envelope("line")
     w0 = 11500 / i * RPM
-    stall = i * eta * 11500 / 2580 * 1e-3
+    stall = i * eta * 4.84e-3
     _same_polygon(line.vertices, [[0, 0], [stall, 0], [0, w0]], rel=1e-6)
+    assert line.limits["stall_torque_source"] == "datasheet"
     inter = drive.envelope("intermittent")
-    w_at = (11500 - 2580 * 0.375 / (i * eta) * 1e3) / i * RPM
+    w_at = (11500 - 11500 / 4.84 * 0.375 / (i * eta) * 1e3) / i * RPM
     _same_polygon(inter.vertices, [[0, 0], [0.375, 0], [0.375, w_at], [0, w0]], rel=1e-6)
-    assert w_at / RPM == pytest.approx(20.219, abs=1e-3)
+    assert w_at / RPM == pytest.approx(21.080, abs=1e-3)
     assert drive.mass_kg == pytest.approx(0.021 + 0.031)
+
+
+def test_stall_torque_derived_only_where_the_datasheet_gives_none(shipped):
+    """An MGDB maxon row gives no stall torque: the line's stall is n0 / (R / k_t^2), and the
+    envelope says it is derived."""
+    line = drive_from_id(shipped, "maxon-DCX22L01GBKL450").envelope("line")
+    m = shipped.motors["maxon-DCX22L01GBKL450"]
+    assert m.si("stall_torque_mNm") is None
+    k = m.si("terminal_resistance_ohm") / m.torque_constant_Nm_per_A**2
+    assert line.limits["stall_torque_Nm"] == pytest.approx(m.no_load_speed_rad_s / k)
+    assert line.limits["stall_torque_source"] == "derived"
+    assert any("stall torque derived" in n for n in line.notes)
 
 
 def test_dynamixel_line(shipped):

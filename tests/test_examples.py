@@ -153,3 +153,31 @@ def test_ur5_with_its_wrist_fixed_evaluates_and_searches(tmp_path, capsys, joint
     # neither small drive holds the UR5's shoulder: the search says so for the 4 joints
     assert code == 2 and data["feasible"] is False
     assert set(data["rejected"]) == set(task.robot.joints)
+
+
+# ------------------------------------------------------------ the planar2 README's table
+
+
+def test_planar2_readme_table_is_what_motorsel_computes():
+    """Every number of the README's table (maxima, where they lie, the values near full
+    extension) recomputed from the task file: the README states what the tool gives."""
+    import re
+    from dataclasses import replace
+
+    from motorsel.evaluate import evaluate
+
+    text = (REPO / "examples" / "planar2" / "README.md").read_text()
+    rows = re.findall(r"^\| (0\.\d) kg \| (.+) \|$", text, flags=re.M)
+    assert len(rows) == 5
+    base = load_task(REPO / "examples" / "planar2" / "task.toml")
+    x = [float(p[0]) for p in base.tip_path]
+    for payload, cells in rows:
+        nums = [float(v) for v in re.findall(r"\d+\.\d+", cells)]
+        cfgs = evaluate(replace(base, payload_kg=float(payload))).to_dict()["configurations"]
+        got = []
+        for k in ("volume", "isotropic", "peak"):
+            s = [c["velocity"][k] for c in cfgs]
+            i = max(range(len(s)), key=s.__getitem__)
+            got += [s[i], x[i]]
+        got += [cfgs[-2]["velocity"]["isotropic"], cfgs[-1]["velocity"]["peak"]]
+        assert nums == pytest.approx(got, abs=6e-4), payload  # the table rounds to 3 digits

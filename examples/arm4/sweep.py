@@ -55,6 +55,7 @@ def main(out: Path) -> None:
             title="TVMP measures on the sphere (tangent plane, REFS 1 N, μ = 0.3)",
         ),
         out / "velocity-measures.png",
+        force=True,  # this script's own output, written again on every run
     )
     save_figure(
         measures_figure(
@@ -65,6 +66,7 @@ def main(out: Path) -> None:
             kind="force",
         ),
         out / "force-measures.png",
+        force=True,
     )
     print(f"wrote {out / 'velocity-measures.png'} and {out / 'force-measures.png'}")
 

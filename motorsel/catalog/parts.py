@@ -114,16 +114,27 @@ class Motor(Part):
     def gradient_rad_s_per_Nm(self) -> tuple[float, str]:
         """The slope of the speed-torque line and which datasheet values gave it.
 
-        Datasheet gradient if given; else R / k_t^2; else no-load speed / stall torque.
+        The line as the datasheet draws it, through the no-load speed and the stall torque,
+        where the stall torque is given; else the datasheet gradient; else R / k_t^2. (The
+        datasheet's gradient gives a stall torque n0 / gradient that differs from its stated
+        stall torque by friction, 0.6-8 % in the shipped rows.)
         """
+        stall = self.si("stall_torque_mNm")
+        if stall:
+            return self.no_load_speed_rad_s / stall, STALL_FROM_DATASHEET
         g = self.si("speed_torque_gradient_rpm_per_mNm")
         if g:
             return g, "speed_torque_gradient_rpm_per_mNm"
         R, kt = self.si("terminal_resistance_ohm"), self.torque_constant_Nm_per_A
         if R and kt:
             return R / kt**2, "terminal_resistance_ohm / torque_constant_mNm_per_A^2"
-        stall = self.si("stall_torque_mNm")
-        return self.no_load_speed_rad_s / float(stall), "no_load_speed_rpm / stall_torque_mNm"
+        raise CatalogError(
+            [f"{self.file}:{self.row}:-: motor {self.id} gives no speed-torque line (stall torque, "
+             "gradient, or resistance with torque constant)"]
+        )  # fmt: skip
+
+
+STALL_FROM_DATASHEET = "no_load_speed_rpm / stall_torque_mNm (the datasheet's line)"
 
 
 class Gearhead(Part):

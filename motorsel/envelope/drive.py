@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..catalog import Actuator, Catalog, Gearhead, Motor
+from ..catalog.parts import STALL_FROM_DATASHEET
 from ..errors import EnvelopeError, MotorselError
 from .polygon import MODES, Envelope, max_other
 
@@ -150,14 +151,19 @@ def _motor_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) -> 
             raise EnvelopeError(f"{d.id}: at {U:g} V the motor does not turn (no-load speed <= 0)")
     k, k_how = m.gradient_rad_s_per_Nm()
     notes.append(f"speed-torque gradient from {k_how}")
+    if k_how != STALL_FROM_DATASHEET:
+        notes.append(
+            "stall torque derived as no-load speed / gradient, not the datasheet's (none given)"
+        )
     I0 = m.si("no_load_current_mA") or 0.0
     A: list[list[float]] = [[k / (i * i * eta), 1.0]]
     b: list[float] = [w0 / i]
     names = [f"speed-torque line at {U:g} V"]
-    limits: dict[str, float] = {
+    limits: dict = {
         "voltage_V": U,
         "no_load_speed_rad_s": w0 / i,
         "stall_torque_Nm": w0 / k * i * eta,
+        "stall_torque_source": "datasheet" if k_how == STALL_FROM_DATASHEET else "derived",
     }
 
     # speed limits (motor, gear input), referred to the output
@@ -240,7 +246,12 @@ def _actuator_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) 
     A: list[list[float]] = [[W / T, 1.0]]
     b: list[float] = [W]
     names = [f"speed-torque line at {U_nom * s:g} V"]
-    limits = {"voltage_V": U_nom * s, "no_load_speed_rad_s": W, "stall_torque_Nm": T}
+    limits = {
+        "voltage_V": U_nom * s,
+        "no_load_speed_rad_s": W,
+        "stall_torque_Nm": T,
+        "stall_torque_source": "datasheet",
+    }
     torques: dict[str, float] = {}
     if mode == "continuous":
         tc = a.si("output_continuous_torque_Nm")
