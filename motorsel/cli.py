@@ -571,6 +571,9 @@ def _print_ranking(task, r) -> None:
                 f"{d.mass_kg * 1e3:.4g} g, {d.max_torque_Nm:.4g} N*m / "
                 f"{d.max_speed_rad_s:.4g} rad/s  [{d.drive}]"
             )
+            if e.variants.get(j):
+                print(f"    {'':{width}s}  or a variant (same mass, envelope within 2 %): "
+                      + ", ".join(e.variants[j]))  # fmt: skip
     if r.ranking:
         print("  optimal: " + ("proven (MILP gap 0)" if r.optimal else "not proven"))
 

@@ -10,6 +10,7 @@ import datetime as _dt
 import importlib.metadata
 import itertools
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -41,12 +42,24 @@ def _matrix_list(a):
     return None if a is None else np.asarray(a).tolist()
 
 
+def robot_name(source: str) -> str:
+    """A robot's source as a reader recognises it: example-robot-data's package path instead of
+    the installed location, a URDF path relative to the working directory where it lies below."""
+    marker = "example-robot-data/robots/"
+    if marker in source:
+        return "example-robot-data " + source.split(marker, 1)[1]
+    try:
+        return str(Path(source).resolve().relative_to(Path.cwd().resolve()))
+    except (ValueError, OSError):
+        return source
+
+
 def task_summary(task: Task) -> dict:
     """The task in numbers (and a sentence), for the report's first section."""
     r = task.robot
     n_cfg = len(task.configurations)
     words = (
-        f"{r.n}-joint robot ({r.source}), tip frame '{r.tip}', judged in "
+        f"{r.n}-joint robot ({robot_name(r.source)}), tip frame '{r.tip}', judged in "
         f"{'/'.join(task.space)} at {n_cfg} configurations"
         + (" given as tip positions" if task.tip_path is not None else "")
         + f", payload {task.payload_kg:g} kg"
@@ -63,6 +76,8 @@ def task_summary(task: Task) -> dict:
         "file": str(task.path),
         "description": words,
         "robot": r.source,
+        "robot_name": robot_name(r.source),
+        "speed_unit": task.speed_unit,
         "tip": r.tip,
         "joints": list(r.joints),
         "space": list(task.space),
@@ -193,15 +208,64 @@ def _alternative(
         j: [(c["torque_required_Nm"][i], c["speed_usable_rad_s"][i]) for c in res["configurations"]]
         for i, j in enumerate(joints)
     }
+    records = [_drive_record(drives[j], ops[j]) for j in joints]
+    for d in records:  # how much of each drive the task uses, over the configurations
+        need = max((t for t, _ in d["operating_points"]), default=0.0)
+        d["torque_required_max_Nm"] = need
+        d["torque_utilisation"] = need / d["max_torque_Nm"] if d["max_torque_Nm"] > 0 else None
+        d["speed_usable_min_rad_s"] = min((w for _, w in d["operating_points"]), default=None)
     return {
         "rank": rank,
         "label": label,
         "total_mass_kg": float(sum(d.mass_kg for d in drives.values())),
-        "drives": [_drive_record(drives[j], ops[j]) for j in joints],
+        "drives": records,
+        "order": _order_list(drives, joints),
         "configurations": res["configurations"],
         "_task": t,
         "_result": res,
     }
+
+
+def _order_list(drives: dict[str, JointDrive], joints) -> dict:
+    """What to order for one drive set: every part with its quantity and the joints it goes
+    to, and per joint the supply voltage and controller current limit the envelope assumed."""
+    parts: dict[str, dict] = {}
+    supply = []
+    for j in joints:
+        jd = drives[j]
+        d = jd.drive
+        if d is None:
+            supply.append({"joint": j, "voltage_V": None, "current_limit_A": None})
+            continue
+        for p in d.parts:
+            e = parts.setdefault(
+                p.id,
+                {
+                    "id": p.id,
+                    "kind": p.kind,
+                    "manufacturer": p.manufacturer,
+                    "series": p.values.get("series"),
+                    "part_number": p.values.get("part_number"),
+                    "quantity": 0,
+                    "joints": [],
+                },
+            )
+            e["quantity"] += 1
+            e["joints"].append(j)
+        volts = jd.voltage_V
+        if volts is None and d.motor is not None:
+            volts = d.motor.voltage_V
+        elif volts is None and d.actuator is not None:
+            volts = d.actuator.si("nominal_voltage_V")
+        supply.append(
+            {
+                "joint": j,
+                "voltage_V": volts,
+                "voltage_is_nominal": jd.voltage_V is None,
+                "current_limit_A": jd.current_limit_A,
+            }
+        )
+    return {"parts": list(parts.values()), "supply": supply}
 
 
 def _finish(record: dict, alternatives: list[dict], task: Task) -> dict:
@@ -254,6 +318,8 @@ def search_record(task: Task, catalog: Catalog, result: SearchResult) -> dict:
             env = d.envelope(
                 f["mode"], voltage_V=f["voltage_V"], current_limit_A=f["current_limit_A"]
             )
-            drives[j] = JointDrive(j, env, d.mass_kg, d.id, f["mode"], f["voltage_V"], d)
+            drives[j] = JointDrive(
+                j, env, d.mass_kg, d.id, f["mode"], f["voltage_V"], d, f["current_limit_A"]
+            )
         alts.append(_alternative(task, drives, entry.rank, f"rank {entry.rank}"))
     return _finish(record, alts, task)

@@ -143,3 +143,40 @@ def split_header(header: str) -> tuple[str, str | None]:
     name = _BRACKETS.sub(" ", header)
     name = re.sub(r"[^0-9a-zA-Z%]+", " ", name).strip().lower()
     return name, unit
+
+
+_SHOWN_UNITS = {
+    "_mNm_per_A": "mN·m/A",
+    "_rpm_per_V": "rpm/V",
+    "_rpm_per_mNm": "rpm/mN·m",
+    "_K_per_W": "K/W",
+    "_mNm": "mN·m",
+    "_Nm": "N·m",
+    "_rpm": "rpm",
+    "_mA": "mA",
+    "_A": "A",
+    "_V": "V",
+    "_ohm": "Ω",
+    "_mH": "mH",
+    "_gcm2": "g·cm²",
+    "_g": "g",
+    "_mm": "mm",
+    "_ms": "ms",
+    "_s": "s",
+    "_C": "°C",
+    "_W": "W",
+}
+
+
+def column_label(column: str) -> str:
+    """A catalogue column as a datasheet line reads: ``no_load_speed_rpm`` -> "no-load speed
+    [rpm]", ``torque_constant_mNm_per_A`` -> "torque constant [mN·m/A]"."""
+    for suffix, unit in _SHOWN_UNITS.items():
+        if column.endswith(suffix):
+            name = column[: -len(suffix)].replace("_", " ").replace("no load", "no-load")
+            return f"{name} [{unit}]"
+    name = column.replace("_", " ")
+    return {
+        "efficiency": "efficiency [fraction]",
+        "max efficiency": "max. efficiency [fraction]",
+    }.get(name, name)

@@ -92,7 +92,7 @@ def test_html_images_tables_and_no_external_urls(report):
         assert png[:8] == b"\x89PNG\r\n\x1a\n"
         img = matplotlib.image.imread(io.BytesIO(png), format="png")
         assert img.shape[0] > 100 and img.std() > 0.01
-    assert all(u.startswith("data:") for u in c.urls)
+    assert all(u.startswith(("data:", "#")) for u in c.urls)  # images inline, links in-page
     text = (report / "report.html").read_text()
     assert "http://" not in text and "https://" not in text
     n_alt = len(rec["alternatives"])

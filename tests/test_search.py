@@ -445,3 +445,35 @@ def test_vectorised_dominance_equals_the_per_candidate_filter(seed):
     assert undominated_indices(*arrays, block=7) == expected
     assert undominated_indices(*arrays, block=64, champions=1) == expected
     assert 0 < len(expected) < n
+
+
+def test_ranked_alternatives_differ_by_more_than_a_variant(capsys):
+    """Rank 1's DCX 12 L winding 535 has a twin (604: same mass, envelope within 2 %): it is
+    named as a variant of rank 1, not ranked again; every variant meets the targets too."""
+    import importlib
+
+    run = importlib.import_module("motorsel.search.run")
+    cat = load_catalog()
+    task = load_task(REPO / "examples" / "search-planar2" / "task.toml", cat)
+    r = search(task, cat, top=3)
+    ids = [[d.drive for d in e.drives.values()] for e in r.ranking]
+    assert r.ranking[0].variants["j1"] == ("maxon-DCX12L01EBSL604+maxon-GPX14HPKLSL0243CPLW",)
+    for a in range(len(ids)):
+        for b in range(a + 1, len(ids)):
+            same = [
+                x == y or y in r.ranking[a].variants.get(j, ())
+                for j, x, y in zip(task.robot.joints, ids[a], ids[b], strict=True)
+            ]
+            assert not all(same), (a, b)
+    objective, _, filters = search_settings(task)
+    p, rejected, _ = make_problem(
+        task, cat, objective=objective, filters=filters, targets=task.targets
+    )
+    importlib.import_module("motorsel.search.prune").prune(p, rejected)
+    pos = {c: k for k, c in enumerate(p.cands[0].ids)}
+    base = [p.cands[i].ids.index(d) for i, d in enumerate(ids[0])]
+    trial = [pos[r.ranking[0].variants["j1"][0]], base[1]]
+    assert run.assess(p, trial)["feasible"]
+    assert main(["search", str(REPO / "examples" / "search-planar2" / "task.toml"), "--top", "1",
+                 "--quiet"]) == 0  # fmt: skip
+    assert "or a variant (same mass, envelope within 2 %)" in capsys.readouterr().out

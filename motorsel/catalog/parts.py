@@ -82,7 +82,10 @@ def drive_name(parts: list[dict]) -> str:
     number where the series is unknown), a gearhead's ratio: "maxon DCX 12 L + GPX 14 HP 243:1"."""
     bits, makers = [], set()
     for p in parts:
-        name = p.get("series") or p.get("part_number") or p["id"]
+        series = p.get("series")
+        if series and str(series).startswith("("):  # a remark in the series column, no name
+            series = None
+        name = series or p.get("part_number") or p["id"]
         maker = p.get("manufacturer")
         text = name if maker in makers else f"{maker} {name}"
         makers.add(maker)

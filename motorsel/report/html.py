@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from ..catalog.parts import drive_name
+from ..units import column_label
 from . import plots
 
 
@@ -116,6 +117,7 @@ def render(record: dict) -> str:
     env.filters["fmt"] = _fmt
     env.filters["kg"] = _kg
     env.filters["drive_name"] = lambda parts: drive_name(list(parts))
+    env.filters["label"] = column_label
     env.filters["pos"] = lambda v: "[" + ", ".join(f"{x:.4f}" for x in v) + "]"
     tpl = env.get_template("report.html.j2")
     return tpl.render(r=record, fig=figures(record))

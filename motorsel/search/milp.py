@@ -68,8 +68,9 @@ class Milp:
             e = [(self.offsets[i] + ci, *edge) for ci in range(len(cs)) for edge in cs[ci].edges]
             self.edges.append(np.array(e, float).reshape(-1, 4))
 
-    def solve(self, active: list[int], cuts: list[list[int]], time_limit: float | None):
-        """The best assignment for the active configurations, other than the cut ones."""
+    def solve(self, active: list[int], cuts: list[list[list[int]]], time_limit: float | None):
+        """The best assignment for the active configurations, other than the cut ones (a cut:
+        per joint the candidate indices of which not all may be chosen together)."""
         p, n, nx, off = self.p, self.p.n, self.nx, self.offsets
         nv = nx + 2 * n * len(active)
         rows = Rows()
@@ -102,8 +103,8 @@ class Milp:
                 )
             for r in p.requirements:
                 r.add_rows(slot, k, cfg, p.margin)
-        for cut in cuts:  # no-good: not this assignment again
-            rows.add([off[i] + ci for i, ci in enumerate(cut)], 1.0, n - 1)
+        for cut in cuts:  # no-good: not this assignment, nor one of variants at every joint
+            rows.add([off[i] + ci for i, cis in enumerate(cut) for ci in cis], 1.0, n - 1)
         A_ub, b_ub = rows.matrix(nv)
         eq = Rows()
         for i in range(n):

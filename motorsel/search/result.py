@@ -61,6 +61,9 @@ class RankedSet:
     margins: dict[str, float | None]
     velocity_isotropic: tuple[float, ...] = ()
     force_isotropic: tuple[float, ...] = ()
+    # per joint: other drives with the same mass and objective and an envelope within 2 % that
+    # also meet the targets in this set (checked one joint at a time); not ranked again
+    variants: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return {
@@ -73,6 +76,7 @@ class RankedSet:
             "margins": dict(self.margins),
             "velocity_isotropic": list(self.velocity_isotropic),
             "force_isotropic": list(self.force_isotropic),
+            "variants": {j: list(v) for j, v in self.variants.items()},
         }
 
     @classmethod
@@ -88,6 +92,7 @@ class RankedSet:
             margins=dict(required(d, "margins", where, dict)),
             velocity_isotropic=tuple(d.get("velocity_isotropic", [])),
             force_isotropic=tuple(d.get("force_isotropic", [])),
+            variants={j: tuple(v) for j, v in dict(d.get("variants", {})).items()},
         )
 
 

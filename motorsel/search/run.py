@@ -87,8 +87,9 @@ def search(
             active = sorted(set(active) | set(worst))
         if choice is None:
             break
-        ranking.append(_entry(p, choice, a, len(ranking) + 1))
-        cuts.append(choice)
+        groups = _variants(p, choice)
+        ranking.append(_entry(p, choice, a, len(ranking) + 1, groups))
+        cuts.append([[ci, *groups[i]] for i, ci in enumerate(choice)])
     progress("done", 1.0)
     feasible = bool(ranking)
     optimal = status in ("optimal", "infeasible") and (feasible or status == "infeasible")
@@ -119,7 +120,40 @@ def _worst_violations(violations, active, limit: int = 4) -> list[int]:
     return [k for k, _ in sorted(ks.items(), key=lambda kv: -kv[1])[:limit]]
 
 
-def _entry(p: Problem, choice: list[int], a: dict, rank: int) -> RankedSet:
+VARIANT_TOLERANCE = 0.02  # relative, on a drive's max torque and max speed
+VARIANTS_CHECKED = 12  # per joint, at most (the closest)
+
+
+def _variants(p: Problem, choice: list[int]) -> list[list[int]]:
+    """Per joint, the candidates that are variants of the chosen one (another winding, bearing
+    or brush option of the same size: the same mass and objective, max torque and speed within
+    2 %) and that meet every target when put in its place (the other joints as chosen). The
+    next ranks then differ by more than a variant."""
+    out = []
+    for i, ci in enumerate(choice):
+        cs = p.cands[i]
+        same = (
+            (np.abs(cs.mass - cs.mass[ci]) <= 1e-12)
+            & (np.abs(cs.objective - cs.objective[ci]) <= 1e-12 * max(1.0, abs(cs.objective[ci])))
+            & (np.abs(cs.T - cs.T[ci]) <= VARIANT_TOLERANCE * cs.T[ci])
+            & (np.abs(cs.W - cs.W[ci]) <= VARIANT_TOLERANCE * cs.W[ci])
+        )
+        same[ci] = False
+        near = np.flatnonzero(same)
+        gap = np.abs(cs.T[near] / cs.T[ci] - 1) + np.abs(cs.W[near] / cs.W[ci] - 1)
+        ok = []
+        for k in near[np.argsort(gap, kind="stable")][:VARIANTS_CHECKED]:  # the closest first
+            trial = list(choice)
+            trial[i] = int(k)
+            if assess(p, trial)["feasible"]:
+                ok.append(int(k))
+        out.append(ok)
+    return out
+
+
+def _entry(
+    p: Problem, choice: list[int], a: dict, rank: int, groups: list[list[int]] | None = None
+) -> RankedSet:
     joints = p.task.robot.joints
     drives = {}
     for j, i, ci in zip(joints, range(p.n), choice, strict=True):
@@ -149,6 +183,11 @@ def _entry(p: Problem, choice: list[int], a: dict, rank: int) -> RankedSet:
         },
         velocity_isotropic=tuple(a["velocity_isotropic"]),
         force_isotropic=tuple(a["force_isotropic"]),
+        variants={
+            j: tuple(p.cands[i][k].id for k in ks)
+            for j, (i, ks) in zip(joints, enumerate(groups or []), strict=False)
+            if ks
+        },
     )
 
 

@@ -37,6 +37,7 @@ class JointDrive:
     mode: str = "given"
     voltage_V: float | None = None
     drive: object | None = None  # the catalogue Drive, where there is one
+    current_limit_A: float | None = None  # the controller's, where the task gives one
 
 
 def load_joint_drive(joint: str, spec: dict, catalog: Catalog | None) -> JointDrive:
@@ -101,4 +102,4 @@ def load_joint_drive(joint: str, spec: dict, catalog: Catalog | None) -> JointDr
         if "mass_kg" not in spec
         else number(spec["mass_kg"], f"{where}.mass_kg", minimum=0.0)
     )
-    return JointDrive(joint, env, mass, drive.id, mode, voltage, drive)
+    return JointDrive(joint, env, mass, drive.id, mode, voltage, drive, current)
