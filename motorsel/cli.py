@@ -574,6 +574,11 @@ def _print_ranking(task, r) -> None:
             if e.variants.get(j):
                 print(f"    {'':{width}s}  or a variant (same mass, envelope within 2 %): "
                       + ", ".join(e.variants[j]))  # fmt: skip
+    if not r.ranking:  # why: the candidates left out per joint, by reason
+        for j, reasons in r.rejected.items():
+            left = st["after_pruning"][list(r.rejected).index(j)] if "after_pruning" in st else "?"
+            counts = "; ".join(f"{n} {why}" for why, n in reasons.items()) or "none left out"
+            print(f"  {j}: {left} candidates left; left out: {counts}")
     if r.ranking:
         print("  optimal: " + ("proven (MILP gap 0)" if r.optimal else "not proven"))
 

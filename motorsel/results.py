@@ -86,6 +86,7 @@ def task_summary(task: Task) -> dict:
         "drive_masses": task.drive_masses,
         "torque_margin": task.torque_margin,
         "configurations": task.configurations.tolist(),
+        "tip_positions_m": [r.kinematics(q).tip_position.tolist() for q in task.configurations],
         "tip_path": _matrix_list(task.tip_path),
         "refs_vertices_N": _matrix_list(task.refs_vertices),
         "refs_generators_N": _matrix_list(task.refs_generators),

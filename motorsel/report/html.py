@@ -83,6 +83,9 @@ def figures(record: dict) -> dict:
                     hline={"isotropic": targets.get("force_isotropic")},
                 )
             )
+    targets = record.get("task", {}).get("targets") or {}
+    v_target = targets.get("velocity_isotropic")
+    unit = record.get("task", {}).get("speed_unit", "m/s")
     for v in record.get("views", []):
         out["views"].append(
             {
@@ -94,7 +97,11 @@ def figures(record: dict) -> dict:
                         ellipse_axes=v["ellipse_axes"],
                         title=f"configuration {v['configuration']}: {v['plane'][0]}-{v['plane'][1]}"
                         + (" (flat)" if v["flat"] else ""),
-                        labels=(f"{v['plane'][0]} [m/s]", f"{v['plane'][1]} [m/s]"),
+                        labels=(f"{v['plane'][0]} [{unit}]", f"{v['plane'][1]} [{unit}]"),
+                        target_radius=v_target,
+                        target_label=f"target: {v_target:g} {unit} in every direction"
+                        if v_target
+                        else "target",
                     )
                 ),
             }

@@ -118,9 +118,27 @@ def envelope_data_figure(
             op[:, 1],
             "x",
             color="#e6550d",
-            ms=7,
-            mew=1.6,
+            ms=8,
+            mew=2.0,
+            clip_on=False,  # a point at zero torque sits on the axis: draw it over the frame
+            zorder=6,
             label="task: required torque, usable speed",
+        )
+        need = float(op[:, 0].max())
+        need = need if need > 1e-9 else 0.0  # a rounding residue of a torque that is zero
+        top = max(
+            (np.asarray(envs[m], float)[:, 0].max() for m in ("continuous", "given") if m in envs),
+            default=None,
+        )
+        which = "continuous" if "continuous" in envs else "given"
+        share = f", {100 * need / top:.0f} % of the {which} maximum" if top else ""
+        ax.axvline(
+            need,
+            color="#e6550d",
+            lw=1.0,
+            ls=":",
+            zorder=5,
+            label=f"largest required torque {need:.3g} N·m{share}",
         )
     ax.set_xlabel("joint torque |τ| [N·m]")
     ax.set_ylabel("joint speed |q̇| [rad/s]")
@@ -253,11 +271,25 @@ def polygons_figure(
     ellipse_axes=None,
     title: str = "",
     labels=("v_x [m/s]", "v_y [m/s]"),
+    target_radius: float | None = None,
+    target_label: str = "target",
 ):
     """2-D TVMPs (the paper's Fig. 2): polygons centred on the origin, optionally beside the
-    classic manipulability ellipse (`ellipse_axes`: 2 x 2, the principal semi-axes as rows)."""
+    classic manipulability ellipse (`ellipse_axes`: 2 x 2, the principal semi-axes as rows) and
+    the isotropic target (`target_radius`: the circle every direction must reach; a sphere's
+    shadow on a coordinate plane is the same circle)."""
     plt = _figure()
     fig, ax = plt.subplots(figsize=(5.2, 5.0), dpi=100)
+    if target_radius:
+        t = np.linspace(0, 2 * np.pi, 200)
+        ax.plot(
+            target_radius * np.cos(t),
+            target_radius * np.sin(t),
+            color="#d62728",
+            lw=1.6,
+            label=target_label,
+            zorder=4,
+        )
     if ellipse_axes is not None:
         t = np.linspace(0, 2 * np.pi, 200)
         a = np.asarray(ellipse_axes, float)
