@@ -453,6 +453,27 @@ def cmd_evaluate(args) -> int:
                 f"{m['peak_speed_rad_s']:12.4g} {m['points_outside_envelope']:8d}  "
                 f"{'yes' if m['ok'] else 'NO'}"
             )
+        sides = {j: m["drive_side"] for j, m in mo["joints"].items() if m.get("drive_side")}
+        if sides:
+            print(
+                f"    {'drive side':24s} {'J refl.':>9s} {'J ratio':>8s} {'I peak':>8s} "
+                f"{'I RMS':>7s} {'U margin':>9s} {'winding':>8s} {'fed back':>9s}"
+            )
+            print(
+                f"    {'':24s} {'[kg m^2]':>9s} {'load/rot':>8s} {'[A]':>8s} {'[A]':>7s} "
+                f"{'[V]':>9s} {'[C]':>8s} {'[J/cycle]':>9s}"
+            )
+
+            def cell(v, width):
+                return f"{'-' if v is None else format(v, '.3g'):>{width}s}"
+
+            for j, sd in sides.items():
+                print(
+                    f"    {j:24s} {cell(sd['reflected_inertia_kg_m2'], 9)} "
+                    f"{cell(sd.get('inertia_ratio'), 8)} {cell(sd.get('current_peak_A'), 8)} "
+                    f"{cell(sd.get('current_rms_A'), 7)} {cell(sd.get('voltage_margin_V'), 9)} "
+                    f"{cell(sd.get('winding_temperature_C'), 8)} {cell(sd['regenerated_J'], 9)}"
+                )
     if targets:
         given = ", ".join(f"{k} = {v}" for k, v in result["targets"].items())
         verdict = "met at every configuration" if result["targets_met"] else "NOT met everywhere"

@@ -2,8 +2,12 @@
 motion by inverse dynamics (links, payload and, where the task counts them, the drives' own
 masses), its peak and its RMS over the cycle (the thermal check against the drive's continuous
 torque), the peak speed, and every operating point (|torque|, |speed|) inside the drive's
-envelope. Not yet included: the rotor and gearhead inertia reflected through the ratio, gear
-efficiency and motor friction (so the torques are those at the joint of an ideal drive)."""
+envelope. For a catalogue motor (on a gearhead or alone) the drive side too: the rotor's and the
+gearhead's input inertia reflected through the ratio, the gear efficiency in the direction the
+power flows, the motor current, the supply voltage needed, the steady winding temperature, the
+load-to-rotor inertia ratio and the energy fed back per cycle. Not included: motor friction
+(MGDB gives none for the shipped rows) and the thermal time constants (the temperature is the
+steady state, which is conservative for a cycle repeated without end)."""
 
 from __future__ import annotations
 
@@ -23,6 +27,72 @@ def rms(times: np.ndarray, values: np.ndarray, dwell_s: float, hold: np.ndarray)
     return np.sqrt((energy + hold**2 * dwell_s) / duration)
 
 
+COPPER_ALPHA = 0.0039  # 1/K, the winding resistance's temperature coefficient (datasheets: 25 C)
+
+
+def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -> dict | None:
+    """What the motion asks of a catalogue motor (alone or on a gearhead) at one joint, or None
+    for a drive without a motor (an actuator, a given envelope). `tau`, `qd`, `qdd`: the joint's
+    torque by inverse dynamics, speed and acceleration per sample; `hold`: its torque in the
+    dwell; `load_inertia`: the largest joint-space inertia of the arm at this joint [kg m^2].
+
+    Output-equivalent torque (the envelope's axis is i eta tau_m): motor torque
+    tau_m = tau / (i eta) + J i qdd where the motor drives the load (tau qd >= 0), tau eta / i +
+    J i qdd where the load drives the motor (the gear's losses then help), J = J_rotor + J_gear
+    (input side); tau_eq = i eta tau_m."""
+    drive = getattr(d, "drive", None)
+    m = getattr(drive, "motor", None)
+    if m is None:
+        return None
+    g = drive.gear
+    i, eta = (g.reduction, g.efficiency) if g is not None else (1.0, 1.0)
+    J = (m.si("rotor_inertia_gcm2") or 0.0) + ((g.si("inertia_gcm2") or 0.0) if g else 0.0)
+    motoring = tau * qd >= 0
+    tau_m = np.where(motoring, tau / (i * eta), tau * eta / i) + J * i * qdd
+    tau_eq = i * eta * tau_m
+    hold_m = hold / (i * eta)
+    out: dict = {
+        "reflected_inertia_kg_m2": i * i * J,
+        "rotor_inertia_given": m.si("rotor_inertia_gcm2") is not None,
+        "torque_Nm": tau_eq,
+        "motor_speed_max_rpm": float(np.abs(qd).max() * i * 60 / (2 * np.pi)),
+        "inertia_ratio": (load_inertia / (i * i)) / m.si("rotor_inertia_gcm2")
+        if m.si("rotor_inertia_gcm2")
+        else None,
+    }
+    power = tau_eq * qd  # at the joint [W]; negative: the load drives the motor
+    neg = np.minimum(power, 0.0)
+    out["regenerated_J"] = float(-np.sum((neg[1:] + neg[:-1]) / 2 * np.diff(times))) + 0.0
+    kt = m.torque_constant_Nm_per_A
+    if kt:
+        I0 = m.si("no_load_current_mA") or 0.0
+        current = tau_m / kt + np.sign(tau_m) * I0
+        I_rms = float(rms(times, current[:, None], dwell_s, np.array([hold_m / kt]))[0])
+        out["current_peak_A"] = float(np.abs(current).max())
+        out["current_rms_A"] = I_rms
+        limit = getattr(d, "current_limit_A", None)
+        out["current_limit_A"] = limit
+        R = m.si("terminal_resistance_ohm")
+        kn = m.speed_constant_rad_s_per_V
+        ke = 1.0 / kn if kn else kt  # back-EMF constant [V s/rad]
+        if R:
+            U_need = R * np.abs(current) + ke * np.abs(qd) * i
+            supply = d.voltage_V if getattr(d, "voltage_V", None) else m.voltage_V
+            out["voltage_needed_max_V"] = float(U_need.max())
+            out["supply_V"] = supply
+            out["voltage_margin_V"] = float(supply - U_need.max())
+            r1 = m.si("thermal_resistance_winding_housing_K_per_W")
+            r2 = m.si("thermal_resistance_housing_ambient_K_per_W")
+            if r1 and r2:
+                a = R * I_rms**2 * (r1 + r2)
+                den = 1 - a * COPPER_ALPHA
+                out["winding_temperature_C"] = (
+                    float((ambient_C + a * (1 - 25 * COPPER_ALPHA)) / den) if den > 0 else np.inf
+                )
+                out["max_winding_temperature_C"] = m.values.get("max_winding_temperature_C")
+    return out
+
+
 def motion_checks(task: Task) -> dict:
     """The motion's demands on the task's drives, per joint, with the checks (JSON-ready)."""
     mo = task.motion
@@ -37,6 +107,17 @@ def motion_checks(task: Task) -> dict:
         ]
     )
     hold = robot.inverse_dynamics(loaded, mo.positions[-1], np.zeros(robot.n), np.zeros(robot.n))
+    inertia = np.max([np.diag(robot.mass_matrix(loaded, q)) for q in mo.positions], axis=0)
+    sides = [
+        drive_side(
+            d, tau[:, i], mo.velocities[:, i], mo.accelerations[:, i], mo.times, mo.dwell_s,
+            hold[i], mo.ambient_C, inertia[i],
+        )
+        for i, d in enumerate(drives)
+    ]  # fmt: skip
+    for i, side in enumerate(sides):  # the drive's own inertia and losses, where known
+        if side is not None:
+            tau[:, i] = side.pop("torque_Nm")
     tau_rms = rms(mo.times, tau, mo.dwell_s, hold)
     joints = {}
     for i, (j, d) in enumerate(zip(robot.joints, drives, strict=True)):
@@ -68,6 +149,17 @@ def motion_checks(task: Task) -> dict:
             "points_outside_envelope": int((~inside).sum()),
             "ok": bool(inside.all() and rms_ok is not False),
         }
+        side = sides[i]
+        if side is not None:
+            checks = [
+                side.get("voltage_margin_V", 0.0) >= 0,
+                side.get("current_limit_A") is None
+                or side["current_peak_A"] <= side["current_limit_A"] * (1 + 1e-9),
+                side.get("max_winding_temperature_C") is None
+                or side["winding_temperature_C"] <= side["max_winding_temperature_C"],
+            ]
+            joints[j]["drive_side"] = side
+            joints[j]["ok"] = bool(joints[j]["ok"] and all(checks))
     return {
         "samples": len(mo.times),
         "duration_s": float(mo.times[-1] - mo.times[0]),
@@ -75,6 +167,7 @@ def motion_checks(task: Task) -> dict:
         "derivatives": "from the positions by 2nd-order finite differences"
         if mo.derived
         else "given",
+        "ambient_C": mo.ambient_C,
         "torque_Nm": tau.tolist(),
         "joints": joints,
         "ok": all(v["ok"] for v in joints.values()),

@@ -275,6 +275,15 @@ class Robot:
         tau = pin.rnea(lm, ld, self.full_q(q), vf, af)
         return np.atleast_1d(np.asarray(tau, float))[self._iv].copy()
 
+    def mass_matrix(self, loaded, q) -> np.ndarray:
+        """The joint-space inertia matrix [kg m^2] of the actuated joints (Pinocchio's crba)
+        of the loaded model of `loaded_model`, at q."""
+        pin = self._pin
+        lm, ld = loaded
+        M = pin.crba(lm, ld, self.full_q(q))
+        M = np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle
+        return M[np.ix_(self._iv, self._iv)].copy()
+
     def inverse_kinematics(
         self,
         target: np.ndarray,

@@ -212,3 +212,67 @@ def test_search_says_it_does_not_size_for_a_motion_yet(tmp_path, capsys):
     )
     assert main(["search", str(p)]) == 2
     assert "the search does not size drives for a [motion] yet" in capsys.readouterr().err
+
+
+def test_drive_side_of_a_motion_recomputed_by_hand(tmp_path):
+    """A-max 16 on GP 16 A at both joints (masses as the hand model's): the rotor and gear
+    inertia through the ratio, the efficiency by power direction, current, voltage, winding
+    temperature and the energy fed back, each recomputed here from the datasheet values."""
+    import json
+
+    from motorsel import load_catalog
+    from motorsel.evaluate import evaluate
+    from motorsel.task import load_task
+
+    p, times, q = _motion_task(tmp_path, t1=2.0)
+    text = p.read_text().split("[drives.j1]")[0] + (
+        '[drives.j1]\ndrive = "maxon-110064+maxon-110324"\nmode = "line"\nmass_kg = 0.08\n'
+        '[drives.j2]\ndrive = "maxon-110064+maxon-110324"\nmode = "line"\nmass_kg = 0.05\n'
+    )
+    p.write_text(text.replace("dwell_s = 0.4", "dwell_s = 0.4\nambient_C = 40"))
+    res = evaluate(load_task(p)).to_dict()["motion"]
+    cat = load_catalog()
+    m, g = cat.motors["maxon-110064"], cat.gears["maxon-110324"]
+    i, eta = g.reduction, g.efficiency
+    J = (m.values["rotor_inertia_gcm2"] + g.values["inertia_gcm2"]) * 1e-7  # g cm^2 -> kg m^2
+    kt, R = m.values["torque_constant_mNm_per_A"] * 1e-3, m.values["terminal_resistance_ohm"]
+    I0 = m.values["no_load_current_mA"] * 1e-3
+    kn = m.values["speed_constant_rpm_per_V"] * 2 * np.pi / 60
+    rth = (
+        m.values["thermal_resistance_winding_housing_K_per_W"]
+        + m.values["thermal_resistance_housing_ambient_K_per_W"]
+    )
+    qd = np.gradient(q, times, axis=0, edge_order=2)
+    qdd = np.gradient(qd, times, axis=0, edge_order=2)
+    kw = dict(L=(0.1, 0.12), m=(0.06, 0.04), c=(0.5, 0.4), g0=9.81, mp=0.2, md2=0.05)
+    tau = np.array([two_link_torque(a, b, c, **kw) for a, b, c in zip(q, qd, qdd, strict=True)])
+    hold = two_link_torque(q[-1], [0, 0], [0, 0], **kw)
+    for k, j in enumerate(("j1", "j2")):
+        t, w, a = tau[:, k], qd[:, k], qdd[:, k]
+        tm = np.array(
+            [
+                (x / (i * eta) if x * v >= 0 else x * eta / i) + J * i * y
+                for x, v, y in zip(t, w, a, strict=True)
+            ]
+        )
+        side = res["joints"][j]["drive_side"]
+        assert side["reflected_inertia_kg_m2"] == pytest.approx(i * i * J, rel=1e-12)
+        assert res["joints"][j]["peak_torque_Nm"] == pytest.approx(np.abs(i * eta * tm).max())
+        cur = tm / kt + np.sign(tm) * I0
+        assert side["current_peak_A"] == pytest.approx(np.abs(cur).max(), rel=1e-12)
+        e = sum((cur[n] ** 2 + cur[n + 1] ** 2) / 2 * (times[n + 1] - times[n]) for n in range(30))
+        I_rms = np.sqrt((e + (hold[k] / (i * eta) / kt) ** 2 * 0.4) / 1.0)
+        assert side["current_rms_A"] == pytest.approx(I_rms, rel=1e-12)
+        U = R * np.abs(cur) + np.abs(w) * i / kn
+        assert side["voltage_margin_V"] == pytest.approx(9.0 - U.max(), rel=1e-12)
+        # steady state: T = 40 + R(T) I^2 Rth with R(T) = R (1 + 0.0039 (T - 25)), by iteration
+        T = 40.0
+        for _ in range(200):
+            T = 40 + R * (1 + 0.0039 * (T - 25)) * I_rms**2 * rth
+        assert side["winding_temperature_C"] == pytest.approx(T, rel=1e-9)
+        P = i * eta * tm * w
+        neg = np.minimum(P, 0)
+        fed = -np.sum((neg[1:] + neg[:-1]) / 2 * np.diff(times))
+        assert side["regenerated_J"] == pytest.approx(fed, abs=1e-15)
+    assert res["joints"]["j2"]["drive_side"]["regenerated_J"] > 0  # joint 2 brakes the swing
+    assert json.dumps(res)  # plain data

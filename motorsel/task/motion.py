@@ -11,7 +11,9 @@ import numpy as np
 from ..errors import TaskError
 from .schema import check_keys, matrix, number, table, vector
 
-MOTION_KEYS = frozenset({"times_s", "positions", "velocities", "accelerations", "dwell_s"})
+MOTION_KEYS = frozenset(
+    {"times_s", "positions", "velocities", "accelerations", "dwell_s", "ambient_C"}
+)
 
 
 @dataclass(frozen=True)
@@ -25,6 +27,7 @@ class Motion:
     accelerations: np.ndarray
     dwell_s: float = 0.0
     derived: bool = True  # speeds and accelerations computed from the positions
+    ambient_C: float = 25.0  # for the winding temperature
 
 
 def read_motion(data, n: int) -> Motion | None:
@@ -51,4 +54,5 @@ def read_motion(data, n: int) -> Motion | None:
         qd = np.gradient(q, times, axis=0, edge_order=2)
         qdd = np.gradient(qd, times, axis=0, edge_order=2)
     dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
-    return Motion(times, q, qd, qdd, dwell, not given)
+    ambient = number(t.get("ambient_C", 25.0), "motion.ambient_C", minimum=-60.0)
+    return Motion(times, q, qd, qdd, dwell, not given, ambient)
