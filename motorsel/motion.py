@@ -47,9 +47,8 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     g = drive.gear
     i, eta = (g.reduction, g.efficiency) if g is not None else (1.0, 1.0)
     J = (m.si("rotor_inertia_gcm2") or 0.0) + ((g.si("inertia_gcm2") or 0.0) if g else 0.0)
-    motoring = tau * qd >= 0
-    tau_m = np.where(motoring, tau / (i * eta), tau * eta / i) + J * i * qdd
-    tau_eq = i * eta * tau_m
+    tau_eq = drive_torque(tau, qd, qdd, i, eta, J)
+    tau_m = tau_eq / (i * eta)
     hold_m = hold / (i * eta)
     out: dict = {
         "reflected_inertia_kg_m2": i * i * J,
@@ -93,12 +92,11 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     return out
 
 
-def motion_checks(task: Task) -> dict:
-    """The motion's demands on the task's drives, per joint, with the checks (JSON-ready)."""
-    mo = task.motion
-    robot = task.robot
-    drives = [task.drives[j] for j in robot.joints]
-    masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
+def motion_torques(task: Task, masses: np.ndarray | None):
+    """Joint torques along the task's motion by inverse dynamics (N x n), the holding torque at
+    the last pose (n,), and the loaded model; `masses`: the drives' masses [kg] where the task
+    counts them (None: not)."""
+    mo, robot = task.motion, task.robot
     loaded = robot.loaded_model(task.payload_kg, masses)
     tau = np.array(
         [
@@ -107,6 +105,53 @@ def motion_checks(task: Task) -> dict:
         ]
     )
     hold = robot.inverse_dynamics(loaded, mo.positions[-1], np.zeros(robot.n), np.zeros(robot.n))
+    return tau, hold, loaded
+
+
+def drive_torque(tau, qd, qdd, ratio, eta, J):
+    """Output-equivalent torque i eta tau_m of drives (arrays over drives, broadcast against the
+    samples: `tau`, `qd`, `qdd` (N,), `ratio`, `eta`, `J` (K, 1)) as in `drive_side`."""
+    motoring = tau * qd >= 0
+    tau_m = np.where(motoring, tau / (ratio * eta), tau * eta / ratio) + J * ratio * qdd
+    return ratio * eta * tau_m
+
+
+def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont):
+    """The motion checks of many drives at one joint at once, for a torque along the motion
+    that does not depend on the drive (drive masses not counted): (every point inside the
+    bounds tau <= T, qd <= W, alpha tau + qd <= beta, RMS torque <= continuous torque). A
+    relaxation of `motion_checks` by a tolerance (1e-7 against its 1e-9), so that no drive
+    passing the exact check fails here."""
+    col = lambda a: np.asarray(a, float)[:, None]  # noqa: E731
+    t = np.abs(drive_torque(tau[None, :], qd[None, :], qdd[None, :], col(ratio), col(eta), col(J)))
+    w = np.abs(qd)[None, :]
+    tp, wp = t, w
+    if dwell_s > 0:  # the holding point, as in `motion_checks`
+        tp = np.c_[t, np.full((len(t), 1), abs(hold))]
+        wp = np.c_[np.broadcast_to(w, t.shape), np.zeros((len(t), 1))]
+    tol = 1e-7
+    with np.errstate(invalid="ignore"):
+        inside = (
+            (tp <= col(T) * (1 + tol) + tol)
+            & (wp <= col(W) * (1 + tol) + tol)
+            & (col(alpha) * tp + wp <= col(beta) * (1 + tol) + tol)
+        ).all(axis=1)
+    sq = t**2
+    energy = np.sum((sq[:, 1:] + sq[:, :-1]) / 2 * np.diff(times)[None, :], axis=1)
+    duration = float(times[-1] - times[0]) + dwell_s
+    t_rms = np.sqrt((energy + hold**2 * dwell_s) / duration)
+    return inside, t_rms <= np.asarray(T_cont, float) * (1 + tol) + tol
+
+
+def motion_checks(task: Task, drives=None) -> dict:
+    """The motion's demands on the drives (default: the task's), per joint, with the checks
+    (JSON-ready). Per joint `envelope_ok`: every point inside the envelope and the RMS within
+    the continuous torque (what the search requires); `ok`: that and the drive side's checks."""
+    mo = task.motion
+    robot = task.robot
+    drives = [task.drives[j] for j in robot.joints] if drives is None else list(drives)
+    masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
+    tau, hold, loaded = motion_torques(task, masses)
     inertia = np.max([np.diag(robot.mass_matrix(loaded, q)) for q in mo.positions], axis=0)
     sides = [
         drive_side(
@@ -130,23 +175,27 @@ def motion_checks(task: Task) -> dict:
         elif d.mode == "given":
             continuous = float(d.envelope.max_torque)
         env = d.envelope
+        pts_t, pts_w = tau[:, i], mo.velocities[:, i]
+        if mo.dwell_s > 0:  # the holding point at the last pose is an operating point too
+            pts_t, pts_w = np.r_[pts_t, hold[i]], np.r_[pts_w, 0.0]
         if isinstance(env, Envelope):
-            inside = env.contains(tau[:, i], mo.velocities[:, i])
+            inside = env.contains(pts_t, pts_w)
         else:  # a power-rated drive: its exact speed limit
             inside = np.array(
                 [
                     abs(t) <= env.max_torque and abs(w) <= env.speed_at(abs(t)) * (1 + 1e-9)
-                    for t, w in zip(tau[:, i], mo.velocities[:, i], strict=True)
+                    for t, w in zip(pts_t, pts_w, strict=True)
                 ]
             )
         rms_ok = None if continuous is None else bool(tau_rms[i] <= continuous * (1 + 1e-9))
         joints[j] = {
-            "peak_torque_Nm": float(np.abs(tau[:, i]).max()),
+            "peak_torque_Nm": float(np.abs(pts_t).max()),
             "rms_torque_Nm": float(tau_rms[i]),
             "peak_speed_rad_s": float(np.abs(mo.velocities[:, i]).max()),
             "continuous_torque_Nm": continuous,
             "rms_within_continuous": rms_ok,
             "points_outside_envelope": int((~inside).sum()),
+            "envelope_ok": bool(inside.all() and rms_ok is not False),
             "ok": bool(inside.all() and rms_ok is not False),
         }
         side = sides[i]
@@ -170,5 +219,6 @@ def motion_checks(task: Task) -> dict:
         "ambient_C": mo.ambient_C,
         "torque_Nm": tau.tolist(),
         "joints": joints,
+        "envelope_ok": all(v["envelope_ok"] for v in joints.values()),
         "ok": all(v["ok"] for v in joints.values()),
     }

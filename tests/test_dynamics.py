@@ -201,17 +201,104 @@ def test_bad_motion_sections(tmp_path, capsys, motion, words):
     assert words in err and len(err.strip().splitlines()) == 1, err
 
 
-def test_search_says_it_does_not_size_for_a_motion_yet(tmp_path, capsys):
+def test_search_with_a_motion_needs_the_drive_masses_in_the_model(tmp_path, capsys):
     from motorsel.cli import main
 
     p = tmp_path / "s.toml"
     p.write_text(
-        "[robot.planar]\nlengths_m = [0.1]\nmasses_kg = [0.1]\n[task]\nconfigurations = [[0.0]]\n"
+        "[robot.planar]\nlengths_m = [0.1]\nmasses_kg = [0.1]\n[robot]\ndrive_masses = true\n"
+        "[task]\nconfigurations = [[0.0]]\n"
         "[motion]\ntimes_s = [0, 1, 2]\npositions = [[0], [1], [2]]\n[targets]\n"
         "velocity_isotropic = 0.1\n"
     )
     assert main(["search", str(p)]) == 2
-    assert "the search does not size drives for a [motion] yet" in capsys.readouterr().err
+    assert "sizes drives for a [motion] only with drive_masses = false" in capsys.readouterr().err
+
+
+def _motion_search_task(tmp_path, cands=None, top=1):
+    import json
+
+    times = np.linspace(0.0, 0.5, 26)
+    s = 0.5 - 0.5 * np.cos(np.pi * times / 0.5)
+    positions = np.c_[0.2 + 1.0 * s, -2.4 + 1.6 * s]
+    text = (
+        "[robot.planar]\nlengths_m = [0.1, 0.1]\nmasses_kg = [0.051, 0.051]\n"
+        '[robot]\ndrive_masses = false\n[task]\nspace = "translation"\npayload_kg = 0.2\n'
+        "configurations = [[0.2, -2.4], [1.2, -0.8]]\n"
+        f"[motion]\ntimes_s = {json.dumps(times.tolist())}\n"
+        f"positions = {json.dumps(positions.round(6).tolist())}\ndwell_s = 0.3\n"
+        "[targets]\nvelocity_isotropic = 0.05\n"
+        f'[search]\nmode = "intermittent"\ntop = {top}\n'
+    )
+    if cands is not None:
+        text += f"candidates = {json.dumps(cands)}\n"
+    p = tmp_path / "ms.toml"
+    p.write_text(text)
+    return p
+
+
+def test_motion_screen_is_never_stricter_than_the_exact_check(tmp_path):
+    """Every candidate the vectorised screen drops fails `motion_checks` too (a sample of the
+    catalogue at both joints), and most that pass it pass the exact check."""
+    import importlib
+
+    from motorsel import load_catalog
+    from motorsel.motion import motion_checks
+    from motorsel.search import make_problem, search_settings
+    from motorsel.task import JointDrive, load_task
+
+    prune = importlib.import_module("motorsel.search.prune")
+    cat = load_catalog()
+    rng = np.random.default_rng(4)
+    pairs = [f"{m}+{g}" for m in sorted(cat.compatibility) for g in cat.gears_for(m)]
+    cands = list(rng.choice(pairs, 300, replace=False))
+    task = load_task(_motion_search_task(tmp_path, cands), cat)
+    obj, _, filters = search_settings(task)
+    p, rejected, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    before = [list(cs.ids) for cs in p.cands]
+    prune.motion_screen(p, rejected)
+    from motorsel.envelope import drive_from_id
+
+    def joint_drive(joint, did):
+        d = drive_from_id(cat, did)
+        return JointDrive(joint, d.envelope("intermittent"), d.mass_kg, did, "intermittent",
+                          None, d)  # fmt: skip
+
+    checked = 0
+    for i, j in enumerate(task.robot.joints):
+        kept = set(p.cands[i].ids)
+        partner = joint_drive("other", before[1 - i][0])
+        for did in before[i][::7]:
+            pair = [joint_drive(j, did), partner][:: 1 if i == 0 else -1]
+            ok = motion_checks(task, pair)["joints"][j]["envelope_ok"]
+            assert ok == (did in kept), did  # no drive passes one and fails the other here
+            checked += 1
+    assert checked > 60
+    assert sum(len(b) for b in before) > sum(len(cs) for cs in p.cands) > 0
+
+
+def test_search_with_a_motion_equals_brute_force(tmp_path):
+    from motorsel import load_catalog
+    from motorsel.search import brute_force, make_problem, search, search_settings
+    from motorsel.task import load_task
+
+    cat = load_catalog()
+    rng = np.random.default_rng(11)
+    pairs = [
+        f"{m}+{g}"
+        for m in sorted(cat.compatibility)
+        for g in cat.gears_for(m)
+        if m.startswith(("maxon-DCX1", "faulhaber-1", "faulhaber-2"))
+    ]
+    cands = list(rng.choice(pairs, 60, replace=False))
+    task = load_task(_motion_search_task(tmp_path, cands, top=1), cat)
+    r = search(task, cat)
+    obj, _, filters = search_settings(task)
+    p, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    brute = brute_force(p)  # every assignment, with the exact motion check, no screen
+    assert brute, "the seeded set should hold a feasible pair"
+    assert r.feasible and r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
+    assert any("fails the motion" in why for rej in r.rejected.values() for why in rej)
 
 
 def test_drive_side_of_a_motion_recomputed_by_hand(tmp_path):

@@ -86,6 +86,8 @@ def drive_name(parts: list[dict]) -> str:
         if series and str(series).startswith("("):  # a remark in the series column, no name
             series = None
         name = series or p.get("part_number") or p["id"]
+        if p.get("kind") == "actuator" and series and p.get("part_number"):
+            name = f"{series} {p['part_number']}"  # a servo's series names many sizes
         maker = p.get("manufacturer")
         text = name if maker in makers else f"{maker} {name}"
         makers.add(maker)

@@ -33,6 +33,9 @@ def assess(p: Problem, choice: list[int]) -> dict:
             by = r.shortfall(pt)
             if by > 0:
                 violations.append((k, r.name, by))
+    if p.task.motion is not None:
+        for j, by in motion_shortfalls(p, cands):
+            violations.append((-1, f"motion at {j}", by))
     return {
         "objective": float(sum(c.objective for c in cands)),
         "mass_kg": float(masses.sum()),
@@ -43,3 +46,28 @@ def assess(p: Problem, choice: list[int]) -> dict:
         "violations": violations,
         "feasible": not violations,
     }
+
+
+def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
+    """Joints whose drive fails the task's motion in this assignment (a point outside its
+    envelope or the RMS torque above its continuous torque: `motion.motion_checks`), with how
+    far: the largest of peak / max torque - 1 and RMS / continuous torque - 1 (or 1 where a
+    point is outside by speed only)."""
+    from ..motion import motion_checks
+    from ..task import JointDrive
+
+    drives = [
+        JointDrive(j, c.envelope, c.mass_kg, c.id, f.mode, f.voltage_V, c.drive, f.current_limit_A)
+        for j, c, f in zip(p.task.robot.joints, cands, p.filters, strict=True)
+    ]
+    res = motion_checks(p.task, drives)
+    out = []
+    for j, m in res["joints"].items():
+        if m["envelope_ok"]:
+            continue
+        c = cands[p.task.robot.joints.index(j)]
+        by = max(m["peak_torque_Nm"] / c.envelope.max_torque - 1, 0.0)
+        if m["continuous_torque_Nm"]:
+            by = max(by, m["rms_torque_Nm"] / m["continuous_torque_Nm"] - 1)
+        out.append((j, by if by > 0 else 1.0))
+    return out

@@ -141,7 +141,14 @@ class Columns:
     makers: list[np.ndarray]
     series: list[np.ndarray]
     diameter: list[np.ndarray]
+    # what a motion asks of the drive besides its envelope (docs/method.md section 7): the
+    # gear's ratio and efficiency (1, 1 without a gear or for an actuator) and the inertia on
+    # the motor side, rotor + gearhead input [kg m^2] (0 where not given, and for actuators)
+    ratio: np.ndarray = None
+    efficiency: np.ndarray = None
+    inertia: np.ndarray = None
     _made: dict = field(default_factory=dict)
+    _continuous: Columns | None = None  # the same drives in continuous mode, for a motion
 
     def candidate(self, k: int) -> Candidate:
         c = self._made.get(k)
@@ -310,6 +317,7 @@ def drive_columns(
     mass, obj = np.zeros(n), np.zeros(n)
     fail = np.full(n, "", dtype=object)
     present = [np.ones(n, bool), np.zeros(n, bool)]
+    ratio, efficiency, inertia = np.ones(n), np.ones(n), np.zeros(n)
     maker = [np.full(n, "", dtype=object), np.full(n, "", dtype=object)]
     series = [np.full(n, None, dtype=object), np.full(n, None, dtype=object)]
     dia = [np.full(n, np.nan), np.full(n, np.nan)]
@@ -347,6 +355,10 @@ def drive_columns(
             return np.where(has_gear, gvals[gsel, j], default)
 
         i, eta, g_speed, g_torque = gcol(0, 1.0), gcol(1, 1.0), gcol(2, np.nan), gcol(3, np.nan)
+        rotor = np.array([catalog.motors[m].si("rotor_inertia_gcm2") or 0.0 for m in m_ids])
+        g_in = np.array([catalog.gears[g].si("inertia_gcm2") or 0.0 for g in g_ids] + [0.0])
+        ratio[k_idx], efficiency[k_idx] = i, eta
+        inertia[k_idx] = rotor[mi] + np.where(has_gear, g_in[gi], 0.0)
         w0, kk = w0[mi], kk[mi]
         with np.errstate(invalid="ignore", divide="ignore"):
             at = kk / (i * i * eta)
@@ -418,7 +430,7 @@ def drive_columns(
             alpha[k], beta[k] = edges[0, 0], edges[0, 2]
     return Columns(
         catalog, mode, voltage_V, current_limit_A, ids, fail, T, W, alpha, beta, mass, obj,
-        present, maker, series, dia,
+        present, maker, series, dia, ratio, efficiency, inertia,
     )  # fmt: skip
 
 
@@ -635,3 +647,36 @@ def _one_drive(catalog: Catalog, did: str, f: JointFilter, objective: str) -> Ca
         return f"no value for objective {objective!r}"
     T, W, edges = milp_shape(bd)
     return Candidate(did, drive.mass_kg, obj, T, W, edges, drive=drive, bounds=bd)
+
+
+def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective: str, columns_of):
+    """Per candidate: gear ratio, efficiency, motor-side inertia [kg m^2] and the continuous
+    torque [N*m] at the filter's voltage without a current limit (nan where the drive has no
+    continuous rating), as the motion check reads them (`motion.motion_checks`)."""
+    if cs.columns is None:
+        ratio, eta, J, T = [], [], [], []
+        for k in range(len(cs)):
+            d = cs[k].drive
+            g, m = d.gear, d.motor
+            ratio.append(g.reduction if g is not None else 1.0)
+            eta.append(g.efficiency if g is not None else 1.0)
+            J.append(
+                ((m.si("rotor_inertia_gcm2") or 0.0) if m is not None else 0.0)
+                + ((g.si("inertia_gcm2") or 0.0) if g is not None else 0.0)
+            )
+            try:
+                T.append(d.bounds("continuous", voltage_V=f.voltage_V).max_torque)
+            except EnvelopeError:
+                T.append(np.nan)
+        return np.array(ratio), np.array(eta), np.array(J), np.array(T)
+    cols = cs.columns
+    if getattr(cols, "_continuous", None) is None:
+        if f.mode == "continuous" and f.current_limit_A is None:
+            cols._continuous = cols
+        else:
+            cols._continuous = columns_of(
+                catalog, _drives_of(catalog, f), "continuous", f.voltage_V, None, objective
+            )
+    cont = cols._continuous
+    T = np.where(cont.fail == "", cont.T, np.nan)
+    return cols.ratio[cs.idx], cols.efficiency[cs.idx], cols.inertia[cs.idx], T[cs.idx]

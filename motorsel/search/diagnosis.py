@@ -32,6 +32,12 @@ def diagnose(p: Problem) -> list[str]:
     for name, choice in (("the fastest", best), ("the strongest", strongest)):
         a = assess(p, choice)
         for k, what, by in a["violations"][:5]:
+            if k < 0:
+                out.append(
+                    f"{what} fails with {name} candidates at every joint (peak or RMS torque "
+                    f"{100 * by:.3g} % above the drive's rating, or a speed out of reach)"
+                )
+                continue
             out.append(
                 f"{what} fails at configuration {k} with {name} candidates at every joint "
                 f"(misses by {by:.4g} {_unit(p, what)})"

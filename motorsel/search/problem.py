@@ -29,6 +29,9 @@ class Problem:
     mass_lo: np.ndarray  # (n,) lightest candidate per joint
     mass_hi: np.ndarray
     requirements: list[Requirement] = field(default_factory=list)
+    filters: list[JointFilter] = field(default_factory=list)  # per joint
+    catalog: Catalog | None = None
+    objective: str = "mass"
 
     @property
     def n(self) -> int:
@@ -95,7 +98,10 @@ def make_problem(
     for r in reqs:
         r.prepare(task, cfgs)
     n = len(cands)
-    p = Problem(task, targets, cfgs, cands, task.torque_margin, np.zeros(n), np.zeros(n), reqs)
+    p = Problem(
+        task, targets, cfgs, cands, task.torque_margin, np.zeros(n), np.zeros(n), reqs,
+        [filters[j] for j in task.robot.joints], catalog, objective,
+    )  # fmt: skip
     update_mass_range(p)
     counts: dict = {"candidates": [len(cs) for cs in cands]}
     unknown = {j: cs.kept_unknown for j, cs in zip(task.robot.joints, cands, strict=True)}

@@ -14,6 +14,60 @@ from .problem import Problem, torque_bounds, update_mass_range
 def prune(p: Problem, rejected: list[Counter]) -> None:
     """Remove candidates that cannot be in any feasible or optimal assignment."""
     n = p.n
+    if p.task.motion is not None:  # drive_masses = false (Task.check_for): joint by joint
+        motion_screen(p, rejected)
+    _static_screens(p, rejected)
+    if any(not c for c in p.cands):
+        return
+    # 2. dominance: d lighter (or equal), cheaper (or equal), envelope containing c's -> c out,
+    #    where a heavier drive at this joint never lowers another joint's required torque
+    #    (after the motion screen every candidate left passes the motion on its own)
+    joints = [i for i in range(n) if len(p.cands[i]) > 1 and mass_never_helps(p, i)]
+    prepared = {i: _dominance_arrays(p.cands[i]) for i in joints}
+    kept = {i: undominated_indices(*prepared[i][2]) for i in joints}
+    for i in joints:
+        order, other, _ = prepared[i]
+        p.cands[i] = p.cands[i].take(np.concatenate([order[kept[i]], other]))
+        dropped = len(order) - len(kept[i])
+        if dropped:
+            rejected[i]["dominated (heavier and weaker than another)"] += dropped
+    update_mass_range(p)
+
+
+def motion_screen(p: Problem, rejected: list[Counter]) -> None:
+    """Drop the candidates that fail the task's motion on their own: with the drives' masses
+    not counted, a joint's torque along the motion is the same whatever the drives, and each
+    candidate is checked (its envelope at every sample, its RMS against its continuous torque,
+    its rotor inertia and efficiency included) as `motion.motion_checks` does, all at once."""
+    from ..motion import motion_torques, screen
+    from .candidates import drive_columns, motion_arrays
+
+    mo = p.task.motion
+    tau, hold, _ = motion_torques(p.task, None)
+    for i, cs in enumerate(p.cands):
+        if not len(cs):
+            continue
+        f = p.filters[i]
+        ratio, eta, J, T_cont = motion_arrays(cs, p.catalog, f, p.objective, drive_columns)
+        inside, rms_ok = screen(
+            tau[:, i], mo.velocities[:, i], mo.accelerations[:, i], mo.times, mo.dwell_s,
+            hold[i], ratio, eta, J, cs.T, cs.W, cs.alpha, cs.beta,
+            np.where(np.isnan(T_cont), np.inf, T_cont),
+        )  # fmt: skip
+        out = ~inside
+        hot = inside & ~rms_ok
+        if out.any():
+            rejected[i]["fails the motion (a point outside its envelope)"] += int(out.sum())
+        if hot.any():
+            rejected[i]["fails the motion (RMS torque above its continuous torque)"] += int(
+                hot.sum()
+            )
+        p.cands[i] = cs.take(inside & rms_ok)
+    update_mass_range(p)
+
+
+def _static_screens(p: Problem, rejected: list[Counter]) -> None:
+    n = p.n
     # 1. feasibility whatever the other joints carry (torque lower bounds, RVS speeds)
     for _ in range(3):  # bounds tighten as candidates go
         bounds = [torque_bounds(p, cfg) for cfg in p.cfgs]
@@ -32,18 +86,6 @@ def prune(p: Problem, rejected: list[Counter]) -> None:
         update_mass_range(p)
         if any(not c for c in p.cands):
             return
-    # 2. dominance: d lighter (or equal), cheaper (or equal), envelope containing c's -> c out,
-    #    where a heavier drive at this joint never lowers another joint's required torque
-    joints = [i for i in range(n) if len(p.cands[i]) > 1 and mass_never_helps(p, i)]
-    prepared = {i: _dominance_arrays(p.cands[i]) for i in joints}
-    kept = {i: undominated_indices(*prepared[i][2]) for i in joints}
-    for i in joints:
-        order, other, _ = prepared[i]
-        p.cands[i] = p.cands[i].take(np.concatenate([order[kept[i]], other]))
-        dropped = len(order) - len(kept[i])
-        if dropped:
-            rejected[i]["dominated (heavier and weaker than another)"] += dropped
-    update_mass_range(p)
 
 
 def _dominance_arrays(cs: CandidateSet):

@@ -67,7 +67,7 @@ def search(
     milp = Milp(p, threads)
     active = _initial_active(p)
     ranking, cuts = [], []
-    rounds = 0
+    rounds = motion_cuts = 0
     status = "optimal"
     while len(ranking) < top:
         while True:
@@ -81,10 +81,15 @@ def search(
             if choice is None:
                 break
             a = assess(p, choice)
-            worst = _worst_violations(a["violations"], active)
-            if not worst:
-                break
-            active = sorted(set(active) | set(worst))
+            worst = _worst_violations([v for v in a["violations"] if v[0] >= 0], active)
+            if worst:
+                active = sorted(set(active) | set(worst))
+                continue
+            if any(v[0] < 0 for v in a["violations"]):  # fails the motion: not this set again
+                cuts.append([[ci] for ci in choice])
+                motion_cuts += 1
+                continue
+            break
         if choice is None:
             break
         groups = _variants(p, choice)
@@ -95,6 +100,8 @@ def search(
     optimal = status in ("optimal", "infeasible") and (feasible or status == "infeasible")
     diag = [] if feasible else diagnose(p)
     stats = {"rounds": rounds, "active_configurations": len(active), "solver_status": status}
+    if p.task.motion is not None:
+        stats["motion_cuts"] = motion_cuts
     return result(optimal, ranking, diag, stats)
 
 
