@@ -3,7 +3,7 @@ call the library, print. Kept apart from cli.py, which serves the arm tasks."""
 
 from __future__ import annotations
 
-from .errors import InfeasibleError, TaskError
+from .errors import InfeasibleError
 
 
 def is_grasp_task(path: str) -> bool:
@@ -13,19 +13,41 @@ def is_grasp_task(path: str) -> bool:
     return "hand" in read_toml(path)
 
 
-def _no_report(args) -> None:
+def _check_report(args) -> None:
+    """Refuse an unusable report directory now, before any computing."""
     if getattr(args, "report", None):
-        raise TaskError(
-            f"{args.task}: --report: reports for grasp tasks are not written yet; use --json "
-            "(the TVMMP per configuration) and plot from it"
-        )
+        from .report.writer import check_report_dir
+
+        check_report_dir(args.report, force=args.force)
+
+
+def _write_report(args, record: dict, envelopes: dict) -> None:
+    if not getattr(args, "report", None):
+        return
+    import datetime as _dt
+    import sys
+
+    from . import __version__
+    from .report.grasp import write_grasp_report
+
+    record = {
+        **record,
+        "envelopes": envelopes,
+        "generated_at": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC"),
+        "version": __version__,
+    }
+    write_grasp_report(record, args.report, force=args.force)
+    print(
+        f"report written: {args.report}/report.html (and report.xlsx, result.json)",
+        file=sys.stderr,
+    )
 
 
 def evaluate_command(args, catalog, print_json) -> int:
     from .grasp.evaluate import evaluate_grasp
     from .task.grasp import load_grasp_task
 
-    _no_report(args)
+    _check_report(args)
     task = load_grasp_task(args.task, catalog)
     task.check_for("evaluate")
     results = evaluate_grasp(task)
@@ -44,6 +66,11 @@ def evaluate_command(args, catalog, print_json) -> int:
         out["target_met"] = all(
             r.tvmmp is not None and r.tvmmp.alpha >= task.tvmmp_target for r in results
         )
+    envelopes = {}
+    for d in task.drives.values():
+        name = f"{d.drive_id or 'given envelope'} ({d.mode})"
+        envelopes.setdefault(name, d.envelope.vertices.tolist())
+    _write_report(args, out, envelopes)
     if args.json:
         print_json(out)
         return 0
@@ -92,11 +119,18 @@ def search_command(args, catalog, print_json) -> int:
     from .grasp.search import search_grasp
     from .task.grasp import load_grasp_task
 
-    _no_report(args)
+    _check_report(args)
     task = load_grasp_task(args.task, catalog)
     task.check_for("search")
     r = search_grasp(task, catalog, top=args.top)
-    out = r.to_dict(task)
+    out = {**r.to_dict(task), "joints": task.hand.joints}
+    _write_report(
+        args,
+        out,
+        {
+            f"#{k + 1} {c.drive_id}": c.envelope_vertices.tolist() for k, c in enumerate(r.ranked)
+        },  # fmt: skip
+    )
     if args.json:
         print_json(out)
     else:

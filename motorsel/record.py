@@ -164,15 +164,49 @@ def migrate(record: dict) -> dict:
     return record
 
 
+_GRASP_COMMON = {"task": STR, "joints": _list_of(STR), "envelopes": {}, "generated_at": STR,
+                 "version": STR}  # fmt: skip
+GRASP_SCHEMA = {
+    "grasp-evaluation": {
+        **_GRASP_COMMON,
+        "drives": {},
+        "configurations": _list_of({"lift_m": NUM, "grasp": {"feasible": BOOL}}),
+    },
+    "grasp-search": {
+        **_GRASP_COMMON,
+        "lift_m": _list_of(NUM),
+        "candidates": NUM,
+        "after_pruning": NUM,
+        "checked": NUM,
+        "lps": NUM,
+        "rejected": {},
+        "ranked": _list_of(
+            {
+                "rank": NUM,
+                "drive": STR,
+                "mass_per_joint_kg": NUM,
+                "mass_total_kg": NUM,
+                "tvmmp": _list_of(NUM),
+                "min_tvmmp": NUM,
+            }  # fmt: skip
+        ),
+    },
+}
+
+
 def validate_record(record: Any) -> dict:
     """Raise `MotorselError` (without a file name) where `record` is not a result record the
     reports can render; return it, migrated to the current version."""
     if not isinstance(record, dict):
         raise MotorselError("the record: expected a JSON object (the result.json of a report)")
+    if record.get("kind") in GRASP_SCHEMA:
+        _check(record, GRASP_SCHEMA[record["kind"]], "")
+        return record
     if record.get("kind") not in ("search", "evaluation"):
         raise MotorselError(
-            f"kind: got {record.get('kind')!r}, expected 'search' or 'evaluation' "
-            "(the result.json that 'motorsel search/evaluate --report' writes)"
+            f"kind: got {record.get('kind')!r}, expected 'search', 'evaluation', "
+            "'grasp-search' or 'grasp-evaluation' (the result.json that 'motorsel "
+            "search/evaluate --report' writes)"
         )
     record = migrate(record)
     _check(record, SCHEMA, "")

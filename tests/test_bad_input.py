@@ -644,7 +644,7 @@ def _with(rec, value, *path):
 
 
 RECORD_CASES = [
-    ("no-kind", lambda r: _without(r, "kind"), "kind: got None, expected 'search' or 'evaluation'"),
+    ("no-kind", lambda r: _without(r, "kind"), "kind: got None, expected 'search', 'evaluation', 'grasp-search' or 'grasp-evaluation'"),
     ("kind-other", lambda r: _with(r, "grasp", "kind"), "kind: got 'grasp'"),
     (
         "no-version",

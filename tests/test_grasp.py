@@ -403,3 +403,49 @@ def test_a_urdf_hand_gives_point_jacobians_equal_to_finite_differences():
     fd = np.array([(point(q + eps * e) - point(q - eps * e)) / (2 * eps) for e in np.eye(16)]).T
     assert np.allclose(J, fd, atol=1e-7)
     assert np.count_nonzero(np.abs(J).sum(axis=0) > 1e-12) == 4  # one finger's joints only
+
+
+# ---------------------------------------------------------------- reports
+
+
+def test_grasp_reports_evaluate_and_search(tmp_path, capsys):
+    """Both grasp commands write report.html (TVMMP plot and tables), report.xlsx and
+    result.json; the numbers are the JSON's; `motorsel report` renders the record again; an
+    existing report is only replaced with --force."""
+    import json
+
+    import openpyxl
+
+    task = CASE2 / "task.toml"
+    out = tmp_path / "ev"
+    assert main(["evaluate", str(task), "--report", str(out), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    rec = json.loads((out / "result.json").read_text())
+    html = (out / "report.html").read_text()
+    assert rec["kind"] == "grasp-evaluation" and "data:image/png;base64," in html
+    alphas = [c["grasp"]["tvmmp"] for c in data["configurations"]]
+    assert [c["grasp"]["tvmmp"] for c in rec["configurations"]] == alphas
+    assert f"{alphas[-1]:.4g}" in html
+    wb = openpyxl.load_workbook(out / "report.xlsx")
+    rows = list(wb["Configurations"].iter_rows(min_row=2, values_only=True))
+    assert [r[3] for r in rows] == pytest.approx(alphas)
+    assert main(["evaluate", str(task), "--report", str(out)]) == 2  # exists: needs --force
+    assert "--force" in capsys.readouterr().err
+    again = tmp_path / "again"
+    assert main(["report", str(out / "result.json"), "-o", str(again)]) == 0
+    assert (again / "report.html").read_text().count("<tr>") == html.count("<tr>")
+
+    small = tmp_path / "s.toml"
+    text = (ROOT / "examples" / "search-grasp" / "task.toml").read_text()
+    small.write_text(text.replace("top = 3", "top = 2"))
+    sout = tmp_path / "se"
+    assert main(["search", str(small), "--report", str(sout), "--json", "--top", "2"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    rec = json.loads((sout / "result.json").read_text())
+    assert rec["kind"] == "grasp-search" and len(rec["ranked"]) == 2
+    assert [c["drive"] for c in rec["ranked"]] == [c["drive"] for c in data["ranked"]]
+    assert len(rec["envelopes"]) == 2
+    wb = openpyxl.load_workbook(sout / "report.xlsx")
+    assert [r[1] for r in wb["Ranking"].iter_rows(min_row=2, values_only=True)] == [
+        c["drive"] for c in data["ranked"]
+    ]

@@ -14,6 +14,10 @@ REPORT_FILES = ("report.html", "report.xlsx", "result.json")
 def write_report(record: dict, out_dir: str | Path, *, force: bool = False) -> Path:
     """Render the record, then write the three files into `out_dir`. A directory that holds a
     previous report is replaced only with `force`; one that holds other files too keeps them."""
+    if str(record.get("kind", "")).startswith("grasp"):
+        from .grasp import write_grasp_report
+
+        return write_grasp_report(record, out_dir, force=force)
     files = {
         "result.json": to_json(record, indent=1).encode("utf-8"),
         "report.html": html.render(record).encode("utf-8"),

@@ -1,0 +1,120 @@
+"""Reports of grasp tasks: the TVMMP along the lift against the target (for a search: of every
+ranked drive), the balance verdict, binding REFS/RVDS pairs, the TVMP's dimension and volume per
+configuration, the drives' envelopes; an HTML page, a workbook and the JSON record, written as the
+arm's reports are (`fileio.write_directory`: nothing it did not write is ever replaced)."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+
+from ..fileio import to_json, write_directory
+from . import plots
+
+
+def _lift_mm(record: dict) -> list[float]:
+    if record["kind"] == "grasp-search":
+        return [1e3 * x for x in record["lift_m"]]
+    return [1e3 * c["lift_m"] for c in record["configurations"]]
+
+
+def tvmmp_figure(record: dict):
+    """TVMMP over the lift [mm]: the given drives (evaluate) or every ranked drive (search),
+    the target as a line."""
+    plt = plots._figure()
+    fig, ax = plt.subplots(figsize=(7.0, 4.2), dpi=110)
+    x = _lift_mm(record)
+    if record["kind"] == "grasp-search":
+        for c in record["ranked"]:
+            ax.plot(x, c["tvmmp"], "o-", ms=3, label=f"#{c['rank']} {c['drive']}")
+    else:
+        y = [c["grasp"].get("tvmmp") for c in record["configurations"]]
+        y = [np.nan if v is None else v for v in y]
+        ax.plot(x, y, "o-", ms=3, label="the task's drives")
+    target = record.get("target_tvmmp")
+    if target is not None:
+        ax.axhline(target, color="#d62728", lw=1.4, ls="--", label=f"target {target:g}")
+    ax.set_xlabel("lift [mm]")
+    ax.set_ylabel("TVMMP α (largest scale of the RVDS the drives generate)")
+    ax.set_ylim(bottom=0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    ax.set_title("TVMMP along the lift", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def _img(fig) -> str:
+    import base64
+
+    return "data:image/png;base64," + base64.b64encode(plots.figure_png(fig)).decode("ascii")
+
+
+def render(record: dict) -> str:
+    import jinja2
+
+    from ..catalog import templates_dir
+
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(templates_dir())),
+        autoescape=jinja2.select_autoescape(["html", "j2"]),
+        undefined=jinja2.StrictUndefined,
+    )
+    env.filters["fmt"] = lambda v, d=4: "–" if v is None else f"{v:.{d}g}"
+    figs = {"tvmmp": _img(tvmmp_figure(record)), "envelopes": []}
+    for name, verts in record.get("envelopes", {}).items():
+        figs["envelopes"].append(
+            (name, _img(plots.envelope_data_figure({"given": verts}, None, None, name)))
+        )
+    return env.get_template("grasp.html.j2").render(r=record, fig=figs, lift=_lift_mm(record))
+
+
+def workbook_bytes(record: dict) -> bytes:
+    import openpyxl
+
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = "Task"
+    ws.append(["report", record["kind"]])
+    ws.append(["task file", record["task"]])
+    if record.get("target_tvmmp") is not None:
+        ws.append(["target TVMMP", record["target_tvmmp"]])
+    lift = _lift_mm(record)
+    if record["kind"] == "grasp-search":
+        rk = wb.create_sheet("Ranking")
+        rk.append(["rank", "drive (every joint)", "mass per joint [kg]", "mass, all joints [kg]",
+                   "smallest TVMMP"])  # fmt: skip
+        for c in record["ranked"]:
+            rk.append([c["rank"], c["drive"], c["mass_per_joint_kg"], c["mass_total_kg"],
+                       c["min_tvmmp"]])  # fmt: skip
+        al = wb.create_sheet("TVMMP")
+        al.append(["lift [mm]"] + [f"#{c['rank']} {c['drive']}" for c in record["ranked"]])
+        for k, x in enumerate(lift):
+            al.append([x] + [c["tvmmp"][k] for c in record["ranked"]])
+    else:
+        cf = wb.create_sheet("Configurations")
+        cf.append(["#", "lift [mm]", "balanced", "TVMMP", "binding REFS", "binding RVDS",
+                   "TVMP dimension", "TVMP volume in its hull"])  # fmt: skip
+        for k, (x, c) in enumerate(zip(lift, record["configurations"], strict=True)):
+            g = c["grasp"]
+            b = g.get("binding") or {}
+            cf.append([k, x, "yes" if g["feasible"] else "NO", g.get("tvmmp"), b.get("refs"),
+                       b.get("rvds"), g.get("dimension"), g.get("hull_volume")])  # fmt: skip
+        dr = wb.create_sheet("Drives")
+        dr.append(["joint", "drive", "mode", "mass [kg]"])
+        for j, d in record["drives"].items():
+            dr.append([j, d["drive"] or "given envelope", d["mode"], d["mass_kg"]])
+    buf = io.BytesIO()
+    wb.save(buf)
+    return buf.getvalue()
+
+
+def write_grasp_report(record: dict, out_dir: str | Path, *, force: bool = False) -> Path:
+    files = {
+        "result.json": to_json(record, indent=1).encode("utf-8"),
+        "report.html": render(record).encode("utf-8"),
+        "report.xlsx": workbook_bytes(record),
+    }
+    return write_directory(out_dir, files, force=force, what="report")
