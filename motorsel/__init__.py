@@ -12,14 +12,6 @@ from .catalog import (
     load_catalog,
     validate,
 )
-from .envelope import (
-    ConstantPowerEnvelope,
-    Drive,
-    Envelope,
-    FourQuadrantTVS,
-    drive_from_id,
-    four_quadrant,
-)
 from .errors import (
     CatalogError,
     EnvelopeError,
@@ -27,7 +19,30 @@ from .errors import (
     MotorselError,
     UnknownPart,
 )
-from .importer import convert, import_file
+
+# imported when first asked for: a command that only reads the catalogue (validate, list,
+# show) then starts without numpy and the envelope code
+_LAZY = {
+    "ConstantPowerEnvelope": "envelope",
+    "Drive": "envelope",
+    "Envelope": "envelope",
+    "FourQuadrantTVS": "envelope",
+    "drive_from_id": "envelope",
+    "four_quadrant": "envelope",
+    "convert": "importer",
+    "import_file": "importer",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'motorsel' has no attribute {name!r}")
+
 
 __version__ = "0.1.0"
 

@@ -19,12 +19,9 @@ from collections.abc import Sequence
 from . import __version__
 from .catalog import load_catalog, validate
 from .catalog.parts import drive_name
-from .envelope import MODES, drive_from_id
 from .errors import CatalogError, InfeasibleError, MotorselError
-from .fileio import to_json
-from .importer import import_file
-from .report.plots import PLOT_FORMATS
-from .units import RPM
+from .fileio import PLOT_FORMATS, to_json
+from .units import MODES, RPM
 
 
 class _Formatter(argparse.HelpFormatter):
@@ -255,6 +252,8 @@ def cmd_validate(args) -> int:
 def cmd_import(args) -> int:
     if args.header_row is not None and args.header_row < 1:
         raise MotorselError(f"--header-row {args.header_row}: expected a row number >= 1")
+    from .importer import import_file
+
     r = import_file(
         args.file,
         args.kind,
@@ -320,6 +319,8 @@ def cmd_envelope(args) -> int:
 
         check_plot_path(args.plot, force=args.force)
     cat = _load(args)
+    from .envelope import drive_from_id
+
     drive = drive_from_id(cat, args.drive)
     env = drive.envelope(args.mode, voltage_V=args.voltage, current_limit_A=args.current_limit)
     if args.plot:

@@ -30,6 +30,14 @@ from pathlib import Path
 
 from .errors import OutputError
 
+# file formats a plot can be saved in, by suffix, with the metadata that would make the bytes
+# differ from run to run (creation dates) switched off (here, where nothing needs numpy)
+PLOT_FORMATS = {
+    ".png": ("png", {"Software": None}),
+    ".svg": ("svg", {"Date": None}),
+    ".pdf": ("pdf", {"CreationDate": None}),
+}
+
 MANIFEST = ".motorsel-manifest.json"
 # what reports written before the manifest existed contain; such a directory is motorsel's own
 _LEGACY_REPORT_FILES = frozenset({"report.html", "report.xlsx", "result.json"})

@@ -10,6 +10,9 @@ from __future__ import annotations
 import math
 import re
 
+# a drive's operating ranges (docs/method.md section 1); here, where nothing needs numpy
+MODES = ("continuous", "intermittent", "line")
+
 RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 
 # quantity -> {unit spelling (normalised) -> factor to SI}

@@ -644,7 +644,11 @@ def _with(rec, value, *path):
 
 
 RECORD_CASES = [
-    ("no-kind", lambda r: _without(r, "kind"), "kind: got None, expected 'search', 'evaluation', 'grasp-search' or 'grasp-evaluation'"),
+    (
+        "no-kind",
+        lambda r: _without(r, "kind"),
+        "kind: got None, expected 'search', 'evaluation', 'grasp-search' or 'grasp-evaluation'",
+    ),
     ("kind-other", lambda r: _with(r, "grasp", "kind"), "kind: got 'grasp'"),
     (
         "no-version",

@@ -193,7 +193,10 @@ def test_evaluate_report_and_bad_result_file(tmp_path, capsys):
     assert c.tables["ranking-table"] == 1 + len(rec["task"]["joints"])
     (tmp_path / "x.json").write_text('{"a": 1}')
     assert main(["report", str(tmp_path / "x.json"), "-o", str(tmp_path / "r")]) == 2
-    assert "kind: got None, expected 'search', 'evaluation', 'grasp-search' or 'grasp-evaluation'" in capsys.readouterr().err
+    assert (
+        "kind: got None, expected 'search', 'evaluation', 'grasp-search' or 'grasp-evaluation'"
+        in capsys.readouterr().err
+    )
     assert not (tmp_path / "r").exists()
 
 

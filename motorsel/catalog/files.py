@@ -140,7 +140,10 @@ class Catalog:
     gears: dict[str, Gearhead] = field(default_factory=dict)
     actuators: dict[str, Actuator] = field(default_factory=dict)
     compatibility: dict[str, set[str]] = field(default_factory=dict)
-    compatibility_source: dict[tuple[str, str], str] = field(default_factory=dict)
+    # where each pairing comes from, compactly (the cache loads it on every command): per motor
+    # its compatibility rows as (gear id or rule, index into `sources`); see `pair_source`
+    compatibility_rows: dict[str, list[tuple[str, int]]] = field(default_factory=dict)
+    sources: list[str] = field(default_factory=list)
     files: list[str] = field(default_factory=list)
 
     def part(self, part_id: str) -> Part:
@@ -179,6 +182,16 @@ class Catalog:
                 f"gearhead {gear_id!r} does not mount on motor {motor_id!r} according to the "
                 f"catalogue's compatibility tables{listed}"
             )
+
+    def pair_source(self, motor_id: str, gear_id: str) -> str | None:
+        """The source of the first compatibility row that pairs this gearhead with the motor."""
+        if gear_id not in self.compatibility.get(motor_id, ()):
+            return None
+        ids = sorted(self.gears)
+        for pattern, k in self.compatibility_rows.get(motor_id, []):
+            if gear_id in _expand(pattern, ids, set(ids), self.gears):
+                return self.sources[k]
+        return None
 
     def drive_ids(self) -> list[str]:
         """Every drive the catalogue offers: motor+gear pairs and integrated actuators."""
@@ -286,6 +299,7 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
             )
     gear_ids = sorted(cat.gears)
     gear_set = set(gear_ids)
+    texts: dict[str, int] = {}
     for shown, i, values in compat_rows:
         mid, gid = str(values["motor_id"]), str(values["gear_id"])
         ok = True
@@ -302,8 +316,11 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
             ok = False
         if ok:
             cat.compatibility.setdefault(mid, set()).update(matched)
-            for g in matched:
-                cat.compatibility_source.setdefault((mid, g), str(values["source"]))
+            src = str(values["source"])
+            if src not in texts:
+                texts[src] = len(cat.sources)
+                cat.sources.append(src)
+            cat.compatibility_rows.setdefault(mid, []).append((gid, texts[src]))
     return problems, cat
 
 

@@ -9,8 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import EnvelopeError
-
-MODES = ("continuous", "intermittent", "line")
+from ..units import MODES as MODES  # defined without numpy (the CLI's start); re-exported
 
 
 def _hull(points: np.ndarray) -> np.ndarray:

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..envelope import Drive
 from ..errors import EnvelopeError, OutputError
-from ..fileio import atomic_write_bytes, check_output_file
+from ..fileio import PLOT_FORMATS, atomic_write_bytes, check_output_file
 from ..units import RPM
 
 
@@ -164,15 +164,6 @@ def envelope_data_figure(
         )
     fig.tight_layout()
     return fig
-
-
-# file formats a plot can be saved in, by suffix, with the metadata that would make the bytes
-# differ from run to run (creation dates) switched off
-PLOT_FORMATS = {
-    ".png": ("png", {"Software": None}),
-    ".svg": ("svg", {"Date": None}),
-    ".pdf": ("pdf", {"CreationDate": None}),
-}
 
 
 def _format(path: str | Path) -> tuple[str, dict]:
