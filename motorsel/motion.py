@@ -217,6 +217,9 @@ def motion_checks(task: Task, drives=None) -> dict:
         if mo.derived
         else "given",
         "ambient_C": mo.ambient_C,
+        "times_s": mo.times.tolist(),
+        "hold_torque_Nm": hold.tolist(),
+        "speed_rad_s": mo.velocities.tolist(),
         "torque_Nm": tau.tolist(),
         "joints": joints,
         "envelope_ok": all(v["envelope_ok"] for v in joints.values()),

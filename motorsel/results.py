@@ -221,6 +221,7 @@ def _alternative(
         "total_mass_kg": float(sum(d.mass_kg for d in drives.values())),
         "drives": records,
         "order": _order_list(drives, joints),
+        "motion": res.get("motion"),
         "configurations": res["configurations"],
         "_task": t,
         "_result": res,

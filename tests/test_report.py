@@ -269,3 +269,26 @@ def test_masses_print_to_the_gram(report):
     text = (report / "report.html").read_text()
     for e in rec["ranking"]:
         assert f">{e['total_mass_kg']:.3f}<" in text
+
+
+def test_motion_section_and_sheet(tmp_path, capsys):
+    """A task with a motion: the report shows the torque along it and the per-joint checks, the
+    workbook a Motion sheet, both with the numbers of the JSON."""
+    import openpyxl
+
+    from motorsel.cli import main
+
+    task = REPO / "examples" / "motion-planar2" / "task.toml"
+    out = tmp_path / "r"
+    assert main(["evaluate", str(task), "--json", "--report", str(out)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    c = _parse(out / "report.html")
+    assert c.tables["motion-table"] == 1 + len(data["motion"]["joints"])
+    html = (out / "report.html").read_text()
+    assert 'alt="torque along the motion"' in html
+    wb = openpyxl.load_workbook(out / "report.xlsx")
+    rows = list(wb["Motion"].iter_rows(min_row=2, values_only=True))
+    assert [r[1] for r in rows] == list(data["motion"]["joints"])
+    assert [r[2] for r in rows] == pytest.approx(
+        [m["peak_torque_Nm"] for m in data["motion"]["joints"].values()]
+    )

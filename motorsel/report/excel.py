@@ -1,4 +1,5 @@
-"""The Excel workbook: sheets Ranking, Drives, Measures, Operating points, Task (openpyxl)."""
+"""The Excel workbook: sheets Ranking, Drives, Measures, Operating points, Task, and Motion
+where the task has one (openpyxl)."""
 
 from __future__ import annotations
 
@@ -172,6 +173,24 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
     rows += [[f"{k} version", v] for k, v in record.get("versions", {}).items()]
     rows += [["generated", record.get("generated_at")]]
     out["Task"] = (["key", "value"], rows)
+    mo = alts[0].get("motion") if alts else None
+    if mo:  # the first alternative along the motion, per joint (docs/method.md section 7)
+        head = ["alternative", "joint", "peak torque [N*m]", "RMS torque [N*m]",
+                "continuous torque [N*m]", "peak speed [rad/s]", "points outside envelope",
+                "current peak [A]", "current RMS [A]", "voltage margin [V]", "winding [C]",
+                "energy fed back [J/cycle]", "reflected inertia [kg m^2]", "inertia ratio",
+                "ok"]  # fmt: skip
+        rows = []
+        for j, m in mo["joints"].items():
+            sd = m.get("drive_side") or {}
+            rows.append([alts[0]["label"], j, m["peak_torque_Nm"], m["rms_torque_Nm"],
+                         m["continuous_torque_Nm"], m["peak_speed_rad_s"],
+                         m["points_outside_envelope"], sd.get("current_peak_A"),
+                         sd.get("current_rms_A"), sd.get("voltage_margin_V"),
+                         sd.get("winding_temperature_C"), sd.get("regenerated_J"),
+                         sd.get("reflected_inertia_kg_m2"), sd.get("inertia_ratio"),
+                         "yes" if m["ok"] else "NO"])  # fmt: skip
+        out["Motion"] = (head, rows)
     return out
 
 

@@ -39,7 +39,13 @@ def _fmt(x, digits: int = 4) -> str:
 
 def figures(record: dict) -> dict:
     """Every image of the report, as data URIs."""
-    out: dict = {"envelopes": {}, "measures": None, "force_measures": None, "views": []}
+    out: dict = {
+        "envelopes": {},
+        "measures": None,
+        "force_measures": None,
+        "views": [],
+        "motion": None,
+    }
     alts = record.get("alternatives", [])
     if alts:
         for d in alts[0]["drives"]:
@@ -48,6 +54,12 @@ def figures(record: dict) -> dict:
                 plots.envelope_data_figure(
                     d["envelopes"], d["speed_torque_line"], d["operating_points"], title
                 )
+            )
+        mo = alts[0].get("motion")
+        if mo and mo.get("times_s"):
+            limits = {d["joint"]: d["max_torque_Nm"] for d in alts[0]["drives"]}
+            out["motion"] = _img(
+                plots.motion_figure(mo, [d["joint"] for d in alts[0]["drives"]], limits)
             )
         x = list(range(len(alts[0]["configurations"])))
         series, fseries = {}, {}

@@ -306,3 +306,31 @@ def polygons_figure(
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def motion_figure(motion: dict, joints: list[str], limits: dict[str, float]):
+    """Each joint's torque along the motion as a share of its drive's short-term maximum
+    (`limits`: joint -> N*m), the continuous rating's share dashed: where a curve passes 100 %,
+    the drive is out of its range there."""
+    plt = _figure()
+    fig, ax = plt.subplots(figsize=(7.6, 4.2), dpi=110)
+    t = np.asarray(motion["times_s"], float)
+    tau = np.abs(np.asarray(motion["torque_Nm"], float))
+    hold = np.abs(np.asarray(motion.get("hold_torque_Nm", [np.nan] * len(joints)), float))
+    dwell = float(motion.get("dwell_s", 0.0))
+    for i, j in enumerate(joints):
+        top = limits.get(j)
+        if top:
+            (line,) = ax.plot(t, 100 * tau[:, i] / top, lw=1.4, label=j)
+            if dwell > 0 and np.isfinite(hold[i]):  # the dwell: holding the last pose
+                ax.plot([t[-1], t[-1] + dwell], [100 * hold[i] / top] * 2, lw=1.4, ls=":",
+                        color=line.get_color())  # fmt: skip
+    ax.axhline(100, color="#d62728", lw=1.4, ls="--", label="the drive's maximum")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("|torque| / drive's max torque [%]")
+    ax.set_ylim(bottom=0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title("torque along the motion; dotted: holding the last pose in the dwell", fontsize=10)
+    fig.tight_layout()
+    return fig
