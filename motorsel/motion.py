@@ -213,9 +213,8 @@ def motion_checks(task: Task, drives=None) -> dict:
         "samples": len(mo.times),
         "duration_s": float(mo.times[-1] - mo.times[0]),
         "dwell_s": mo.dwell_s,
-        "derivatives": "from the positions by 2nd-order finite differences"
-        if mo.derived
-        else "given",
+        "derivatives": mo.law
+        or ("from the positions by 2nd-order finite differences" if mo.derived else "given"),
         "ambient_C": mo.ambient_C,
         "times_s": mo.times.tolist(),
         "hold_torque_Nm": hold.tolist(),

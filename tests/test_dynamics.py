@@ -4,6 +4,8 @@ holding torques that the static method computes another way."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -363,3 +365,57 @@ def test_drive_side_of_a_motion_recomputed_by_hand(tmp_path):
         assert side["regenerated_J"] == pytest.approx(fed, abs=1e-15)
     assert res["joints"]["j2"]["drive_side"]["regenerated_J"] > 0  # joint 2 brakes the swing
     assert json.dumps(res)  # plain data
+
+
+def test_waypoints_with_a_trapezoidal_timing_law(tmp_path):
+    """Way-points and joint limits give a rest-to-rest trapezoid per segment, every joint on one
+    normalised profile: limits kept and reached by the tightest joint, the way-points hit, the
+    speeds and accelerations those of the positions (finite differences of the samples)."""
+    from motorsel.task.motion import read_motion
+
+    data = {
+        "waypoints": [[0.2, -2.4], [1.2, -0.8], [0.6, -1.6]],
+        "max_speed_rad_s": 2.0,
+        "max_accel_rad_s2": [8.0, 12.0],
+        "sample_s": 0.002,
+        "dwell_s": 0.3,
+    }
+    mo = read_motion(data, 2)
+    # segment 1 (1.0, 1.6 rad): joint 2 cruises at 2 rad/s, joint 1 at 1.25; segment 2 (0.6,
+    # 0.8 rad): joint 2 at 2, joint 1 at 1.5
+    assert np.abs(mo.velocities).max(axis=0) == pytest.approx([1.5, 2.0], rel=1e-9)
+    assert np.all(np.abs(mo.velocities) <= np.array([2.0, 2.0]) + 1e-12)
+    assert np.all(np.abs(mo.accelerations) <= np.array([8.0, 12.0]) + 1e-9)
+    assert np.abs(mo.accelerations[:, 1]).max() == pytest.approx(12.0)  # the tighter joint
+    for w in data["waypoints"]:
+        assert np.min(np.abs(mo.positions - w).sum(axis=1)) < 1e-12
+    assert mo.positions[0] == pytest.approx(data["waypoints"][0])
+    assert mo.positions[-1] == pytest.approx(data["waypoints"][-1])
+    assert mo.velocities[0] == pytest.approx([0, 0]) and mo.velocities[-1] == pytest.approx([0, 0])
+    fd = np.gradient(mo.positions, mo.times, axis=0)
+    assert np.abs(fd - mo.velocities).max() < 0.02  # 2 ms samples
+    # segment 1: joint 2 moves 1.6 rad at <= 2 rad/s, <= 12 rad/s^2: 1/6 s up, 0.633 s cruising
+    seg1 = mo.times[mo.times <= 1.0 + 1e-9]
+    T1 = 2 * (2.0 / 12.0) + (1.6 - 2.0**2 / 12.0) / 2.0
+    assert np.any(np.isclose(mo.times, T1)) and "trapezoidal" in mo.law
+    assert len(seg1) > 100
+
+
+@pytest.mark.parametrize(
+    ("extra", "words"),
+    [
+        ({"times_s": [0, 1, 2]}, "give way-points with a timing law, or samples"),
+        ({"profile": "s-curve"}, "motion.profile: 's-curve', expected 'trapezoidal'"),
+        ({"max_speed_rad_s": -1}, "motion.max_speed_rad_s"),
+        ({"waypoints": [[0, 0]]}, "1 way-point(s), expected at least 2"),
+        ({"waypoints": [[0, 0], [0, 0]]}, "the same as way-point 0"),
+    ],
+)
+def test_bad_timing_laws(extra, words):
+    from motorsel.errors import TaskError
+    from motorsel.task.motion import read_motion
+
+    data = {"waypoints": [[0, 0], [1, 1]], "max_speed_rad_s": 1.0, "max_accel_rad_s2": 2.0}
+    data.update(extra)
+    with pytest.raises(TaskError, match=re.escape(words)):
+        read_motion(data, 2)
