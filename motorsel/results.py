@@ -210,6 +210,12 @@ def _alternative(
         for i, j in enumerate(joints)
     }
     records = [_drive_record(drives[j], ops[j]) for j in joints]
+    mo = res.get("motion")
+    if mo:  # the cycle's operating points, drawn over the envelope
+        tau = np.abs(np.asarray(mo["torque_Nm"], float))
+        speed = np.abs(np.asarray(mo["speed_rad_s"], float))
+        for i, d in enumerate(records):
+            d["motion_points"] = np.c_[tau[:, i], speed[:, i]].tolist()
     for d in records:  # how much of each drive the task uses, over the configurations
         need = max((t for t, _ in d["operating_points"]), default=0.0)
         d["torque_required_max_Nm"] = need

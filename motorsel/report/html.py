@@ -52,7 +52,11 @@ def figures(record: dict) -> dict:
             title = f"{d['joint']}: {d['drive'] or 'given envelope'} ({d['mass_kg'] * 1e3:.0f} g)"
             out["envelopes"][d["joint"]] = _img(
                 plots.envelope_data_figure(
-                    d["envelopes"], d["speed_torque_line"], d["operating_points"], title
+                    d["envelopes"],
+                    d["speed_torque_line"],
+                    d["operating_points"],
+                    title,
+                    motion_points=d.get("motion_points"),
                 )
             )
         mo = alts[0].get("motion")

@@ -57,6 +57,7 @@ def envelope_data_figure(
     operating_points=None,
     title: str = "",
     missing: list[str] = (),
+    motion_points=None,
 ):
     """The way vendors draw an operating range: speed over torque, the continuous region (dark),
     the short-term region (light), the speed-torque line at the supply voltage (dashed), and
@@ -85,6 +86,11 @@ def envelope_data_figure(
             if operating_points is not None and len(operating_points)
             else []
         )
+        + (
+            [np.asarray(motion_points, float)[:, 0].max()]
+            if motion_points is not None and len(motion_points)
+            else []
+        )
         + [0.0]
     )
     if line is not None:
@@ -111,6 +117,12 @@ def envelope_data_figure(
             lw=1.0,
             label="line mode envelope",
         )
+    if motion_points is not None and len(motion_points):
+        mp = np.asarray(motion_points, float)
+        ax.plot(
+            mp[:, 0], mp[:, 1], ".", color="#756bb1", ms=4, clip_on=False, zorder=5,
+            label="motion: |torque|, |speed| along the cycle",
+        )  # fmt: skip
     if operating_points is not None and len(operating_points):
         op = np.asarray(operating_points, float)
         ax.plot(
