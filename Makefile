@@ -41,3 +41,5 @@ bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_catalog.py
 	$(BIN)/python benchmarks/bench_measures.py
 	$(BIN)/python benchmarks/bench_search.py
+	$(BIN)/python benchmarks/bench_motion.py
+	$(BIN)/python benchmarks/bench_grasp.py

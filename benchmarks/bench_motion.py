@@ -1,0 +1,133 @@
+"""The cost of sizing for a motion, measured in one run on this machine.
+
+    .venv/bin/python benchmarks/bench_motion.py
+
+1. The whole shipped catalogue, the UR5 pick-and-place of examples/search-ur5-motion: the search
+   with its [motion] against the same task without it (the static search over the same sampled
+   poses), time and ratio, and the time of the motion screen alone.
+2. Against brute force: a 2-link arm with a motion, 12 to 40 candidates per joint drawn from the
+   shipped catalogue, every assignment evaluated exactly (the motion check included): same
+   optimum, time ratio.
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from motorsel import load_catalog
+from motorsel.search import brute_force, make_problem, search, search_settings
+from motorsel.task import load_task
+
+HERE = Path(__file__).resolve().parent
+UR5 = HERE.parent / "examples" / "search-ur5-motion" / "task.toml"
+
+TWO_LINK = """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[robot]
+drive_masses = false
+[task]
+space = "translation"
+payload_kg = 0.2
+configurations = [[0.2, -2.4], [1.2, -0.8]]
+[motion]
+waypoints = [[0.2, -2.4], [1.2, -0.8]]
+max_speed_rad_s = 2.0
+max_accel_rad_s2 = 10.0
+dwell_s = 0.3
+[targets]
+velocity_isotropic = 0.05
+[search]
+mode = "intermittent"
+top = 1
+candidates = {cands}
+"""
+
+
+def timed(f):
+    t = time.perf_counter()
+    out = f()
+    return out, time.perf_counter() - t
+
+
+def whole_catalogue(tmp: Path, cat) -> None:
+    text = UR5.read_text()
+    static = tmp / "static.toml"
+    static.write_text(re.sub(r"\[motion\].*?(?=\n\[targets\])", "", text, flags=re.S))
+    with_motion = load_task(UR5, cat)
+    without = load_task(static, cat)
+    search(without, cat, top=1)  # warm-up: imports, caches
+    r_m, t_m = timed(lambda: search(with_motion, cat, top=1))
+    r_s, t_s = timed(lambda: search(without, cat, top=1))
+    prune = importlib.import_module("motorsel.search.prune")
+    obj, _, filters = search_settings(with_motion)
+    p, rejected, _ = make_problem(
+        with_motion, cat, objective=obj, filters=filters, targets=with_motion.targets
+    )
+    _, t_screen = timed(lambda: prune.motion_screen(p, rejected))
+    print("1. whole catalogue, UR5 pick and place (6 sampled poses, 41 motion samples), top 1")
+    print(
+        f"   static search (the poses only)   {t_s:7.3f} s  {r_s.ranking[0].total_mass_kg:.3f} kg"
+    )
+    print(
+        f"   with the motion                  {t_m:7.3f} s  {r_m.ranking[0].total_mass_kg:.3f} kg"
+        f"  ({t_m / t_s:.2f}x the static search)"
+    )
+    print(f"   of which the motion screen       {t_screen:7.3f} s  (6 x 84,117 candidates)")
+    print(
+        f"   candidates left after pruning: static {r_s.stats['after_pruning']}, "
+        f"motion {r_m.stats['after_pruning']}\n"
+    )
+
+
+def against_brute_force(tmp: Path, cat) -> None:
+    import json
+
+    rng = np.random.default_rng(3)
+    pairs = [
+        f"{m}+{g}"
+        for m in sorted(cat.compatibility)
+        for g in cat.gears_for(m)
+        if m.startswith(("maxon-DCX1", "faulhaber-1", "faulhaber-2"))
+    ]
+    print("2. against brute force (2-link arm, trapezoidal motion; every assignment exact)")
+    print(f"   {'per joint':>9s} {'pairs':>7s} {'search [s]':>10s} {'brute [s]':>10s} "
+          f"{'ratio':>7s}  same optimum")  # fmt: skip
+    for k in (12, 25, 40):
+        cands = list(rng.choice(pairs, k, replace=False))
+        path = tmp / f"two-{k}.toml"
+        path.write_text(TWO_LINK.format(cands=json.dumps(cands)))
+        task = load_task(path, cat)
+        r, ts = timed(lambda task=task: search(task, cat, top=1))
+        obj, _, filters = search_settings(task)
+
+        def brute(task=task, obj=obj, filters=filters):
+            p, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+            return brute_force(p)
+
+        b, tb = timed(brute)
+        same = (not b and not r.feasible) or (
+            bool(b) and r.feasible and abs(b[0][0] - r.ranking[0].objective) < 1e-12
+        )
+        print(
+            f"   {k:9d} {k * k:7d} {ts:10.3f} {tb:10.3f} {tb / ts:7.1f}  "
+            f"{'yes' if same else 'NO'} ({'feasible' if r.feasible else 'infeasible'})"
+        )
+
+
+def main() -> None:
+    cat = load_catalog()
+    tmp = Path(tempfile.mkdtemp())
+    whole_catalogue(tmp, cat)
+    against_brute_force(tmp, cat)
+
+
+if __name__ == "__main__":
+    main()
