@@ -116,7 +116,21 @@ def drive_torque(tau, qd, qdd, ratio, eta, J):
     return ratio * eta * tau_m
 
 
-def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont):
+def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont,
+           chunk: int = 4096):  # fmt: skip
+    """`_screen` over blocks of `chunk` candidates (the arrays are candidates x samples)."""
+    arrays = [np.asarray(a, float) for a in (ratio, eta, J, T, W, alpha, beta, T_cont)]
+    n = len(arrays[0])
+    inside, rms_ok = np.zeros(n, bool), np.zeros(n, bool)
+    for a in range(0, n, chunk):
+        part = [x[a : a + chunk] for x in arrays]
+        inside[a : a + chunk], rms_ok[a : a + chunk] = _screen(
+            tau, qd, qdd, times, dwell_s, hold, *part
+        )
+    return inside, rms_ok
+
+
+def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont):
     """The motion checks of many drives at one joint at once, for a torque along the motion
     that does not depend on the drive (drive masses not counted): (every point inside the
     bounds tau <= T, qd <= W, alpha tau + qd <= beta, RMS torque <= continuous torque). A

@@ -8,6 +8,7 @@ import re
 
 import numpy as np
 import pytest
+from conftest import REPO
 
 from motorsel.robot import Robot
 
@@ -419,3 +420,31 @@ def test_bad_timing_laws(extra, words):
     data.update(extra)
     with pytest.raises(TaskError, match=re.escape(words)):
         read_motion(data, 2)
+
+
+def test_ur5_pick_and_place_drives_hold_the_motion():
+    """examples/search-ur5-motion on the whole catalogue: every chosen drive holds the motion's
+    peak torque (accelerations included) inside its short-term range and its RMS within its
+    continuous rating, recomputed here by `motion_checks` with the chosen drives."""
+    pytest.importorskip("example_robot_data")
+    from motorsel import load_catalog
+    from motorsel.envelope import drive_from_id
+    from motorsel.motion import motion_checks
+    from motorsel.search import search
+    from motorsel.task import JointDrive, load_task
+
+    cat = load_catalog()
+    task = load_task(REPO / "examples" / "search-ur5-motion" / "task.toml", cat)
+    r = search(task, cat, top=1)
+    assert r.optimal and r.feasible
+    drives = []
+    for j in task.robot.joints:
+        d = drive_from_id(cat, r.ranking[0].drives[j].drive)
+        drives.append(JointDrive(j, d.envelope("intermittent"), d.mass_kg, d.id, "intermittent",
+                                 None, d))  # fmt: skip
+    res = motion_checks(task, drives)
+    for j, m in res["joints"].items():
+        assert m["envelope_ok"], j
+        assert m["rms_torque_Nm"] <= m["continuous_torque_Nm"], j
+    pan = res["joints"]["shoulder_pan_joint"]
+    assert pan["peak_torque_Nm"] > 5  # the swing's acceleration, which statics does not see
