@@ -19,7 +19,7 @@ import pickle
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-FORMAT = 2  # bump when the cached objects change shape
+FORMAT = 3  # bump when the cached objects change shape
 KEEP = 8  # entries kept; older ones are removed
 
 

@@ -141,8 +141,9 @@ class Catalog:
     actuators: dict[str, Actuator] = field(default_factory=dict)
     compatibility: dict[str, set[str]] = field(default_factory=dict)
     # where each pairing comes from, compactly (the cache loads it on every command): per motor
-    # its compatibility rows as (gear id or rule, index into `sources`); see `pair_source`
-    compatibility_rows: dict[str, list[tuple[str, int]]] = field(default_factory=dict)
+    # its compatibility rows as the gear ids or rules and their indices into `sources` (two
+    # lists, the ids the same string objects as the gearheads' keys); see `pair_source`
+    compatibility_rows: dict[str, tuple[list[str], list[int]]] = field(default_factory=dict)
     sources: list[str] = field(default_factory=list)
     files: list[str] = field(default_factory=list)
 
@@ -188,7 +189,8 @@ class Catalog:
         if gear_id not in self.compatibility.get(motor_id, ()):
             return None
         ids = sorted(self.gears)
-        for pattern, k in self.compatibility_rows.get(motor_id, []):
+        patterns, which = self.compatibility_rows.get(motor_id, ([], []))
+        for pattern, k in zip(patterns, which, strict=True):
             if gear_id in _expand(pattern, ids, set(ids), self.gears):
                 return self.sources[k]
         return None
@@ -300,6 +302,7 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
     gear_ids = sorted(cat.gears)
     gear_set = set(gear_ids)
     texts: dict[str, int] = {}
+    canonical = {g: g for g in gear_ids}  # one string object per gear id: pickled once
     for shown, i, values in compat_rows:
         mid, gid = str(values["motor_id"]), str(values["gear_id"])
         ok = True
@@ -320,7 +323,9 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
             if src not in texts:
                 texts[src] = len(cat.sources)
                 cat.sources.append(src)
-            cat.compatibility_rows.setdefault(mid, []).append((gid, texts[src]))
+            patterns, which = cat.compatibility_rows.setdefault(mid, ([], []))
+            patterns.append(canonical.get(gid, gid))
+            which.append(texts[src])
     return problems, cat
 
 
