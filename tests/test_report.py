@@ -6,6 +6,7 @@ from __future__ import annotations
 import base64
 import io
 import json
+import re
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -130,6 +131,10 @@ def test_workbook_reads_back_equal_to_json(report):
         assert ws.freeze_panes == "A2"
         if rows:
             assert ws.auto_filter.ref
+    bom = list(wb["Bill of materials"].iter_rows(min_row=2, values_only=True))
+    order = rec["alternatives"][0]["order"]["parts"]
+    assert [(r[0], r[5]) for r in bom] == [(p["quantity"], p["id"]) for p in order]
+    assert sum(r[0] for r in bom) == sum(len(d["parts"]) for d in rec["alternatives"][0]["drives"])
     ranking = wb["Ranking"]
     for k, e in enumerate(rec["ranking"], start=2):
         assert ranking.cell(k, 1).value == e["rank"]
@@ -292,3 +297,48 @@ def test_motion_section_and_sheet(tmp_path, capsys):
     assert [r[2] for r in rows] == pytest.approx(
         [m["peak_torque_Nm"] for m in data["motion"]["joints"].values()]
     )
+
+
+@pytest.mark.parametrize(
+    ("robot", "joints"),
+    [
+        ('[robot]\nexample_robot_data = "ur_description/urdf/ur5_robot.urdf"\ntip = "tool0"\n', 6),
+        (
+            '[robot]\nexample_robot_data = "panda_description/urdf/panda.urdf"\n'
+            'tip = "panda_hand"\njoints = ["panda_joint1", "panda_joint2", "panda_joint3",'
+            ' "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"]\n',
+            7,
+        ),
+    ],
+)
+def test_reports_of_6_and_7_joint_arms_fit_the_page(tmp_path, robot, joints):
+    """Search reports of real arms: every section, the ranking as one block per alternative with
+    a row per joint (no table grows with the joints' number beyond a fixed set of columns), the
+    target circle's legend in the polytope plots, the bill of materials."""
+    pytest.importorskip("example_robot_data")
+    n = joints
+    q = [[0.1 * (k + 1) * (-1) ** k for k in range(n)], [0.3] * n]
+    task = tmp_path / "t.toml"
+    task.write_text(
+        robot
+        + 'drive_masses = false\n[task]\nspace = "translation"\npayload_kg = 0.5\n'
+        + f"configurations = {json.dumps(q)}\n[targets]\nvelocity_isotropic = 0.2\n"
+        + "[search]\ntop = 2\n"
+    )
+    out = tmp_path / "out"
+    assert main(["search", str(task), "--report", str(out), "--quiet"]) == 0
+    rec = json.loads((out / "result.json").read_text())
+    html = (out / "report.html").read_text()
+    sections = ("1. The task", "2. Ranking", "3. The chosen drives", "4. Measures along",
+                "5. The velocity polytope", "6. Candidates left out", "7. The run")  # fmt: skip
+    assert all(x in html for x in sections)
+    for table in re.findall(r"<table[^>]*>.*?</table>", html, flags=re.S):
+        head = re.search(r"<tr>(.*?)</tr>", table, flags=re.S)
+        cells = len(re.findall(r"<t[hd][ >]", head.group(1))) if head else 0
+        assert cells <= 11, cells  # the widest fixed table (measures): readable at 1400 px
+    blocks = re.findall(r'<table class="rank-block">.*?</table>', html, flags=re.S)
+    assert len(blocks) == len(rec["ranking"])
+    assert all(b.count("<tr>") == 1 + n for b in blocks)
+    assert "example-robot-data " in html and "site-packages" not in html.split("<h2")[1]
+    assert "Bill of materials" in openpyxl.load_workbook(out / "report.xlsx").sheetnames
+    assert rec["views"] and 'id="order-table"' in html

@@ -1,12 +1,12 @@
-"""The Excel workbook: sheets Ranking, Drives, Measures, Operating points, Task, and Motion
-where the task has one (openpyxl)."""
+"""The Excel workbook: sheets Ranking, Drives, Measures, Operating points, Task, Bill of
+materials (of the first alternative), and Motion where the task has one (openpyxl)."""
 
 from __future__ import annotations
 
 import datetime as _dt
 import io
 
-SHEETS = ("Ranking", "Drives", "Measures", "Operating points", "Task")
+SHEETS = ("Ranking", "Drives", "Measures", "Operating points", "Task", "Bill of materials")
 
 
 def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
@@ -173,6 +173,22 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
     rows += [[f"{k} version", v] for k, v in record.get("versions", {}).items()]
     rows += [["generated", record.get("generated_at")]]
     out["Task"] = (["key", "value"], rows)
+    order = alts[0].get("order") if alts else None
+    if order:  # what to order for the first alternative
+        supply = {x["joint"]: x for x in order["supply"]}
+        head = ["quantity", "kind", "maker", "series", "part number", "id", "joints",
+                "supply voltage [V]", "current limit [A]"]  # fmt: skip
+        rows = []
+        for p in order["parts"]:
+            volts = sorted({supply[j]["voltage_V"] for j in p["joints"] if supply[j]["voltage_V"]})
+            amps = sorted(
+                {supply[j]["current_limit_A"] for j in p["joints"] if supply[j]["current_limit_A"]}
+            )
+            rows.append([p["quantity"], p["kind"], p["manufacturer"], p["series"],
+                         p["part_number"], p["id"], ", ".join(p["joints"]),
+                         ", ".join(f"{v:g}" for v in volts) or None,
+                         ", ".join(f"{a:g}" for a in amps) or "none given"])  # fmt: skip
+        out["Bill of materials"] = (head, rows)
     mo = alts[0].get("motion") if alts else None
     if mo:  # the first alternative along the motion, per joint (docs/method.md section 7)
         head = ["alternative", "joint", "peak torque [N*m]", "RMS torque [N*m]",

@@ -65,5 +65,6 @@ def torque_misses(p: Problem) -> list[str]:
     lo = np.array([torque_bounds(p, cfg)[0] for cfg in p.cfgs])  # (configurations, joints)
     for i in range(p.n):
         k = int(np.argmax(lo[:, i]))
-        out.append(f"joint {joints[i]}: needs at least {lo[k, i]:.4g} N*m at configuration {k}")
+        need = lo[k, i] if lo[k, i] > 1e-9 else 0.0  # not a rounding residue of 0
+        out.append(f"joint {joints[i]}: needs at least {need:.4g} N*m at configuration {k}")
     return out
