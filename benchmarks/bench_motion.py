@@ -72,7 +72,7 @@ def whole_catalogue(tmp: Path, cat) -> None:
         with_motion, cat, objective=obj, filters=filters, targets=with_motion.targets
     )
     _, t_screen = timed(lambda: prune.motion_screen(p, rejected))
-    print("1. whole catalogue, UR5 pick and place (6 sampled poses, 41 motion samples), top 1")
+    print("1. whole catalogue, UR5 pick and place (4 poses, 257 motion samples), top 1")
     print(
         f"   static search (the poses only)   {t_s:7.3f} s  {r_s.ranking[0].total_mass_kg:.3f} kg"
     )

@@ -122,11 +122,21 @@ def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta,
     arrays = [np.asarray(a, float) for a in (ratio, eta, J, T, W, alpha, beta, T_cont)]
     n = len(arrays[0])
     inside, rms_ok = np.zeros(n, bool), np.zeros(n, bool)
-    for a in range(0, n, chunk):
-        part = [x[a : a + chunk] for x in arrays]
-        inside[a : a + chunk], rms_ok[a : a + chunk] = _screen(
-            tau, qd, qdd, times, dwell_s, hold, *part
-        )
+    # the speed along the motion is the same for every drive: too slow is out at once
+    fast = np.flatnonzero(np.abs(qd).max() <= arrays[4] * (1 + 1e-7) + 1e-7)
+    # first at the few samples that are hardest whatever the drive (largest torque, speed,
+    # acceleration): most drives fail there; the whole motion only for those that pass
+    hard = np.unique(np.r_[np.argsort(-np.abs(tau))[:8], np.argsort(-np.abs(qd))[:8],
+                           np.argsort(-np.abs(qdd))[:8]])  # fmt: skip
+    if len(fast) and len(hard) < len(tau):
+        passed, _ = _screen(
+            tau[hard], qd[hard], qdd[hard], times[hard], 0.0, hold,
+            *[x[fast] for x in arrays[:7]], np.full(len(fast), np.inf),
+        )  # fmt: skip
+        fast = fast[passed]
+    for a in range(0, len(fast), chunk):
+        k = fast[a : a + chunk]
+        inside[k], rms_ok[k] = _screen(tau, qd, qdd, times, dwell_s, hold, *[x[k] for x in arrays])
     return inside, rms_ok
 
 
