@@ -116,6 +116,18 @@ class Motor(Part):
     def speed_constant_rad_s_per_V(self) -> float | None:
         return self.si("speed_constant_rpm_per_V")
 
+    def continuous_torque_Nm(self) -> tuple[float | None, bool]:
+        """The motor's continuous (thermal) torque [N*m] and whether it was derived: the
+        datasheet's nominal torque, else k_t (nominal current - no-load current); None where
+        neither is given."""
+        tn = self.si("nominal_torque_mNm")
+        if tn is not None:
+            return tn, False
+        In, kt = self.si("nominal_current_A"), self.torque_constant_Nm_per_A
+        if In and kt:
+            return kt * (In - (self.si("no_load_current_mA") or 0.0)), True
+        return None, False
+
     def gradient_rad_s_per_Nm(self) -> tuple[float, str]:
         """The slope of the speed-torque line and which datasheet values gave it.
 

@@ -192,12 +192,9 @@ def _motor_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) -> 
     torques: dict[str, float] = {}
     kt = m.torque_constant_Nm_per_A
     if mode == "continuous":
-        tn = m.si("nominal_torque_mNm")
-        if tn is None:
-            In = m.si("nominal_current_A")
-            if In and kt:
-                tn = kt * (In - I0)
-                notes.append("nominal torque derived as k_t * (nominal current - no-load current)")
+        tn, derived = m.continuous_torque_Nm()
+        if derived:
+            notes.append("nominal torque derived as k_t * (nominal current - no-load current)")
         if tn is None:
             raise EnvelopeError(
                 f"{d.id}: motor {m.id} has no continuous rating (nominal_torque_mNm, or "

@@ -36,14 +36,13 @@ def tvmmp_figure(record: dict):
     target = record.get("target_tvmmp")
     if target is not None:
         ax.axhline(target, color="#d62728", lw=1.4, ls="--", label=f"target {target:g}")
-    ax.set_xlabel("lift [mm]")
-    ax.set_ylabel("TVMMP α (largest scale of the RVDS the drives generate)")
-    ax.set_ylim(bottom=0)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    ax.set_title("TVMMP along the lift", fontsize=10)
-    fig.tight_layout()
-    return fig
+    return plots.finish_axes(
+        fig,
+        ax,
+        "lift [mm]",
+        "TVMMP α (largest scale of the RVDS the drives generate)",
+        "TVMMP along the lift",
+    )
 
 
 def _img(fig) -> str:

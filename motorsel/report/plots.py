@@ -338,11 +338,23 @@ def motion_figure(motion: dict, joints: list[str], limits: dict[str, float]):
                 ax.plot([t[-1], t[-1] + dwell], [100 * hold[i] / top] * 2, lw=1.4, ls=":",
                         color=line.get_color())  # fmt: skip
     ax.axhline(100, color="#d62728", lw=1.4, ls="--", label="the drive's maximum")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("|torque| / drive's max torque [%]")
+    return finish_axes(
+        fig,
+        ax,
+        "time [s]",
+        "|torque| / drive's max torque [%]",
+        "torque along the motion; dotted: holding the last pose in the dwell",
+        legend_size=7,
+    )
+
+
+def finish_axes(fig, ax, xlabel: str, ylabel: str, title: str, legend_size: int = 8):
+    """Labels, a floor at 0, grid, legend and title: the common end of a line plot."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    ax.set_title("torque along the motion; dotted: holding the last pose in the dwell", fontsize=10)
+    ax.legend(fontsize=legend_size, loc="best")
+    ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return fig

@@ -244,11 +244,7 @@ def _motor_columns(m, mode: str, U: float | None, I_lim: float | None) -> dict |
     kt = m.torque_constant_Nm_per_A
     torque = np.nan  # before the gear's i * eta
     if mode == "continuous":
-        tn = m.si("nominal_torque_mNm")
-        if tn is None:
-            In = m.si("nominal_current_A")
-            if In and kt:
-                tn = kt * (In - I0)
+        tn, _ = m.continuous_torque_Nm()
         if tn is None:
             return "no continuous rating"
         torque = tn
