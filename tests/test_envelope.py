@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import REPO
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog
@@ -307,3 +308,42 @@ def test_every_shipped_drive_of_a_motor_builds(shipped):
         d = drive_from_id(cat, ids[k])
         env = d.envelope("line")
         assert env.max_torque > 0 and env.max_speed > 0
+
+
+def test_strain_wave_gear_limits_read_as_their_catalogues_define_them(tmp_path):
+    """A strain-wave row (numbers of a CSG-17-100-2UH as two public transcriptions agree on;
+    mass and efficiency made up for the test): continuous envelope at the limit for average
+    torque, intermittent at the repeated peak, the momentary peak never a range; limits out of
+    order are refused."""
+    import csv
+
+    from motorsel.catalog import load_catalog
+    from motorsel.envelope import drive_from_id
+    from motorsel.errors import CatalogError
+
+    shipped = REPO / "catalogs"
+    head = ["id", "manufacturer", "type", "reduction", "max_continuous_torque_Nm",
+            "max_intermittent_torque_Nm", "momentary_peak_torque_Nm", "rated_torque_Nm",
+            "efficiency", "max_continuous_input_speed_rpm", "max_intermittent_input_speed_rpm",
+            "mass_g", "source"]  # fmt: skip
+    row = ["test-CSG17", "Test", "strain_wave", 100, 51, 70, 109, 31, 0.7, 3500, 7300, 400, "test"]
+    d = tmp_path / "cat"
+    d.mkdir()
+    with open(d / "sw-gears.csv", "w", newline="") as fh:
+        csv.writer(fh).writerows([head, row])
+    (d / "sw-compatibility.csv").write_text(
+        "motor_id,gear_id,source,notes\nmaxon-597974,test-CSG17,test,\n"
+    )
+    cat = load_catalog([shipped, d])
+    drive = drive_from_id(cat, "maxon-597974+test-CSG17")  # 1.36 N*m x 100 x 0.7 > 51 N*m
+    cont, inter = drive.envelope("continuous"), drive.envelope("intermittent")
+    assert cont.max_torque == pytest.approx(51) and inter.max_torque == pytest.approx(70)
+    speed = {m: drive.bounds(m).limits["max_speed_rad_s"] for m in ("continuous", "intermittent")}
+    assert speed["continuous"] == pytest.approx(3500 / 100 * RPM)  # the average input speed
+    assert speed["intermittent"] == pytest.approx(5000 / 100 * RPM)  # the motor's 5000 rpm first
+    bad = row.copy()
+    bad[5], bad[6] = 120, 109  # repeated peak above the momentary peak
+    with open(d / "sw-gears.csv", "w", newline="") as fh:
+        csv.writer(fh).writerows([head, bad])
+    with pytest.raises(CatalogError, match="momentary_peak_torque_Nm: 109"):
+        load_catalog([shipped, d])

@@ -96,8 +96,26 @@ SCHEMA: dict[str, list[Column]] = {
         ),
         Column("reduction_nominal", check="ratio", doc="catalogue label, e.g. 370 for 369.59"),
         Column("stages", "int", check="positive"),
-        Column("max_continuous_torque_Nm", check="positive", doc="at the output"),
-        Column("max_intermittent_torque_Nm", check="positive", doc="at the output"),
+        Column(
+            "max_continuous_torque_Nm",
+            check="positive",
+            doc="at the output; strain-wave/cycloidal: the limit for average torque",
+        ),
+        Column(
+            "max_intermittent_torque_Nm",
+            check="positive",
+            doc="at the output; strain-wave/cycloidal: the limit for repeated peak torque",
+        ),
+        Column(
+            "rated_torque_Nm",
+            check="positive",
+            doc="strain-wave/cycloidal: the rating for life at the rated input speed (shown)",
+        ),
+        Column(
+            "momentary_peak_torque_Nm",
+            check="positive",
+            doc="strain-wave/cycloidal: the emergency limit, never an operating range (shown)",
+        ),
         Column("efficiency", required=True, check="fraction", doc="max. efficiency, fraction"),
         Column("max_continuous_input_speed_rpm", check="positive"),
         Column("max_intermittent_input_speed_rpm", check="positive"),
@@ -206,7 +224,7 @@ def _fmt(x: float) -> str:
 # the part types docs/catalog.md documents, per kind (the `type` column may also be empty)
 PART_TYPES = {
     "motor": ("brushed_dc", "bldc"),
-    "gear": ("planetary", "spur", "koaxdrive"),
+    "gear": ("planetary", "spur", "koaxdrive", "strain_wave", "cycloidal"),
     "actuator": ("integrated_servo",),
 }
 
@@ -227,6 +245,8 @@ def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
                 problems.append((name, p))
     if kind == "motor" and not problems:
         problems += motor_consistency(values)
+    if kind == "gear" and not problems and values.get("type") in ("strain_wave", "cycloidal"):
+        problems += _torque_ladder(values)
     kind_type = values.get("type")
     if kind in PART_TYPES and kind_type is not None and kind_type not in PART_TYPES[kind]:
         problems.append(
@@ -239,6 +259,26 @@ def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
                 ("id", f"{pid!r} contains '+', which joins motor and gear ids in a drive")
             )
     return problems
+
+
+def _torque_ladder(v: Mapping[str, Value]) -> list[tuple[str, str]]:
+    """A strain-wave or cycloidal gear's torque limits in their order: average <= repeated peak
+    <= momentary peak, where given. (Not applied to the other gearheads yet: 12 shipped MGDB rows
+    have an intermittent limit below the continuous one; catalogs/README.md.)"""
+    ladder = [
+        c
+        for c in (
+            "max_continuous_torque_Nm",
+            "max_intermittent_torque_Nm",
+            "momentary_peak_torque_Nm",
+        )
+        if v.get(c) is not None
+    ]
+    out = []
+    for lo, hi in zip(ladder[:-1], ladder[1:], strict=True):
+        if float(v[hi]) < float(v[lo]):
+            out.append((hi, f"{v[hi]} below {lo} = {v[lo]}, expected at least that"))
+    return out
 
 
 def _rel(a: float, b: float) -> float:
