@@ -210,7 +210,9 @@ def per_drive_builder(catalog, f, objective, cache, progress=None):
 
 
 def whole_catalogue(tmp) -> None:
+    import importlib
     import os
+    from pathlib import Path
 
     q = configurations("UR5 (6 axes)", 200, np.random.default_rng(7))
     path = tmp / "ur5-whole.toml"
@@ -241,6 +243,27 @@ def whole_catalogue(tmp) -> None:
                 total = time.perf_counter() - t
             if label not in runs or total < runs[label][0]:
                 runs[label] = (total, ph.t, r)
+    # the path as it was when issue 11 was filed: drives built one by one and the dominance
+    # filter candidate by candidate (its reference, kept in tests/test_search.py), the catalogue
+    # validated from the CSV files
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from test_search import _undominated_reference
+
+    prune_mod = importlib.import_module("motorsel.search.prune")
+    saved = prune_mod.undominated_indices
+    prune_mod.undominated_indices = lambda T, W, a, b, m, o, **_: _undominated_reference(
+        T, W, a, b, m, o
+    )
+    try:
+        ph = Phases()
+        ph.builder = per_drive_builder
+        with ph:
+            t = time.perf_counter()
+            r = search(task, cat, top=1)
+            total = time.perf_counter() - t
+        runs["as filed (per drive, per candidate pruning)"] = (total + no_cache - warm, ph.t, r)
+    finally:
+        prune_mod.undominated_indices = saved
     best = runs["columns"][2]
     same = all(
         [d.drive for d in x[2].ranking[0].drives.values()]
@@ -255,11 +278,15 @@ def whole_catalogue(tmp) -> None:
     )
     print(f"   catalogue load: {no_cache:.3f} s validated from CSV, {warm:.3f} s from the cache")
     phases = ["candidates", "configurations", "pruning", "MILP", "exact checks"]
-    print(f"   {'path':22s} " + " ".join(f"{p:>14s}" for p in phases) + f" {'search':>8s}")
+    print(f"   {'path':44s} " + " ".join(f"{p:>14s}" for p in phases) + f" {'search':>8s}")
     for label, (total, t, _) in runs.items():
         cells = " ".join(f"{t.get(p, 0.0):13.3f}s" for p in phases)
         ratio = "" if label == "columns" else f"  ({total / runs['columns'][0]:.2f}x columns)"
-        print(f"   {label:22s} {cells} {total:7.3f}s{ratio}")
+        print(f"   {label:44s} {cells} {total:7.3f}s{ratio}")
+    print(
+        "   (the as-filed line includes validating the catalogue from CSV instead of the cache: "
+        f"+{no_cache - warm:.2f} s)"
+    )
     print(
         f"   end to end with a warm cache: {warm + runs['columns'][0]:.2f} s "
         f"(catalogue + search; the per-drive path {warm + runs['per drive'][0]:.2f} s)\n"
