@@ -3,7 +3,7 @@ call the library, print. Kept apart from cli.py, which serves the arm tasks."""
 
 from __future__ import annotations
 
-from .errors import InfeasibleError
+from .errors import InfeasibleError, MotorselError
 
 
 def is_grasp_task(path: str) -> bool:
@@ -50,7 +50,13 @@ def evaluate_command(args, catalog, print_json) -> int:
     _check_report(args)
     task = load_grasp_task(args.task, catalog)
     task.check_for("evaluate")
-    results = evaluate_grasp(task)
+    try:
+        results = evaluate_grasp(task)
+    except MotorselError as e:
+        if str(e).startswith(str(args.task)):
+            raise
+        kind = InfeasibleError if isinstance(e, InfeasibleError) else MotorselError
+        raise kind(f"{args.task}: {e}") from None
     out = {
         "kind": "grasp-evaluation",
         "task": str(task.path),

@@ -449,3 +449,22 @@ def test_grasp_reports_evaluate_and_search(tmp_path, capsys):
     assert [r[1] for r in wb["Ranking"].iter_rows(min_row=2, values_only=True)] == [
         c["drive"] for c in data["ranked"]
     ]
+
+
+def test_allegro_pinch_example_and_a_free_spin(tmp_path, capsys):
+    """examples/grasp-allegro: a URDF hand with two fingertip contacts balances the ball with a
+    3-D translation TVMP; moving the centre off the line through the contacts makes the velocity
+    set unbounded (the free spin then moves the centre), and evaluate says so on one line."""
+    import json
+
+    pytest.importorskip("example_robot_data")
+    task = ROOT / "examples" / "grasp-allegro" / "task.toml"
+    assert main(["evaluate", str(task), "--json"]) == 0
+    g = json.loads(capsys.readouterr().out)["configurations"][0]["grasp"]
+    assert g["feasible"] and g["dimension"] == 3 and g["tvmmp"] > 1.0
+    assert g["binding"]["rvds"] == 4  # +z: lifting, against the weight
+    off = tmp_path / "off.toml"
+    off.write_text(task.read_text().replace("0.1057, 0.0319, 0.00805", "0.1057, 0.0319, 0.0081"))
+    assert main(["evaluate", str(off)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(off) in err and "free to move" in err

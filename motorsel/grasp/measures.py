@@ -105,7 +105,10 @@ def tvmp(
         res = lp.support(u, components)
         if res.status == "unbounded":
             raise MotorselError(
-                f"the object velocity set is unbounded along {np.round(u, 6).tolist()}"
+                f"the object velocity set is unbounded along {np.round(u, 6).tolist()}: the "
+                "contacts leave the object free to move without the fingers (two point contacts "
+                "let it spin about the line through them, and its centre moves if that line "
+                "misses it); add a contact, or leave tvmp out (the TVMMP stays bounded)"
             )
         if not res.ok:
             raise MotorselError(f"a TVMP support LP ended {res.status}")
