@@ -104,7 +104,12 @@ def build_parser() -> argparse.ArgumentParser:
     v.set_defaults(func=cmd_validate)
     im = csub.add_parser("import", help="convert a vendor spreadsheet into a catalogue file")
     im.add_argument("file", metavar="FILE", help=".xlsx or .csv")
-    im.add_argument("--kind", required=True, choices=["motor", "gear", "actuator", "compatibility"])
+    im.add_argument(
+        "--kind",
+        required=True,
+        choices=["motor", "gear", "actuator", "compatibility"],
+        help="what the sheet's rows are (required)",
+    )
     im.add_argument("--sheet", help="worksheet name (.xlsx; default: the first)")
     im.add_argument("--map", dest="map_file", metavar="MAP.toml", help="column map and row rules")
     im.add_argument(
@@ -113,13 +118,17 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="the row with the column names, from 1 (default: found, skipping title rows)",
     )
-    im.add_argument("-o", "--output", required=True, metavar="OUT.csv")
+    im.add_argument(
+        "-o", "--output", required=True, metavar="OUT.csv", help="the catalogue file to write"
+    )
     im.add_argument("--force", action="store_true", help="overwrite OUT.csv if it exists")
     im.set_defaults(func=cmd_import)
     ls = csub.add_parser("list", help="list parts or drives")
     ls.add_argument("what", choices=["motors", "gears", "actuators", "drives"])
     _catalog_option(ls)
-    ls.add_argument("--grep", default="", help="only ids or labels containing this text")
+    ls.add_argument(
+        "--grep", default="", help="only ids or labels containing this text (default: all)"
+    )
     ls.set_defaults(func=cmd_list)
     sh = csub.add_parser("show", help="datasheet values of one part, with their source")
     sh.add_argument("part_id", metavar="ID")
@@ -153,7 +162,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     rp = sub.add_parser("report", help="render a saved result.json again")
     rp.add_argument("result", metavar="RESULT.json")
-    rp.add_argument("-o", "--output", required=True, metavar="DIR")
+    rp.add_argument(
+        "-o", "--output", required=True, metavar="DIR", help="the report directory to write"
+    )
     _force_option(rp)
     rp.set_defaults(func=cmd_report)
 
@@ -177,7 +188,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--time-limit",
         type=float,
         metavar="S",
-        help="give up after S seconds per MILP (the result is then not proven optimal)",
+        help="give up after S seconds per MILP (the result is then not proven optimal; "
+        "default: no limit)",
     )
     se.set_defaults(func=cmd_search)
     return p
