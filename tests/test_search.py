@@ -477,3 +477,31 @@ def test_ranked_alternatives_differ_by_more_than_a_variant(capsys):
     assert main(["search", str(REPO / "examples" / "search-planar2" / "task.toml"), "--top", "1",
                  "--quiet"]) == 0  # fmt: skip
     assert "or a variant (same mass, envelope within 2 %)" in capsys.readouterr().out
+
+
+def test_distinct_family_ranks_differ_in_a_family_at_some_joint(tmp_path):
+    """distinct = "family": every two ranked sets differ, at some joint, in the maker and series
+    of a part (the part number where the series is unknown); the optimum is the same as with
+    the default."""
+    import importlib
+
+    run = importlib.import_module("motorsel.search.run")
+    cat = load_catalog()
+    text = (REPO / "examples" / "search-planar2" / "task.toml").read_text()
+    p = tmp_path / "fam.toml"
+    p.write_text(text.replace("top = 5", 'top = 3\ndistinct = "family"'))
+    assert 'distinct = "family"' in p.read_text()
+    fam = search(load_task(p, cat), cat)
+    plain = search(load_task(REPO / "examples" / "search-planar2" / "task.toml", cat), cat, top=1)
+    assert fam.ranking[0].objective == pytest.approx(plain.ranking[0].objective)
+    from motorsel.envelope import drive_from_id
+
+    def families(e):
+        return [run._family(type("C", (), {"drive": drive_from_id(cat, d.drive)})())
+                for d in e.drives.values()]  # fmt: skip
+
+    fs = [families(e) for e in fam.ranking]
+    assert len(fs) == 3
+    for a in range(3):
+        for b in range(a + 1, 3):
+            assert fs[a] != fs[b], (a, b)

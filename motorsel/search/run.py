@@ -10,6 +10,7 @@ import numpy as np
 
 from ..catalog import Catalog
 from ..task import Task, search_settings
+from ..task.search_settings import distinct_of
 from .assess import assess
 from .diagnosis import diagnose
 from .milp import Milp
@@ -92,9 +93,9 @@ def search(
             break
         if choice is None:
             break
-        groups = _variants(p, choice)
-        ranking.append(_entry(p, choice, a, len(ranking) + 1, groups))
-        cuts.append([[ci, *groups[i]] for i, ci in enumerate(choice)])
+        groups = _variants(p, choice, distinct_of(task))
+        ranking.append(_entry(p, choice, a, len(ranking) + 1, [ok for ok, _ in groups]))
+        cuts.append([[ci, *cut] for (_, cut), ci in zip(groups, choice, strict=True)])
     progress("done", 1.0)
     feasible = bool(ranking)
     optimal = status in ("optimal", "infeasible") and (feasible or status == "infeasible")
@@ -131,20 +132,29 @@ VARIANT_TOLERANCE = 0.02  # relative, on a drive's max torque and max speed
 VARIANTS_CHECKED = 12  # per joint, at most (the closest)
 
 
-def _variants(p: Problem, choice: list[int]) -> list[list[int]]:
-    """Per joint, the candidates that are variants of the chosen one (another winding, bearing
-    or brush option of the same size: the same mass and objective, max torque and speed within
-    2 %) and that meet every target when put in its place (the other joints as chosen). The
-    next ranks then differ by more than a variant."""
+def _variants(p: Problem, choice: list[int], distinct: str = "variant") -> list[list[int]]:
+    """Per joint, the candidates that are variants of the chosen one and meet every target when
+    put in its place (the other joints as chosen); the next ranks then differ by more than a
+    variant. distinct = "variant": another winding, bearing or brush option of the same size
+    (the same mass and objective, max torque and speed within 2 %). distinct = "family": any
+    drive of the same motor and gearhead families (maker and series, or the part number where
+    the series is unknown), whatever its ratio or winding."""
     out = []
     for i, ci in enumerate(choice):
         cs = p.cands[i]
-        same = (
-            (np.abs(cs.mass - cs.mass[ci]) <= 1e-12)
-            & (np.abs(cs.objective - cs.objective[ci]) <= 1e-12 * max(1.0, abs(cs.objective[ci])))
-            & (np.abs(cs.T - cs.T[ci]) <= VARIANT_TOLERANCE * cs.T[ci])
-            & (np.abs(cs.W - cs.W[ci]) <= VARIANT_TOLERANCE * cs.W[ci])
-        )
+        if distinct == "family":
+            keys = [_family(cs[k]) for k in range(len(cs))]
+            same = np.array([k == keys[ci] for k in keys])
+        else:
+            same = (
+                (np.abs(cs.mass - cs.mass[ci]) <= 1e-12)
+                & (
+                    np.abs(cs.objective - cs.objective[ci])
+                    <= 1e-12 * max(1.0, abs(cs.objective[ci]))
+                )
+                & (np.abs(cs.T - cs.T[ci]) <= VARIANT_TOLERANCE * cs.T[ci])
+                & (np.abs(cs.W - cs.W[ci]) <= VARIANT_TOLERANCE * cs.W[ci])
+            )
         same[ci] = False
         near = np.flatnonzero(same)
         gap = np.abs(cs.T[near] / cs.T[ci] - 1) + np.abs(cs.W[near] / cs.W[ci] - 1)
@@ -154,8 +164,20 @@ def _variants(p: Problem, choice: list[int]) -> list[list[int]]:
             trial[i] = int(k)
             if assess(p, trial)["feasible"]:
                 ok.append(int(k))
-        out.append(ok)
+        if distinct == "family":  # cut the whole family, list the closest that work
+            out.append((ok, [int(k) for k in near]))
+        else:
+            out.append((ok, ok))
     return out
+
+
+def _family(c) -> tuple:
+    """A drive's motor and gearhead families: (maker, series) per part, the part number where
+    the series is not given."""
+    d = c.drive
+    return tuple(
+        (q.manufacturer, str(q.values.get("series") or q.id).strip().lower()) for q in d.parts
+    )
 
 
 def _entry(

@@ -26,7 +26,7 @@ FILTER_KEYS = frozenset(
         "unknown",
     }
 )
-SEARCH_KEYS = FILTER_KEYS | {"objective", "top", "joints"}
+SEARCH_KEYS = FILTER_KEYS | {"objective", "top", "joints", "distinct"}
 _NUMBERS = (
     "voltage_V",
     "current_limit_A",
@@ -69,11 +69,14 @@ class SearchSettings:
     objective: str = "mass"
     top: int = 5
     filters: dict[str, JointFilter] = field(default_factory=dict)  # per joint
+    distinct: str = "variant"  # how ranked sets must differ (docs/task-files.md)
 
     def given(self) -> dict:
         """The settings as the task file gave them: objective, top, and per joint what differs
         from the defaults."""
         out: dict = {"objective": self.objective, "top": self.top}
+        if self.distinct != "variant":
+            out["distinct"] = self.distinct
         joints = {j: f.changes() for j, f in self.filters.items() if f.changes()}
         if joints:
             out["joints"] = joints
@@ -122,7 +125,13 @@ def read_search(data: dict | None, joints: list[str]) -> SearchSettings | None:
             )
         check_keys(table(spec, f"search.joints.{j}"), FILTER_KEYS, f"search.joints.{j}")
     filters = {j: joint_filter(per_joint.get(j, {}), base, f"search.joints.{j}") for j in joints}
-    return SearchSettings(objective, top, filters)
+    distinct = string(s.get("distinct", "variant"), "search.distinct", ("variant", "family"))
+    return SearchSettings(objective, top, filters, distinct)
+
+
+def distinct_of(task) -> str:
+    """How the task's ranked sets must differ: "variant" (default) or "family"."""
+    return task.search.distinct if task.search is not None else "variant"
 
 
 def search_settings(task) -> tuple[str, int, dict[str, JointFilter]]:
