@@ -245,7 +245,7 @@ def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
                 problems.append((name, p))
     if kind == "motor" and not problems:
         problems += motor_consistency(values)
-    if kind == "gear" and not problems and values.get("type") in ("strain_wave", "cycloidal"):
+    if kind == "gear" and not problems:
         problems += _torque_ladder(values)
     kind_type = values.get("type")
     if kind in PART_TYPES and kind_type is not None and kind_type not in PART_TYPES[kind]:
@@ -262,9 +262,8 @@ def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
 
 
 def _torque_ladder(v: Mapping[str, Value]) -> list[tuple[str, str]]:
-    """A strain-wave or cycloidal gear's torque limits in their order: average <= repeated peak
-    <= momentary peak, where given. (Not applied to the other gearheads yet: 12 shipped MGDB rows
-    have an intermittent limit below the continuous one; catalogs/README.md.)"""
+    """A gearhead's torque limits in their order: continuous (a strain-wave gear's average) <=
+    intermittent (repeated peak) <= momentary peak, where given."""
     ladder = [
         c
         for c in (
