@@ -219,6 +219,15 @@ def motion_checks(task: Task, drives=None) -> dict:
             "continuous_torque_Nm": continuous,
             "rms_within_continuous": rms_ok,
             "points_outside_envelope": int((~inside).sum()),
+            "utilisation": {  # share of each limit the cycle uses (1 = all of it)
+                "peak_torque": float(np.abs(pts_t).max() / env.max_torque)
+                if env.max_torque > 0
+                else None,
+                "rms_torque": None if not continuous else float(tau_rms[i] / continuous),
+                "peak_speed": float(np.abs(mo.velocities[:, i]).max() / env.max_speed)
+                if env.max_speed > 0
+                else None,
+            },
             "envelope_ok": bool(inside.all() and rms_ok is not False),
             "ok": bool(inside.all() and rms_ok is not False),
         }

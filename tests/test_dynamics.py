@@ -448,3 +448,20 @@ def test_ur5_pick_and_place_drives_hold_the_motion():
         assert m["rms_torque_Nm"] <= m["continuous_torque_Nm"], j
     pan = res["joints"]["shoulder_pan_joint"]
     assert pan["peak_torque_Nm"] > 5  # the swing's acceleration, which statics does not see
+
+
+def test_motion_utilisation_is_each_check_over_its_limit(tmp_path):
+    """The per-joint utilisation: peak torque over the envelope's max torque, RMS over the
+    continuous torque, peak speed over the max speed."""
+    from motorsel.evaluate import evaluate
+    from motorsel.task import load_task
+
+    task = load_task(REPO / "examples" / "motion-planar2" / "task.toml")
+    mo = evaluate(task).to_dict()["motion"]
+    for j, m in mo["joints"].items():
+        env = task.drives[j].envelope
+        u = m["utilisation"]
+        assert u["peak_torque"] == pytest.approx(m["peak_torque_Nm"] / env.max_torque)
+        assert u["rms_torque"] == pytest.approx(m["rms_torque_Nm"] / m["continuous_torque_Nm"])
+        assert u["peak_speed"] == pytest.approx(m["peak_speed_rad_s"] / env.max_speed)
+    assert mo["joints"]["j1"]["utilisation"]["peak_torque"] > 1  # the README's "NO"
