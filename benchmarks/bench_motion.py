@@ -93,8 +93,7 @@ def against_brute_force(tmp: Path, cat) -> None:
     rng = np.random.default_rng(3)
     pairs = [
         f"{m}+{g}"
-        for m in sorted(cat.compatibility)
-        for g in cat.gears_for(m)
+        for m, g in cat.pairs()
         if m.startswith(("maxon-DCX1", "faulhaber-1", "faulhaber-2"))
     ]
     print("2. against brute force (2-link arm, trapezoidal motion; every assignment exact)")

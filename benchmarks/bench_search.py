@@ -103,18 +103,11 @@ def load_task_text(tmp, name, text):
 
 def usable_drives(cat) -> dict[str, float]:
     """Every compatible pair with a continuous envelope, and its continuous torque (N*m)."""
-    from motorsel.envelope import drive_from_id
-    from motorsel.errors import EnvelopeError
+    from motorsel.search.candidates import build_candidates
+    from motorsel.task import JointFilter
 
-    ok = {}
-    for m in sorted(cat.compatibility):
-        for g in cat.gears_for(m):
-            d = f"{m}+{g}"
-            try:
-                ok[d] = drive_from_id(cat, d).bounds("continuous").max_torque
-            except EnvelopeError:
-                pass
-    return ok
+    cands, _ = build_candidates(cat, JointFilter(actuators=False), "mass", {})
+    return dict(zip(cands.ids, cands.T.tolist(), strict=True))
 
 
 def relevant(pool: dict[str, float], need: float) -> list[str]:

@@ -65,7 +65,7 @@ def test_whole_catalogue_continuous(cat):
 )
 def test_modes_voltages_limits_and_filters_on_a_sample(cat, settings):
     rng = np.random.default_rng(len(str(settings)))
-    pairs = [f"{m}+{g}" for m in sorted(cat.compatibility) for g in cat.gears_for(m)]
+    pairs = [f"{m}+{g}" for m, g in cat.pairs()]
     ids = list(rng.choice(pairs, 3000, replace=False))
     ids += sorted(cat.actuators) + list(rng.choice(sorted(cat.motors), 50, replace=False))
     ids += ids[:20]  # repeated ids stay repeated
@@ -81,7 +81,7 @@ def test_catalogue_order_with_direct_drive_and_filters(cat):
 def test_objective_other_than_mass(cat):
     """An objective column only some parts have: the others are rejected with the reason."""
     rng = np.random.default_rng(3)
-    pairs = [f"{m}+{g}" for m in sorted(cat.compatibility) for g in cat.gears_for(m)]
+    pairs = [f"{m}+{g}" for m, g in cat.pairs()]
     ids = tuple(rng.choice(pairs, 2000, replace=False))
     _same(cat, JointFilter(candidates=ids), objective="inertia_gcm2")
     _, rej = build_candidates(cat, JointFilter(candidates=ids), "no_such_column", {})

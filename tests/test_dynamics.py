@@ -253,7 +253,7 @@ def test_motion_screen_is_never_stricter_than_the_exact_check(tmp_path):
     prune = importlib.import_module("motorsel.search.prune")
     cat = load_catalog()
     rng = np.random.default_rng(4)
-    pairs = [f"{m}+{g}" for m in sorted(cat.compatibility) for g in cat.gears_for(m)]
+    pairs = [f"{m}+{g}" for m, g in cat.pairs()]
     cands = list(rng.choice(pairs, 300, replace=False))
     task = load_task(_motion_search_task(tmp_path, cands), cat)
     obj, _, filters = search_settings(task)
@@ -289,8 +289,7 @@ def test_search_with_a_motion_equals_brute_force(tmp_path):
     rng = np.random.default_rng(11)
     pairs = [
         f"{m}+{g}"
-        for m in sorted(cat.compatibility)
-        for g in cat.gears_for(m)
+        for m, g in cat.pairs()
         if m.startswith(("maxon-DCX1", "faulhaber-1", "faulhaber-2"))
     ]
     cands = list(rng.choice(pairs, 60, replace=False))

@@ -195,10 +195,13 @@ class Catalog:
                 return self.sources[k]
         return None
 
+    def pairs(self) -> list[tuple[str, str]]:
+        """Every compatible (motor id, gearhead id), motors sorted, each motor's gears sorted."""
+        return [(m, g) for m in sorted(self.compatibility) for g in self.gears_for(m)]
+
     def drive_ids(self) -> list[str]:
         """Every drive the catalogue offers: motor+gear pairs and integrated actuators."""
-        pairs = [f"{m}+{g}" for m in sorted(self.compatibility) for g in self.gears_for(m)]
-        return pairs + sorted(self.actuators)
+        return [f"{m}+{g}" for m, g in self.pairs()] + sorted(self.actuators)
 
 
 def _expand(pattern: str, gear_ids: list[str], gear_set: set[str], gears: dict) -> list[str]:

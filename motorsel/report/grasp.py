@@ -45,29 +45,16 @@ def tvmmp_figure(record: dict):
     )
 
 
-def _img(fig) -> str:
-    import base64
-
-    return "data:image/png;base64," + base64.b64encode(plots.figure_png(fig)).decode("ascii")
-
-
 def render(record: dict) -> str:
-    import jinja2
+    from .html import environment, image_uri
 
-    from ..catalog import templates_dir
-
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(templates_dir())),
-        autoescape=jinja2.select_autoescape(["html", "j2"]),
-        undefined=jinja2.StrictUndefined,
-    )
-    env.filters["fmt"] = lambda v, d=4: "–" if v is None else f"{v:.{d}g}"
-    figs = {"tvmmp": _img(tvmmp_figure(record)), "envelopes": []}
+    figs = {"tvmmp": image_uri(tvmmp_figure(record)), "envelopes": []}
     for name, verts in record.get("envelopes", {}).items():
         figs["envelopes"].append(
-            (name, _img(plots.envelope_data_figure({"given": verts}, None, None, name)))
+            (name, image_uri(plots.envelope_data_figure({"given": verts}, None, None, name)))
         )
-    return env.get_template("grasp.html.j2").render(r=record, fig=figs, lift=_lift_mm(record))
+    tpl = environment().get_template("grasp.html.j2")
+    return tpl.render(r=record, fig=figs, lift=_lift_mm(record))
 
 
 def workbook_bytes(record: dict) -> bytes:

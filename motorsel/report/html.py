@@ -12,7 +12,8 @@ from ..units import column_label
 from . import plots
 
 
-def _img(fig) -> str:
+def image_uri(fig) -> str:
+    """A figure as an inline PNG data URI (the reports hold their images)."""
     return "data:image/png;base64," + base64.b64encode(plots.figure_png(fig)).decode("ascii")
 
 
@@ -50,7 +51,7 @@ def figures(record: dict) -> dict:
     if alts:
         for d in alts[0]["drives"]:
             title = f"{d['joint']}: {d['drive'] or 'given envelope'} ({d['mass_kg'] * 1e3:.0f} g)"
-            out["envelopes"][d["joint"]] = _img(
+            out["envelopes"][d["joint"]] = image_uri(
                 plots.envelope_data_figure(
                     d["envelopes"],
                     d["speed_torque_line"],
@@ -62,7 +63,7 @@ def figures(record: dict) -> dict:
         mo = alts[0].get("motion")
         if mo and mo.get("times_s"):
             limits = {d["joint"]: d["max_torque_Nm"] for d in alts[0]["drives"]}
-            out["motion"] = _img(
+            out["motion"] = image_uri(
                 plots.motion_figure(mo, [d["joint"] for d in alts[0]["drives"]], limits)
             )
         x = list(range(len(alts[0]["configurations"])))
@@ -78,7 +79,7 @@ def figures(record: dict) -> dict:
                     k: [c["force"].get(k) for c in cf] for k in ("volume", "isotropic", "peak")
                 }
         targets = record["task"].get("targets", {})
-        out["measures"] = _img(
+        out["measures"] = image_uri(
             plots.measures_figure(
                 series,
                 x,
@@ -89,7 +90,7 @@ def figures(record: dict) -> dict:
             )
         )
         if fseries:
-            out["force_measures"] = _img(
+            out["force_measures"] = image_uri(
                 plots.measures_figure(
                     fseries,
                     x,
@@ -107,7 +108,7 @@ def figures(record: dict) -> dict:
             {
                 "configuration": v["configuration"],
                 "plane": v["plane"],
-                "img": _img(
+                "img": image_uri(
                     plots.polygons_figure(
                         {"TVMP": np.asarray(v["polygon"])},
                         ellipse_axes=v["ellipse_axes"],
@@ -125,8 +126,9 @@ def figures(record: dict) -> dict:
     return out
 
 
-def render(record: dict) -> str:
-    """The report's HTML text."""
+def environment():
+    """The template environment of every report: the shipped templates, autoescaping, strict
+    undefined names, and the number filters."""
     import jinja2
 
     from ..catalog import templates_dir
@@ -142,5 +144,10 @@ def render(record: dict) -> str:
     env.filters["drive_name"] = lambda parts: drive_name(list(parts))
     env.filters["label"] = column_label
     env.filters["pos"] = lambda v: "[" + ", ".join(f"{x:.4f}" for x in v) + "]"
-    tpl = env.get_template("report.html.j2")
+    return env
+
+
+def render(record: dict) -> str:
+    """The report's HTML text."""
+    tpl = environment().get_template("report.html.j2")
     return tpl.render(r=record, fig=figures(record))

@@ -467,7 +467,7 @@ def _drives_of(catalog: Catalog, f: JointFilter) -> list[tuple[str, str | None, 
             else:
                 out.append((d.id, d.motor.id, d.gear.id if d.gear is not None else None))
         return out
-    out = [(f"{m}+{g}", m, g) for m in sorted(catalog.compatibility) for g in catalog.gears_for(m)]
+    out = [(f"{m}+{g}", m, g) for m, g in catalog.pairs()]
     if f.actuators:
         out += [(a, None, None) for a in sorted(catalog.actuators)]
     if f.direct_drive:
@@ -645,7 +645,7 @@ def _one_drive(catalog: Catalog, did: str, f: JointFilter, objective: str) -> Ca
     return Candidate(did, drive.mass_kg, obj, T, W, edges, drive=drive, bounds=bd)
 
 
-def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective: str, columns_of):
+def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective: str):
     """Per candidate: gear ratio, efficiency, motor-side inertia [kg m^2] and the continuous
     torque [N*m] at the filter's voltage without a current limit (nan where the drive has no
     continuous rating), as the motion check reads them (`motion.motion_checks`)."""
@@ -670,7 +670,7 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
         if f.mode == "continuous" and f.current_limit_A is None:
             cols._continuous = cols
         else:
-            cols._continuous = columns_of(
+            cols._continuous = drive_columns(
                 catalog, _drives_of(catalog, f), "continuous", f.voltage_V, None, objective
             )
     cont = cols._continuous

@@ -40,7 +40,7 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
     candidate is checked (its envelope at every sample, its RMS against its continuous torque,
     its rotor inertia and efficiency included) as `motion.motion_checks` does, all at once."""
     from ..motion import motion_torques, screen
-    from .candidates import drive_columns, motion_arrays
+    from .candidates import motion_arrays
 
     mo = p.task.motion
     tau, hold, _ = motion_torques(p.task, None)
@@ -48,7 +48,7 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
         if not len(cs):
             continue
         f = p.filters[i]
-        ratio, eta, J, T_cont = motion_arrays(cs, p.catalog, f, p.objective, drive_columns)
+        ratio, eta, J, T_cont = motion_arrays(cs, p.catalog, f, p.objective)
         inside, rms_ok = screen(
             tau[:, i], mo.velocities[:, i], mo.accelerations[:, i], mo.times, mo.dwell_s,
             hold[i], ratio, eta, J, cs.T, cs.W, cs.alpha, cs.beta,
