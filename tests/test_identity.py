@@ -9,9 +9,9 @@ import pytest
 from conftest import write_csv
 
 from motorsel import load_catalog
-from motorsel.catalog.identity import contradictions, identify
+from motorsel.catalog.identity import contradictions, identify, series_matches
 from motorsel.cli import main
-from motorsel.search.candidates import build_candidates, series_matches
+from motorsel.search.candidates import build_candidates
 from motorsel.task import JointFilter
 
 

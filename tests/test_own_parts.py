@@ -60,6 +60,8 @@ def test_compatibility_rules_series_diameter_and_misses(tmp_path, capsys):
     cat = load_catalog([d], shipped=True)
     gears = cat.gears_for("lab-LM3224")
     assert gears and all(str(cat.gears[g].values["series"]).startswith("GPX 32 ") for g in gears)
+    assert cat.pair_source("lab-LM3224", gears[0]).startswith("our drawing LM3224-01")
+    assert cat.pair_source("lab-LM3224", "maxon-166167") is None  # not paired
     assert len(gears) == sum(
         1 for g in cat.gears.values() if str(g.values.get("series") or "").startswith("GPX 32 ")
     )

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from ..errors import CatalogError, IncompatibleParts, UnknownPart
 from .cache import cached
+from .identity import series_matches
 from .parts import PART_CLASS, Actuator, Gearhead, Motor, Part
 from .schema import KIND_SUFFIX, Value, check_row, columns, parse_value
 
@@ -209,13 +210,12 @@ def _expand(pattern: str, gear_ids: list[str], gear_set: set[str], gears: dict) 
     `series:NAME`, every gearhead of a series (word by word, as the search's series filter:
     `series:GPX 22` is GPX 22 A, C, HP, ...); `diameter:D`, every gearhead of D mm."""
     if pattern.startswith("series:"):
-        name = pattern[len("series:") :].strip().lower()
-        out = []
-        for g in gear_ids:
-            v = str(gears[g].values.get("series") or "").strip().lower()
-            if v and (v == name or v.startswith(name + " ")):
-                out.append(g)
-        return out
+        name = (pattern[len("series:") :],)
+        return [
+            g
+            for g in gear_ids
+            if series_matches(str(gears[g].values.get("series") or "").strip() or None, name)
+        ]
     if pattern.startswith("diameter:"):
         try:
             d = float(pattern[len("diameter:") :])

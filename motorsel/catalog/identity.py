@@ -127,6 +127,16 @@ def contradictions(ident: Identity, values: dict) -> list[str]:
     return out
 
 
+def series_matches(value: str | None, patterns: tuple[str, ...]) -> bool:
+    """A part's series is allowed by a `series` filter or a `series:NAME` compatibility rule:
+    equal to one of the names or starting with it and a space, ignoring case ("DCX" allows
+    "DCX 16 L", "GPX 22" allows "GPX 22 C")."""
+    if value is None:
+        return False
+    v = value.lower()
+    return any(v == p or v.startswith(p + " ") for p in (q.strip().lower() for q in patterns))
+
+
 _KIND_WORDS = {
     ("motor", "brushed_dc"): "brushed DC motor",
     ("motor", "bldc"): "brushless DC motor",

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..catalog import Catalog
+from ..catalog.identity import series_matches
 from ..envelope import Bounds, Drive, Envelope, drive_from_id
 from ..errors import EnvelopeError, MotorselError, TaskError
 from ..task import JointFilter
@@ -438,15 +439,6 @@ def _series_of(p) -> str | None:
 def _diameter_of(p) -> float:
     v = p.values.get("diameter_mm")
     return float(v) if v not in (None, "") else np.nan
-
-
-def series_matches(value: str | None, patterns: tuple[str, ...]) -> bool:
-    """A part's series is allowed by a `series` filter: equal to one of the names or starting
-    with it and a space, ignoring case ("DCX" allows "DCX 16 L", "GPX 22" allows "GPX 22 C")."""
-    if value is None:
-        return False
-    v = value.lower()
-    return any(v == p or v.startswith(p + " ") for p in (q.strip().lower() for q in patterns))
 
 
 UNKNOWN_SERIES = 'series not given in the catalogue (unknown = "drop")'
