@@ -92,10 +92,11 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     return out
 
 
-def motion_torques(task: Task, masses: np.ndarray | None):
+def motion_loads(task: Task, masses: np.ndarray | None):
     """Joint torques along the task's motion by inverse dynamics (N x n), the holding torque at
-    the last pose (n,), and the loaded model; `masses`: the drives' masses [kg] where the task
-    counts them (None: not)."""
+    the last pose (n,), and each joint's largest joint-space inertia along it (n,) [kg m^2];
+    `masses`: the drives' masses [kg] where the task counts them (None: not). Without them
+    these do not depend on the drives, and the search computes them once."""
     mo, robot = task.motion, task.robot
     loaded = robot.loaded_model(task.payload_kg, masses)
     tau = np.array(
@@ -105,7 +106,8 @@ def motion_torques(task: Task, masses: np.ndarray | None):
         ]
     )
     hold = robot.inverse_dynamics(loaded, mo.positions[-1], np.zeros(robot.n), np.zeros(robot.n))
-    return tau, hold, loaded
+    inertia = np.max([np.diag(robot.mass_matrix(loaded, q)) for q in mo.positions], axis=0)
+    return tau, hold, inertia
 
 
 def drive_torque(tau, qd, qdd, ratio, eta, J):
@@ -167,16 +169,19 @@ def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta
     return inside, t_rms <= np.asarray(T_cont, float) * (1 + tol) + tol
 
 
-def motion_checks(task: Task, drives=None) -> dict:
+def motion_checks(task: Task, drives=None, loads=None) -> dict:
     """The motion's demands on the drives (default: the task's), per joint, with the checks
     (JSON-ready). Per joint `envelope_ok`: every point inside the envelope and the RMS within
-    the continuous torque (what the search requires); `ok`: that and the drive side's checks."""
+    the continuous torque (what the search requires); `ok`: that and the drive side's checks.
+    `loads`: `motion_loads` for these drives, where already computed."""
     mo = task.motion
     robot = task.robot
     drives = [task.drives[j] for j in robot.joints] if drives is None else list(drives)
-    masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
-    tau, hold, loaded = motion_torques(task, masses)
-    inertia = np.max([np.diag(robot.mass_matrix(loaded, q)) for q in mo.positions], axis=0)
+    if loads is None:
+        masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
+        loads = motion_loads(task, masses)
+    tau, hold, inertia = loads
+    tau = tau.copy()  # replaced below by the drives' own torques
     sides = [
         drive_side(
             d, tau[:, i], mo.velocities[:, i], mo.accelerations[:, i], mo.times, mo.dwell_s,

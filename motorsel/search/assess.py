@@ -60,7 +60,7 @@ def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
         JointDrive(j, c.envelope, c.mass_kg, c.id, f.mode, f.voltage_V, c.drive, f.current_limit_A)
         for j, c, f in zip(p.task.robot.joints, cands, p.filters, strict=True)
     ]
-    res = motion_checks(p.task, drives)
+    res = motion_checks(p.task, drives, p.motion_loads())
     out = []
     for j, m in res["joints"].items():
         if m["envelope_ok"]:

@@ -32,6 +32,19 @@ class Problem:
     filters: list[JointFilter] = field(default_factory=list)  # per joint
     catalog: Catalog | None = None
     objective: str = "mass"
+    _motion_loads: tuple | None = None
+
+    def motion_loads(self) -> tuple | None:
+        """The task's motion loads (`motion.motion_loads`), the same for every assignment where
+        the drives' masses are in the model (the only motions the search takes), computed once;
+        None where the drives' masses count (then they depend on the assignment)."""
+        if self.task.drive_masses:
+            return None
+        if self._motion_loads is None:
+            from ..motion import motion_loads
+
+            self._motion_loads = motion_loads(self.task, None)
+        return self._motion_loads
 
     @property
     def n(self) -> int:

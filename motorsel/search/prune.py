@@ -14,7 +14,9 @@ from .problem import Problem, torque_bounds, update_mass_range
 def prune(p: Problem, rejected: list[Counter]) -> None:
     """Remove candidates that cannot be in any feasible or optimal assignment."""
     n = p.n
-    if p.task.motion is not None:  # drive_masses = false (Task.check_for): joint by joint
+    if p.task.motion is not None:  # joint by joint, with the drives' masses in the model
+        if p.task.drive_masses:
+            p.task.check_for("search")  # says why a search cannot take this motion
         motion_screen(p, rejected)
     _static_screens(p, rejected)
     if any(not c for c in p.cands):
@@ -39,11 +41,11 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
     not counted, a joint's torque along the motion is the same whatever the drives, and each
     candidate is checked (its envelope at every sample, its RMS against its continuous torque,
     its rotor inertia and efficiency included) as `motion.motion_checks` does, all at once."""
-    from ..motion import motion_torques, screen
+    from ..motion import screen
     from .candidates import motion_arrays
 
     mo = p.task.motion
-    tau, hold, _ = motion_torques(p.task, None)
+    tau, hold, _ = p.motion_loads()
     for i, cs in enumerate(p.cands):
         if not len(cs):
             continue
