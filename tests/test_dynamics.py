@@ -204,18 +204,21 @@ def test_bad_motion_sections(tmp_path, capsys, motion, words):
     assert words in err and len(err.strip().splitlines()) == 1, err
 
 
-def test_search_with_a_motion_needs_the_drive_masses_in_the_model(tmp_path, capsys):
+def test_search_with_a_motion_and_drive_masses_runs_from_the_cli(tmp_path, capsys):
+    import json
+
     from motorsel.cli import main
 
     p = tmp_path / "s.toml"
     p.write_text(
-        "[robot.planar]\nlengths_m = [0.1]\nmasses_kg = [0.1]\n[robot]\ndrive_masses = true\n"
-        "[task]\nconfigurations = [[0.0]]\n"
-        "[motion]\ntimes_s = [0, 1, 2]\npositions = [[0], [1], [2]]\n[targets]\n"
-        "velocity_isotropic = 0.1\n"
+        "[robot.planar]\nlengths_m = [0.1, 0.1]\nmasses_kg = [0.1, 0.1]\n[robot]\n"
+        "drive_masses = true\n[task]\nconfigurations = [[0.3, 0.8]]\n"
+        "[motion]\ntimes_s = [0, 1, 2]\npositions = [[0.3, 0.8], [0.8, 1.0], [1.3, 0.8]]\n"
+        "[targets]\nvelocity_isotropic = 0.1\n"
     )
-    assert main(["search", str(p)]) == 2
-    assert "sizes drives for a [motion] only with drive_masses = false" in capsys.readouterr().err
+    assert main(["search", str(p), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["feasible"] and out["stats"]["motion_points"] >= 1
 
 
 def _motion_search_task(tmp_path, cands=None, top=1):

@@ -67,10 +67,23 @@ class Milp:
         for i, cs in enumerate(p.cands):
             e = [(self.offsets[i] + ci, *edge) for ci in range(len(cs)) for edge in cs[ci].edges]
             self.edges.append(np.array(e, float).reshape(-1, 4))
+        self.terms = None  # the motion's torque intervals per candidate, where they depend on x
+        if p.coupled:
+            from .coupled import terms_of
 
-    def solve(self, active: list[int], cuts: list[list[list[int]]], time_limit: float | None):
+            self.terms = terms_of(p)
+
+    def solve(
+        self,
+        active: list[int],
+        cuts: list[list[list[int]]],
+        time_limit: float | None,
+        points: list[tuple[int, int]] = (),
+    ):
         """The best assignment for the active configurations, other than the cut ones (a cut:
-        per joint the candidate indices of which not all may be chosen together)."""
+        per joint the candidate indices of which not all may be chosen together; an empty list:
+        that joint is not in the cut), with the motion's torque at each of `points` (joint,
+        point) inside the chosen drive's interval (`coupled`)."""
         p, n, nx, off = self.p, self.p.n, self.nx, self.offsets
         nv = nx + 2 * n * len(active)
         rows = Rows()
@@ -103,8 +116,10 @@ class Milp:
                 )
             for r in p.requirements:
                 r.add_rows(slot, k, cfg, p.margin)
+        self._motion_rows(rows, points)
         for cut in cuts:  # no-good: not this assignment, nor one of variants at every joint
-            rows.add([off[i] + ci for i, cis in enumerate(cut) for ci in cis], 1.0, n - 1)
+            used = sum(1 for cis in cut if len(cis))
+            rows.add([off[i] + ci for i, cis in enumerate(cut) for ci in cis], 1.0, used - 1)
         A_ub, b_ub = rows.matrix(nv)
         eq = Rows()
         for i in range(n):
@@ -132,6 +147,29 @@ class Milp:
         if not res.ok:
             return res.status, None
         return "optimal", [int(np.argmax(res.x[off[i] : off[i + 1]])) for i in range(n)]
+
+    def _motion_rows(self, rows: Rows, points) -> None:
+        """tau0 + sum_k D[i, k] m_k(x) <= sum_c hi_c x_c and >= sum_c lo_c x_c at each point:
+        the chosen drive's interval of joint torque there (`coupled`), a little looser
+        (`coupled.TOL`) so that no assignment the exact check passes is cut."""
+        if not points:
+            return
+        from .coupled import TOL
+
+        loads, off, mass = self.p.coupled_loads(), self.offsets, self.mass
+        for i, s in points:
+            t = self.terms[i]
+            d = loads.D[s, i, :]
+            ks = [k for k in range(self.p.n) if d[k] != 0]
+            cols = [np.arange(off[k], off[k + 1]) for k in ks]
+            vals = [d[k] * mass[off[k] : off[k + 1]] for k in ks]
+            own = np.arange(off[i], off[i + 1])
+            hi = t.hi[:, s] + TOL * (1 + np.abs(t.hi[:, s]))
+            lo = t.lo[:, s] - TOL * (1 + np.abs(t.lo[:, s]))
+            c = np.concatenate([*cols, own])
+            tau0 = float(loads.tau0[s, i])
+            rows.add(c, np.concatenate([*vals, -hi]), -tau0)
+            rows.add(c, np.concatenate([*[-v for v in vals], lo]), tau0)
 
 
 class _Slot:

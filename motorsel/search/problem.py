@@ -33,11 +33,26 @@ class Problem:
     catalog: Catalog | None = None
     objective: str = "mass"
     _motion_loads: tuple | None = None
+    _coupled: object | None = None
+
+    @property
+    def coupled(self) -> bool:
+        """A motion with the drives' masses in the model (`coupled`): its torques depend on the
+        drives chosen."""
+        return self.task.motion is not None and bool(self.task.drive_masses)
+
+    def coupled_loads(self):
+        """`coupled.MassLoads` of the task's motion (computed once)."""
+        if self._coupled is None:
+            from .coupled import mass_loads
+
+            self._coupled = mass_loads(self.task)
+        return self._coupled
 
     def motion_loads(self) -> tuple | None:
         """The task's motion loads (`motion.motion_loads`), the same for every assignment where
-        the drives' masses are in the model (the only motions the search takes), computed once;
-        None where the drives' masses count (then they depend on the assignment)."""
+        the drives' masses are in the model, computed once; None where the drives' masses
+        count (then they depend on the assignment: `coupled_loads`)."""
         if self.task.drive_masses:
             return None
         if self._motion_loads is None:

@@ -11,22 +11,48 @@ from .candidates import CandidateSet
 from .problem import Problem, torque_bounds, update_mass_range
 
 
-def prune(p: Problem, rejected: list[Counter]) -> None:
-    """Remove candidates that cannot be in any feasible or optimal assignment."""
+def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> float | None:
+    """Remove candidates that cannot be in any feasible or optimal assignment. `cap`: where
+    the motion's torques depend on the drives' masses, keep only the candidates of sets below
+    `cap` times the mass of a feasible set found quickly (`coupled.greedy`), and return that
+    bound [kg] (None: no bound)."""
     n = p.n
-    if p.task.motion is not None:  # joint by joint, with the drives' masses in the model
-        if p.task.drive_masses:
-            p.task.check_for("search")  # says why a search cannot take this motion
+    bound = None
+    if p.coupled:  # the motion's torques depend on the drives' masses: after the static
+        from . import coupled  # screens, which narrow the masses' ranges at little cost
+
+        _static_screens(p, rejected)
+        if cap is not None and all(len(c) for c in p.cands):
+            quick = coupled.greedy(p)
+            if quick is not None:
+                bound = cap * float(sum(p.cands[i].mass[c] for i, c in enumerate(quick)))
+                coupled.mass_cap(p, bound, rejected)
+        if all(len(c) for c in p.cands):
+            coupled.screen(p, rejected)
+    elif p.task.motion is not None:  # joint by joint, the same torques whatever the drives
         motion_screen(p, rejected)
     _static_screens(p, rejected)
     if any(not c for c in p.cands):
-        return
+        return bound
     # 2. dominance: d lighter (or equal), cheaper (or equal), envelope containing c's -> c out,
     #    where a heavier drive at this joint never lowers another joint's required torque
-    #    (after the motion screen every candidate left passes the motion on its own)
+    #    (after the motion screen every candidate left passes the motion on its own). With the
+    #    motion's torques depending on the masses: only a drive that passes the motion at every
+    #    mass in range may take another's place, and only one of the same mass, unless this
+    #    joint's mass loads no joint.
     joints = [i for i in range(n) if len(p.cands[i]) > 1 and mass_never_helps(p, i)]
+    if p.coupled:
+        joints = [i for i in range(n) if len(p.cands[i]) > 1]
     prepared = {i: _dominance_arrays(p.cands[i]) for i in joints}
-    kept = {i: undominated_indices(*prepared[i][2]) for i in joints}
+    if p.coupled:
+        kept = {}
+        for i in joints:
+            order, _, arrays = prepared[i]
+            lighter = coupled.mass_is_inert(p, i) and mass_never_helps(p, i)
+            can = coupled.safe(p, i)[order]
+            kept[i] = undominated_indices(*arrays, can_dominate=can, same_mass=not lighter)
+    else:
+        kept = {i: undominated_indices(*prepared[i][2]) for i in joints}
     for i in joints:
         order, other, _ = prepared[i]
         p.cands[i] = p.cands[i].take(np.concatenate([order[kept[i]], other]))
@@ -34,6 +60,7 @@ def prune(p: Problem, rejected: list[Counter]) -> None:
         if dropped:
             rejected[i]["dominated (heavier and weaker than another)"] += dropped
     update_mass_range(p)
+    return bound
 
 
 def motion_screen(p: Problem, rejected: list[Counter]) -> None:
@@ -103,8 +130,9 @@ def _dominance_arrays(cs: CandidateSet):
 
 
 def undominated_indices(
-    T, W, alpha, beta, mass, obj, block: int = 256, champions: int = 32
-) -> list[int]:
+    T, W, alpha, beta, mass, obj, block: int = 256, champions: int = 32, *,
+    can_dominate: np.ndarray | None = None, same_mass: bool = False,
+) -> list[int]:  # fmt: skip
     """Indices (into arrays sorted by objective) of the candidates no earlier kept one dominates:
     d dominates k where d is no heavier, no costlier, and its speed limit is at least k's at every
     torque up to k's max torque (checked exactly at the breakpoints of both: the speed cap, the
@@ -114,7 +142,9 @@ def undominated_indices(
     it in one array operation, and with the earlier members of the block in another; only the
     choice within a block, which must follow the order, is a loop (over booleans). A block is
     first compared with the `champions` kept candidates that have dominated most so far: most
-    candidates are dominated by one of a few, and only the others are compared with all."""
+    candidates are dominated by one of a few, and only the others are compared with all.
+    `can_dominate`: only these may dominate (default all); `same_mass`: only a candidate of the
+    same mass."""
     with np.errstate(invalid="ignore", divide="ignore"):
         brk = np.where(alpha > 0, (beta - W) / alpha, 0.0)  # where the line meets the speed cap
     eps = 1e-12
@@ -127,6 +157,10 @@ def undominated_indices(
             & (T[d][:, None] >= T[k][None, :] * (1 - eps))
             & (W[d][:, None] >= W[k][None, :] * (1 - eps))
         )
+        if can_dominate is not None:
+            ok &= can_dominate[d][:, None]
+        if same_mass:
+            ok &= mass[d][:, None] == mass[k][None, :]
         di, kj = np.nonzero(ok)  # the line check only where the caps allow dominance
         if not len(di):
             return ok

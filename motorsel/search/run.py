@@ -28,8 +28,15 @@ def search(
     progress: Progress = quiet,
     time_limit_s: float | None = None,
     threads: int | None = None,
+    mass_cap: bool = True,
 ) -> SearchResult:
-    """The lightest (lowest-objective) drive set meeting the targets, and the next best."""
+    """The lightest (lowest-objective) drive set meeting the targets, and the next best.
+
+    `mass_cap`: where the motion's torques depend on the drives' masses and the objective is
+    mass, search first among the sets below a bound (`MASS_CAP` times the mass of a feasible
+    set found quickly, `coupled.greedy`), which narrows the masses every joint may carry; the
+    answer is exact where all `top` sets found lie below the bound, and is searched again
+    without it where they do not."""
     t0 = time.perf_counter()
     objective, top_default, filters = search_settings(task)
     top = top or top_default
@@ -38,8 +45,10 @@ def search(
         task, catalog, objective=objective, filters=filters, targets=targets, progress=progress
     )
     progress("pruning candidates", None)
-    prune(p, rejected)
+    bound = prune(p, rejected, cap=MASS_CAP if mass_cap and objective == "mass" else None)
     counts["after_pruning"] = [len(cs) for cs in p.cands]
+    if bound is not None:
+        counts["mass_bound_kg"] = bound
     settings = {
         "objective": objective,
         "top": top,
@@ -67,13 +76,18 @@ def search(
         return result(True, [], diagnose(p), {})
     milp = Milp(p, threads)
     active = _initial_active(p)
+    points = []  # (joint, point of the motion) with rows in the MILP (`coupled`)
+    if p.coupled:
+        from . import coupled
+
+        points = coupled.initial_points(p, milp.terms)
     ranking, cuts = [], []
     rounds = motion_cuts = 0
     status = "optimal"
     while len(ranking) < top:
         while True:
             rounds += 1
-            status, choice = milp.solve(active, cuts, time_limit_s)
+            status, choice = milp.solve(active, cuts, time_limit_s, points)
             progress(
                 f"MILP round {rounds}: {len(active)} of {len(p.cfgs)} configurations "
                 f"active, {len(ranking)} of {top} found",
@@ -86,7 +100,21 @@ def search(
             if worst:
                 active = sorted(set(active) | set(worst))
                 continue
-            if any(v[0] < 0 for v in a["violations"]):  # fails the motion: not this set again
+            failing = [p.task.robot.joints.index(w[len("motion at ") :])
+                       for k, w, _ in a["violations"] if k < 0]  # fmt: skip
+            if failing and p.coupled:  # a point's row where it is missing, else a no-good
+                new = []
+                for i in failing:
+                    s, by = coupled.worst_point(p, milp.terms, choice, i)
+                    if by > 0 and (i, s) not in points:
+                        new.append((i, s))
+                if new:
+                    points = sorted(set(points) | set(new))
+                else:
+                    cuts.extend(coupled.no_good(p, choice, i) for i in failing)
+                    motion_cuts += len(failing)
+                continue
+            if failing:  # fails the motion: not this set again
                 cuts.append([[ci] for ci in choice])
                 motion_cuts += 1
                 continue
@@ -96,6 +124,15 @@ def search(
         groups = _variants(p, choice, distinct_of(task))
         ranking.append(_entry(p, choice, a, len(ranking) + 1, [ok for ok, _ in groups]))
         cuts.append([[ci, *cut] for (_, cut), ci in zip(groups, choice, strict=True)])
+    if bound is not None and (
+        len(ranking) < top or ranking[-1].objective > bound * (1 + 1e-12)
+    ):  # an answer might lie above the bound: search again without it
+        progress("searching again without the mass bound", None)
+        again = search(task, catalog, top=top, progress=progress, time_limit_s=time_limit_s,
+                       threads=threads, mass_cap=False)  # fmt: skip
+        again.stats["mass_bound_kg"] = f"{bound:.6g} (too tight for {top} sets: not used)"
+        again.stats["time_s"] = time.perf_counter() - t0
+        return again
     progress("done", 1.0)
     feasible = bool(ranking)
     optimal = status in ("optimal", "infeasible") and (feasible or status == "infeasible")
@@ -103,6 +140,8 @@ def search(
     stats = {"rounds": rounds, "active_configurations": len(active), "solver_status": status}
     if p.task.motion is not None:
         stats["motion_cuts"] = motion_cuts
+    if p.coupled:
+        stats["motion_points"] = len(points)
     return result(optimal, ranking, diag, stats)
 
 
@@ -127,6 +166,8 @@ def _worst_violations(violations, active, limit: int = 4) -> list[int]:
             ks[k] = max(ks.get(k, 0.0), by)
     return [k for k, _ in sorted(ks.items(), key=lambda kv: -kv[1])[:limit]]
 
+
+MASS_CAP = 1.2  # the mass bound of a coupled motion search, times a quick feasible set's mass
 
 VARIANT_TOLERANCE = 0.02  # relative, on a drive's max torque and max speed
 VARIANTS_CHECKED = 12  # per joint, at most (the closest)

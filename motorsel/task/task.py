@@ -116,14 +116,6 @@ class Task:
                 f"chooses: run 'motorsel evaluate {self.path}' to evaluate those drives, or fix "
                 'single joints in the search with [search.joints.JOINT] drive = "MOTOR+GEAR"'
             )
-        if "motion" in has and self.drive_masses:
-            raise TaskError(
-                f"{self.path}: motion: the search sizes drives for a [motion] only with "
-                "drive_masses = false (the motion's torques then do not depend on the drives "
-                "chosen, and every candidate is checked on its own); with the drives' masses "
-                "counted, put them in the robot model or check chosen drives with 'motorsel "
-                "evaluate'"
-            )
         if "search" not in has and "targets" not in has:
             raise TaskError(
                 f"{self.path}: targets: no [targets] and no [search] table: nothing to search "

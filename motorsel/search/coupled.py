@@ -1,0 +1,335 @@
+"""A motion searched with the drives' masses in the model (docs/method.md, section 7.5): the
+torque along the motion then depends on the drives chosen, but only linearly, and the checks
+stay exact.
+
+Inverse dynamics is linear in the masses of the drives (point masses at fixed places on the
+links): at every point s of the motion, tau(s) = tau0(s) + D(s) m. A drive's own part (its rotor
+and gearhead inertia through the ratio, its efficiency in the direction the power flows) turns
+the joint torque tau into the output-equivalent torque g(tau) = f(tau) + r, f(tau) = tau where
+the motor drives the load and eta^2 tau where the load drives it, r = eta i^2 J qdd. f is
+increasing, so the envelope's condition |g(tau)| <= A (A: the drive's torque at that speed) is an
+interval of the joint torque, lo <= tau <= hi, per drive and point; with one drive chosen per
+joint (binaries x, sum 1), `tau0 + D m(x) <= sum_c hi_c x_c` and `>= sum_c lo_c x_c` are exact
+linear rows of the MILP, added lazily for the points an answer breaks. The RMS torque over the
+cycle is checked exactly on every answer; a failure cuts the failing drive together with the
+masses it carried (a no-good over that joint and the joints whose masses load it, which no
+other choice affects)."""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+from .candidates import CandidateSet
+
+TOL = 1e-7  # relative: the screens and rows are this much looser than the exact check (1e-9)
+
+
+@dataclass
+class MassLoads:
+    """The motion's joint torques as affine functions of the drives' masses, at its points
+    (the samples, then the holding point at the last pose where the cycle has a dwell):
+    tau(m) = tau0 + D @ m."""
+
+    tau0: np.ndarray  # (P, n) [N*m] without drive masses
+    D: np.ndarray  # (P, n, n) [N*m/kg] per kg of drive k, at joint i
+    speed: np.ndarray  # (P, n) [rad/s] joint speed at each point
+    accel: np.ndarray  # (P, n) [rad/s^2]
+    samples: int  # N: the first N points are samples; a point N is the holding point
+
+    def torques(self, masses: np.ndarray) -> np.ndarray:
+        return self.tau0 + self.D @ np.asarray(masses, float)
+
+    def box(self, lo: np.ndarray, hi: np.ndarray, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """The range of joint i's torque at every point over masses in [lo, hi]."""
+        D = self.D[:, i, :]
+        mid = self.tau0[:, i] + D @ ((lo + hi) / 2)
+        rad = np.abs(D) @ ((hi - lo) / 2)
+        return mid - rad, mid + rad
+
+    def loaded_by(self, i: int) -> np.ndarray:
+        """The joints whose drives' masses change joint i's torque somewhere."""
+        return np.flatnonzero(np.abs(self.D[:, i, :]).max(axis=0) > 0)
+
+
+def mass_loads(task) -> MassLoads:
+    """`MassLoads` of the task's motion, by inverse dynamics with no drive mass and with 1 kg at
+    each drive in turn (exact: the dynamics is linear in a point mass)."""
+    from ..motion import motion_loads
+
+    mo, n = task.motion, task.robot.n
+    tau0, hold0, _ = motion_loads(task, np.zeros(n))
+    cols, hcols = [], []
+    for k in range(n):
+        e = np.zeros(n)
+        e[k] = 1.0
+        t, h, _ = motion_loads(task, e)
+        cols.append(t - tau0)
+        hcols.append(h - hold0)
+    D = np.stack(cols, axis=2)  # (N, n, n)
+    Dh = np.stack(hcols, axis=1)  # (n, n)
+    speed, accel = mo.velocities, mo.accelerations
+    N = len(tau0)
+    if mo.dwell_s > 0:
+        tau0 = np.r_[tau0, hold0[None, :]]
+        D = np.concatenate([D, Dh[None]], axis=0)
+        speed = np.r_[speed, np.zeros((1, n))]
+        accel = np.r_[accel, np.zeros((1, n))]
+    return MassLoads(tau0, D, np.asarray(speed, float), np.asarray(accel, float), N)
+
+
+def available_torque(cs: CandidateSet, speeds: np.ndarray) -> np.ndarray:
+    """(K, P): every candidate's largest |torque| at each |speed| (-inf beyond its reach)."""
+    w = np.abs(np.asarray(speeds, float))[None, :]
+    T, W = cs.T[:, None], cs.W[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        line = np.where(cs.alpha[:, None] > 0, (cs.beta[:, None] - w) / cs.alpha[:, None], np.inf)
+    A = np.minimum(T, line)
+    for k in np.flatnonzero(cs.n_edges > 1):
+        t = np.asarray(cs[int(k)].bounds.torque_at(w[0]), float)
+        A[k] = np.where(np.isfinite(t), t, -np.inf)
+    return np.where(w <= W * (1 + 1e-12), A, -np.inf)
+
+
+def _finv(y: np.ndarray, speed: np.ndarray, eta2: np.ndarray) -> np.ndarray:
+    """The joint torque tau with f(tau) = y: y where y and the speed have the same sign (the
+    motor drives), y / eta^2 where not (the load drives the motor)."""
+    return np.where(y * speed >= 0, y, y / eta2)
+
+
+@dataclass
+class JointTerms:
+    """One joint's candidates along the motion: the feasible joint-torque interval per point,
+    and what the output-equivalent torque adds (r) and scales (eta^2) on the samples."""
+
+    lo: np.ndarray  # (K, P) [N*m]
+    hi: np.ndarray
+    r: np.ndarray  # (K, P) eta i^2 J qdd (0 at the holding point)
+    eta2: np.ndarray  # (K, 1)
+    T_cont: np.ndarray  # (K,) continuous torque (inf where the drive has none)
+
+
+def joint_terms(cs: CandidateSet, arrays, loads: MassLoads, i: int, pts=None) -> JointTerms:
+    """`JointTerms` of joint i's candidates `cs` (`arrays`: `candidates.motion_arrays`) at the
+    motion's points `pts` (default all)."""
+    ratio, eta, J, T_cont = (np.asarray(a, float) for a in arrays)
+    pts = slice(None) if pts is None else pts
+    speed, accel = loads.speed[pts, i], loads.accel[pts, i]
+    A = available_torque(cs, speed)
+    r = (eta * ratio**2 * J)[:, None] * accel[None, :]
+    eta2 = (eta**2)[:, None]
+    with np.errstate(invalid="ignore"):
+        lo = _finv(-A - r, speed[None, :], eta2)
+        hi = _finv(A - r, speed[None, :], eta2)
+    empty = ~np.isfinite(A)
+    lo[empty], hi[empty] = np.inf, -np.inf
+    return JointTerms(lo, hi, r, eta2, np.where(np.isnan(T_cont), np.inf, T_cont))
+
+
+def hard_points(loads: MassLoads, i: int, a: np.ndarray, b: np.ndarray, k: int = 8):
+    """The points most likely to break a drive at joint i whatever it is: the largest torque
+    (either end of its range), speed and acceleration, and the holding point."""
+    pick = [np.argsort(-np.maximum(np.abs(a), np.abs(b)))[:k],
+            np.argsort(-np.abs(loads.speed[:, i]))[:k], np.argsort(-np.abs(loads.accel[:, i]))[:k],
+            np.arange(loads.samples, len(a))]  # fmt: skip
+    return np.unique(np.concatenate(pick))
+
+
+def g_range(t: JointTerms, loads: MassLoads, i: int, a: np.ndarray, b: np.ndarray):
+    """The least and the largest |g(tau)| per candidate and point for tau in [a, b] (g is
+    increasing, so its extremes are at the ends)."""
+    s = loads.speed[:, i][None, :]
+    ga = np.where(a[None, :] * s >= 0, a[None, :], t.eta2 * a[None, :]) + t.r
+    gb = np.where(b[None, :] * s >= 0, b[None, :], t.eta2 * b[None, :]) + t.r
+    least = np.where((ga <= 0) & (gb >= 0), 0.0, np.minimum(np.abs(ga), np.abs(gb)))
+    return least, np.maximum(np.abs(ga), np.abs(gb))
+
+
+def rms_of(values: np.ndarray, times: np.ndarray, dwell_s: float, samples: int) -> np.ndarray:
+    """RMS over the cycle per row of (K, P) |torque| values (the samples, then the holding
+    point), as `motion.rms` computes it."""
+    sq = values[:, :samples] ** 2
+    energy = np.sum((sq[:, 1:] + sq[:, :-1]) / 2 * np.diff(times)[None, :], axis=1)
+    hold = values[:, samples] ** 2 * dwell_s if values.shape[1] > samples else 0.0
+    return np.sqrt((energy + hold) / (float(times[-1] - times[0]) + dwell_s))
+
+
+def _meets(t: JointTerms, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per candidate: its interval meets the torque range [a, b] at every point (a little
+    loose, `TOL`)."""
+    return ((t.hi + TOL * (1 + np.abs(t.hi)) >= a) & (t.lo - TOL * (1 + np.abs(t.lo)) <= b)).all(
+        axis=1
+    )
+
+
+def screen(p, rejected: list[Counter], chunk: int = 2048) -> None:
+    """Drop the candidates that fail the motion whatever masses the other joints' candidates
+    give (their torque interval misses the joint's torque range at some point, or their RMS
+    torque at the most favourable masses exceeds their continuous torque), three passes as the
+    mass ranges tighten."""
+    from .candidates import motion_arrays
+    from .problem import update_mass_range
+
+    loads = p.coupled_loads()
+    mo = p.task.motion
+    for _ in range(3):
+        for i, cs in enumerate(p.cands):
+            if not len(cs):
+                continue
+            a, b = loads.box(p.mass_lo, p.mass_hi, i)
+            hard = hard_points(loads, i, a, b)
+            keep, hot = np.zeros(len(cs), bool), np.zeros(len(cs), bool)
+            fast = np.abs(loads.speed[:, i]).max() <= cs.W * (1 + TOL) + TOL
+            arrays = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
+            for s in range(0, len(cs), chunk):
+                k = np.arange(s, min(len(cs), s + chunk))
+                k = k[fast[k]]
+                if len(k):  # first at the few hardest points, the whole motion for the rest
+                    t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, hard)
+                    k = k[_meets(t, a[hard], b[hard])]
+                if not len(k):
+                    continue
+                t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
+                k = k[_meets(t, a, b)]
+                t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
+                least, _ = g_range(t, loads, i, a, b)
+                cool = (
+                    rms_of(least, mo.times, mo.dwell_s, loads.samples) <= t.T_cont * (1 + TOL) + TOL
+                )
+                keep[k[cool]] = True
+                hot[k[~cool]] = True
+            out = ~keep & ~hot
+            if out.any():
+                rejected[i]["fails the motion (a point outside its envelope)"] += int(out.sum())
+            if hot.any():
+                rejected[i]["fails the motion (RMS torque above its continuous torque)"] += int(
+                    hot.sum()
+                )
+            p.cands[i] = cs.take(keep)
+        update_mass_range(p)
+
+
+def safe(p, i: int) -> np.ndarray:
+    """Which of joint i's candidates pass the motion for every mass the other joints'
+    candidates can give (their interval holds the joint's whole torque range at every point,
+    their RMS at the least favourable masses is within their continuous torque): only these
+    may take another's place in the dominance filter."""
+    from .candidates import motion_arrays
+
+    loads, mo, cs = p.coupled_loads(), p.task.motion, p.cands[i]
+    a, b = loads.box(p.mass_lo, p.mass_hi, i)
+    arrays = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
+    hard = hard_points(loads, i, a, b)
+    t = joint_terms(cs, arrays, loads, i, hard)
+    k = np.flatnonzero(((t.lo <= a[hard]) & (t.hi >= b[hard])).all(axis=1))
+    t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
+    _, most = g_range(t, loads, i, a, b)
+    ok = ((t.lo <= a) & (t.hi >= b)).all(axis=1)
+    ok &= rms_of(most, mo.times, mo.dwell_s, loads.samples) <= t.T_cont
+    out = np.zeros(len(cs), bool)
+    out[k[ok]] = True
+    return out
+
+
+def mass_is_inert(p, i: int) -> bool:
+    """True if joint i's drive mass loads no joint anywhere (on the base: the first joint)."""
+    loads = p.coupled_loads()
+    static = all(not np.any(cfg.per_kg[:, i]) for cfg in p.cfgs)
+    return static and not np.any(loads.D[:, :, i])
+
+
+def terms_of(p) -> list[JointTerms]:
+    """`JointTerms` of every joint's (pruned) candidates, for the MILP's rows."""
+    from .candidates import motion_arrays
+
+    loads = p.coupled_loads()
+    return [
+        joint_terms(cs, motion_arrays(cs, p.catalog, p.filters[i], p.objective), loads, i)
+        for i, cs in enumerate(p.cands)
+    ]
+
+
+def worst_point(p, terms: list[JointTerms], choice: list[int], i: int) -> tuple[int, float]:
+    """The point of the motion where joint i's chosen drive is furthest outside its interval
+    (with the chosen drives' masses), and by how much [N*m] (<= 0: inside everywhere)."""
+    masses = np.array([p.cands[k].mass[c] for k, c in enumerate(choice)])
+    tau = p.coupled_loads().torques(masses)[:, i]
+    t, c = terms[i], choice[i]
+    by = np.maximum(tau - t.hi[c], t.lo[c] - tau)
+    s = int(np.argmax(by))
+    return s, float(by[s])
+
+
+def initial_points(p, terms: list[JointTerms]) -> list[tuple[int, int]]:
+    """Per joint, the points of largest and smallest torque at the middle of the mass ranges."""
+    loads = p.coupled_loads()
+    tau = loads.torques((p.mass_lo + p.mass_hi) / 2)
+    out = set()
+    for i in range(p.n):
+        out.add((i, int(np.argmax(tau[:, i]))))
+        out.add((i, int(np.argmin(tau[:, i]))))
+    return sorted(out)
+
+
+def no_good(p, choice: list[int], i: int) -> list[list[int]]:
+    """A cut for joint i's drive failing the motion: not this drive at joint i together with
+    drives of the same masses at every joint that loads it (the failure depends on nothing
+    else); other joints free (empty lists)."""
+    cut: list[list[int]] = [[] for _ in range(p.n)]
+    cut[i] = [choice[i]]
+    for k in p.coupled_loads().loaded_by(i):
+        if k == i:
+            continue
+        cs = p.cands[k]
+        same = np.flatnonzero(cs.mass == cs.mass[choice[k]])
+        cut[k] = [choice[k], *[int(c) for c in same if c != choice[k]]]
+    return cut
+
+
+def greedy(p) -> list[int] | None:
+    """A feasible assignment found quickly, or None: from the last joint to the first (a
+    joint's motion depends only on the drives beyond it), the lightest candidate that passes
+    its motion with the drives already chosen beyond it; then the exact check of the whole."""
+    from .assess import assess
+    from .candidates import motion_arrays
+
+    loads, mo = p.coupled_loads(), p.task.motion
+    choice = [0] * p.n
+    masses = np.zeros(p.n)
+    for i in reversed(range(p.n)):
+        cs = p.cands[i]
+        tau = loads.torques(masses)[:, i]
+        arrays = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
+        found = None
+        for s in range(0, len(cs), 512):
+            k = np.argsort(cs.objective, kind="stable")[s : s + 512]
+            t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
+            inside = ((t.lo <= tau) & (t.hi >= tau)).all(axis=1)
+            least, _ = g_range(t, loads, i, tau, tau)
+            ok = inside & (rms_of(least, mo.times, mo.dwell_s, loads.samples) <= t.T_cont)
+            if ok.any():
+                found = int(k[np.argmax(ok)])
+                break
+        if found is None:
+            return None
+        choice[i], masses[i] = found, cs.mass[found]
+    return choice if assess(p, choice)["feasible"] else None
+
+
+def mass_cap(p, bound: float, rejected: list[Counter]) -> None:
+    """Drop the candidates that cannot be in a set of total mass <= `bound` [kg] (their mass
+    and the lightest of every other joint above it); the search checks afterwards that its
+    answers lie below the bound, and searches again without it where not."""
+    from .problem import update_mass_range
+
+    for i, cs in enumerate(p.cands):
+        room = bound - (p.mass_lo.sum() - p.mass_lo[i])
+        heavy = cs.mass > room * (1 + 1e-12)
+        if heavy.any():
+            rejected[i][f"too heavy for a set below {bound:.4g} kg (the search's bound)"] += int(
+                heavy.sum()
+            )
+            p.cands[i] = cs.take(~heavy)
+    update_mass_range(p)
