@@ -7,7 +7,9 @@
    poses), time and ratio, and the time of the motion screen alone.
 2. Against brute force: a 2-link arm with a motion, 12 to 40 candidates per joint drawn from the
    shipped catalogue, every assignment evaluated exactly (the motion check included): same
-   optimum, time ratio.
+   optimum, time ratio; the same with the drives' masses counted (the coupled search).
+3. The drives' masses counted, whole catalogue (examples/search-planar2-motion): the coupled
+   search with its mass bound, without it, and the same task with drive_masses = false.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from motorsel.task import load_task
 
 HERE = Path(__file__).resolve().parent
 UR5 = HERE.parent / "examples" / "search-ur5-motion" / "task.toml"
+PLANAR2 = HERE.parent / "examples" / "search-planar2-motion" / "task.toml"
 
 TWO_LINK = """
 [robot.planar]
@@ -87,22 +90,25 @@ def whole_catalogue(tmp: Path, cat) -> None:
     )
 
 
-def against_brute_force(tmp: Path, cat) -> None:
+def against_brute_force(tmp: Path, cat, masses: bool = False) -> None:
     import json
 
     rng = np.random.default_rng(3)
+    text = TWO_LINK.replace("drive_masses = false", f"drive_masses = {str(masses).lower()}")
     pairs = [
         f"{m}+{g}"
         for m, g in cat.pairs()
         if m.startswith(("maxon-DCX1", "faulhaber-1", "faulhaber-2"))
     ]
-    print("2. against brute force (2-link arm, trapezoidal motion; every assignment exact)")
+    what = "drive masses counted" if masses else "drive masses in the model"
+    print(f"2. against brute force (2-link arm, trapezoidal motion, {what}; every assignment "
+          "exact)")  # fmt: skip
     print(f"   {'per joint':>9s} {'pairs':>7s} {'search [s]':>10s} {'brute [s]':>10s} "
           f"{'ratio':>7s}  same optimum")  # fmt: skip
     for k in (12, 25, 40):
         cands = list(rng.choice(pairs, k, replace=False))
         path = tmp / f"two-{k}.toml"
-        path.write_text(TWO_LINK.format(cands=json.dumps(cands)))
+        path.write_text(text.format(cands=json.dumps(cands)))
         task = load_task(path, cat)
         r, ts = timed(lambda task=task: search(task, cat, top=1))
         obj, _, filters = search_settings(task)
@@ -121,11 +127,34 @@ def against_brute_force(tmp: Path, cat) -> None:
         )
 
 
+def coupled(tmp: Path, cat) -> None:
+    text = PLANAR2.read_text()
+    assert "drive_masses = true" in text
+    plain = tmp / "planar2-no-drive-masses.toml"
+    plain.write_text(text.replace("drive_masses = true", "drive_masses = false"))
+    task, task_plain = load_task(PLANAR2, cat), load_task(plain, cat)
+    r_b, t_b = timed(lambda: search(task, cat))
+    r_n, t_n = timed(lambda: search(task, cat, mass_cap=False))
+    r_p, t_p = timed(lambda: search(task_plain, cat))
+    same = [x.objective for x in r_b.ranking] == [x.objective for x in r_n.ranking]
+    print("3. drive masses counted, whole catalogue (examples/search-planar2-motion, top 3)")
+    print(f"   with the mass bound              {t_b:7.3f} s  {r_b.ranking[0].total_mass_kg:.4f} kg"
+          f"  candidates {r_b.stats['after_pruning']}")  # fmt: skip
+    print(f"   without it                       {t_n:7.3f} s  {r_n.ranking[0].total_mass_kg:.4f} kg"
+          f"  candidates {r_n.stats['after_pruning']}  ({t_n / t_b:.1f}x; same ranking: "
+          f"{'yes' if same else 'NO'})")  # fmt: skip
+    print(f"   drive masses not counted         {t_p:7.3f} s  {r_p.ranking[0].total_mass_kg:.4f} kg"
+          f"  ({t_b / t_p:.2f}x of it for the bounded coupled search)")  # fmt: skip
+
+
 def main() -> None:
     cat = load_catalog()
     tmp = Path(tempfile.mkdtemp())
     whole_catalogue(tmp, cat)
     against_brute_force(tmp, cat)
+    against_brute_force(tmp, cat, masses=True)
+    print()
+    coupled(tmp, cat)
 
 
 if __name__ == "__main__":
