@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/bench_motion.py
 
-1. The whole shipped catalogue, the UR5 pick-and-place of examples/search-ur5-motion: the search
+1. The whole shipped catalogue, the UR5 pick-and-place of examples/search-ur5: the search
    with its [motion] against the same task without it (the static search over the same sampled
    poses), time and ratio, and the time of the motion screen alone.
 2. Against brute force: a 2-link arm with a motion, 12 to 40 candidates per joint drawn from the
@@ -27,7 +27,7 @@ from motorsel.search import brute_force, make_problem, search, search_settings
 from motorsel.task import load_task
 
 HERE = Path(__file__).resolve().parent
-UR5 = HERE.parent / "examples" / "search-ur5-motion" / "task.toml"
+UR5 = HERE.parent / "examples" / "search-ur5" / "task.toml"
 PLANAR2 = HERE.parent / "examples" / "search-planar2-motion" / "task.toml"
 
 TWO_LINK = """

@@ -425,7 +425,7 @@ def test_bad_timing_laws(extra, words):
 
 
 def test_ur5_pick_and_place_drives_hold_the_motion():
-    """examples/search-ur5-motion on the whole catalogue: every chosen drive holds the motion's
+    """examples/search-ur5 on the whole catalogue: every chosen drive holds the motion's
     peak torque (accelerations included) inside its short-term range and its RMS within its
     continuous rating, recomputed here by `motion_checks` with the chosen drives."""
     pytest.importorskip("example_robot_data")
@@ -436,7 +436,7 @@ def test_ur5_pick_and_place_drives_hold_the_motion():
     from motorsel.task import JointDrive, load_task
 
     cat = load_catalog()
-    task = load_task(REPO / "examples" / "search-ur5-motion" / "task.toml", cat)
+    task = load_task(REPO / "examples" / "search-ur5" / "task.toml", cat)
     r = search(task, cat, top=1)
     assert r.optimal and r.feasible
     drives = []
@@ -467,3 +467,32 @@ def test_motion_utilisation_is_each_check_over_its_limit(tmp_path):
         assert u["rms_torque"] == pytest.approx(m["rms_torque_Nm"] / m["continuous_torque_Nm"])
         assert u["peak_speed"] == pytest.approx(m["peak_speed_rad_s"] / env.max_speed)
     assert mo["joints"]["j1"]["utilisation"]["peak_torque"] > 1  # the README's "NO"
+
+
+@pytest.mark.parametrize("example", ["search-ur5", "search-panda-motion"])
+def test_demo_searches_rank_three_alternatives_of_different_families(example):
+    """The UR5 and Panda examples (distinct = "family") list 3 sets, each of which differs
+    from every other in the motor or gearhead family (maker and series, or part number where
+    the series is unknown) of at least one joint, and all hold the motion."""
+    pytest.importorskip("example_robot_data")
+    from motorsel import load_catalog
+    from motorsel.search import search
+    from motorsel.task import load_task
+
+    cat = load_catalog()
+    task = load_task(REPO / "examples" / example / "task.toml", cat)
+    r = search(task, cat)
+    assert r.optimal and len(r.ranking) == 3
+
+    def families(rank):
+        return [
+            tuple((p["manufacturer"], p.get("series") or p["part_number"]) for p in d.parts)
+            for d in rank.drives.values()
+        ]
+
+    fams = [families(x) for x in r.ranking]
+    for a in range(3):
+        for b in range(a + 1, 3):
+            assert fams[a] != fams[b], (a + 1, b + 1)
+    masses = [x.total_mass_kg for x in r.ranking]
+    assert masses == sorted(masses)

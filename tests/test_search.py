@@ -258,7 +258,7 @@ def test_bad_search_keys(tmp_path, capsys):
 
 def test_six_axis_example_search(capsys):
     pytest.importorskip("example_robot_data")
-    task = REPO / "examples" / "search-ur5" / "task.toml"
+    task = REPO / "examples" / "search-ur5-static" / "task.toml"
     assert main(["search", str(task), "--json", "--top", "1", "--quiet"]) == 0
     data = json.loads(capsys.readouterr().out)
     best = data["ranking"][0]
