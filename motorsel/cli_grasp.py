@@ -135,13 +135,16 @@ def search_command(args, catalog, print_json) -> int:
         out,
         {
             f"#{k + 1} {c.drive_id}": c.envelope_vertices.tolist() for k, c in enumerate(r.ranked)
-        },  # fmt: skip
+        }  # fmt: skip
+        if task.assign == "same"
+        else {d: v.tolist() for c in r.ranked for d, v in c.envelopes.items()},
     )
     if args.json:
         print_json(out)
     else:
+        how = "one drive per finger" if task.assign == "finger" else "one drive for all"
         print(
-            f"{args.task}: {task.hand.n} finger joints, one drive for all, TVMMP >= "
+            f"{args.task}: {task.hand.n} finger joints, {how}, TVMMP >= "
             f"{task.tvmmp_target:g} at {len(task.configurations)} configuration(s)"
         )
         print(
@@ -149,9 +152,24 @@ def search_command(args, catalog, print_json) -> int:
             f"{r.checked} checked ({r.lps} LPs)"
         )
         for c in out["ranked"]:
+            if "by_finger" in c:
+                print(
+                    f"  #{c['rank']} {c['mass_total_kg'] * 1e3:.0f} g for all, smallest TVMMP "
+                    f"{c['min_tvmmp']:.4g}"
+                )
+                for f, d in c["by_finger"].items():
+                    print(
+                        f"      {f}: {d['drive']} ({d['mass_per_joint_kg'] * 1e3:.1f} g per joint)"
+                    )
+                continue
             print(
                 f"  #{c['rank']} {c['drive']}: {c['mass_per_joint_kg'] * 1e3:.1f} g per joint "
                 f"({c['mass_total_kg'] * 1e3:.0f} g for all), smallest TVMMP {c['min_tvmmp']:.4g}"
+            )
+        if not r.complete:
+            print(
+                f"  not proven optimal: the enumeration stopped after {r.checked} drive sets "
+                "(its limit)"
             )
     if not r.feasible:
         raise InfeasibleError(

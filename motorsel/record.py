@@ -184,7 +184,7 @@ GRASP_SCHEMA = {
             {
                 "rank": NUM,
                 "drive": STR,
-                "mass_per_joint_kg": NUM,
+                "mass_per_joint_kg": OPT_NUM,
                 "mass_total_kg": NUM,
                 "tvmmp": _list_of(NUM),
                 "min_tvmmp": NUM,

@@ -473,6 +473,22 @@ class Hand:
         self._data = model.createData()
         self._q = None
 
+    def finger_groups(self) -> list[tuple[str, list[int]]]:
+        """The fingers: (name, positions in `joints` of its joints), in the joints' order. A
+        finger is the chain of joints below one joint on the palm (the model's root), named
+        as in a hand defined finger by finger (`f1` of `f1_j1`), else by that root joint."""
+        m = self.model
+        groups: dict[str, list[int]] = {}
+        for i, jid in enumerate(self._jids):
+            root = jid
+            while m.parents[root] != 0:
+                root = m.parents[root]
+            name = str(m.names[root])
+            if self.source == "hand defined finger by finger":
+                name = name.rsplit("_j", 1)[0]
+            groups.setdefault(name, []).append(i)
+        return list(groups.items())
+
     @classmethod
     def from_fingers(cls, fingers: Sequence[FingerSpec], gravity: Sequence[float]) -> Hand:
         import pinocchio as pin

@@ -468,3 +468,109 @@ def test_allegro_pinch_example_and_a_free_spin(tmp_path, capsys):
     assert main(["evaluate", str(off)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and str(off) in err and "free to move" in err
+
+
+# ---------------------------------------------------------------- one drive per finger
+
+FINGER_SET = (  # the drives a whole-catalogue search gives the four fingers (see the test below)
+    "maxon-ECXZ13L1KN50N1IL1D419A+maxon-GPX16CAKLSL0243CPLW",
+    "maxon-ECXZ13M1VF40N1IL1D532A+maxon-GPX16HPKLSL0439CPLW",
+    "maxon-ECXZ13M1VF40N1IL1D532A+maxon-GPX14HPKLSL0231CPLW",
+    "maxon-DCX06M01EBKL570+maxon-GPX06AAKLSL0221CPLW",
+)
+
+
+def _finger_task(cat, ids=None, top=3):
+    task = load_grasp_task(ROOT / "examples" / "search-grasp" / "task.toml", cat)
+    jf = (
+        task.joint_filter if ids is None else dataclasses.replace(task.joint_filter, candidates=ids)
+    )
+    return dataclasses.replace(
+        task, joint_filter=jf, top=top, assign="finger", configurations=task.configurations[::9]
+    )
+
+
+def test_finger_groups_of_a_hand():
+    from motorsel.catalog import load_catalog
+
+    task = _finger_task(load_catalog())
+    groups = task.hand.finger_groups()
+    assert [g for g, _ in groups] == ["f1", "f2", "f3", "f4"]
+    assert [idx for _, idx in groups] == [
+        [0, 1, 2, 3],
+        [4, 5, 6, 7],
+        [8, 9, 10, 11],
+        [12, 13, 14, 15],
+    ]
+
+
+def test_search_with_one_drive_per_finger_equals_brute_force():
+    """Four candidates at four fingers: all 256 drive sets evaluated exactly against the
+    enumeration (with and without the dominance filter); the best set's TVMMP recomputed by
+    evaluate with its drives joint by joint."""
+    from motorsel.catalog import load_catalog
+    from motorsel.grasp.evaluate import evaluate_grasp, joint_tvs
+    from motorsel.grasp.search import brute_force_fingers
+
+    cat = load_catalog()
+    small = _finger_task(cat, FINGER_SET)
+    cands, _ = candidates_for(small, cat)
+    brute = brute_force_fingers(small, list(cands))
+    ok = [b for b in brute if b[2] >= small.tvmmp_target]
+    assert ok and len(ok) < len(brute)
+    for prune in (False, True):
+        got = search_grasp(small, cat, prune=prune)
+        assert [c.objective for c in got.ranked] == pytest.approx([b[0] for b in ok[:3]])
+        assert got.complete and got.checked < len(brute)
+    best = got.ranked[0]
+    assert tuple(d for d, _, _ in best.by_finger.values()) == ok[0][1]
+    envs = {}
+    for (_, idx), did in zip(small.hand.finger_groups(), ok[0][1], strict=True):
+        env = next(c for c in cands if c.id == did).envelope
+        envs.update({small.hand.joints[i]: env for i in idx})
+    res = evaluate_grasp(small, joint_tvs(small, envs), with_tvmp=False)
+    assert min(r.tvmmp.alpha for r in res) == pytest.approx(min(best.tvmmp), rel=1e-9)
+    assert best.mass_total_kg == pytest.approx(
+        sum(4 * next(c for c in cands if c.id == d).mass_kg for d in ok[0][1])
+    )
+
+
+def test_one_drive_per_finger_is_lighter_than_one_for_all():
+    """On the whole catalogue (maxon, up to 0.3 kg, as the example): per finger never heavier
+    than one drive for every joint, here markedly lighter."""
+    from motorsel.catalog import load_catalog
+
+    cat = load_catalog()
+    per_finger = search_grasp(_finger_task(cat, top=1), cat)
+    same = search_grasp(dataclasses.replace(_finger_task(cat, top=1), assign="same"), cat)
+    assert per_finger.ranked[0].mass_total_kg < 0.8 * same.ranked[0].mass_kg * 16
+    assert tuple(d for d, _, _ in per_finger.ranked[0].by_finger.values()) == FINGER_SET
+
+
+def test_per_finger_search_report(tmp_path, capsys):
+    """The CLI on a per-finger search: text per finger, the JSON's sets by finger, a report
+    whose ranking names every finger's drive and whose workbook has one row per set."""
+    import json
+
+    import openpyxl
+
+    text = (ROOT / "examples" / "search-grasp" / "task-per-finger.toml").read_text()
+    text = text.replace("steps = 10", "steps = 1").replace(
+        'makers = ["maxon"]', f"candidates = {json.dumps(list(FINGER_SET))}"
+    )
+    task = tmp_path / "f.toml"
+    task.write_text(text)
+    out = tmp_path / "rep"
+    assert main(["search", str(task), "--report", str(out), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["assign"] == "finger" and rec["ranked"]
+    best = rec["ranked"][0]
+    assert set(best["by_finger"]) == {"f1", "f2", "f3", "f4"}
+    assert best["mass_per_joint_kg"] is None
+    html = (out / "report.html").read_text()
+    assert "drive per finger" in html
+    assert all(d["drive"] in html for d in best["by_finger"].values())
+    wb = openpyxl.load_workbook(out / "report.xlsx")
+    assert wb["Ranking"].max_row == 1 + len(rec["ranked"])
+    assert main(["search", str(task)]) == 0
+    assert "f4: " in capsys.readouterr().out

@@ -29,10 +29,14 @@ class GraspChoice:
     """One alternative: the drive at every joint, its objective, the TVMMP per configuration."""
 
     drive_id: str
-    mass_kg: float
+    mass_kg: float  # per joint (one drive for all), else None
     objective: float
     tvmmp: tuple[float, ...]
     envelope_vertices: np.ndarray
+    by_finger: dict | None = None  # finger -> (drive id, mass per joint, its joints' count)
+    mass_total_kg: float | None = None
+    envelopes: dict | None = None  # drive id -> envelope vertices, per finger's drive
+    variants: list = field(default_factory=list)  # sets that differ only by variants
 
 
 @dataclass
@@ -44,6 +48,8 @@ class GraspSearchResult:
     checked: int
     lps: int
     rejected: Counter = field(default_factory=Counter)
+    complete: bool = True  # False: the enumeration stopped at its limit (not proven)
+    skipped: int = 0  # drive sets left out without an LP (inside one that failed)
 
     @property
     def feasible(self) -> bool:
@@ -61,15 +67,30 @@ class GraspSearchResult:
             "checked": self.checked,
             "lps": self.lps,
             "rejected": dict(self.rejected),
+            "complete": self.complete,
+            "skipped_inside_failed": self.skipped,
             "ranked": [
                 {
                     "rank": k + 1,
                     "drive": c.drive_id,
                     "mass_per_joint_kg": c.mass_kg,
-                    "mass_total_kg": c.mass_kg * task.hand.n,
+                    "mass_total_kg": c.mass_total_kg
+                    if c.mass_total_kg is not None
+                    else c.mass_kg * task.hand.n,
                     "objective": c.objective,
                     "tvmmp": list(c.tvmmp),
                     "min_tvmmp": min(c.tvmmp),
+                    **(
+                        {
+                            "by_finger": {
+                                f: {"drive": d, "mass_per_joint_kg": m, "joints": n}
+                                for f, (d, m, n) in c.by_finger.items()
+                            },
+                            "variants": c.variants,
+                        }
+                        if c.by_finger
+                        else {}
+                    ),  # fmt: skip
                 }
                 for k, c in enumerate(self.ranked)
             ],
@@ -88,8 +109,9 @@ class _Checker:
         self.order = list(range(len(self.mats)))
         self.lps = 0
 
-    def alphas(self, cand: Candidate, *, stop_below: float | None) -> list[float] | None:
-        tvs = [four_quadrant(cand.envelope)] * self.task.hand.n
+    def alphas(self, cand, *, stop_below: float | None) -> list[float] | None:
+        """`cand`: one candidate for every joint, or a list of four-quadrant TVS per joint."""
+        tvs = cand if isinstance(cand, list) else [four_quadrant(cand.envelope)] * self.task.hand.n
         out = [np.nan] * len(self.mats)
         for i in list(self.order):
             r = tvmmp(self.mats[i], tvs, self.task.refs, self.task.rvds, self.task.cone)
@@ -117,6 +139,8 @@ def search_grasp(task, catalog, *, top: int | None = None, prune: bool = True):
     else:
         kept = list(cands)
     kept.sort(key=lambda c: (c.objective, c.mass_kg, c.id))
+    if task.assign == "finger":
+        return _by_finger(task, kept, top, len(cands), rejected)
     check = _Checker(task)
     ranked, checked = [], 0
     for cand in kept:
@@ -135,6 +159,165 @@ def search_grasp(task, catalog, *, top: int | None = None, prune: bool = True):
     return GraspSearchResult(
         task.tvmmp_target, ranked, len(cands), len(kept), checked, check.lps, rejected
     )
+
+
+MAX_SETS = 20000  # drive sets taken from the enumeration at most (then: not proven)
+
+
+def _inside(a, b) -> bool:
+    """Candidate a's envelope lies inside candidate b's."""
+    if a is b:
+        return True
+    ea, eb = a.envelope, b.envelope
+    if ea.max_torque > eb.max_torque * (1 + 1e-12) or ea.max_speed > eb.max_speed * (1 + 1e-12):
+        return False
+    return bool(eb.contains(ea.vertices[:, 0], ea.vertices[:, 1]).all())
+
+
+VARIANT_TOLERANCE = 0.02  # as the arm search's: same mass and objective, T and W within 2 %
+
+
+def _variant(a, b) -> bool:
+    """Candidates a and b are variants (winding, brush, bearing) of one size, or the same."""
+    if a is b:
+        return True
+    ea, eb = a.envelope, b.envelope
+    return (
+        a.mass_kg == b.mass_kg
+        and a.objective == b.objective
+        and abs(ea.max_torque - eb.max_torque) <= VARIANT_TOLERANCE * eb.max_torque
+        and abs(ea.max_speed - eb.max_speed) <= VARIANT_TOLERANCE * eb.max_speed
+    )
+
+
+def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Counter):
+    """One drive per finger (`assign = "finger"`): the best-first enumeration of the module's
+    docstring."""
+    import heapq
+
+    from ..envelope import Envelope
+
+    groups = task.hand.finger_groups()
+    check = _Checker(task)
+    n = task.hand.n
+    empty = GraspSearchResult(task.tvmmp_target, [], n_cands, len(kept), 0, 0, rejected)
+    if not kept:
+        return empty
+    tv = [four_quadrant(c.envelope) for c in kept]
+    big = four_quadrant(
+        Envelope.from_vertices(
+            [[max(c.envelope.max_torque for c in kept), max(c.envelope.max_speed for c in kept)]]
+        )
+    )  # holds every candidate's envelope
+
+    def tvs_of(picks: dict[int, object]) -> list:
+        out = [big] * n
+        for f, t in picks.items():
+            for i in groups[f][1]:
+                out[i] = t
+        return out
+
+    checked = 0
+    first = []  # per finger: the first candidate that can work with the others at their best
+    for f, (name, _) in enumerate(groups):
+        k0 = None
+        for k in range(len(kept)):
+            checked += 1
+            if check.alphas(tvs_of({f: tv[k]}), stop_below=task.tvmmp_target) is not None:
+                k0 = k
+                break
+        if k0 is None:
+            rejected[
+                f"no drive at finger {name} meets the target even with the others at their best"
+            ] += 1  # noqa: E501
+            return GraspSearchResult(
+                task.tvmmp_target, [], n_cands, len(kept), checked, check.lps, rejected
+            )
+        if k0:
+            rejected[f"too weak at finger {name} whatever the other fingers have"] += k0
+        first.append(k0)
+    weight = [len(idx) for _, idx in groups]
+
+    def cost(combo) -> float:
+        return sum(w * kept[k].objective for w, k in zip(weight, combo, strict=True))
+
+    start = tuple(first)
+    heap = [(cost(start), start)]
+    seen = {start}
+    failed: list[tuple] = []
+    ranked, ranked_combos, taken, skipped = [], [], 0, 0
+    complete = True
+    while heap and len(ranked) < top:
+        if taken >= MAX_SETS:
+            complete = False
+            break
+        _, combo = heapq.heappop(heap)
+        taken += 1
+        for f in range(len(groups)):
+            nxt = combo[:f] + (combo[f] + 1,) + combo[f + 1 :]
+            if nxt[f] < len(kept) and nxt not in seen:
+                seen.add(nxt)
+                heapq.heappush(heap, (cost(nxt), nxt))
+        if any(
+            all(_inside(kept[a], kept[b]) for a, b in zip(combo, g, strict=True)) for g in failed
+        ):
+            skipped += 1
+            continue
+        checked += 1
+        alphas = check.alphas(
+            tvs_of({f: tv[k] for f, k in enumerate(combo)}), stop_below=task.tvmmp_target
+        )
+        if alphas is None:
+            failed.append(combo)
+            continue
+        by = {name: (kept[k].id, kept[k].mass_kg, len(idx))
+              for (name, idx), k in zip(groups, combo, strict=True)}  # fmt: skip
+        twin = next((r for r, c in zip(ranked, ranked_combos, strict=True)
+                     if all(_variant(kept[a], kept[b]) for a, b in zip(combo, c, strict=True))),
+                    None)  # fmt: skip
+        if twin is not None:  # the same set but for a winding or brush variant: not ranked
+            twin.variants.append({name: d for name, (d, _, _) in by.items()})
+            continue
+        ranked_combos.append(combo)
+        ranked.append(
+            GraspChoice(
+                "; ".join(f"{name}: {d}" for name, (d, _, _) in by.items()),
+                None,
+                cost(combo),
+                tuple(alphas),
+                kept[combo[0]].envelope.vertices,
+                by,
+                float(sum(m * c for _, m, c in by.values())),
+                {kept[k].id: kept[k].envelope.vertices for k in combo},
+            )
+        )
+    if failed:
+        rejected["drive set with the TVMMP below the target at some configuration"] += len(failed)
+    r = GraspSearchResult(
+        task.tvmmp_target, ranked, n_cands, len(kept), checked, check.lps, rejected, complete
+    )
+    r.skipped = skipped
+    return r
+
+
+def brute_force_fingers(task, cands: list[Candidate]) -> list[tuple[float, tuple[str, ...], float]]:
+    """Every assignment of one candidate per finger, no pruning and no early stop (for
+    tests): (objective over all joints, drive per finger, smallest TVMMP), sorted."""
+    import itertools
+
+    groups = task.hand.finger_groups()
+    check = _Checker(task)
+    tv = [four_quadrant(c.envelope) for c in cands]
+    out = []
+    for combo in itertools.product(range(len(cands)), repeat=len(groups)):
+        tvs = [None] * task.hand.n
+        for (_, idx), k in zip(groups, combo, strict=True):
+            for i in idx:
+                tvs[i] = tv[k]
+        a = check.alphas(tvs, stop_below=None)
+        obj = sum(len(idx) * cands[k].objective for (_, idx), k in zip(groups, combo, strict=True))
+        out.append((obj, tuple(cands[k].id for k in combo), float(min(a))))
+    return sorted(out)
 
 
 def brute_force_grasp(task, cands: list[Candidate]) -> list[tuple[str, float, float]]:

@@ -28,7 +28,12 @@ def tvmmp_figure(record: dict):
     x = _lift_mm(record)
     if record["kind"] == "grasp-search":
         for c in record["ranked"]:
-            ax.plot(x, c["tvmmp"], "o-", ms=3, label=f"#{c['rank']} {c['drive']}")
+            name = (
+                f"set of {1000 * c['mass_total_kg']:.0f} g (table below)"
+                if c.get("by_finger")
+                else c["drive"]
+            )
+            ax.plot(x, c["tvmmp"], "o-", ms=3, label=f"#{c['rank']} {name}")
     else:
         y = [c["grasp"].get("tvmmp") for c in record["configurations"]]
         y = [np.nan if v is None else v for v in y]
@@ -70,13 +75,18 @@ def workbook_bytes(record: dict) -> bytes:
     lift = _lift_mm(record)
     if record["kind"] == "grasp-search":
         rk = wb.create_sheet("Ranking")
-        rk.append(["rank", "drive (every joint)", "mass per joint [kg]", "mass, all joints [kg]",
-                   "smallest TVMMP"])  # fmt: skip
+        per_finger = record.get("assign") == "finger"
+        rk.append(["rank", "drive per finger" if per_finger else "drive (every joint)",
+                   "mass per joint [kg]", "mass, all joints [kg]", "smallest TVMMP"])  # fmt: skip
         for c in record["ranked"]:
             rk.append([c["rank"], c["drive"], c["mass_per_joint_kg"], c["mass_total_kg"],
                        c["min_tvmmp"]])  # fmt: skip
         al = wb.create_sheet("TVMMP")
-        al.append(["lift [mm]"] + [f"#{c['rank']} {c['drive']}" for c in record["ranked"]])
+        heads = [
+            f"#{c['rank']}" if c.get("by_finger") else f"#{c['rank']} {c['drive']}"
+            for c in record["ranked"]
+        ]
+        al.append(["lift [mm]", *heads])
         for k, x in enumerate(lift):
             al.append([x] + [c["tvmmp"][k] for c in record["ranked"]])
     else:

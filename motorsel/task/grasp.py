@@ -334,7 +334,7 @@ def _load(path: Path, data: dict, catalog: Catalog | None) -> GraspTask:
         raise TaskError("targets.tvmmp: needs grasp.rvds (the directions the TVMMP is taken in)")
     s = table(data.get("search", {}), "search")
     check_keys(s, _SEARCH_KEYS, "search")
-    assign = string(s.get("assign", "same"), "search.assign", ("same",))
+    assign = string(s.get("assign", "same"), "search.assign", ("same", "finger"))
     top = integer(s.get("top", 5), "search.top", minimum=1)
     objective = string(s.get("objective", "mass"), "search.objective")
     jf = joint_filter(s, JointFilter(), "search")
