@@ -436,6 +436,8 @@ def cmd_evaluate(args) -> int:
         if targets:
             missed = [t["target"] for t in c["targets"] if not t["met"]]
             line += "  " + ("met" if not missed else "missed: " + ", ".join(missed))
+        if c.get("motion_time_s") is not None:
+            line += f"  (motion at {c['motion_time_s']:.3g} s, its torque)"
         print(line)
         if c["singular"]:
             print(
@@ -582,6 +584,12 @@ class _ProgressBar:
         print(f"\r{line:72s}", end="", file=sys.stderr, flush=True)
 
 
+VARIANTS_SAY = {  # how the ranked sets' variants are named, by `search.distinct`
+    "variant": "or a variant (same mass, envelope within 2 %)",
+    "family": "or another of the same families that meets every target (ratio, winding)",
+}
+
+
 def _print_ranking(task, r) -> None:
     st = r.stats
     print(
@@ -606,7 +614,7 @@ def _print_ranking(task, r) -> None:
                 f"{d.max_speed_rad_s:.4g} rad/s  [{d.drive}]"
             )
             if e.variants.get(j):
-                print(f"    {'':{width}s}  or a variant (same mass, envelope within 2 %): "
+                print(f"    {'':{width}s}  {VARIANTS_SAY[r.settings.get('distinct', 'variant')]}: "
                       + ", ".join(e.variants[j]))  # fmt: skip
     if not r.ranking:  # why: the candidates left out per joint, by reason
         for j, reasons in r.rejected.items():

@@ -39,6 +39,10 @@ def prepare(task: Task, i: int) -> Configuration:
     D, n = J.shape
     base = kin.gravity_torque + task.payload_kg * kin.payload_torque
     per_kg = kin.joint_mass_torque if task.drive_masses else np.zeros((n, n))
+    s = task.sample_index(i)
+    if s is not None:  # a sample of the motion: the torque it needs there, not statics
+        base = task.sample_torque[s]
+        per_kg = task.sample_per_kg[s] if task.drive_masses else np.zeros((n, n))
     refs = -(task.refs_vertices[i] @ J) if task.refs_vertices is not None else np.zeros((1, n))
     ell = (
         np.linalg.norm(J.T @ task.refs_generators[i], axis=1)

@@ -148,8 +148,10 @@ def evaluate(task: Task) -> Evaluation:
         cfg = cfgs[i]
         op = operating_point(cfg, envelopes, masses, margin)
         b, tau_r, tau_max, holds, qdot = op.holding, op.required, op.available, op.holds, op.speed
+        s = task.sample_index(i)
         entry: dict = {
             "q": q.tolist(),
+            "motion_time_s": None if s is None else float(task.sample_times[s]),
             "tip_position_m": cfg.kin.tip_position.tolist(),
             "torque_required_Nm": tau_r.tolist(),
             "torque_holding_Nm": b.tolist(),

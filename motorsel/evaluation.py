@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 from .errors import required
 
-_OPTIONAL = ("speed_required_rad_s", "torque_usable_Nm", "force", "targets")
+_OPTIONAL = ("speed_required_rad_s", "torque_usable_Nm", "force", "targets", "motion_time_s")
 
 
 def _floats(values) -> tuple[float, ...]:
@@ -38,6 +38,7 @@ class ConfigurationResult:
     torque_usable_Nm: tuple[float, ...] | None = None
     force: dict | None = None
     targets: tuple[dict, ...] | None = None
+    motion_time_s: float | None = None  # a sample of the motion (`[targets] along_motion`)
 
     def to_dict(self) -> dict:
         out = {
@@ -57,7 +58,9 @@ class ConfigurationResult:
         }
         for key in _OPTIONAL:
             value = getattr(self, key)
-            if value is not None:
+            if isinstance(value, float):
+                out[key] = value
+            elif value is not None:
                 out[key] = (
                     dict(value)
                     if isinstance(value, dict)
@@ -88,6 +91,7 @@ class ConfigurationResult:
             torque_usable_Nm=opt("torque_usable_Nm", _floats),
             force=opt("force", dict),
             targets=opt("targets", tuple),
+            motion_time_s=opt("motion_time_s", float),
         )
 
 

@@ -262,3 +262,45 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
         "envelope_ok": all(v["envelope_ok"] for v in joints.values()),
         "ok": all(v["ok"] for v in joints.values()),
     }
+
+
+def with_motion_samples(task: Task) -> Task:
+    """The task with the motion's samples (every `along_motion_every`-th, and the last) added
+    as configurations after its own, each with the joint torque the motion needs there by
+    inverse dynamics (links, payload; the drives' masses linearly, per kg) in place of the
+    static holding torque: the targets then hold while the arm moves (docs/method.md 7.6).
+    Per-configuration values of [task] (forces, velocities, weights) must be the same at every
+    configuration; the samples take them."""
+    import dataclasses
+
+    from .errors import TaskError
+    from .search.coupled import mass_loads
+
+    mo = task.motion
+    idx = np.arange(0, len(mo.times), task.targets.along_motion_every)
+    if idx[-1] != len(mo.times) - 1:
+        idx = np.r_[idx, len(mo.times) - 1]
+    loads = mass_loads(task)
+    n0 = len(task.configurations)
+
+    def repeat(name: str):
+        a = getattr(task, name)
+        if a is None:
+            return None
+        if not np.allclose(a, a[:1], rtol=0, atol=0):
+            raise TaskError(
+                f"targets.along_motion: task.{name} differs between configurations; the motion's "
+                "samples need one value for all (give it once)"
+            )
+        return np.concatenate([a, np.repeat(a[:1], len(idx), axis=0)])
+
+    names = ("refs_vertices", "refs_generators", "rvs_vertices", "rvs_generators", "M", "M_f")
+    return dataclasses.replace(
+        task,
+        configurations=np.r_[task.configurations, mo.positions[idx]],
+        **{k: repeat(k) for k in names},
+        n_static=n0,
+        sample_torque=loads.tau0[idx],
+        sample_per_kg=loads.D[idx],
+        sample_times=mo.times[idx],
+    )

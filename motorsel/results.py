@@ -87,6 +87,10 @@ def task_summary(task: Task) -> dict:
         "torque_margin": task.torque_margin,
         "configurations": task.configurations.tolist(),
         "tip_positions_m": [r.kinematics(q).tip_position.tolist() for q in task.configurations],
+        "motion_times_s": [
+            None if task.sample_index(i) is None else float(task.sample_times[task.sample_index(i)])
+            for i in range(len(task.configurations))
+        ],
         "tip_path": _matrix_list(task.tip_path),
         "refs_vertices_N": _matrix_list(task.refs_vertices),
         "refs_generators_N": _matrix_list(task.refs_generators),

@@ -496,3 +496,99 @@ def test_demo_searches_rank_three_alternatives_of_different_families(example):
             assert fams[a] != fams[b], (a + 1, b + 1)
     masses = [x.total_mass_kg for x in r.ranking]
     assert masses == sorted(masses)
+
+
+# ---------------------------------------------------------------- targets along the motion
+
+
+def _along_task(tmp_path, every=3, extra=""):
+    p, times, q = _motion_task(tmp_path, t1=0.5)
+    text = p.read_text() + "[targets]\nvelocity_isotropic = 0.05\nalong_motion = true\n"
+    text += f"along_motion_every = {every}\n" + extra
+    p.write_text(text)
+    return p, times, q
+
+
+def test_targets_along_the_motion_hold_the_torque_of_the_motion(tmp_path):
+    """Every sample configuration holds the torque of the hand-derived equations of motion at
+    its speed and acceleration (payload and joint 2's drive mass included), the poses of the
+    task keep their static torque, and the samples are every 3rd and the last."""
+    from motorsel.evaluate import evaluate
+    from motorsel.task import load_task
+
+    p, times, _ = _along_task(tmp_path)
+    task = load_task(p)
+    res = evaluate(task).to_dict()
+    mo = task.motion
+    picks = list(range(0, len(times), 3))
+    assert [c.get("motion_time_s") for c in res["configurations"]] == [None] + [
+        pytest.approx(times[k]) for k in picks
+    ]
+    for c, k in zip(res["configurations"][1:], picks, strict=True):
+        expected = two_link_torque(
+            mo.positions[k], mo.velocities[k], mo.accelerations[k], L=(0.1, 0.12),
+            m=(0.06, 0.04), c=(0.5, 0.4), g0=9.81, mp=0.2, md2=0.05,
+        )  # fmt: skip
+        assert c["torque_holding_Nm"] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+    static = two_link_torque(
+        np.array([0.3, 0.5]), np.zeros(2), np.zeros(2), L=(0.1, 0.12), m=(0.06, 0.04),
+        c=(0.5, 0.4), g0=9.81, mp=0.2, md2=0.05,
+    )  # fmt: skip
+    assert res["configurations"][0]["torque_holding_Nm"] == pytest.approx(static, rel=1e-9)
+    # the speed left is the envelope's at that torque: it changes along the motion
+    iso = [c["velocity"]["isotropic"] for c in res["configurations"][1:]]
+    assert max(iso) > 1.2 * min(iso)
+
+
+def test_search_with_targets_along_the_motion_equals_brute_force(tmp_path):
+    from motorsel import load_catalog
+    from motorsel.search import brute_force, make_problem, search, search_settings
+    from motorsel.task import load_task
+
+    cat = load_catalog()
+    rng = np.random.default_rng(2)
+    pairs = [f"{m}+{g}" for m, g in cat.pairs() if m.startswith(("maxon-DCX1", "faulhaber-1"))]
+    cands = [str(c) for c in rng.choice(pairs, 30, replace=False)]
+    text = _motion_search_task(tmp_path, cands).read_text()
+    text = text.replace(
+        "velocity_isotropic = 0.05\n",
+        "velocity_isotropic = 0.4\nalong_motion = true\nalong_motion_every = 4\n",
+    )
+    p = tmp_path / "along.toml"
+    p.write_text(text)
+    task = load_task(p, cat)
+    assert task.n_static == 2 and len(task.configurations) > 2
+    r = search(task, cat)
+    obj, _, filters = search_settings(task)
+    pp, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    brute = brute_force(pp)
+    assert brute and r.feasible
+    assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
+    iso = r.ranking[0].velocity_isotropic  # at the 2 poses and every sample
+    assert len(iso) == len(task.configurations) and min(iso) >= 0.4 * (1 - 1e-9)
+
+
+@pytest.mark.parametrize(
+    ("case", "words"),
+    [
+        ("no motion", "targets.along_motion: the task has no [motion]"),
+        ("per configuration", "task.refs_vertices differs between configurations"),
+    ],
+)
+def test_bad_targets_along_the_motion(tmp_path, capsys, case, words):
+    from motorsel.cli import main
+
+    p, _, _ = _along_task(tmp_path)
+    text = p.read_text()
+    if case == "no motion":
+        text = re.sub(r"\[motion\].*?(?=\[drives)", "", text, flags=re.S)
+    else:
+        text = text.replace(
+            "configurations = [[0.3, 0.5]]",
+            "configurations = [[0.3, 0.5], [0.4, 0.5]]\n"
+            "external_forces_N = [[[0.0, -1.0]], [[0.0, -2.0]]]",
+        )
+    p.write_text(text)
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and err.count("\n") == 1

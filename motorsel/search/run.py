@@ -55,6 +55,7 @@ def search(
         "targets": targets.to_dict(task.torque_margin),
         "joints": {j: filters[j].to_dict() for j in task.robot.joints},
         "configurations": len(task.configurations),
+        "distinct": distinct_of(task),
     }
     rej = {j: dict(rejected[i]) for i, j in enumerate(task.robot.joints)}
 

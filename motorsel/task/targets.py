@@ -7,11 +7,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import TaskError
-from .schema import boolean, check_keys, fail, number, table, vector
+from .schema import boolean, check_keys, fail, integer, number, table, vector
 
 TARGET_KEYS = frozenset(
-    {"velocity_isotropic", "force_isotropic", "torque_margin", "rvs_generable", "peak_speed"}
-)
+    {"velocity_isotropic", "force_isotropic", "torque_margin", "rvs_generable", "peak_speed",
+     "along_motion", "along_motion_every"}
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -23,6 +24,8 @@ class Targets:
     force_isotropic: float | None = None
     rvs_generable: bool = False
     peak_speed: tuple[tuple[np.ndarray, float], ...] = ()  # (unit direction, min speed)
+    along_motion: bool = False  # the targets also at the motion's samples, dynamic torques
+    along_motion_every: int = 1  # every k-th sample (and the last)
 
     def to_dict(self, torque_margin: float) -> dict:
         return {
@@ -30,6 +33,8 @@ class Targets:
             "force_isotropic": self.force_isotropic,
             "rvs_generable": self.rvs_generable,
             "torque_margin": torque_margin,
+            "along_motion": self.along_motion,
+            "along_motion_every": self.along_motion_every if self.along_motion else None,
             "peak_speed": [{"direction": d.tolist(), "min_m_s": s} for d, s in self.peak_speed],
         }
 
@@ -71,4 +76,6 @@ def read_targets(data: dict | None, *, has_rvs: bool, k: int) -> Targets:
         if not np.linalg.norm(d) > 0:
             raise fail(f"{where}.direction", p["direction"], f"{k} numbers, not all 0")
         peaks.append((d / np.linalg.norm(d), number(p["min_m_s"], f"{where}.min_m_s")))
-    return Targets(v_iso, f_iso, rvs, tuple(peaks))
+    along = boolean(t.get("along_motion", False), "targets.along_motion")
+    every = integer(t.get("along_motion_every", 1), "targets.along_motion_every", minimum=1)
+    return Targets(v_iso, f_iso, rvs, tuple(peaks), along, every)

@@ -77,6 +77,18 @@ class Task:
     search: SearchSettings | None = None
     motion: Motion | None = None
     sections: frozenset[str] = frozenset()
+    # `[targets] along_motion`: configurations from n_static on are samples of the motion,
+    # with the torque the motion needs there (inverse dynamics) instead of statics
+    n_static: int | None = None
+    sample_torque: np.ndarray | None = None  # (S, n) [N*m], drive masses not counted
+    sample_per_kg: np.ndarray | None = None  # (S, n, n) [N*m/kg] per kg of drive k at joint i
+    sample_times: np.ndarray | None = None  # (S,) [s]
+
+    def sample_index(self, i: int) -> int | None:
+        """Which motion sample configuration i is (None: a configuration of the task)."""
+        if self.n_static is None or i < self.n_static:
+            return None
+        return i - self.n_static
 
     @property
     def D(self) -> int:
@@ -282,7 +294,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
 
             catalog = load_catalog()  # once for every joint
         drives = {j: load_joint_drive(j, drives_table[j], catalog) for j in robot.joints}
-    return Task(
+    task = Task(
         path=path,
         robot=robot,
         space=space,
@@ -304,6 +316,13 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         motion=read_motion(data.get("motion"), robot.n),
         sections=frozenset(data),
     )
+    if targets.along_motion:
+        if task.motion is None:
+            raise TaskError(f"{path}: targets.along_motion: the task has no [motion]")
+        from ..motion import with_motion_samples
+
+        task = with_motion_samples(task)
+    return task
 
 
 def solve_path(robot: Robot, tip_path: np.ndarray, space: list[str], t: dict) -> np.ndarray:
