@@ -98,14 +98,26 @@ def motion_loads(task: Task, masses: np.ndarray | None):
     `masses`: the drives' masses [kg] where the task counts them (None: not). Without them
     these do not depend on the drives, and the search computes them once."""
     mo, robot = task.motion, task.robot
-    loaded = robot.loaded_model(task.payload_kg, masses)
-    tau = np.array(
-        [
-            robot.inverse_dynamics(loaded, q, qd, qdd)
-            for q, qd, qdd in zip(mo.positions, mo.velocities, mo.accelerations, strict=True)
-        ]
-    )
-    hold = robot.inverse_dynamics(loaded, mo.positions[-1], np.zeros(robot.n), np.zeros(robot.n))
+
+    def along(payload_kg: float):
+        loaded = robot.loaded_model(payload_kg, masses)
+        tau = np.array(
+            [
+                robot.inverse_dynamics(loaded, q, qd, qdd)
+                for q, qd, qdd in zip(mo.positions, mo.velocities, mo.accelerations, strict=True)
+            ]
+        )
+        rest = np.zeros(robot.n)
+        return tau, robot.inverse_dynamics(loaded, mo.positions[-1], rest, rest), loaded
+
+    if mo.payload_kg is None:
+        tau, hold, loaded = along(task.payload_kg)
+    else:  # a payload per segment: the dynamics is linear in it (a point mass at a fixed place)
+        t0, h0, _ = along(0.0)
+        t1, h1, _ = along(1.0)
+        p = mo.payload_kg[:, None]
+        tau, hold = t0 + p * (t1 - t0), h0 + mo.payload_kg[-1] * (h1 - h0)
+        loaded = robot.loaded_model(float(mo.payload_kg.max()), masses)
     inertia = np.max([np.diag(robot.mass_matrix(loaded, q)) for q in mo.positions], axis=0)
     return tau, hold, inertia
 

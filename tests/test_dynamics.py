@@ -405,10 +405,88 @@ def test_waypoints_with_a_trapezoidal_timing_law(tmp_path):
 
 
 @pytest.mark.parametrize(
+    ("v", "a", "j"), [(2.0, 8.0, 40.0), (2.0, 8.0, 1e6), (5.0, 8.0, 20.0), (0.5, 30.0, 100.0)]
+)
+def test_s_curve_timing_law(v, a, j):
+    """Jerk-limited rest-to-rest segments: speed, acceleration and jerk within their limits
+    (jerk by differences of the exact accelerations), the way-points reached at rest, the
+    speeds those of the positions and the accelerations those of the speeds (differences of
+    the samples); slower than the trapezoid, and as fast where the jerk limit is huge."""
+    from motorsel.task.motion import read_motion
+
+    data = {
+        "waypoints": [[0.2, -2.4], [1.2, -0.8], [1.1, -0.9]],  # a long and a short segment
+        "profile": "s-curve", "max_speed_rad_s": v, "max_accel_rad_s2": a,
+        "max_jerk_rad_s3": j, "sample_s": 0.0005,
+    }  # fmt: skip
+    mo = read_motion(data, 2)
+    assert np.all(np.abs(mo.velocities) <= v * (1 + 1e-9))
+    assert np.all(np.abs(mo.accelerations) <= a * (1 + 1e-9))
+    jerk = np.diff(mo.accelerations, axis=0) / np.diff(mo.times)[:, None]
+    assert np.all(np.abs(jerk) <= j * (1 + 1e-6))
+    for w in data["waypoints"]:
+        k = int(np.argmin(np.abs(mo.positions - w).sum(axis=1)))
+        assert mo.positions[k] == pytest.approx(w, abs=1e-12)
+        assert mo.velocities[k] == pytest.approx([0, 0], abs=1e-9)
+        assert mo.accelerations[k] == pytest.approx([0, 0], abs=1e-9)
+    fd = np.gradient(mo.positions, mo.times, axis=0, edge_order=2)
+    assert np.abs(fd - mo.velocities).max() < 1e-3 * max(v, 1.0)
+    if j < 1e5:  # (with a near step of acceleration differences cannot follow it)
+        fdd = np.gradient(mo.velocities, mo.times, axis=0, edge_order=2)
+        assert np.abs(fdd - mo.accelerations).max() < 0.05 * a
+    trap = read_motion(
+        {k: x for k, x in data.items() if k not in ("profile", "max_jerk_rad_s3")}, 2
+    )
+    assert mo.times[-1] >= trap.times[-1] * (1 - 1e-9)
+    if j > 1e5:
+        assert mo.times[-1] == pytest.approx(trap.times[-1], rel=1e-3)
+    assert "s-curve" in mo.law and "jerk" in mo.law
+
+
+def test_pauses_and_payload_per_segment(tmp_path):
+    """A pause at an inner way-point holds the arm at rest there; a payload per segment: the
+    torques of each segment are inverse dynamics with its payload (the pause with the heavier
+    of its two segments')."""
+    from motorsel.motion import motion_loads
+    from motorsel.task import load_task
+
+    text = MOTION_TASK.split("[motion]")[0] + (
+        "[motion]\nwaypoints = [[0.3, 0.5], [0.9, 1.2], [0.3, 0.5]]\nmax_speed_rad_s = 2.0\n"
+        "max_accel_rad_s2 = 10.0\npause_s = [0.4]\nsegment_payload_kg = [0.0, 0.5]\n"
+        "[drives.j1]\nenvelope = [[0, 0], [1, 0], [1, 3.0], [0, 6.0]]\nmass_kg = 0.08\n"
+        "[drives.j2]\nenvelope = [[0, 0], [0.5, 0], [0.5, 4.0], [0, 8.0]]\nmass_kg = 0.05\n"
+    )
+    p = tmp_path / "pause.toml"
+    p.write_text(text)
+    task = load_task(p)
+    mo = task.motion
+    gap = np.flatnonzero(np.diff(mo.times) > 0.39)
+    assert len(gap) == 1 and mo.times[gap[0] + 1] - mo.times[gap[0]] == pytest.approx(0.4)
+    k = gap[0]
+    assert mo.positions[k] == pytest.approx([0.9, 1.2]) and mo.positions[k + 1] == pytest.approx(
+        [0.9, 1.2]
+    )
+    assert not mo.velocities[k : k + 2].any()
+    tau, hold, _ = motion_loads(task, np.array([0.08, 0.05]))
+    r = task.robot
+    for i in (k // 2, k + 1, k + 5, len(mo.times) - 1):
+        pay = 0.0 if i < k else 0.5
+        loaded = r.loaded_model(pay, [0.08, 0.05])
+        want = r.inverse_dynamics(loaded, mo.positions[i], mo.velocities[i], mo.accelerations[i])
+        assert tau[i] == pytest.approx(want, abs=1e-12), i
+
+
+@pytest.mark.parametrize(
     ("extra", "words"),
     [
         ({"times_s": [0, 1, 2]}, "give way-points with a timing law, or samples"),
-        ({"profile": "s-curve"}, "motion.profile: 's-curve', expected 'trapezoidal'"),
+        ({"profile": "cubic"}, "motion.profile: 'cubic', expected 'trapezoidal' or 's-curve'"),
+        ({"profile": "s-curve"}, "motion.max_jerk_rad_s3: missing"),
+        ({"max_jerk_rad_s3": 5.0}, "motion.max_jerk_rad_s3: only for profile = 's-curve'"),
+        ({"pause_s": [1.0]}, "motion.pause_s: only for inner way-points"),
+        ({"waypoints": [[0, 0], [1, 1], [2, 0]], "pause_s": [1, 2]}, "motion.pause_s"),
+        ({"segment_payload_kg": [-1.0]}, "motion.segment_payload_kg: expected masses >= 0"),
+        ({"segment_payload_kg": [1.0, 2.0]}, "motion.segment_payload_kg"),
         ({"max_speed_rad_s": -1}, "motion.max_speed_rad_s"),
         ({"waypoints": [[0, 0]]}, "1 way-point(s), expected at least 2"),
         ({"waypoints": [[0, 0], [0, 0]]}, "the same as way-point 0"),

@@ -26,7 +26,10 @@ MOTION_KEYS = frozenset(
         "profile",
         "max_speed_rad_s",
         "max_accel_rad_s2",
+        "max_jerk_rad_s3",
         "sample_s",
+        "pause_s",
+        "segment_payload_kg",
     }
 )
 
@@ -44,6 +47,7 @@ class Motion:
     derived: bool = True  # speeds and accelerations computed from the positions
     ambient_C: float = 25.0  # for the winding temperature
     law: str = ""  # how samples, speeds and accelerations came from a timing law, if they did
+    payload_kg: np.ndarray | None = None  # (N,) per sample where segments differ, else None
 
 
 def read_motion(data, n: int) -> Motion | None:
@@ -110,6 +114,56 @@ def _profile(t: np.ndarray, ta: float, T: float) -> tuple[np.ndarray, np.ndarray
     return s, sd, sdd
 
 
+def scurve(v: float, a: float, j: float) -> list[tuple[float, float]]:
+    """Rest-to-rest over a distance of 1 with speed <= v, acceleration <= a and jerk <= j in
+    the least time: the seven phases (duration, jerk) of the jerk-limited profile (some of
+    length 0). The acceleration phase to a speed V takes V/a + a/j where V >= a^2/j (the
+    acceleration limit reached), else 2 sqrt(V/j), and covers V times half its time; V is v
+    where two of them fit in the distance, else the V at which they fill it (bisection)."""
+
+    def accel_phase(V: float) -> tuple[float, float]:  # (jerk time, constant-acceleration time)
+        if V >= a * a / j:
+            return a / j, V / a - a / j
+        return float(np.sqrt(V / j)), 0.0
+
+    def distance(V: float) -> float:  # of the acceleration and deceleration phases
+        tj, tc = accel_phase(V)
+        return V * (2 * tj + tc)
+
+    V = v
+    if distance(v) > 1.0:
+        lo, hi = 0.0, v
+        for _ in range(200):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if distance(mid) <= 1.0 else (lo, mid)
+        V = lo
+    tj, tc = accel_phase(V)
+    cruise = max(0.0, (1.0 - distance(V)) / V)
+    return [(tj, j), (tc, 0.0), (tj, -j), (cruise, 0.0), (tj, -j), (tc, 0.0), (tj, j)]
+
+
+def _phases_profile(t: np.ndarray, phases) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """s, s', s'' at times t of a profile of piecewise-constant jerk from rest at 0."""
+    s, sd, sdd = np.zeros_like(t), np.zeros_like(t), np.zeros_like(t)
+    x = v = acc = 0.0
+    start = 0.0
+    for k, (d, jerk) in enumerate(phases):
+        end = start + d
+        last = k == len(phases) - 1
+        on = (t >= start) & ((t < end) | (last & (t <= end + 1e-12)))
+        tau = t[on] - start
+        s[on] = x + v * tau + acc * tau**2 / 2 + jerk * tau**3 / 6
+        sd[on] = v + acc * tau + jerk * tau**2 / 2
+        sdd[on] = acc + jerk * tau
+        x, v, acc = (
+            x + v * d + acc * d**2 / 2 + jerk * d**3 / 6,
+            v + acc * d + jerk * d**2 / 2,
+            (acc + jerk * d),
+        )
+        start = end
+    return s, sd, sdd
+
+
 def _timed_waypoints(t: dict, n: int) -> Motion:
     for k in ("times_s", "positions", "velocities", "accelerations"):
         if k in t:
@@ -118,15 +172,38 @@ def _timed_waypoints(t: dict, n: int) -> Motion:
     if len(w) < 2:
         raise TaskError(f"motion.waypoints: {len(w)} way-point(s), expected at least 2")
     profile = t.get("profile", "trapezoidal")
-    if profile != "trapezoidal":
-        raise TaskError(f"motion.profile: {profile!r}, expected 'trapezoidal'")
-    for k in ("max_speed_rad_s", "max_accel_rad_s2"):
+    if profile not in ("trapezoidal", "s-curve"):
+        raise TaskError(f"motion.profile: {profile!r}, expected 'trapezoidal' or 's-curve'")
+    need = ["max_speed_rad_s", "max_accel_rad_s2"] + ["max_jerk_rad_s3"] * (profile == "s-curve")
+    for k in need:
         if k not in t:
-            raise TaskError(f"motion.{k}: missing (a trapezoidal timing law needs both limits)")
+            raise TaskError(f"motion.{k}: missing (a{'n' if profile == 's-curve' else ''} "
+                            f"{profile} timing law needs {' and '.join(need)})")  # fmt: skip
+    if profile == "trapezoidal" and "max_jerk_rad_s3" in t:
+        raise TaskError("motion.max_jerk_rad_s3: only for profile = 's-curve'")
     vmax = _per_joint(t["max_speed_rad_s"], "motion.max_speed_rad_s", n)
     amax = _per_joint(t["max_accel_rad_s2"], "motion.max_accel_rad_s2", n)
+    jmax = (
+        _per_joint(t["max_jerk_rad_s3"], "motion.max_jerk_rad_s3", n)
+        if profile != "trapezoidal"
+        else None
+    )
     dt = number(t.get("sample_s", 0.01), "motion.sample_s", positive=True)
+    pauses = np.zeros(len(w))
+    if "pause_s" in t:
+        inner = vector(t["pause_s"], "motion.pause_s", len(w) - 2) if len(w) > 2 else None
+        if inner is None:
+            raise TaskError("motion.pause_s: only for inner way-points (there are none)")
+        if np.any(inner < 0):
+            raise TaskError("motion.pause_s: expected values >= 0")
+        pauses[1:-1] = inner
+    loads = None
+    if "segment_payload_kg" in t:
+        loads = vector(t["segment_payload_kg"], "motion.segment_payload_kg", len(w) - 1)
+        if np.any(loads < 0):
+            raise TaskError("motion.segment_payload_kg: expected masses >= 0")
     times, q, qd, qdd = [np.zeros(1)], [w[:1]], [np.zeros((1, n))], [np.zeros((1, n))]
+    payload = [np.full(1, loads[0] if loads is not None else np.nan)]
     start = 0.0
     for k in range(len(w) - 1):
         dq = w[k + 1] - w[k]
@@ -136,26 +213,50 @@ def _timed_waypoints(t: dict, n: int) -> Motion:
         # the normalised profile's limits: the tightest joint's
         v = float(np.min(vmax[move] / np.abs(dq[move])))
         a = float(np.min(amax[move] / np.abs(dq[move])))
-        ta, T = trapezoid(v, a)
-        local = np.unique(np.r_[np.arange(dt, T, dt), T, ta, T - ta])
+        if jmax is None:
+            ta, T = trapezoid(v, a)
+            ends = [ta, T - ta]
+        else:
+            phases = scurve(v, a, float(np.min(jmax[move] / np.abs(dq[move]))))
+            ends = list(np.cumsum([d for d, _ in phases]))
+            T = float(ends[-1])
+        local = np.unique(np.r_[np.arange(dt, T, dt), T, ends])
         local = local[(local > 0) & (local <= T)]
         keep = np.r_[True, np.diff(local) > 1e-6 * dt]  # the grid and a phase end may coincide
         local = local[keep]
-        s, sd, sdd = _profile(local, ta, T)
+        s, sd, sdd = _profile(local, ta, T) if jmax is None else _phases_profile(local, phases)
+        if jmax is not None:
+            s[-1], sd[-1], sdd[-1] = 1.0, 0.0, 0.0  # at rest on the way-point (rounding)
         times.append(start + local)
         q.append(w[k] + np.outer(s, dq))
         qd.append(np.outer(sd, dq))
         qdd.append(np.outer(sdd, dq))
+        payload.append(np.full(len(local), loads[k] if loads is not None else np.nan))
         start += T
+        if pauses[k + 1] > 0:  # at rest on the way-point: one more sample at the pause's end
+            times.append(np.array([start + pauses[k + 1]]))
+            q.append(w[k + 1][None, :])
+            qd.append(np.zeros((1, n)))
+            qdd.append(np.zeros((1, n)))
+            held = np.nan  # while it pauses the arm holds the heavier of the two segments' loads
+            if loads is not None:
+                held = max(loads[k], loads[min(k + 1, len(loads) - 1)])
+            payload.append(np.full(1, held))
+            start += pauses[k + 1]
     dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
     ambient = number(t.get("ambient_C", 25.0), "motion.ambient_C", minimum=-60.0)
-    law = (
-        f"from way-points by a trapezoidal timing law (speed <= {_limits(vmax)} rad/s, "
-        f"acceleration <= {_limits(amax)} rad/s^2), sampled every {dt:g} s"
-    )
+    limits = f"speed <= {_limits(vmax)} rad/s, acceleration <= {_limits(amax)} rad/s^2"
+    if jmax is not None:
+        limits += f", jerk <= {_limits(jmax)} rad/s^3"
+    law = f"from way-points by {'an s-curve' if jmax is not None else 'a trapezoidal'} timing "
+    law += f"law ({limits}), sampled every {dt:g} s"
+    if pauses.any():
+        law += "; pauses at way-points " + ", ".join(
+            f"{k} ({pauses[k]:g} s)" for k in np.flatnonzero(pauses)
+        )
     return Motion(
         np.concatenate(times), np.vstack(q), np.vstack(qd), np.vstack(qdd), dwell, False, ambient,
-        law,
+        law, None if loads is None else np.concatenate(payload),
     )  # fmt: skip
 
 
