@@ -670,3 +670,74 @@ def test_bad_targets_along_the_motion(tmp_path, capsys, case, words):
     assert main(["evaluate", str(p)]) == 2
     err = capsys.readouterr().err
     assert words in err and err.count("\n") == 1
+
+
+TIP_TASK = """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[robot]
+drive_masses = true
+[task]
+payload_kg = 0.2
+configurations = [[0.45, -0.9]]
+[motion]
+tip_waypoints = {points}
+max_tip_speed_m_s = 0.3
+max_tip_accel_m_s2 = 2.0
+sample_s = 0.002
+dwell_s = 0.3
+{extra}
+[drives.j1]
+envelope = [[0, 0], [1.0, 0], [1.0, 3.0], [0, 6.0]]
+mass_kg = 0.04
+[drives.j2]
+envelope = [[0, 0], [0.5, 0], [0.5, 4.0], [0, 8.0]]
+mass_kg = 0.015
+"""
+
+
+def test_tip_path_with_a_timing_law(tmp_path):
+    """Straight tip segments on trapezoids along their length: every sample's joint positions
+    put the tip on the path (forward kinematics), the tip speed J qd stays within the limit and
+    reaches it on the long segment, the way-points are reached at rest."""
+    from motorsel.task import load_task
+
+    pts = [[0.18, 0.0], [0.05, 0.08], [0.18, 0.0]]
+    p = tmp_path / "tip.toml"
+    p.write_text(TIP_TASK.format(points=pts, extra=""))
+    task = load_task(p)
+    mo, r = task.motion, task.robot
+    tips = np.array([r.kinematics(q).tip_position[:2] for q in mo.positions])
+    a, b = np.array(pts[0]), np.array(pts[1])
+    first = mo.times <= mo.times[np.argmin(np.abs(tips - b).sum(axis=1))] + 1e-12
+    d = (b - a) / np.linalg.norm(b - a)  # on the segment a -> b: no distance off the line
+    off = (tips[first] - a) - np.outer((tips[first] - a) @ d, d)
+    assert np.abs(off).max() < 1e-9
+    speed = np.linalg.norm(
+        [r.kinematics(q).J[:2] @ v for q, v in zip(mo.positions, mo.velocities, strict=True)],
+        axis=1,
+    )
+    assert speed.max() <= 0.3 * 1.01 and speed.max() > 0.29
+    for w in pts:
+        k = int(np.argmin(np.abs(tips - w).sum(axis=1)))
+        assert tips[k] == pytest.approx(w, abs=1e-9) and speed[k] < 0.01
+    assert "inverse kinematics" in mo.law and mo.derived
+
+
+@pytest.mark.parametrize(
+    ("points", "extra", "words"),
+    [
+        ([[0.18, 0.0], [0.5, 0.0]], "", "is not reached by inverse kinematics"),
+        ([[0.18, 0.0], [0.05, 0.08]], "waypoints = [[0, 0], [1, 1]]", "give tip_waypoints or"),
+        ([[0.18, 0.0], [0.05, 0.08]], "max_tip_jerk_m_s3 = 5.0", "only for profile = 's-curve'"),
+    ],
+)
+def test_bad_tip_paths(tmp_path, capsys, points, extra, words):
+    from motorsel.cli import main
+
+    p = tmp_path / "tip.toml"
+    p.write_text(TIP_TASK.format(points=points, extra=extra))
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and err.count("\n") == 1

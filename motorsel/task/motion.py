@@ -30,6 +30,11 @@ MOTION_KEYS = frozenset(
         "sample_s",
         "pause_s",
         "segment_payload_kg",
+        "tip_waypoints",
+        "max_tip_speed_m_s",
+        "max_tip_accel_m_s2",
+        "max_tip_jerk_m_s3",
+        "ik_initial",
     }
 )
 
@@ -57,6 +62,8 @@ def read_motion(data, n: int) -> Motion | None:
     check_keys(t, MOTION_KEYS, "motion")
     if "waypoints" in t:
         return _timed_waypoints(t, n)
+    if "tip_waypoints" in t:
+        raise TaskError("motion.tip_waypoints: needs the robot (read by the task loader)")
     for k in ("times_s", "positions"):
         if k not in t:
             raise TaskError(f"motion.{k}: missing (a motion is times_s and positions)")
@@ -164,36 +171,43 @@ def _phases_profile(t: np.ndarray, phases) -> tuple[np.ndarray, np.ndarray, np.n
     return s, sd, sdd
 
 
-def _timed_waypoints(t: dict, n: int) -> Motion:
-    for k in ("times_s", "positions", "velocities", "accelerations"):
-        if k in t:
-            raise TaskError(f"motion.{k}: give way-points with a timing law, or samples; not both")
-    w = matrix(t["waypoints"], "motion.waypoints", cols=n)
-    if len(w) < 2:
-        raise TaskError(f"motion.waypoints: {len(w)} way-point(s), expected at least 2")
+def _law(t: dict, where: str, n: int | None, unit: str):
+    """The timing law's profile and limits: speed, acceleration, jerk (None for trapezoidal),
+    each one per joint (n) or one number (n None: along a tip path); `where` names the keys'
+    prefix (`max_` for joints, `max_tip_` for a tip path)."""
     profile = t.get("profile", "trapezoidal")
     if profile not in ("trapezoidal", "s-curve"):
         raise TaskError(f"motion.profile: {profile!r}, expected 'trapezoidal' or 's-curve'")
-    need = ["max_speed_rad_s", "max_accel_rad_s2"] + ["max_jerk_rad_s3"] * (profile == "s-curve")
+    keys = [f"{where}speed_{unit}_s", f"{where}accel_{unit}_s2", f"{where}jerk_{unit}_s3"]
+    need = keys[:2] + keys[2:] * (profile == "s-curve")
     for k in need:
         if k not in t:
             raise TaskError(f"motion.{k}: missing (a{'n' if profile == 's-curve' else ''} "
                             f"{profile} timing law needs {' and '.join(need)})")  # fmt: skip
-    if profile == "trapezoidal" and "max_jerk_rad_s3" in t:
-        raise TaskError("motion.max_jerk_rad_s3: only for profile = 's-curve'")
-    vmax = _per_joint(t["max_speed_rad_s"], "motion.max_speed_rad_s", n)
-    amax = _per_joint(t["max_accel_rad_s2"], "motion.max_accel_rad_s2", n)
-    jmax = (
-        _per_joint(t["max_jerk_rad_s3"], "motion.max_jerk_rad_s3", n)
-        if profile != "trapezoidal"
-        else None
-    )
+    if profile == "trapezoidal" and keys[2] in t:
+        raise TaskError(f"motion.{keys[2]}: only for profile = 's-curve'")
+
+    def limit(k):
+        if n is None:
+            return np.array([number(t[k], f"motion.{k}", positive=True)])
+        return _per_joint(t[k], f"motion.{k}", n)
+
+    return profile, limit(keys[0]), limit(keys[1]), limit(keys[2]) if keys[2] in t else None
+
+
+def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, noun: str):
+    """Rest-to-rest segments between the points `w` (rows), each on one normalised profile
+    whose limits `limits_of(d)` gives for its displacement d (speed, acceleration, jerk or
+    None), sampled every `sample_s` and at every phase end; pauses at inner points and a payload
+    per segment. Returns times, positions, speeds, accelerations, the payload per sample (None
+    where not given) and a note on the pauses."""
+    n = w.shape[1]
     dt = number(t.get("sample_s", 0.01), "motion.sample_s", positive=True)
     pauses = np.zeros(len(w))
     if "pause_s" in t:
-        inner = vector(t["pause_s"], "motion.pause_s", len(w) - 2) if len(w) > 2 else None
-        if inner is None:
-            raise TaskError("motion.pause_s: only for inner way-points (there are none)")
+        if len(w) <= 2:
+            raise TaskError(f"motion.pause_s: only for inner {noun}s (there are none)")
+        inner = vector(t["pause_s"], "motion.pause_s", len(w) - 2)
         if np.any(inner < 0):
             raise TaskError("motion.pause_s: expected values >= 0")
         pauses[1:-1] = inner
@@ -207,33 +221,30 @@ def _timed_waypoints(t: dict, n: int) -> Motion:
     start = 0.0
     for k in range(len(w) - 1):
         dq = w[k + 1] - w[k]
-        move = np.abs(dq) > 0
-        if not move.any():
-            raise TaskError(f"motion.waypoints[{k + 1}]: the same as way-point {k}")
-        # the normalised profile's limits: the tightest joint's
-        v = float(np.min(vmax[move] / np.abs(dq[move])))
-        a = float(np.min(amax[move] / np.abs(dq[move])))
-        if jmax is None:
+        if not np.any(np.abs(dq) > 0):
+            raise TaskError(f"motion.{what}[{k + 1}]: the same as {noun} {k}")
+        v, a, j = limits_of(dq)
+        if not jerk:
             ta, T = trapezoid(v, a)
             ends = [ta, T - ta]
         else:
-            phases = scurve(v, a, float(np.min(jmax[move] / np.abs(dq[move]))))
+            phases = scurve(v, a, j)
             ends = list(np.cumsum([d for d, _ in phases]))
             T = float(ends[-1])
         local = np.unique(np.r_[np.arange(dt, T, dt), T, ends])
         local = local[(local > 0) & (local <= T)]
         keep = np.r_[True, np.diff(local) > 1e-6 * dt]  # the grid and a phase end may coincide
         local = local[keep]
-        s, sd, sdd = _profile(local, ta, T) if jmax is None else _phases_profile(local, phases)
-        if jmax is not None:
-            s[-1], sd[-1], sdd[-1] = 1.0, 0.0, 0.0  # at rest on the way-point (rounding)
+        s, sd, sdd = _profile(local, ta, T) if not jerk else _phases_profile(local, phases)
+        if jerk:
+            s[-1], sd[-1], sdd[-1] = 1.0, 0.0, 0.0  # at rest on the point (rounding)
         times.append(start + local)
         q.append(w[k] + np.outer(s, dq))
         qd.append(np.outer(sd, dq))
         qdd.append(np.outer(sdd, dq))
         payload.append(np.full(len(local), loads[k] if loads is not None else np.nan))
         start += T
-        if pauses[k + 1] > 0:  # at rest on the way-point: one more sample at the pause's end
+        if pauses[k + 1] > 0:  # at rest on the point: one more sample at the pause's end
             times.append(np.array([start + pauses[k + 1]]))
             q.append(w[k + 1][None, :])
             qd.append(np.zeros((1, n)))
@@ -243,21 +254,91 @@ def _timed_waypoints(t: dict, n: int) -> Motion:
                 held = max(loads[k], loads[min(k + 1, len(loads) - 1)])
             payload.append(np.full(1, held))
             start += pauses[k + 1]
+    note = ""
+    if pauses.any():
+        note = f"; pauses at {noun}s " + ", ".join(
+            f"{k} ({pauses[k]:g} s)" for k in np.flatnonzero(pauses)
+        )
+    return (np.concatenate(times), np.vstack(q), np.vstack(qd), np.vstack(qdd),
+            None if loads is None else np.concatenate(payload), note, dt)  # fmt: skip
+
+
+def _timed_waypoints(t: dict, n: int) -> Motion:
+    for k in ("times_s", "positions", "velocities", "accelerations", "tip_waypoints"):
+        if k in t:
+            raise TaskError(f"motion.{k}: give way-points with a timing law, or samples; not both")
+    w = matrix(t["waypoints"], "motion.waypoints", cols=n)
+    if len(w) < 2:
+        raise TaskError(f"motion.waypoints: {len(w)} way-point(s), expected at least 2")
+    profile, vmax, amax, jmax = _law(t, "max_", n, "rad")
+
+    def limits_of(dq):  # the normalised profile's limits: the tightest joint's
+        move = np.abs(dq) > 0
+        v = float(np.min(vmax[move] / np.abs(dq[move])))
+        a = float(np.min(amax[move] / np.abs(dq[move])))
+        j = None if jmax is None else float(np.min(jmax[move] / np.abs(dq[move])))
+        return v, a, j
+
+    times, q, qd, qdd, payload, note, dt = _sample_segments(
+        t, w, limits_of, jmax is not None, "waypoints", "way-point"
+    )
     dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
     ambient = number(t.get("ambient_C", 25.0), "motion.ambient_C", minimum=-60.0)
     limits = f"speed <= {_limits(vmax)} rad/s, acceleration <= {_limits(amax)} rad/s^2"
     if jmax is not None:
         limits += f", jerk <= {_limits(jmax)} rad/s^3"
     law = f"from way-points by {'an s-curve' if jmax is not None else 'a trapezoidal'} timing "
-    law += f"law ({limits}), sampled every {dt:g} s"
-    if pauses.any():
-        law += "; pauses at way-points " + ", ".join(
-            f"{k} ({pauses[k]:g} s)" for k in np.flatnonzero(pauses)
-        )
-    return Motion(
-        np.concatenate(times), np.vstack(q), np.vstack(qd), np.vstack(qdd), dwell, False, ambient,
-        law, None if loads is None else np.concatenate(payload),
-    )  # fmt: skip
+    law += f"law ({limits}), sampled every {dt:g} s{note}"
+    return Motion(times, q, qd, qdd, dwell, False, ambient, law, payload)
+
+
+def tip_path_motion(t: dict, robot, rows: list[int], q0: np.ndarray, hold: list[int]) -> Motion:
+    """[motion] tip_waypoints: straight tip segments between the points (the task's
+    translational components), each rest to rest on one profile along its length under the tip
+    speed, acceleration (and jerk) limits; the joint positions by inverse kinematics at every
+    sample, from `q0` on (each sample from the last: the path's closest solution), with the
+    `hold` joints kept; the joint speeds and accelerations by second-order finite differences
+    of the positions."""
+    for k in ("times_s", "positions", "velocities", "accelerations", "waypoints"):
+        if k in t:
+            raise TaskError(f"motion.{k}: give tip_waypoints or {k}, not both")
+    w = matrix(t["tip_waypoints"], "motion.tip_waypoints", cols=len(rows))
+    if len(w) < 2:
+        raise TaskError(f"motion.tip_waypoints: {len(w)} point(s), expected at least 2")
+    profile, vmax, amax, jmax = _law(t, "max_tip_", None, "m")
+
+    def limits_of(d):
+        L = float(np.linalg.norm(d))
+        return vmax[0] / L, amax[0] / L, None if jmax is None else jmax[0] / L
+
+    times, x, _, _, payload, note, dt = _sample_segments(
+        t, w, limits_of, jmax is not None, "tip_waypoints", "tip way-point"
+    )
+    q, out = np.asarray(q0, float), []
+    for k, target in enumerate(x):
+        q, err = robot.inverse_kinematics(target, rows, q, hold)
+        if err > 1e-6:
+            raise TaskError(
+                f"motion.tip_waypoints: the path at {times[k]:.4g} s ({target.round(4).tolist()}) "
+                f"is not reached by inverse kinematics (residual {err * 1e3:.3g} mm); is it in "
+                "the workspace?"
+            )
+        out.append(q.copy())
+    q = np.array(out)
+    qd = np.gradient(q, times, axis=0, edge_order=2)
+    qdd = np.gradient(qd, times, axis=0, edge_order=2)
+    dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
+    ambient = number(t.get("ambient_C", 25.0), "motion.ambient_C", minimum=-60.0)
+    limits = f"tip speed <= {vmax[0]:g} m/s, acceleration <= {amax[0]:g} m/s^2"
+    if jmax is not None:
+        limits += f", jerk <= {jmax[0]:g} m/s^3"
+    kind = "an s-curve" if jmax is not None else "a trapezoidal"
+    law = (
+        f"from tip way-points: straight segments, {kind} timing law along each ({limits}), "
+        f"sampled every {dt:g} s{note}; joint positions by inverse kinematics, speeds and "
+        "accelerations by 2nd-order finite differences"
+    )
+    return Motion(times, q, qd, qdd, dwell, True, ambient, law, payload)
 
 
 def _limits(v: np.ndarray) -> str:

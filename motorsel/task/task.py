@@ -313,7 +313,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         drives=drives,
         targets=targets,
         search=search,
-        motion=read_motion(data.get("motion"), robot.n),
+        motion=_motion(data, robot, space, t, configs),
         sections=frozenset(data),
     )
     if targets.along_motion:
@@ -325,10 +325,8 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
     return task
 
 
-def solve_path(robot: Robot, tip_path: np.ndarray, space: list[str], t: dict) -> np.ndarray:
-    if any(c.startswith("r") for c in space):
-        raise TaskError("task.tip_path: only for translational spaces; give configurations")
-    rows = [COMPONENTS.index(c) for c in space]
+def ik_start(robot: Robot, t: dict) -> tuple[np.ndarray, list[int]]:
+    """[task] ik_initial (default zeros) and ik_hold (joints kept at their given value)."""
     q0 = np.zeros(robot.n)
     if "ik_initial" in t:
         q0 = vector(t["ik_initial"], "task.ik_initial", robot.n)
@@ -342,6 +340,34 @@ def solve_path(robot: Robot, tip_path: np.ndarray, space: list[str], t: dict) ->
         k = robot.joints.index(j)
         q0[k] = number(val, f"task.ik_hold.{j}")
         hold.append(k)
+    return q0, hold
+
+
+def _motion(data: dict, robot: Robot, space: list[str], t: dict, configs: np.ndarray):
+    """[motion]: samples or joint way-points (`read_motion`), or a tip path (inverse
+    kinematics from [motion] ik_initial, else the first configuration, with [task] ik_hold)."""
+    m = data.get("motion")
+    if not isinstance(m, dict) or "tip_waypoints" not in m:
+        return read_motion(m, robot.n)
+    from .motion import MOTION_KEYS, tip_path_motion
+
+    check_keys(table(m, "motion"), MOTION_KEYS, "motion")
+    if any(c.startswith("r") for c in space):
+        raise TaskError("motion.tip_waypoints: only for translational task spaces")
+    q0, hold = ik_start(robot, t)
+    start = configs[0].copy()
+    start[hold] = q0[hold]
+    if "ik_initial" in m:
+        start = vector(m["ik_initial"], "motion.ik_initial", robot.n)
+    rows = [COMPONENTS.index(c) for c in space]
+    return tip_path_motion(table(m, "motion"), robot, rows, start, hold)
+
+
+def solve_path(robot: Robot, tip_path: np.ndarray, space: list[str], t: dict) -> np.ndarray:
+    if any(c.startswith("r") for c in space):
+        raise TaskError("task.tip_path: only for translational spaces; give configurations")
+    rows = [COMPONENTS.index(c) for c in space]
+    q0, hold = ik_start(robot, t)
     out = []
     q = q0
     for i, target in enumerate(tip_path):
