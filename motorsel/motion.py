@@ -4,10 +4,10 @@ masses), its peak and its RMS over the cycle (the thermal check against the driv
 torque), the peak speed, and every operating point (|torque|, |speed|) inside the drive's
 envelope. For a catalogue motor (on a gearhead or alone) the drive side too: the rotor's and the
 gearhead's input inertia reflected through the ratio, the gear efficiency in the direction the
-power flows, the motor current, the supply voltage needed, the steady winding temperature, the
-load-to-rotor inertia ratio and the energy fed back per cycle. Not included: motor friction
-(MGDB gives none for the shipped rows) and the thermal time constants (the temperature is the
-steady state, which is conservative for a cycle repeated without end)."""
+power flows, the motor current, the supply voltage needed, the steady winding temperature (and,
+where the motor row gives its thermal time constants, the periodic peak over the repeated cycle),
+the load-to-rotor inertia ratio and the energy fed back per cycle. Not included: motor friction
+(MGDB gives none for the shipped rows)."""
 
 from __future__ import annotations
 
@@ -89,7 +89,63 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
                     float((ambient_C + a * (1 - 25 * COPPER_ALPHA)) / den) if den > 0 else np.inf
                 )
                 out["max_winding_temperature_C"] = m.values.get("max_winding_temperature_C")
+                tw = m.si("thermal_time_constant_winding_s")
+                tm = m.si("thermal_time_constant_motor_s")
+                if tw and tm and np.isfinite(out["winding_temperature_C"]):
+                    peak, _ = cycle_temperature(
+                        times, current, dwell_s, hold_m / kt, R, r1, r2, tw, tm, ambient_C
+                    )
+                    out["winding_temperature_peak_C"] = peak
     return out
+
+
+def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m, ambient_C):
+    """The winding temperature over the cycle repeated without end (its periodic state): the
+    two-node thermal model of motor datasheets, winding and housing, C_w = tau_w / R_th1,
+    C_h = tau_m / R_th2,
+
+        C_w dT_w/dt = R25 (1 + alpha (T_w - 25)) I^2 - (T_w - T_h) / R_th1
+        C_h dT_h/dt = (T_w - T_h) / R_th1 - (T_h - T_amb) / R_th2,
+
+    I^2 linear between the samples and on to the holding current's through the dwell; implicit
+    Euler in steps of at most tau_w / 50 within the samples' spacing, each with its mean I^2. Each step is affine in the
+    temperatures (the losses are linear in T_w), so one cycle maps its start to its end by an
+    affine map x -> M x + c, and the periodic state is the fixed point (I - M)^-1 c; a second
+    pass from it gives the peak. Returns (peak winding temperature, (T_w, T_h) at the cycle's
+    start) [C]."""
+    alpha = COPPER_ALPHA
+    Cw, Ch = tau_w / r1, tau_m / r2
+    t = np.asarray(times, float) - float(times[0])
+    i2 = np.asarray(current, float) ** 2
+    if dwell_s > 0:
+        t = np.r_[t, t[-1] + dwell_s]
+        i2 = np.r_[i2, hold_A**2]
+    grid = [t[:1]]
+    for k in range(len(t) - 1):
+        d = t[k + 1] - t[k]
+        m = max(1, int(np.ceil(d / (tau_w / 50))))
+        grid.append(t[k] + d * np.arange(1, m + 1) / m)
+    tg = np.concatenate(grid)
+    ig = np.interp(tg, t, i2)
+    h = np.diff(tg)
+    steps = []
+    M, c = np.eye(2), np.zeros(2)
+    for k in range(len(h)):
+        i2 = (ig[k] + ig[k + 1]) / 2  # the step's mean (I^2 is linear over it)
+        p0 = R25 * i2 * (1 - 25 * alpha)  # losses p0 + p1 T_w, T_w at the step's end
+        p1 = R25 * i2 * alpha
+        A = np.array([[Cw / h[k] + 1 / r1 - p1, -1 / r1], [-1 / r1, Ch / h[k] + 1 / r1 + 1 / r2]])
+        Ai = np.linalg.inv(A)
+        B = Ai @ np.diag([Cw / h[k], Ch / h[k]])
+        d = Ai @ np.array([p0, ambient_C / r2])
+        steps.append((B, d))
+        M, c = B @ M, B @ c + d
+    x = np.linalg.solve(np.eye(2) - M, c)
+    start, peak = x.copy(), float(x[0])
+    for B, d in steps:
+        x = B @ x + d
+        peak = max(peak, float(x[0]))
+    return peak, (float(start[0]), float(start[1]))
 
 
 def motion_loads(task: Task, masses: np.ndarray | None):
@@ -255,7 +311,8 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
                 side.get("current_limit_A") is None
                 or side["current_peak_A"] <= side["current_limit_A"] * (1 + 1e-9),
                 side.get("max_winding_temperature_C") is None
-                or side["winding_temperature_C"] <= side["max_winding_temperature_C"],
+                or side.get("winding_temperature_peak_C", side["winding_temperature_C"])
+                <= side["max_winding_temperature_C"],
             ]
             joints[j]["drive_side"] = side
             joints[j]["ok"] = bool(joints[j]["ok"] and all(checks))

@@ -741,3 +741,100 @@ def test_bad_tip_paths(tmp_path, capsys, points, extra, words):
     assert main(["evaluate", str(p)]) == 2
     err = capsys.readouterr().err
     assert words in err and err.count("\n") == 1
+
+
+# ---------------------------------------------------------------- thermal transients
+
+
+def test_cycle_temperature_constant_current_is_the_steady_state():
+    from motorsel.motion import COPPER_ALPHA, cycle_temperature
+
+    times = np.linspace(0, 2.0, 11)
+    amps = np.full(11, 1.5)
+    peak, (tw, th) = cycle_temperature(times, amps, 0.5, 1.5, 2.0, 3.0, 10.0, 12.0, 600.0, 25.0)
+    a = 2.0 * 1.5**2 * 13.0
+    steady = (25.0 + a * (1 - 25 * COPPER_ALPHA)) / (1 - a * COPPER_ALPHA)
+    assert peak == pytest.approx(steady, rel=1e-9) and tw == pytest.approx(steady, rel=1e-9)
+    assert th == pytest.approx(25.0 + (steady - 25.0) * 10.0 / 13.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("tau_w", [0.5, 5.0, 40.0])
+def test_cycle_temperature_is_periodic_by_an_independent_integration(tau_w):
+    """A burst of current for 1 s of a 4 s cycle (then 0.5 s holding a little): integrating
+    the two-node model with scipy's solve_ivp over one cycle from the periodic start returns to
+    it, and its peak is the one returned; the peak lies between the steady states at the mean
+    and at the burst's losses."""
+    from scipy.integrate import solve_ivp
+
+    from motorsel.motion import COPPER_ALPHA, cycle_temperature
+
+    times = np.linspace(0.0, 3.5, 71)
+    amps = np.where(times < 1.0, 3.0, 0.4)
+    R, r1, r2, tau_m, amb = 1.2, 2.5, 8.0, 300.0, 30.0
+    peak, start = cycle_temperature(times, amps, 0.5, 0.4, R, r1, r2, tau_w, tau_m, amb)
+    t_all = np.r_[times, 4.0]
+    i2_all = np.r_[amps, 0.4] ** 2
+
+    def rhs(t, x):
+        i2 = np.interp(t, t_all, i2_all)
+        p = R * (1 + COPPER_ALPHA * (x[0] - 25)) * i2
+        return [
+            (p - (x[0] - x[1]) / r1) / (tau_w / r1),
+            ((x[0] - x[1]) / r1 - (x[1] - amb) / r2) / (tau_m / r2),
+        ]
+
+    sol = solve_ivp(rhs, (0, 4.0), start, max_step=min(0.01, tau_w / 200), rtol=1e-9, atol=1e-9)
+    assert sol.y[:, -1] == pytest.approx(start, abs=0.01 + 0.002 * (peak - amb))
+    assert sol.y[0].max() == pytest.approx(peak, abs=0.01 + 0.005 * (peak - amb))
+
+    def steady(i2):
+        a = R * i2 * (r1 + r2)
+        return (amb + a * (1 - 25 * COPPER_ALPHA)) / (1 - a * COPPER_ALPHA)
+
+    mean = np.trapezoid(np.interp(np.linspace(0, 4, 4001), t_all, i2_all), dx=0.001) / 4.0
+    assert steady(mean) - 1e-6 <= peak <= steady(9.0)
+
+
+def test_drive_side_uses_the_thermal_time_constants_where_given(tmp_path):
+    """A motor row with both thermal time constants: the motion's drive side reports the
+    periodic peak winding temperature, recomputed here by `cycle_temperature` from the motor
+    current of the datasheet formulas; at least the steady state at the RMS current; and the
+    check against the maximum winding temperature uses it."""
+    import dataclasses
+
+    from motorsel import load_catalog
+    from motorsel.envelope import Drive
+    from motorsel.motion import cycle_temperature, drive_side, motion_checks, motion_loads
+    from motorsel.task import JointDrive, load_task
+
+    cat = load_catalog()
+    m, g = cat.motors["maxon-110064"], cat.gears["maxon-110324"]
+    values = {**m.values, "thermal_time_constant_winding_s": 9.0,
+              "thermal_time_constant_motor_s": 400.0,
+              "max_winding_temperature_C": 85.0}  # fmt: skip
+    hot = dataclasses.replace(m, values=values)
+    drive = Drive("hot", motor=hot, gear=g)
+    p, _, _ = _motion_task(tmp_path, t1=2.0)
+    task = load_task(p)
+    jd = JointDrive("j2", drive.envelope("line"), 0.05, "hot", "line", None, drive)
+    mo = task.motion
+    tau, hold, _ = motion_loads(task, np.array([0.08, 0.05]))
+    w, a = mo.velocities[:, 1], mo.accelerations[:, 1]
+    side = drive_side(jd, tau[:, 1], w, a, mo.times, mo.dwell_s, hold[1], mo.ambient_C, 1.0)
+    assert side["winding_temperature_peak_C"] >= side["winding_temperature_C"] - 1e-9
+    i, eta = g.reduction, g.efficiency
+    J = hot.si("rotor_inertia_gcm2") + g.si("inertia_gcm2")
+    t = tau[:, 1]
+    tm = np.where(t * w >= 0, t / (i * eta), t * eta / i) + J * i * a
+    kt = hot.torque_constant_Nm_per_A
+    current = tm / kt + np.sign(tm) * hot.si("no_load_current_mA")
+    peak, _ = cycle_temperature(
+        mo.times, current, mo.dwell_s, hold[1] / (i * eta) / kt,
+        hot.si("terminal_resistance_ohm"), hot.si("thermal_resistance_winding_housing_K_per_W"),
+        hot.si("thermal_resistance_housing_ambient_K_per_W"), 9.0, 400.0, mo.ambient_C,
+    )  # fmt: skip
+    assert side["winding_temperature_peak_C"] == pytest.approx(peak, rel=1e-12)
+    res = motion_checks(task, [jd, jd])["joints"]["j2"]
+    assert res["drive_side"]["winding_temperature_peak_C"] == pytest.approx(peak, rel=1e-9)
+    assert res["ok"] == (res["envelope_ok"] and peak <= 85.0 and
+                         res["drive_side"]["voltage_margin_V"] >= 0)  # fmt: skip
