@@ -483,11 +483,12 @@ def cmd_evaluate(args) -> int:
                 return f"{'-' if v is None else format(v, '.3g'):>{width}s}"
 
             for j, sd in sides.items():
+                hot = sd.get("winding_temperature_peak_C", sd.get("winding_temperature_C"))
                 print(
                     f"    {j:24s} {cell(sd['reflected_inertia_kg_m2'], 9)} "
                     f"{cell(sd.get('inertia_ratio'), 8)} {cell(sd.get('current_peak_A'), 8)} "
                     f"{cell(sd.get('current_rms_A'), 7)} {cell(sd.get('voltage_margin_V'), 9)} "
-                    f"{cell(sd.get('winding_temperature_peak_C', sd.get('winding_temperature_C')), 8)} {cell(sd['regenerated_J'], 9)}"
+                    f"{cell(hot, 8)} {cell(sd['regenerated_J'], 9)}"
                 )
     if targets:
         given = ", ".join(f"{k} = {v}" for k, v in result["targets"].items())

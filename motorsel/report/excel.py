@@ -203,7 +203,8 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
                          m["continuous_torque_Nm"], m["peak_speed_rad_s"],
                          m["points_outside_envelope"], sd.get("current_peak_A"),
                          sd.get("current_rms_A"), sd.get("voltage_margin_V"),
-                         sd.get("winding_temperature_peak_C", sd.get("winding_temperature_C")), sd.get("regenerated_J"),
+                         sd.get("winding_temperature_peak_C", sd.get("winding_temperature_C")),
+                         sd.get("regenerated_J"),
                          sd.get("reflected_inertia_kg_m2"), sd.get("inertia_ratio"),
                          "yes" if m["ok"] else "NO"])  # fmt: skip
         out["Motion"] = (head, rows)
