@@ -111,8 +111,8 @@ def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m
     Euler in steps of at most tau_w / 50 within the samples' spacing, each with its mean I^2.
     Each step is affine in the temperatures (the losses are linear in T_w), so one cycle maps
     its start to its end by an affine map x -> M x + c, and the periodic state is the fixed
-    point (I - M)^-1 c; a second pass from it gives the peak. Returns (peak winding temperature, (T_w, T_h) at the cycle's
-    start) [C]."""
+    point (I - M)^-1 c; a second pass from it gives the peak. Returns (peak winding
+    temperature, (T_w, T_h) at the cycle's start) [C]."""
     alpha = COPPER_ALPHA
     Cw, Ch = tau_w / r1, tau_m / r2
     t = np.asarray(times, float) - float(times[0])
