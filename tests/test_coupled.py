@@ -133,3 +133,23 @@ def test_a_heavier_distal_drive_makes_the_proximal_one_fail(tmp_path, cat):
     r = search(task, cat)
     brute = brute_force(p)
     assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
+
+
+def test_the_incumbent_without_the_greedy_set(tmp_path, cat, monkeypatch):
+    """Where the quick set fails (here forced), the incumbent comes from the MILP over a few
+    candidates per joint (the lightest and those stronger or faster than every lighter one): a
+    feasible set, and the bounded search still equals brute force."""
+    from motorsel.search import coupled
+    from motorsel.search.assess import assess
+
+    task = load_task(_task(tmp_path, _pairs(cat, 24, 6), seed=6), cat)
+    obj, _, filters = search_settings(task)
+    p, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    monkeypatch.setattr(coupled, "greedy", lambda p: None)
+    choice = coupled.incumbent(p)
+    assert choice is not None and assess(p, choice)["feasible"]
+    r = search(task, cat)
+    assert isinstance(r.stats["mass_bound_kg"], float)
+    brute = brute_force(make_problem(task, cat, objective=obj, filters=filters,
+                                     targets=task.targets)[0])  # fmt: skip
+    assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)

@@ -333,3 +333,42 @@ def mass_cap(p, bound: float, rejected: list[Counter]) -> None:
             )
             p.cands[i] = cs.take(~heavy)
     update_mass_range(p)
+
+
+def ladder(cs: CandidateSet, lightest: int = 32) -> np.ndarray:
+    """Positions of a few candidates spanning a joint's range: the `lightest` ones and, in
+    order of the objective, every one with more torque, or more speed, than all before it."""
+    order = np.argsort(cs.objective, kind="stable")
+    more_t = cs.T[order] > np.maximum.accumulate(np.r_[-np.inf, cs.T[order][:-1]])
+    more_w = cs.W[order] > np.maximum.accumulate(np.r_[-np.inf, cs.W[order][:-1]])
+    keep = more_t | more_w
+    keep[:lightest] = True
+    return np.sort(order[keep])
+
+
+def incumbent(p, time_limit_s: float | None = 20.0) -> list[int] | None:
+    """A feasible assignment to bound the search by: `greedy`'s, else the best one over a
+    few candidates per joint (`ladder`: the MILP with every exact check, on a copy of the
+    problem), mapped back to the full candidate sets; None if neither finds one."""
+    quick = greedy(p)
+    if quick is not None:
+        return quick
+    import dataclasses
+
+    from .milp import Milp
+    from .problem import update_mass_range
+    from .run import Lazy
+
+    picks = [ladder(cs) for cs in p.cands]
+    sub = dataclasses.replace(p, cands=[cs.take(k) for cs, k in zip(p.cands, picks, strict=True)])
+    update_mass_range(sub)
+    screen(sub, [Counter() for _ in sub.cands])  # over these candidates' masses
+    if not all(len(cs) for cs in sub.cands):
+        return None
+    status, choice, _ = Lazy(sub, Milp(sub)).best(time_limit_s)
+    if choice is None:
+        return None
+    out = []
+    for cs, full, c in zip(sub.cands, p.cands, choice, strict=True):
+        out.append(full.ids.index(cs.ids[c]))  # the same drive in the full set
+    return out

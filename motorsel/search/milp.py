@@ -164,6 +164,8 @@ class Milp:
             cols = [np.arange(off[k], off[k + 1]) for k in ks]
             vals = [d[k] * mass[off[k] : off[k + 1]] for k in ks]
             own = np.arange(off[i], off[i + 1])
+            if not (np.isfinite(t.hi[:, s]).all() and np.isfinite(t.lo[:, s]).all()):
+                raise ValueError("a candidate without a torque interval reached the MILP")
             hi = t.hi[:, s] + TOL * (1 + np.abs(t.hi[:, s]))
             lo = t.lo[:, s] - TOL * (1 + np.abs(t.lo[:, s]))
             c = np.concatenate([*cols, own])

@@ -23,7 +23,7 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
 
         _static_screens(p, rejected)
         if cap is not None and all(len(c) for c in p.cands):
-            quick = coupled.greedy(p)
+            quick = coupled.incumbent(p)
             if quick is not None:
                 bound = cap * float(sum(p.cands[i].mass[c] for i, c in enumerate(quick)))
                 coupled.mass_cap(p, bound, rejected)

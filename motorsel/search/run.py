@@ -76,55 +76,23 @@ def search(
     if any(not cs for cs in p.cands):
         return result(True, [], diagnose(p), {})
     milp = Milp(p, threads)
-    active = _initial_active(p)
-    points = []  # (joint, point of the motion) with rows in the MILP (`coupled`)
-    if p.coupled:
-        from . import coupled
-
-        points = coupled.initial_points(p, milp.terms)
-    ranking, cuts = [], []
-    rounds = motion_cuts = 0
+    st = Lazy(p, milp)
+    ranking = []
     status = "optimal"
     while len(ranking) < top:
-        while True:
-            rounds += 1
-            status, choice = milp.solve(active, cuts, time_limit_s, points)
-            progress(
-                f"MILP round {rounds}: {len(active)} of {len(p.cfgs)} configurations "
-                f"active, {len(ranking)} of {top} found",
+        status, choice, a = st.best(
+            time_limit_s,
+            lambda r: progress(
+                f"MILP round {r}: {len(st.active)} of {len(p.cfgs)} configurations active, "
+                f"{len(ranking)} of {top} found",
                 None,
-            )
-            if choice is None:
-                break
-            a = assess(p, choice)
-            worst = _worst_violations([v for v in a["violations"] if v[0] >= 0], active)
-            if worst:
-                active = sorted(set(active) | set(worst))
-                continue
-            failing = [p.task.robot.joints.index(w[len("motion at ") :])
-                       for k, w, _ in a["violations"] if k < 0]  # fmt: skip
-            if failing and p.coupled:  # a point's row where it is missing, else a no-good
-                new = []
-                for i in failing:
-                    s, by = coupled.worst_point(p, milp.terms, choice, i)
-                    if by > 0 and (i, s) not in points:
-                        new.append((i, s))
-                if new:
-                    points = sorted(set(points) | set(new))
-                else:
-                    cuts.extend(coupled.no_good(p, choice, i) for i in failing)
-                    motion_cuts += len(failing)
-                continue
-            if failing:  # fails the motion: not this set again
-                cuts.append([[ci] for ci in choice])
-                motion_cuts += 1
-                continue
-            break
+            ),
+        )
         if choice is None:
             break
         groups = _variants(p, choice, distinct_of(task))
         ranking.append(_entry(p, choice, a, len(ranking) + 1, [ok for ok, _ in groups]))
-        cuts.append([[ci, *cut] for (_, cut), ci in zip(groups, choice, strict=True)])
+        st.cuts.append([[ci, *cut] for (_, cut), ci in zip(groups, choice, strict=True)])
     if bound is not None and (
         len(ranking) < top or ranking[-1].objective > bound * (1 + 1e-12)
     ):  # an answer might lie above the bound: search again without it
@@ -138,12 +106,65 @@ def search(
     feasible = bool(ranking)
     optimal = status in ("optimal", "infeasible") and (feasible or status == "infeasible")
     diag = [] if feasible else diagnose(p)
-    stats = {"rounds": rounds, "active_configurations": len(active), "solver_status": status}
+    stats = {"rounds": st.rounds, "active_configurations": len(st.active), "solver_status": status}
     if p.task.motion is not None:
-        stats["motion_cuts"] = motion_cuts
+        stats["motion_cuts"] = st.motion_cuts
     if p.coupled:
-        stats["motion_points"] = len(points)
+        stats["motion_points"] = len(st.points)
     return result(optimal, ranking, diag, stats)
+
+
+class Lazy:
+    """The MILP's lazily grown parts: the active configurations, the motion's points with rows
+    (`coupled`), the cuts; `best` solves until an answer passes every exact check."""
+
+    def __init__(self, p: Problem, milp: Milp):
+        self.p, self.milp = p, milp
+        self.active = _initial_active(p)
+        self.points = []  # (joint, point of the motion)
+        if p.coupled:
+            from . import coupled
+
+            self.points = coupled.initial_points(p, milp.terms)
+        self.cuts: list = []
+        self.rounds = self.motion_cuts = 0
+
+    def best(self, time_limit_s, round_done=lambda r: None):
+        """(solver status, the best assignment not cut that passes every exact check or None,
+        its exact assessment)."""
+        p, milp = self.p, self.milp
+        while True:
+            self.rounds += 1
+            status, choice = milp.solve(self.active, self.cuts, time_limit_s, self.points)
+            round_done(self.rounds)
+            if choice is None:
+                return status, None, None
+            a = assess(p, choice)
+            worst = _worst_violations([v for v in a["violations"] if v[0] >= 0], self.active)
+            if worst:
+                self.active = sorted(set(self.active) | set(worst))
+                continue
+            failing = [p.task.robot.joints.index(w[len("motion at ") :])
+                       for k, w, _ in a["violations"] if k < 0]  # fmt: skip
+            if failing and p.coupled:  # a point's row where it is missing, else a no-good
+                from . import coupled
+
+                new = []
+                for i in failing:
+                    s, by = coupled.worst_point(p, milp.terms, choice, i)
+                    if by > 0 and (i, s) not in self.points:
+                        new.append((i, s))
+                if new:
+                    self.points = sorted(set(self.points) | set(new))
+                else:
+                    self.cuts.extend(coupled.no_good(p, choice, i) for i in failing)
+                    self.motion_cuts += len(failing)
+                continue
+            if failing:  # fails the motion: not this set again
+                self.cuts.append([[ci] for ci in choice])
+                self.motion_cuts += 1
+                continue
+            return status, choice, a
 
 
 def _initial_active(p: Problem) -> list[int]:
