@@ -574,3 +574,24 @@ def test_per_finger_search_report(tmp_path, capsys):
     assert wb["Ranking"].max_row == 1 + len(rec["ranked"])
     assert main(["search", str(task)]) == 0
     assert "f4: " in capsys.readouterr().out
+
+
+def test_allegro_pinch_moved_sideways(capsys):
+    """examples/grasp-allegro/task-move.toml: a URDF hand follows the ball 20 mm to the side,
+    both fingertip frames on the moved contact points at every step (forward kinematics), the
+    grasp balanced throughout and the TVMMP falling as the fingers stretch."""
+    import json
+
+    pytest.importorskip("example_robot_data")
+    path = ROOT / "examples" / "grasp-allegro" / "task-move.toml"
+    assert main(["evaluate", str(path), "--json"]) == 0
+    cfgs = json.loads(capsys.readouterr().out)["configurations"]
+    alphas = [c["grasp"]["tvmmp"] for c in cfgs]
+    assert len(cfgs) == 5 and all(c["grasp"]["feasible"] for c in cfgs)
+    assert all(b < a for a, b in zip(alphas, alphas[1:], strict=False))
+    task = load_grasp_task(path)
+    first = {c.name: c.point_m for c in task.configurations[0].contacts}
+    for cfg in task.configurations:
+        for c in cfg.contacts:
+            _, tip = task.hand.link_pose(cfg.q, c.link)
+            assert tip == pytest.approx(first[c.name] + [0.0, cfg.lift_m, 0.0], abs=1e-9)
