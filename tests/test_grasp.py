@@ -590,8 +590,13 @@ def test_allegro_pinch_moved_sideways(capsys):
     assert len(cfgs) == 5 and all(c["grasp"]["feasible"] for c in cfgs)
     assert all(b < a for a, b in zip(alphas, alphas[1:], strict=False))
     task = load_grasp_task(path)
-    first = {c.name: c.point_m for c in task.configurations[0].contacts}
+    c0 = task.configurations[0]
+    local = {}  # each contact's point in its link's frame at the given pose
+    for c in c0.contacts:
+        R, t = task.hand.link_pose(c0.q, c.link)
+        local[c.name] = (c.point_m, R.T @ (c.point_m - t))
     for cfg in task.configurations:
         for c in cfg.contacts:
-            _, tip = task.hand.link_pose(cfg.q, c.link)
-            assert tip == pytest.approx(first[c.name] + [0.0, cfg.lift_m, 0.0], abs=1e-9)
+            R, t = task.hand.link_pose(cfg.q, c.link)
+            start, loc = local[c.name]
+            assert t + R @ loc == pytest.approx(start + [0.0, cfg.lift_m, 0.0], abs=1e-9)
