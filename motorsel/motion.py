@@ -27,6 +27,14 @@ def rms(times: np.ndarray, values: np.ndarray, dwell_s: float, hold: np.ndarray)
     return np.sqrt((energy + hold**2 * dwell_s) / duration)
 
 
+def mean_over_cycle(times: np.ndarray, values: np.ndarray, dwell_s: float) -> float:
+    """(integral of values dt over the samples, trapezoidal) / (the motion's duration + the
+    dwell, at 0)."""
+    v = np.asarray(values, float)
+    total = float(np.sum((v[1:] + v[:-1]) / 2 * np.diff(times)))
+    return total / (float(times[-1] - times[0]) + dwell_s)
+
+
 COPPER_ALPHA = 0.0039  # 1/K, the winding resistance's temperature coefficient (datasheets: 25 C)
 
 
@@ -55,6 +63,8 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
         "rotor_inertia_given": m.si("rotor_inertia_gcm2") is not None,
         "torque_Nm": tau_eq,
         "motor_speed_max_rpm": float(np.abs(qd).max() * i * 60 / (2 * np.pi)),
+        "input_speed_mean_rpm": mean_over_cycle(times, np.abs(qd) * i, dwell_s) * 60 / (2 * np.pi),
+        "input_speed_mean_limit_rpm": g.values.get("max_continuous_input_speed_rpm") if g else None,
         "inertia_ratio": (load_inertia / (i * i)) / m.si("rotor_inertia_gcm2")
         if m.si("rotor_inertia_gcm2")
         else None,
@@ -310,6 +320,8 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
                 side.get("voltage_margin_V", 0.0) >= 0,
                 side.get("current_limit_A") is None
                 or side["current_peak_A"] <= side["current_limit_A"] * (1 + 1e-9),
+                side.get("input_speed_mean_limit_rpm") is None
+                or side["input_speed_mean_rpm"] <= side["input_speed_mean_limit_rpm"] * (1 + 1e-9),
                 side.get("max_winding_temperature_C") is None
                 or side.get("winding_temperature_peak_C", side["winding_temperature_C"])
                 <= side["max_winding_temperature_C"],

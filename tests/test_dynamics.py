@@ -838,3 +838,58 @@ def test_drive_side_uses_the_thermal_time_constants_where_given(tmp_path):
     assert res["drive_side"]["winding_temperature_peak_C"] == pytest.approx(peak, rel=1e-9)
     assert res["ok"] == (res["envelope_ok"] and peak <= 85.0 and
                          res["drive_side"]["voltage_margin_V"] >= 0)  # fmt: skip
+
+
+@pytest.mark.parametrize("profile", ["trapezoidal", "s-curve"])
+def test_given_segment_times(profile):
+    """segment_times_s: each segment takes its time (the way-points reached then, at rest),
+    within the limits; a time shorter than the limits allow is refused with the shortest."""
+    from motorsel.errors import TaskError
+    from motorsel.task.motion import read_motion
+
+    data = {"waypoints": [[0.0, 0.0], [1.0, 0.5], [0.0, 0.0]], "profile": profile,
+            "max_speed_rad_s": 2.0, "max_accel_rad_s2": 8.0, "segment_times_s": [1.5, 2.0],
+            "sample_s": 0.005}  # fmt: skip
+    if profile == "s-curve":
+        data["max_jerk_rad_s3"] = 50.0
+    mo = read_motion(data, 2)
+    for w, t in (([1.0, 0.5], 1.5), ([0.0, 0.0], 3.5)):
+        k = int(np.argmin(np.abs(mo.times - t)))
+        assert mo.times[k] == pytest.approx(t, abs=1e-9)
+        assert mo.positions[k] == pytest.approx(w, abs=1e-9)
+        assert mo.velocities[k] == pytest.approx([0, 0], abs=1e-9)
+    assert np.abs(mo.velocities).max() <= 2.0 and np.abs(mo.accelerations).max() <= 8.0 + 1e-9
+    fd = np.gradient(mo.positions, mo.times, axis=0, edge_order=2)
+    assert np.abs(fd - mo.velocities).max() < 0.01
+    data["segment_times_s"] = [0.2, 2.0]
+    with pytest.raises(TaskError, match=r"motion.segment_times_s\[0\]: 0.2 s is shorter than"):
+        read_motion(data, 2)
+
+
+def test_mean_input_speed_against_the_gearheads_limit(tmp_path):
+    """The drive side's mean input speed: |qd| i averaged over the cycle with the dwell at
+    rest (trapezoidal, recomputed here), against the gearhead's max continuous input speed;
+    a limit below it makes the joint not ok."""
+    import dataclasses
+
+    from motorsel import load_catalog
+    from motorsel.envelope import Drive
+    from motorsel.motion import motion_checks
+    from motorsel.task import JointDrive, load_task
+
+    cat = load_catalog()
+    m, g = cat.motors["maxon-110064"], cat.gears["maxon-110324"]
+    p, times, q = _motion_task(tmp_path, t1=2.0)
+    task = load_task(p)
+    mo = task.motion
+    w = np.abs(mo.velocities[:, 1]) * g.reduction * 60 / (2 * np.pi)
+    mean = np.sum((w[1:] + w[:-1]) / 2 * np.diff(mo.times)) / (mo.times[-1] + mo.dwell_s)
+    for limit, ok in ((mean * 1.01, True), (mean * 0.99, False)):
+        slow = dataclasses.replace(g, values={**g.values, "max_continuous_input_speed_rpm": limit})
+        d = Drive("d", motor=m, gear=slow)
+        jd = JointDrive("j2", d.envelope("line"), 0.05, "d", "line", None, d)
+        side = motion_checks(task, [jd, jd])["joints"]["j2"]
+        assert side["drive_side"]["input_speed_mean_rpm"] == pytest.approx(mean, rel=1e-12)
+        assert side["drive_side"]["input_speed_mean_limit_rpm"] == limit
+        if not ok:
+            assert not side["ok"]

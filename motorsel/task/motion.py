@@ -30,6 +30,7 @@ MOTION_KEYS = frozenset(
         "sample_s",
         "pause_s",
         "segment_payload_kg",
+        "segment_times_s",
         "tip_waypoints",
         "max_tip_speed_m_s",
         "max_tip_accel_m_s2",
@@ -195,6 +196,28 @@ def _law(t: dict, where: str, n: int | None, unit: str):
     return profile, limit(keys[0]), limit(keys[1]), limit(keys[2]) if keys[2] in t else None
 
 
+def _duration(v: float, a: float, j: float | None, jerk: bool) -> float:
+    if not jerk:
+        return trapezoid(v, a)[1]
+    return float(sum(d for d, _ in scurve(v, a, j)))
+
+
+def _speed_for_time(v: float, a: float, j: float | None, T: float, jerk: bool, key: str) -> float:
+    """The peak speed (at most v) with which the profile, its acceleration (and jerk) at their
+    limits, takes exactly T over the distance 1 (bisection: the time falls as the speed rises)."""
+    fastest = _duration(v, a, j, jerk)
+    if T < fastest * (1 - 1e-9):
+        raise TaskError(
+            f"{key}: {T:g} s is shorter than the {fastest:.4g} s the speed and acceleration "
+            "limits allow for this segment"
+        )
+    lo, hi = 1e-12, v
+    for _ in range(200):
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if _duration(mid, a, j, jerk) < T else (mid, hi)
+    return (lo + hi) / 2
+
+
 def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, noun: str):
     """Rest-to-rest segments between the points `w` (rows), each on one normalised profile
     whose limits `limits_of(d)` gives for its displacement d (speed, acceleration, jerk or
@@ -211,6 +234,11 @@ def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, n
         if np.any(inner < 0):
             raise TaskError("motion.pause_s: expected values >= 0")
         pauses[1:-1] = inner
+    given = None
+    if "segment_times_s" in t:
+        given = vector(t["segment_times_s"], "motion.segment_times_s", len(w) - 1)
+        if np.any(given <= 0):
+            raise TaskError("motion.segment_times_s: expected durations > 0")
     loads = None
     if "segment_payload_kg" in t:
         loads = vector(t["segment_payload_kg"], "motion.segment_payload_kg", len(w) - 1)
@@ -224,6 +252,8 @@ def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, n
         if not np.any(np.abs(dq) > 0):
             raise TaskError(f"motion.{what}[{k + 1}]: the same as {noun} {k}")
         v, a, j = limits_of(dq)
+        if given is not None:  # slower than the limits allow: a lower peak speed fills the time
+            v = _speed_for_time(v, a, j, float(given[k]), jerk, f"motion.segment_times_s[{k}]")
         if not jerk:
             ta, T = trapezoid(v, a)
             ends = [ta, T - ta]
