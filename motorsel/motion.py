@@ -247,6 +247,24 @@ def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta
     return inside, t_rms <= np.asarray(T_cont, float) * (1 + tol) + tol
 
 
+def _side_utilisation(side: dict, ambient_C: float) -> dict:
+    """The drive side's shares of its limits, where both are known: peak current / the
+    controller's limit, the voltage needed / the supply, the winding's rise over ambient / the
+    rise it may take (to its maximum), mean input speed / the gearhead's limit for it."""
+    out = {}
+    if side.get("current_limit_A"):
+        out["current"] = side["current_peak_A"] / side["current_limit_A"]
+    if side.get("supply_V"):
+        out["voltage"] = side["voltage_needed_max_V"] / side["supply_V"]
+    t_max = side.get("max_winding_temperature_C")
+    if t_max and "winding_temperature_C" in side and t_max > ambient_C:
+        hot = side.get("winding_temperature_peak_C", side["winding_temperature_C"])
+        out["winding"] = (hot - ambient_C) / (t_max - ambient_C)
+    if side.get("input_speed_mean_limit_rpm"):
+        out["mean_input_speed"] = side["input_speed_mean_rpm"] / side["input_speed_mean_limit_rpm"]
+    return {k: float(v) for k, v in out.items()}
+
+
 def motion_checks(task: Task, drives=None, loads=None) -> dict:
     """The motion's demands on the drives (default: the task's), per joint, with the checks
     (JSON-ready). Per joint `envelope_ok`: every point inside the envelope and the RMS within
@@ -328,6 +346,7 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
             ]
             joints[j]["drive_side"] = side
             joints[j]["ok"] = bool(joints[j]["ok"] and all(checks))
+            joints[j]["utilisation"].update(_side_utilisation(side, mo.ambient_C))
     return {
         "samples": len(mo.times),
         "duration_s": float(mo.times[-1] - mo.times[0]),

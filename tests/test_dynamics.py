@@ -893,3 +893,31 @@ def test_mean_input_speed_against_the_gearheads_limit(tmp_path):
         assert side["drive_side"]["input_speed_mean_limit_rpm"] == limit
         if not ok:
             assert not side["ok"]
+
+
+def test_drive_side_utilisation_is_each_limit_over_its_value(tmp_path):
+    """Voltage needed / supply, peak current / controller limit and winding rise / allowed rise
+    in the joint's utilisation, recomputed from the drive side's own numbers; absent where a
+    limit is not given."""
+    from motorsel.evaluate import evaluate
+    from motorsel.task import load_task
+
+    p, _, _ = _motion_task(tmp_path, t1=2.0)
+    text = p.read_text().split("[drives.j1]")[0] + (
+        '[drives.j1]\ndrive = "maxon-110064+maxon-110324"\nmode = "line"\nmass_kg = 0.08\n'
+        "current_limit_A = 0.5\n"
+        '[drives.j2]\ndrive = "maxon-110064+maxon-110324"\nmode = "line"\nmass_kg = 0.05\n'
+    )
+    p.write_text(text)
+    res = evaluate(load_task(p)).to_dict()["motion"]["joints"]
+    for j in ("j1", "j2"):
+        sd, u = res[j]["drive_side"], res[j]["utilisation"]
+        assert u["voltage"] == pytest.approx(sd["voltage_needed_max_V"] / sd["supply_V"])
+    assert res["j1"]["utilisation"]["current"] == pytest.approx(
+        res["j1"]["drive_side"]["current_peak_A"] / 0.5
+    )
+    assert "current" not in res["j2"]["utilisation"]  # no controller limit given there
+    sd, amb = res["j2"]["drive_side"], 25.0  # the A-max 16 row gives 125 C
+    assert res["j2"]["utilisation"]["winding"] == pytest.approx(
+        (sd["winding_temperature_C"] - amb) / (sd["max_winding_temperature_C"] - amb)
+    )
