@@ -917,7 +917,9 @@ def test_drive_side_utilisation_is_each_limit_over_its_value(tmp_path):
         res["j1"]["drive_side"]["current_peak_A"] / 0.5
     )
     assert "current" not in res["j2"]["utilisation"]  # no controller limit given there
-    sd, amb = res["j2"]["drive_side"], 25.0  # the A-max 16 row gives 125 C
+    sd, amb = res["j2"]["drive_side"], 25.0  # the A-max 16 row gives 125 C, time constants
+    hot = sd["winding_temperature_peak_C"]  # the cycle's peak (>= the steady value at RMS)
+    assert hot >= sd["winding_temperature_C"]
     assert res["j2"]["utilisation"]["winding"] == pytest.approx(
-        (sd["winding_temperature_C"] - amb) / (sd["max_winding_temperature_C"] - amb)
+        (hot - amb) / (sd["max_winding_temperature_C"] - amb)
     )
