@@ -117,7 +117,7 @@ def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m
         C_w dT_w/dt = R25 (1 + alpha (T_w - 25)) I^2 - (T_w - T_h) / R_th1
         C_h dT_h/dt = (T_w - T_h) / R_th1 - (T_h - T_amb) / R_th2,
 
-    I^2 linear between the samples and on to the holding current's through the dwell; implicit
+    I^2 linear between the samples, the holding current's through the dwell; implicit
     Euler in steps of at most tau_w / 50 within the samples' spacing, each with its mean I^2.
     Each step is affine in the temperatures (the losses are linear in T_w), so one cycle maps
     its start to its end by an affine map x -> M x + c, and the periodic state is the fixed
@@ -127,9 +127,10 @@ def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m
     Cw, Ch = tau_w / r1, tau_m / r2
     t = np.asarray(times, float) - float(times[0])
     i2 = np.asarray(current, float) ** 2
-    if dwell_s > 0:
-        t = np.r_[t, t[-1] + dwell_s]
-        i2 = np.r_[i2, hold_A**2]
+    if dwell_s > 0:  # the holding current through the whole dwell, as in the RMS
+        eps = 1e-9 * dwell_s
+        t = np.r_[t, t[-1] + eps, t[-1] + dwell_s]
+        i2 = np.r_[i2, hold_A**2, hold_A**2]
     grid = [t[:1]]
     for k in range(len(t) - 1):
         d = t[k + 1] - t[k]

@@ -923,3 +923,18 @@ def test_drive_side_utilisation_is_each_limit_over_its_value(tmp_path):
     assert res["j2"]["utilisation"]["winding"] == pytest.approx(
         (hot - amb) / (sd["max_winding_temperature_C"] - amb)
     )
+
+
+def test_the_cycles_peak_winding_temperature_is_above_the_steady_value():
+    """examples/motion-planar2 (A-max 16 rows with thermal time constants, a 0.4 s dwell at the
+    holding current): the periodic peak is at least the steady value at the RMS current, which
+    is about the cycle's mean (a dwell counted at less than the holding current put it 3.5 K
+    below once)."""
+    from motorsel.evaluate import evaluate
+    from motorsel.task import load_task
+
+    res = evaluate(load_task(REPO / "examples" / "motion-planar2" / "task.toml")).to_dict()
+    for m in res["motion"]["joints"].values():
+        sd = m["drive_side"]
+        assert sd["winding_temperature_C"] <= sd["winding_temperature_peak_C"]
+        assert sd["winding_temperature_peak_C"] < sd["winding_temperature_C"] + 2.0
