@@ -47,7 +47,8 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     Output-equivalent torque (the envelope's axis is i eta tau_m): motor torque
     tau_m = tau / (i eta) + J i qdd where the motor drives the load (tau qd >= 0), tau eta / i +
     J i qdd where the load drives the motor (the gear's losses then help), J = J_rotor + J_gear
-    (input side); tau_eq = i eta tau_m."""
+    (input side), plus the motor's own friction sign(w_m) (T_c + k_v |w_m|) where the row gives
+    it; tau_eq = i eta tau_m."""
     drive = getattr(d, "drive", None)
     m = getattr(drive, "motor", None)
     if m is None:
@@ -55,7 +56,8 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     g = drive.gear
     i, eta = (g.reduction, g.efficiency) if g is not None else (1.0, 1.0)
     J = (m.si("rotor_inertia_gcm2") or 0.0) + ((g.si("inertia_gcm2") or 0.0) if g else 0.0)
-    tau_eq = drive_torque(tau, qd, qdd, i, eta, J)
+    coulomb, viscous = motor_friction(m)
+    tau_eq = drive_torque(tau, qd, qdd, i, eta, J, coulomb, viscous)
     tau_m = tau_eq / (i * eta)
     hold_m = hold / (i * eta)
     out: dict = {
@@ -189,18 +191,35 @@ def motion_loads(task: Task, masses: np.ndarray | None):
     return tau, hold, inertia
 
 
-def drive_torque(tau, qd, qdd, ratio, eta, J):
+def drive_torque(tau, qd, qdd, ratio, eta, J, coulomb=0.0, viscous=0.0):
     """Output-equivalent torque i eta tau_m of drives (arrays over drives, broadcast against the
-    samples: `tau`, `qd`, `qdd` (N,), `ratio`, `eta`, `J` (K, 1)) as in `drive_side`."""
+    samples: `tau`, `qd`, `qdd` (N,), `ratio`, `eta`, `J`, `coulomb` [N*m], `viscous` [N*m s/rad]
+    (K, 1), the last two the motor's friction at its shaft) as in `drive_side`."""
     motoring = tau * qd >= 0
     tau_m = np.where(motoring, tau / (ratio * eta), tau * eta / ratio) + J * ratio * qdd
+    tau_m = tau_m + friction_torque(qd * ratio, coulomb, viscous)
     return ratio * eta * tau_m
 
 
+def friction_torque(w_m, coulomb, viscous):
+    """The motor's own friction at motor speed w_m [rad/s]: sign(w_m) (T_c + k_v |w_m|), which
+    the motor supplies on top of the load's torque (0 at rest)."""
+    return np.sign(w_m) * (coulomb + viscous * np.abs(w_m))
+
+
+def motor_friction(m) -> tuple[float, float]:
+    """(Coulomb [N*m], viscous [N*m s/rad]) of a motor row (0 where not given)."""
+    return (m.si("friction_torque_mNm") or 0.0), (m.si("viscous_friction_mNm_per_krpm") or 0.0)
+
+
 def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont,
-           chunk: int = 4096):  # fmt: skip
+           coulomb=None, viscous=None, chunk: int = 4096):  # fmt: skip
     """`_screen` over blocks of `chunk` candidates (the arrays are candidates x samples)."""
-    arrays = [np.asarray(a, float) for a in (ratio, eta, J, T, W, alpha, beta, T_cont)]
+    n0 = len(np.atleast_1d(ratio))
+    coulomb = np.zeros(n0) if coulomb is None else coulomb
+    viscous = np.zeros(n0) if viscous is None else viscous
+    arrays = [np.asarray(a, float) for a in (ratio, eta, J, T, W, alpha, beta, T_cont, coulomb,
+                                              viscous)]  # fmt: skip
     n = len(arrays[0])
     inside, rms_ok = np.zeros(n, bool), np.zeros(n, bool)
     # the speed along the motion is the same for every drive: too slow is out at once
@@ -213,6 +232,7 @@ def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta,
         passed, _ = _screen(
             tau[hard], qd[hard], qdd[hard], times[hard], 0.0, hold,
             *[x[fast] for x in arrays[:7]], np.full(len(fast), np.inf),
+            *[x[fast] for x in arrays[8:]],
         )  # fmt: skip
         fast = fast[passed]
     for a in range(0, len(fast), chunk):
@@ -221,14 +241,16 @@ def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta,
     return inside, rms_ok
 
 
-def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont):
+def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont,
+            coulomb, viscous):  # fmt: skip
     """The motion checks of many drives at one joint at once, for a torque along the motion
     that does not depend on the drive (drive masses not counted): (every point inside the
     bounds tau <= T, qd <= W, alpha tau + qd <= beta, RMS torque <= continuous torque). A
     relaxation of `motion_checks` by a tolerance (1e-7 against its 1e-9), so that no drive
     passing the exact check fails here."""
     col = lambda a: np.asarray(a, float)[:, None]  # noqa: E731
-    t = np.abs(drive_torque(tau[None, :], qd[None, :], qdd[None, :], col(ratio), col(eta), col(J)))
+    t = np.abs(drive_torque(tau[None, :], qd[None, :], qdd[None, :], col(ratio), col(eta), col(J),
+                            col(coulomb), col(viscous)))  # fmt: skip
     w = np.abs(qd)[None, :]
     tp, wp = t, w
     if dwell_s > 0:  # the holding point, as in `motion_checks`

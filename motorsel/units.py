@@ -63,6 +63,7 @@ QUANTITY_UNITS: dict[str, dict[str, float]] = {
         "rad/s/nm": 1.0,
         "rad/(s*nm)": 1.0,
     },
+    "damping": {"mnm/krpm": 1e-3 / (1000 * RPM), "nm/(rad/s)": 1.0, "nms/rad": 1.0},
     "length": {"mm": 1e-3, "m": 1.0, "cm": 1e-2},
     "time": {"ms": 1e-3, "s": 1.0},
     "thermal_resistance": {"k/w": 1.0},
@@ -75,6 +76,7 @@ QUANTITY_UNITS: dict[str, dict[str, float]] = {
 # the unit suffix of a catalogue column name -> (quantity, unit spelling)
 COLUMN_SUFFIXES: dict[str, tuple[str, str]] = {
     "_mNm_per_A": ("torque_constant", "mnm/a"),
+    "_mNm_per_krpm": ("damping", "mnm/krpm"),
     "_rpm_per_V": ("speed_constant", "rpm/v"),
     "_rpm_per_mNm": ("gradient", "rpm/mnm"),
     "_K_per_W": ("thermal_resistance", "k/w"),
@@ -150,6 +152,7 @@ def split_header(header: str) -> tuple[str, str | None]:
 
 _SHOWN_UNITS = {
     "_mNm_per_A": "mN·m/A",
+    "_mNm_per_krpm": "mN·m per 1000 rpm",
     "_rpm_per_V": "rpm/V",
     "_rpm_per_mNm": "rpm/mN·m",
     "_K_per_W": "K/W",

@@ -938,3 +938,67 @@ def test_the_cycles_peak_winding_temperature_is_above_the_steady_value():
         sd = m["drive_side"]
         assert sd["winding_temperature_C"] <= sd["winding_temperature_peak_C"]
         assert sd["winding_temperature_peak_C"] < sd["winding_temperature_C"] + 2.0
+
+
+def _with_friction(cat, motor_id, coulomb_mNm, viscous_mNm_per_krpm):
+    """A copy of the catalogue whose motor `motor_id` has friction (a user's row would)."""
+    import dataclasses
+
+    m = cat.motors[motor_id]
+    values = {**m.values, "friction_torque_mNm": coulomb_mNm,
+              "viscous_friction_mNm_per_krpm": viscous_mNm_per_krpm}  # fmt: skip
+    return dataclasses.replace(
+        cat, motors={**cat.motors, motor_id: dataclasses.replace(m, values=values)}
+    )
+
+
+def test_motor_friction_along_a_motion_recomputed_by_hand(tmp_path):
+    """A motor row with Coulomb and viscous friction: the drive's output-equivalent torque
+    along the motion adds i eta sign(w_m) (T_c + k_v |w_m|), w_m = i qd (by hand here), and the
+    vectorised screen of the search agrees with the exact check for it."""
+    from motorsel import load_catalog
+    from motorsel.envelope import drive_from_id
+    from motorsel.motion import drive_side, motion_loads, screen
+    from motorsel.search import make_problem, search_settings
+    from motorsel.search.candidates import motion_arrays
+    from motorsel.task import JointDrive, load_task
+
+    cat = _with_friction(load_catalog(), "maxon-110064", 0.5, 0.2)
+    drive = drive_from_id(cat, "maxon-110064+maxon-110324")
+    p, _, _ = _motion_task(tmp_path, t1=2.0)
+    task = load_task(p)
+    mo = task.motion
+    tau, hold, _ = motion_loads(task, np.array([0.08, 0.05]))
+    jd = JointDrive("j2", drive.envelope("line"), 0.05, drive.id, "line", None, drive)
+    w, a, t = mo.velocities[:, 1], mo.accelerations[:, 1], tau[:, 1]
+    plain = drive_side(jd, t, w, a, mo.times, mo.dwell_s, hold[1], mo.ambient_C, 1.0)
+    g = drive.gear
+    i, eta = g.reduction, g.efficiency
+    w_m = i * w
+    extra = i * eta * np.sign(w_m) * (0.5e-3 + 0.2e-3 / (1000 * 2 * np.pi / 60) * np.abs(w_m))
+    base = drive_side(
+        JointDrive("j2", jd.envelope, 0.05, drive.id, "line", None,
+                   drive_from_id(load_catalog(), drive.id)),
+        t, w, a, mo.times, mo.dwell_s, hold[1], mo.ambient_C, 1.0,
+    )  # fmt: skip
+    assert plain["torque_Nm"] == pytest.approx(base["torque_Nm"] + extra, rel=1e-12, abs=1e-15)
+    assert np.abs(extra).max() > 0.01  # it matters at this ratio
+    # the search's arrays carry the friction, and its screen agrees with the exact check
+    text = p.read_text().split("[drives.j1]")[0] + (
+        '[search]\nmode = "line"\ncandidates = ["maxon-110064+maxon-110324"]\n'
+        "[targets]\nvelocity_isotropic = 0.001\n"
+    ).replace("drive_masses = true", "drive_masses = false")
+    q = tmp_path / "fr.toml"
+    q.write_text(text.replace("drive_masses = true", "drive_masses = false"))
+    st = load_task(q, cat)
+    obj, _, filters = search_settings(st)
+    pp, _, _ = make_problem(st, cat, objective=obj, filters=filters, targets=st.targets)
+    arrays = motion_arrays(pp.cands[1], cat, pp.filters[1], obj)
+    assert arrays[4][0] == pytest.approx(0.5e-3) and arrays[5][0] > 0
+    tau2, hold2, _ = motion_loads(st, None)
+    cs = pp.cands[1]
+    inside, _ = screen(tau2[:, 1], w, a, mo.times, mo.dwell_s, hold2[1], *arrays[:3], cs.T,
+                       cs.W, cs.alpha, cs.beta, np.full(1, np.inf), *arrays[4:])  # fmt: skip
+    side = drive_side(jd, tau2[:, 1], w, a, mo.times, mo.dwell_s, hold2[1], mo.ambient_C, 1.0)
+    pts = np.r_[side["torque_Nm"], abs(hold2[1])], np.r_[np.abs(w), 0.0]
+    assert bool(inside[0]) == bool(drive.envelope("line").contains(*pts).all())

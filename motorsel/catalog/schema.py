@@ -84,6 +84,10 @@ SCHEMA: dict[str, list[Column]] = {
         Column("thermal_time_constant_winding_s", check="positive"),
         Column("thermal_time_constant_motor_s", check="positive"),
         Column("max_winding_temperature_C"),
+        Column("friction_torque_mNm", check="nonneg", doc="Coulomb friction at the shaft"),
+        Column(
+            "viscous_friction_mNm_per_krpm", check="nonneg", doc="viscous friction at the shaft"
+        ),
         Column("mass_g", required=True, check="positive"),
         Column("diameter_mm", check="positive"),
         Column("length_mm", check="positive"),
