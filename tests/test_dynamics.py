@@ -1002,3 +1002,68 @@ def test_motor_friction_along_a_motion_recomputed_by_hand(tmp_path):
     side = drive_side(jd, tau2[:, 1], w, a, mo.times, mo.dwell_s, hold2[1], mo.ambient_C, 1.0)
     pts = np.r_[side["torque_Nm"], abs(hold2[1])], np.r_[np.abs(w), 0.0]
     assert bool(inside[0]) == bool(drive.envelope("line").contains(*pts).all())
+
+
+HARD_MOTION = """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[robot]
+drive_masses = false
+[task]
+space = "translation"
+payload_kg = 0.2
+configurations = [[0.2, -2.4]]
+[motion]
+waypoints = [[0.2, -2.4], [1.2, -0.8]]
+max_speed_rad_s = 3.0
+max_accel_rad_s2 = 400.0
+dwell_s = 0.3
+[targets]
+velocity_isotropic = 0.05
+[search]
+mode = "intermittent"
+makers = ["maxon"]
+max_mass_kg = 0.02
+"""
+
+
+def test_diagnosis_of_a_motion_no_candidate_survives(tmp_path, capsys):
+    """A motion too hard for every light maxon drive: the one-line error names, per joint, the
+    motion's peak torque at its speed and its RMS (recomputed by inverse dynamics here), and the
+    largest continuous torque of the candidates fast enough (recomputed drive by drive)."""
+    import re as _re
+
+    from motorsel import load_catalog
+    from motorsel.cli import main
+    from motorsel.envelope import drive_from_id
+    from motorsel.motion import motion_loads, rms
+    from motorsel.search import make_problem, search_settings
+    from motorsel.task import load_task
+
+    p = tmp_path / "hard.toml"
+    p.write_text(HARD_MOTION)
+    assert main(["search", str(p), "--quiet"]) == 2  # an infeasible task
+    err = capsys.readouterr().err
+    task = load_task(p)
+    mo = task.motion
+    tau, hold, _ = motion_loads(task, None)
+    t = tau[:, 0]
+    k = int(np.argmax(np.abs(t)))
+    t_rms = rms(mo.times, t[:, None], mo.dwell_s, np.array([hold[0]]))[0]
+    assert f"joint j1: the motion asks {abs(t[k]):.4g} N*m at {abs(mo.velocities[k, 0]):.4g}" in err
+    assert f"and {t_rms:.4g} N*m RMS" in err
+    cat = load_catalog()
+    obj, _, filters = search_settings(task)
+    pp, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    w_max = np.abs(mo.velocities[:, 0]).max()
+    best = 0.0
+    for did, c in zip(pp.cands[0].ids, range(len(pp.cands[0])), strict=True):
+        if pp.cands[0].W[c] >= w_max * (1 - 1e-9):
+            try:
+                best = max(best, drive_from_id(cat, did).bounds("continuous").max_torque)
+            except Exception:  # no continuous envelope
+                pass
+    m = _re.search(r"joint j1: .*?the largest continuous torque is ([0-9.e+-]+) N\*m", err)
+    assert m and float(m.group(1)) == pytest.approx(best, rel=1e-3)
+    assert err.count("\n") == 1 and "Traceback" not in err

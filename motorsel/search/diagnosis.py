@@ -17,8 +17,9 @@ def diagnose(p: Problem) -> list[str]:
         if not cs:
             out.append(f"joint {joints[i]}: no candidate is left (see the rejection counts)")
     if out:
-        # how far the strongest candidate misses the torque, with the lightest drives elsewhere
-        return out + torque_misses(p)
+        # how far the strongest candidate misses the torque, with the lightest drives elsewhere;
+        # what the motion asks of an empty joint against the best its candidates offer
+        return out + torque_misses(p) + motion_misses(p)
     for k, cfg in enumerate(p.cfgs):
         smallest, largest, singular = conditioning(cfg)
         if singular:
@@ -67,4 +68,54 @@ def torque_misses(p: Problem) -> list[str]:
         k = int(np.argmax(lo[:, i]))
         need = lo[k, i] if lo[k, i] > 1e-9 else 0.0  # not a rounding residue of 0
         out.append(f"joint {joints[i]}: needs at least {need:.4g} N*m at configuration {k}")
+    return out
+
+
+def motion_misses(p: Problem) -> list[str]:
+    """Per joint left without candidates by the motion: the motion's peak torque (at its
+    speed), RMS torque and peak speed there (links and payload; without the drives' own
+    masses, rotor inertia and losses, which only add), against the best the joint's
+    candidates offer: the largest continuous torque among those fast enough, the largest
+    short-term torque at the peak's speed."""
+    if p.task.motion is None or p.catalog is None:
+        return []
+    from ..motion import motion_loads, rms
+    from .candidates import build_candidates, motion_arrays
+    from .coupled import available_torque
+
+    mo = p.task.motion
+    tau, hold, _ = motion_loads(p.task, None if not p.task.drive_masses else np.zeros(p.n))
+    out = []
+    for i, cs in enumerate(p.cands):
+        if len(cs):
+            continue
+        j = p.task.robot.joints[i]
+        t, w = tau[:, i], np.abs(mo.velocities[:, i])
+        k = int(np.argmax(np.abs(t)))
+        t_rms = float(rms(mo.times, t[:, None], mo.dwell_s, np.array([hold[i]]))[0])
+        all_cs, _ = build_candidates(p.catalog, p.filters[i], p.objective, {})
+        if not len(all_cs):
+            continue
+        fast = all_cs.W >= w.max() * (1 - 1e-9)
+        cont = motion_arrays(all_cs, p.catalog, p.filters[i], p.objective)[3]
+        best_cont = float(np.nanmax(np.where(fast, cont, np.nan))) if fast.any() else None
+        at_speed = available_torque(all_cs, np.array([w[k]]))[:, 0]
+        best_short = float(at_speed.max()) if np.isfinite(at_speed).any() else None
+        what = (
+            f"joint {j}: the motion asks {abs(t[k]):.4g} N*m at {w[k]:.4g} rad/s (its peak) and "
+            f"{t_rms:.4g} N*m RMS over the cycle, up to {w.max():.4g} rad/s (links and payload "
+            "only; each drive's rotor inertia, losses and mass add to it); "
+        )
+        if not fast.any():
+            what += f"none of its {len(all_cs)} candidates reaches {w.max():.4g} rad/s"
+        else:
+            what += (
+                f"of its {int(fast.sum())} candidates fast enough, the largest continuous torque "
+                f"is {best_cont:.4g} N*m"
+                if best_cont is not None and np.isfinite(best_cont)
+                else f"none of its {int(fast.sum())} candidates fast enough has a continuous rating"
+            )
+            if best_short is not None:
+                what += f", the largest short-term torque at {w[k]:.4g} rad/s {best_short:.4g} N*m"
+        out.append(what)
     return out
