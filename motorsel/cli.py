@@ -17,7 +17,7 @@ import sys
 from collections.abc import Sequence
 
 from . import __version__
-from .catalog import load_catalog, validate
+from .catalog import load_catalog
 from .catalog.parts import drive_name
 from .errors import CatalogError, InfeasibleError, MotorselError
 from .fileio import PLOT_FORMATS, to_json
@@ -243,13 +243,15 @@ def _silence_stdout() -> None:
 def cmd_validate(args) -> int:
     if args.no_shipped and not args.paths:
         raise MotorselError("--no-shipped: give the catalogue files or directories to check")
-    problems, cat = validate(args.paths or None, shipped=not args.no_shipped)
+    from .catalog.files import validate_summary
+
+    s = validate_summary(args.paths or None, shipped=not args.no_shipped)
+    problems = s["problems"]
     for line in problems:
         print(line, file=sys.stderr)
-    n_pairs = sum(len(v) for v in cat.compatibility.values())
     summary = (
-        f"{len(cat.files)} files: {len(cat.motors)} motors, {len(cat.gears)} gearheads, "
-        f"{len(cat.actuators)} actuators, {n_pairs} motor-gearhead pairs"
+        f"{s['files']} files: {s['motors']} motors, {s['gears']} gearheads, "
+        f"{s['actuators']} actuators, {s['pairs']} motor-gearhead pairs"
     )
     if args.paths and not args.no_shipped:
         summary += " (your files checked together with the shipped catalogues)"

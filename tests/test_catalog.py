@@ -305,3 +305,30 @@ def test_catalogue_cache_off_or_unwritable(small_catalog, tmp_path, monkeypatch)
     blocker.write_text("x")
     monkeypatch.setenv("MOTORSEL_CACHE_DIR", str(blocker / "cache"))  # cannot be created
     assert load_catalog([small_catalog]).motors
+
+
+def test_validate_reads_the_cached_summary(small_catalog, tmp_path, monkeypatch, capsys):
+    """`catalog validate` with a warm cache prints what a cold run prints, from the entry's
+    summary (the parts are not unpickled: the inner body is left alone), and a corrupt entry
+    is rebuilt."""
+    import pickle
+
+    from motorsel.catalog.files import validate_summary
+    from motorsel.cli import main
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("MOTORSEL_CACHE_DIR", str(cache))
+    assert main(["catalog", "validate", "--no-shipped", str(small_catalog)]) == 0
+    cold = capsys.readouterr().out
+    entry = next(cache.glob("catalog-*.pickle"))
+    key, summary, body = pickle.loads(entry.read_bytes())
+    assert isinstance(body, bytes) and summary["motors"] > 0
+    calls = []
+    real = pickle.loads
+    monkeypatch.setattr(pickle, "loads", lambda b, *a, **k: calls.append(len(b)) or real(b))
+    assert main(["catalog", "validate", "--no-shipped", str(small_catalog)]) == 0
+    assert capsys.readouterr().out == cold
+    assert calls == [entry.stat().st_size]  # the outer record only
+    monkeypatch.setattr(pickle, "loads", real)
+    entry.write_bytes(b"broken")
+    assert validate_summary([small_catalog], shipped=False) == summary

@@ -19,7 +19,7 @@ import pickle
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-FORMAT = 3  # bump when the cached objects change shape
+FORMAT = 4  # bump when the cached objects change shape
 KEEP = 8  # entries kept; older ones are removed
 
 
@@ -51,30 +51,38 @@ def key_of(files: Sequence[Path]) -> str | None:
     return h.hexdigest()
 
 
-def cached(files: Sequence[Path], build: Callable[[], object]) -> object:
-    """`build()`'s result for these files, from the cache where a valid entry exists."""
+def cached(files: Sequence[Path], build: Callable[[], object], summarise=None, *,
+           summary_only: bool = False) -> object:  # fmt: skip
+    """`build()`'s result for these files, from the cache where a valid entry exists. An entry
+    also holds `summarise(value)` apart, so that `summary_only` reads that without unpickling
+    the value (what `catalog validate` prints needs no parts)."""
     folder = cache_dir()
     key = key_of(files) if folder is not None else None
     if folder is None or key is None:
-        return build()
+        value = build()
+        return summarise(value) if summary_only else value
     path = folder / f"catalog-{key[:40]}.pickle"
     try:
-        stored_key, value = pickle.loads(path.read_bytes())
+        stored_key, summary, body = pickle.loads(path.read_bytes())
         if stored_key == key:
-            return value
+            return summary if summary_only else pickle.loads(body)
     except Exception:  # missing, truncated, corrupt or foreign: rebuild
         pass
     value = build()
-    _store(folder, path, key, value)
-    return value
+    summary = summarise(value) if summarise is not None else None
+    _store(folder, path, key, summary, value)
+    return summary if summary_only else value
 
 
-def _store(folder: Path, path: Path, key: str, value: object) -> None:
+def _store(folder: Path, path: Path, key: str, summary: object, value: object) -> None:
     from ..fileio import atomic_write_bytes
 
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        atomic_write_bytes(path, pickle.dumps((key, value), protocol=pickle.HIGHEST_PROTOCOL))
+        body = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+        atomic_write_bytes(
+            path, pickle.dumps((key, summary, body), protocol=pickle.HIGHEST_PROTOCOL)
+        )
         entries = sorted(folder.glob("catalog-*.pickle"), key=lambda p: p.stat().st_mtime)
         for old in entries[:-KEEP]:
             old.unlink(missing_ok=True)

@@ -258,8 +258,35 @@ def validate(
     ours = tuple(files)
     files += [f for f in given if f.resolve() not in seen]
     if all(f.is_file() for f in files):
-        return cached(files, lambda: _validate(files, ours))
+        return cached(files, lambda: _validate(files, ours), summary_of)
     return _validate(files, ours)
+
+
+def summary_of(result: tuple[list[str], Catalog]) -> dict:
+    """What `catalog validate` prints of a validation: the problems and the counts."""
+    problems, cat = result
+    return {
+        "problems": list(problems),
+        "files": len(cat.files),
+        "motors": len(cat.motors),
+        "gears": len(cat.gears),
+        "actuators": len(cat.actuators),
+        "pairs": sum(len(v) for v in cat.compatibility.values()),
+    }
+
+
+def validate_summary(paths=None, *, shipped: bool | None = None) -> dict:
+    """`summary_of(validate(paths, shipped=shipped))`, from the cache's summary where it has one
+    (without loading the parts)."""
+    shipped = paths is None if shipped is None else shipped
+    given = catalog_files(paths) if paths is not None else []
+    files = catalog_files(default_catalog_dirs()) if shipped else []
+    seen = {f.resolve() for f in files}
+    ours = tuple(files)
+    files += [f for f in given if f.resolve() not in seen]
+    if all(f.is_file() for f in files):
+        return cached(files, lambda: _validate(files, ours), summary_of, summary_only=True)
+    return summary_of(_validate(files, ours))
 
 
 def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[str], Catalog]:
