@@ -112,6 +112,33 @@ def operating_point(
     return OperatingPoint(b, tau_r, available, holds, speed)
 
 
+def operating_points(
+    cfgs: Sequence[Configuration],
+    drives: Sequence[SpeedTorque],
+    masses: np.ndarray,
+    margin: float,
+    *,
+    rel_tol: float = 1e-12,
+    abs_tol: float = 0.0,
+) -> list[OperatingPoint]:
+    """`operating_point` at many configurations, each drive's speeds in one call where it has
+    `speeds_at` (search candidates): the same numbers."""
+    b = np.array([holding_torque(cfg, masses)[0] for cfg in cfgs]).reshape(len(cfgs), -1)
+    tau_r = np.array([required_torque(cfg, masses)[0] for cfg in cfgs]).reshape(len(cfgs), -1)
+    max_t = np.array([d.max_torque for d in drives])
+    available = max_t * (1 - margin)
+    holds = tau_r <= available * (1 + rel_tol) + abs_tol
+    speed = np.zeros_like(tau_r)
+    for i, d in enumerate(drives):
+        on = np.flatnonzero(holds[:, i])
+        if not len(on):
+            continue
+        t = np.minimum(tau_r[on, i], max_t[i])
+        many = getattr(d, "speeds_at", None)
+        speed[on, i] = many(t) if many else [float(d.speed_at(x)) for x in t]
+    return [OperatingPoint(b[k], tau_r[k], available, holds[k], speed[k]) for k in range(len(cfgs))]
+
+
 def usable_torques(
     drives: Sequence[SpeedTorque], speeds: np.ndarray, margin: float
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..configuration import operating_point
+from ..configuration import operating_points
 from ..requirements import TOL, Point
 from .problem import Problem
 
@@ -16,8 +16,8 @@ def assess(p: Problem, choice: list[int]) -> dict:
     masses = np.array([c.mass_kg for c in cands])
     v_iso, f_iso = [], []
     violations: list[tuple[int, str, float]] = []  # (config, what, by how much)
-    for k, cfg in enumerate(p.cfgs):
-        op = operating_point(cfg, cands, masses, p.margin, rel_tol=TOL, abs_tol=1e-12)
+    ops = operating_points(p.cfgs, cands, masses, p.margin, rel_tol=TOL, abs_tol=1e-12)
+    for k, (cfg, op) in enumerate(zip(p.cfgs, ops, strict=True)):
         if not op.holds.all():
             i = int(np.argmax(op.required - op.available))
             short = float(op.required[i] - op.available[i])

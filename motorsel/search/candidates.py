@@ -80,6 +80,10 @@ class Candidate:
     def speed_at(self, torque: float) -> float:
         return float(self.bounds.speed_at(torque))
 
+    def speeds_at(self, torques: np.ndarray) -> np.ndarray:
+        """`speed_at` of many torques at once (the same arithmetic, element by element)."""
+        return np.asarray(self.bounds.speed_at(np.asarray(torques, float)), float)
+
     def torque_at(self, speed: float) -> float:
         t = self.bounds.torque_at(speed)
         return float(t) if np.isfinite(t) else -np.inf
