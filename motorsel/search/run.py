@@ -168,14 +168,16 @@ class Lazy:
 
 
 def _initial_active(p: Problem) -> list[int]:
-    """Start with the configurations hardest for the strongest drives."""
+    """Start with the configurations hardest for the strongest drives and for the lightest, and
+    those where each joint's torque can be largest."""
     strongest = [int(np.argmax(cs.T * cs.W)) for cs in p.cands]
-    a = assess(p, strongest)
+    lightest = [int(np.argmin(cs.objective)) for cs in p.cands]
     picks = set()
-    if a["velocity_isotropic"]:
-        picks.add(int(np.argmin(a["velocity_isotropic"])))
-    if a["force_isotropic"]:
-        picks.add(int(np.argmin(a["force_isotropic"])))
+    for choice in (strongest, lightest):  # the hardest for the strongest and the lightest
+        a = assess(p, choice)
+        for key in ("velocity_isotropic", "force_isotropic"):
+            if a[key]:
+                picks.add(int(np.argmin(a[key])))
     hi = np.array([torque_bounds(p, cfg)[1] for cfg in p.cfgs])  # (configurations, joints)
     picks.update(int(k) for k in np.argmax(hi, axis=0))
     return sorted(picks)
