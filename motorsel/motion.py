@@ -6,8 +6,8 @@ envelope. For a catalogue motor (on a gearhead or alone) the drive side too: the
 gearhead's input inertia reflected through the ratio, the gear efficiency in the direction the
 power flows, the motor current, the supply voltage needed, the steady winding temperature (and,
 where the motor row gives its thermal time constants, the periodic peak over the repeated cycle),
-the load-to-rotor inertia ratio and the energy fed back per cycle. Not included: motor friction
-(MGDB gives none for the shipped rows)."""
+the load-to-rotor inertia ratio and the energy fed back per cycle. The motor's friction enters the
+current (the row's Coulomb and viscous values where given, else the no-load current)."""
 
 from __future__ import annotations
 
@@ -47,8 +47,10 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     Output-equivalent torque (the envelope's axis is i eta tau_m): motor torque
     tau_m = tau / (i eta) + J i qdd where the motor drives the load (tau qd >= 0), tau eta / i +
     J i qdd where the load drives the motor (the gear's losses then help), J = J_rotor + J_gear
-    (input side), plus the motor's own friction sign(w_m) (T_c + k_v |w_m|) where the row gives
-    it; tau_eq = i eta tau_m."""
+    (input side); tau_eq = i eta tau_m, the torque at the shaft that the envelope (shaft torques,
+    the motor's own friction already taken off) is checked against. The current is
+    (tau_m + sign(w_m) (T_c + k_v |w_m|)) / k_t with the motor's friction where its row gives
+    it, else tau_m / k_t + sign(tau_m) I_0 (the no-load current: the friction at no-load)."""
     drive = getattr(d, "drive", None)
     m = getattr(drive, "motor", None)
     if m is None:
@@ -56,8 +58,7 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     g = drive.gear
     i, eta = (g.reduction, g.efficiency) if g is not None else (1.0, 1.0)
     J = (m.si("rotor_inertia_gcm2") or 0.0) + ((g.si("inertia_gcm2") or 0.0) if g else 0.0)
-    coulomb, viscous = motor_friction(m)
-    tau_eq = drive_torque(tau, qd, qdd, i, eta, J, coulomb, viscous)
+    tau_eq = drive_torque(tau, qd, qdd, i, eta, J)
     tau_m = tau_eq / (i * eta)
     hold_m = hold / (i * eta)
     out: dict = {
@@ -76,8 +77,13 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     out["regenerated_J"] = float(-np.sum((neg[1:] + neg[:-1]) / 2 * np.diff(times))) + 0.0
     kt = m.torque_constant_Nm_per_A
     if kt:
-        I0 = m.si("no_load_current_mA") or 0.0
-        current = tau_m / kt + np.sign(tau_m) * I0
+        coulomb, viscous = motor_friction(m)
+        if coulomb or viscous:  # the motor's own friction, at its speed, where the row gives it
+            current = (tau_m + friction_torque(qd * i, coulomb, viscous)) / kt
+            out["friction"] = "the row's Coulomb and viscous friction"
+        else:  # else the no-load current, the friction at no-load speed
+            I0 = m.si("no_load_current_mA") or 0.0
+            current = tau_m / kt + np.sign(tau_m) * I0
         I_rms = float(rms(times, current[:, None], dwell_s, np.array([hold_m / kt]))[0])
         out["current_peak_A"] = float(np.abs(current).max())
         out["current_rms_A"] = I_rms
@@ -191,19 +197,17 @@ def motion_loads(task: Task, masses: np.ndarray | None):
     return tau, hold, inertia
 
 
-def drive_torque(tau, qd, qdd, ratio, eta, J, coulomb=0.0, viscous=0.0):
+def drive_torque(tau, qd, qdd, ratio, eta, J):
     """Output-equivalent torque i eta tau_m of drives (arrays over drives, broadcast against the
-    samples: `tau`, `qd`, `qdd` (N,), `ratio`, `eta`, `J`, `coulomb` [N*m], `viscous` [N*m s/rad]
-    (K, 1), the last two the motor's friction at its shaft) as in `drive_side`."""
+    samples: `tau`, `qd`, `qdd` (N,), `ratio`, `eta`, `J` (K, 1)) as in `drive_side`."""
     motoring = tau * qd >= 0
     tau_m = np.where(motoring, tau / (ratio * eta), tau * eta / ratio) + J * ratio * qdd
-    tau_m = tau_m + friction_torque(qd * ratio, coulomb, viscous)
     return ratio * eta * tau_m
 
 
 def friction_torque(w_m, coulomb, viscous):
-    """The motor's own friction at motor speed w_m [rad/s]: sign(w_m) (T_c + k_v |w_m|), which
-    the motor supplies on top of the load's torque (0 at rest)."""
+    """The motor's own friction at motor speed w_m [rad/s]: sign(w_m) (T_c + k_v |w_m|) (0 at
+    rest)."""
     return np.sign(w_m) * (coulomb + viscous * np.abs(w_m))
 
 
@@ -213,13 +217,9 @@ def motor_friction(m) -> tuple[float, float]:
 
 
 def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont,
-           coulomb=None, viscous=None, chunk: int = 4096):  # fmt: skip
+           chunk: int = 4096):  # fmt: skip
     """`_screen` over blocks of `chunk` candidates (the arrays are candidates x samples)."""
-    n0 = len(np.atleast_1d(ratio))
-    coulomb = np.zeros(n0) if coulomb is None else coulomb
-    viscous = np.zeros(n0) if viscous is None else viscous
-    arrays = [np.asarray(a, float) for a in (ratio, eta, J, T, W, alpha, beta, T_cont, coulomb,
-                                              viscous)]  # fmt: skip
+    arrays = [np.asarray(a, float) for a in (ratio, eta, J, T, W, alpha, beta, T_cont)]
     n = len(arrays[0])
     inside, rms_ok = np.zeros(n, bool), np.zeros(n, bool)
     # the speed along the motion is the same for every drive: too slow is out at once
@@ -232,7 +232,6 @@ def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta,
         passed, _ = _screen(
             tau[hard], qd[hard], qdd[hard], times[hard], 0.0, hold,
             *[x[fast] for x in arrays[:7]], np.full(len(fast), np.inf),
-            *[x[fast] for x in arrays[8:]],
         )  # fmt: skip
         fast = fast[passed]
     for a in range(0, len(fast), chunk):
@@ -241,16 +240,14 @@ def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta,
     return inside, rms_ok
 
 
-def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont,
-            coulomb, viscous):  # fmt: skip
+def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont):
     """The motion checks of many drives at one joint at once, for a torque along the motion
     that does not depend on the drive (drive masses not counted): (every point inside the
     bounds tau <= T, qd <= W, alpha tau + qd <= beta, RMS torque <= continuous torque). A
     relaxation of `motion_checks` by a tolerance (1e-7 against its 1e-9), so that no drive
     passing the exact check fails here."""
     col = lambda a: np.asarray(a, float)[:, None]  # noqa: E731
-    t = np.abs(drive_torque(tau[None, :], qd[None, :], qdd[None, :], col(ratio), col(eta), col(J),
-                            col(coulomb), col(viscous)))  # fmt: skip
+    t = np.abs(drive_torque(tau[None, :], qd[None, :], qdd[None, :], col(ratio), col(eta), col(J)))
     w = np.abs(qd)[None, :]
     tp, wp = t, w
     if dwell_s > 0:  # the holding point, as in `motion_checks`

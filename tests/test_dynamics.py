@@ -953,55 +953,60 @@ def _with_friction(cat, motor_id, coulomb_mNm, viscous_mNm_per_krpm):
 
 
 def test_motor_friction_along_a_motion_recomputed_by_hand(tmp_path):
-    """A motor row with Coulomb and viscous friction: the drive's output-equivalent torque
-    along the motion adds i eta sign(w_m) (T_c + k_v |w_m|), w_m = i qd (by hand here), and the
-    vectorised screen of the search agrees with the exact check for it."""
+    """A motor row with Coulomb and viscous friction: along the motion the current is
+    (tau_m + sign(w_m) (T_c + k_v |w_m|)) / k_t, w_m = i qd (by hand here), in place of the
+    no-load current term; the shaft torque checked against the envelope does not change."""
     from motorsel import load_catalog
     from motorsel.envelope import drive_from_id
-    from motorsel.motion import drive_side, motion_loads, screen
-    from motorsel.search import make_problem, search_settings
-    from motorsel.search.candidates import motion_arrays
+    from motorsel.motion import drive_side, motion_loads
     from motorsel.task import JointDrive, load_task
 
-    cat = _with_friction(load_catalog(), "maxon-110064", 0.5, 0.2)
+    plain_cat = load_catalog()
+    cat = _with_friction(plain_cat, "maxon-110064", 0.5, 0.2)
     drive = drive_from_id(cat, "maxon-110064+maxon-110324")
     p, _, _ = _motion_task(tmp_path, t1=2.0)
     task = load_task(p)
     mo = task.motion
     tau, hold, _ = motion_loads(task, np.array([0.08, 0.05]))
-    jd = JointDrive("j2", drive.envelope("line"), 0.05, drive.id, "line", None, drive)
     w, a, t = mo.velocities[:, 1], mo.accelerations[:, 1], tau[:, 1]
-    plain = drive_side(jd, t, w, a, mo.times, mo.dwell_s, hold[1], mo.ambient_C, 1.0)
-    g = drive.gear
+
+    def side(d):
+        jd = JointDrive("j2", d.envelope("line"), 0.05, d.id, "line", None, d)
+        return drive_side(jd, t, w, a, mo.times, mo.dwell_s, hold[1], mo.ambient_C, 1.0)
+
+    with_f = side(drive)
+    without = side(drive_from_id(plain_cat, drive.id))
+    assert with_f["torque_Nm"] == pytest.approx(without["torque_Nm"], rel=1e-15)
+    m, g = drive.motor, drive.gear
     i, eta = g.reduction, g.efficiency
+    kt = m.torque_constant_Nm_per_A
+    tau_m = with_f["torque_Nm"] / (i * eta)
     w_m = i * w
-    extra = i * eta * np.sign(w_m) * (0.5e-3 + 0.2e-3 / (1000 * 2 * np.pi / 60) * np.abs(w_m))
-    base = drive_side(
-        JointDrive("j2", jd.envelope, 0.05, drive.id, "line", None,
-                   drive_from_id(load_catalog(), drive.id)),
-        t, w, a, mo.times, mo.dwell_s, hold[1], mo.ambient_C, 1.0,
-    )  # fmt: skip
-    assert plain["torque_Nm"] == pytest.approx(base["torque_Nm"] + extra, rel=1e-12, abs=1e-15)
-    assert np.abs(extra).max() > 0.01  # it matters at this ratio
-    # the search's arrays carry the friction, and its screen agrees with the exact check
-    text = p.read_text().split("[drives.j1]")[0] + (
-        '[search]\nmode = "line"\ncandidates = ["maxon-110064+maxon-110324"]\n'
-        "[targets]\nvelocity_isotropic = 0.001\n"
-    ).replace("drive_masses = true", "drive_masses = false")
-    q = tmp_path / "fr.toml"
-    q.write_text(text.replace("drive_masses = true", "drive_masses = false"))
-    st = load_task(q, cat)
-    obj, _, filters = search_settings(st)
-    pp, _, _ = make_problem(st, cat, objective=obj, filters=filters, targets=st.targets)
-    arrays = motion_arrays(pp.cands[1], cat, pp.filters[1], obj)
-    assert arrays[4][0] == pytest.approx(0.5e-3) and arrays[5][0] > 0
-    tau2, hold2, _ = motion_loads(st, None)
-    cs = pp.cands[1]
-    inside, _ = screen(tau2[:, 1], w, a, mo.times, mo.dwell_s, hold2[1], *arrays[:3], cs.T,
-                       cs.W, cs.alpha, cs.beta, np.full(1, np.inf), *arrays[4:])  # fmt: skip
-    side = drive_side(jd, tau2[:, 1], w, a, mo.times, mo.dwell_s, hold2[1], mo.ambient_C, 1.0)
-    pts = np.r_[side["torque_Nm"], abs(hold2[1])], np.r_[np.abs(w), 0.0]
-    assert bool(inside[0]) == bool(drive.envelope("line").contains(*pts).all())
+    friction = np.sign(w_m) * (0.5e-3 + 0.2e-3 / (1000 * 2 * np.pi / 60) * np.abs(w_m))
+    current = (tau_m + friction) / kt
+    assert with_f["current_peak_A"] == pytest.approx(np.abs(current).max(), rel=1e-12)
+    I0 = m.si("no_load_current_mA")
+    old = tau_m / kt + np.sign(tau_m) * I0
+    assert without["current_peak_A"] == pytest.approx(np.abs(old).max(), rel=1e-12)
+    assert with_f["current_peak_A"] != pytest.approx(without["current_peak_A"], rel=1e-3)
+
+
+def test_faulhaber_friction_agrees_with_the_no_load_current():
+    """The shipped Faulhaber rows' friction (MGDB) at no-load speed is the torque of the
+    no-load current: T_c + k_v w_0 within 10 % of k_t I_0 for 90 % of the rows that give it."""
+    from motorsel import load_catalog
+
+    ratios = []
+    for m in load_catalog().motors.values():
+        c = m.si("friction_torque_mNm")
+        if not c or not m.si("no_load_current_mA"):
+            continue
+        v = m.si("viscous_friction_mNm_per_krpm") or 0.0
+        w0 = m.values["no_load_speed_rpm"] * 2 * np.pi / 60
+        ratios.append((c + v * w0) / (m.torque_constant_Nm_per_A * m.si("no_load_current_mA")))
+    assert len(ratios) > 200
+    lo, hi = np.percentile(ratios, [5, 95])
+    assert 0.9 < lo and hi < 1.1
 
 
 HARD_MOTION = """

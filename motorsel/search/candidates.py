@@ -152,8 +152,6 @@ class Columns:
     ratio: np.ndarray = None
     efficiency: np.ndarray = None
     inertia: np.ndarray = None
-    coulomb: np.ndarray = None  # the motor's friction at its shaft [N*m] (0 where not given)
-    viscous: np.ndarray = None  # [N*m s/rad]
     _made: dict = field(default_factory=dict)
     _continuous: Columns | None = None  # the same drives in continuous mode, for a motion
 
@@ -321,7 +319,6 @@ def drive_columns(
     fail = np.full(n, "", dtype=object)
     present = [np.ones(n, bool), np.zeros(n, bool)]
     ratio, efficiency, inertia = np.ones(n), np.ones(n), np.zeros(n)
-    coulomb, viscous = np.zeros(n), np.zeros(n)
     maker = [np.full(n, "", dtype=object), np.full(n, "", dtype=object)]
     series = [np.full(n, None, dtype=object), np.full(n, None, dtype=object)]
     dia = [np.full(n, np.nan), np.full(n, np.nan)]
@@ -363,10 +360,6 @@ def drive_columns(
         g_in = np.array([catalog.gears[g].si("inertia_gcm2") or 0.0 for g in g_ids] + [0.0])
         ratio[k_idx], efficiency[k_idx] = i, eta
         inertia[k_idx] = rotor[mi] + np.where(has_gear, g_in[gi], 0.0)
-        from ..motion import motor_friction
-
-        fr = np.array([motor_friction(catalog.motors[m]) for m in m_ids]).reshape(-1, 2)
-        coulomb[k_idx], viscous[k_idx] = fr[mi, 0], fr[mi, 1]
         w0, kk = w0[mi], kk[mi]
         with np.errstate(invalid="ignore", divide="ignore"):
             at = kk / (i * i * eta)
@@ -438,7 +431,7 @@ def drive_columns(
             alpha[k], beta[k] = edges[0, 0], edges[0, 2]
     return Columns(
         catalog, mode, voltage_V, current_limit_A, ids, fail, T, W, alpha, beta, mass, obj,
-        present, maker, series, dia, ratio, efficiency, inertia, coulomb, viscous,
+        present, maker, series, dia, ratio, efficiency, inertia,
     )  # fmt: skip
 
 
@@ -649,14 +642,11 @@ def _one_drive(catalog: Catalog, did: str, f: JointFilter, objective: str) -> Ca
 
 
 def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective: str):
-    """Per candidate: gear ratio, efficiency, motor-side inertia [kg m^2], the continuous
+    """Per candidate: gear ratio, efficiency, motor-side inertia [kg m^2] and the continuous
     torque [N*m] at the filter's voltage without a current limit (nan where the drive has no
-    continuous rating), and the motor's Coulomb [N*m] and viscous [N*m s/rad] friction at its
-    shaft (0 where not given), as the motion check reads them (`motion.motion_checks`)."""
-    from ..motion import motor_friction
-
+    continuous rating), as the motion check reads them (`motion.motion_checks`)."""
     if cs.columns is None:
-        ratio, eta, J, T, fc, fv = [], [], [], [], [], []
+        ratio, eta, J, T = [], [], [], []
         for k in range(len(cs)):
             d = cs[k].drive
             g, m = d.gear, d.motor
@@ -666,14 +656,11 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
                 ((m.si("rotor_inertia_gcm2") or 0.0) if m is not None else 0.0)
                 + ((g.si("inertia_gcm2") or 0.0) if g is not None else 0.0)
             )
-            c, v = motor_friction(m) if m is not None else (0.0, 0.0)
-            fc.append(c)
-            fv.append(v)
             try:
                 T.append(d.bounds("continuous", voltage_V=f.voltage_V).max_torque)
             except EnvelopeError:
                 T.append(np.nan)
-        return tuple(np.array(x, float) for x in (ratio, eta, J, T, fc, fv))
+        return np.array(ratio), np.array(eta), np.array(J), np.array(T)
     cols = cs.columns
     if getattr(cols, "_continuous", None) is None:
         if f.mode == "continuous" and f.current_limit_A is None:
@@ -684,5 +671,4 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
             )
     cont = cols._continuous
     T = np.where(cont.fail == "", cont.T, np.nan)
-    return (cols.ratio[cs.idx], cols.efficiency[cs.idx], cols.inertia[cs.idx], T[cs.idx],
-            cols.coulomb[cs.idx], cols.viscous[cs.idx])  # fmt: skip
+    return cols.ratio[cs.idx], cols.efficiency[cs.idx], cols.inertia[cs.idx], T[cs.idx]

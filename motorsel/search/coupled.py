@@ -102,8 +102,8 @@ def _finv(y: np.ndarray, speed: np.ndarray, eta2: np.ndarray) -> np.ndarray:
 @dataclass
 class JointTerms:
     """One joint's candidates along the motion: the feasible joint-torque interval per point,
-    and what the output-equivalent torque adds (r: the rotor's inertia and the motor's friction
-    through the ratio) and scales (eta^2) on the samples."""
+    and what the output-equivalent torque adds (r: the rotor's inertia through the ratio) and
+    scales (eta^2) on the samples."""
 
     lo: np.ndarray  # (K, P) [N*m]
     hi: np.ndarray
@@ -115,16 +115,11 @@ class JointTerms:
 def joint_terms(cs: CandidateSet, arrays, loads: MassLoads, i: int, pts=None) -> JointTerms:
     """`JointTerms` of joint i's candidates `cs` (`arrays`: `candidates.motion_arrays`) at the
     motion's points `pts` (default all)."""
-    ratio, eta, J, T_cont, coulomb, viscous = (np.asarray(a, float) for a in arrays)
+    ratio, eta, J, T_cont = (np.asarray(a, float) for a in arrays)
     pts = slice(None) if pts is None else pts
     speed, accel = loads.speed[pts, i], loads.accel[pts, i]
     A = available_torque(cs, speed)
     r = (eta * ratio**2 * J)[:, None] * accel[None, :]
-    if coulomb.any() or viscous.any():  # the motor's friction, through the ratio
-        from ..motion import friction_torque
-
-        w_m = ratio[:, None] * speed[None, :]
-        r = r + (ratio * eta)[:, None] * friction_torque(w_m, coulomb[:, None], viscous[:, None])
     eta2 = (eta**2)[:, None]
     with np.errstate(invalid="ignore"):
         lo = _finv(-A - r, speed[None, :], eta2)

@@ -77,11 +77,11 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
         if not len(cs):
             continue
         f = p.filters[i]
-        ratio, eta, J, T_cont, coulomb, viscous = motion_arrays(cs, p.catalog, f, p.objective)
+        ratio, eta, J, T_cont = motion_arrays(cs, p.catalog, f, p.objective)
         inside, rms_ok = screen(
             tau[:, i], mo.velocities[:, i], mo.accelerations[:, i], mo.times, mo.dwell_s,
             hold[i], ratio, eta, J, cs.T, cs.W, cs.alpha, cs.beta,
-            np.where(np.isnan(T_cont), np.inf, T_cont), coulomb, viscous,
+            np.where(np.isnan(T_cont), np.inf, T_cont),
         )  # fmt: skip
         out = ~inside
         hot = inside & ~rms_ok
