@@ -110,14 +110,27 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
                 tw = m.si("thermal_time_constant_winding_s")
                 tm = m.si("thermal_time_constant_motor_s")
                 if tw and tm and np.isfinite(out["winding_temperature_C"]):
-                    peak, _ = cycle_temperature(
-                        times, current, dwell_s, hold_m / kt, R, r1, r2, tw, tm, ambient_C
+                    peak, _, curve = cycle_temperature(
+                        times,
+                        current,
+                        dwell_s,
+                        hold_m / kt,
+                        R,
+                        r1,
+                        r2,
+                        tw,
+                        tm,
+                        ambient_C,
+                        trace=True,
                     )
                     out["winding_temperature_peak_C"] = peak
+                    # at the samples' times and the dwell's end
+                    out["winding_temperature_trace_C"] = [float(v) for v in curve]
     return out
 
 
-def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m, ambient_C):
+def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m, ambient_C,
+                      trace: bool = False):  # fmt: skip
     """The winding temperature over the cycle repeated without end (its periodic state): the
     two-node thermal model of motor datasheets, winding and housing, C_w = tau_w / R_th1,
     C_h = tau_m / R_th2,
@@ -130,7 +143,8 @@ def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m
     Each step is affine in the temperatures (the losses are linear in T_w), so one cycle maps
     its start to its end by an affine map x -> M x + c, and the periodic state is the fixed
     point (I - M)^-1 c; a second pass from it gives the peak. Returns (peak winding
-    temperature, (T_w, T_h) at the cycle's start) [C]."""
+    temperature, (T_w, T_h) at the cycle's start) [C], and with `trace` the winding temperature
+    at the samples' times and the dwell's end too."""
     alpha = COPPER_ALPHA
     Cw, Ch = tau_w / r1, tau_m / r2
     t = np.asarray(times, float) - float(times[0])
@@ -161,10 +175,15 @@ def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m
         M, c = B @ M, B @ c + d
     x = np.linalg.solve(np.eye(2) - M, c)
     start, peak = x.copy(), float(x[0])
+    tw = [float(x[0])]
     for B, d in steps:
         x = B @ x + d
         peak = max(peak, float(x[0]))
-    return peak, (float(start[0]), float(start[1]))
+        tw.append(float(x[0]))
+    if not trace:
+        return peak, (float(start[0]), float(start[1]))
+    at = np.r_[np.asarray(times, float) - float(times[0]), t[-1]] if dwell_s > 0 else t
+    return peak, (float(start[0]), float(start[1])), np.interp(at, tg, np.array(tw))
 
 
 def motion_loads(task: Task, masses: np.ndarray | None):

@@ -63,8 +63,9 @@ def figures(record: dict) -> dict:
         mo = alts[0].get("motion")
         if mo and mo.get("times_s"):
             limits = {d["joint"]: d["max_torque_Nm"] for d in alts[0]["drives"]}
+            speeds = {d["joint"]: d["max_speed_rad_s"] for d in alts[0]["drives"]}
             out["motion"] = image_uri(
-                plots.motion_figure(mo, [d["joint"] for d in alts[0]["drives"]], limits)
+                plots.motion_figure(mo, [d["joint"] for d in alts[0]["drives"]], limits, speeds)
             )
         x = list(range(len(alts[0]["configurations"])))
         series, fseries = {}, {}

@@ -320,32 +320,73 @@ def polygons_figure(
     return fig
 
 
-def motion_figure(motion: dict, joints: list[str], limits: dict[str, float]):
+def motion_figure(motion: dict, joints: list[str], limits: dict[str, float],
+                  speed_limits: dict[str, float] | None = None):  # fmt: skip
     """Each joint's torque along the motion as a share of its drive's short-term maximum
-    (`limits`: joint -> N*m), the continuous rating's share dashed: where a curve passes 100 %,
-    the drive is out of its range there."""
+    (`limits`: joint -> N*m), its RMS over the cycle dashed at the same scale; below, its speed
+    as a share of the drive's max speed (`speed_limits`); and, where the drive side gives it,
+    the winding temperature over the cycle (the periodic state, or the steady value as a line)
+    against the motor's maximum. Where a curve passes 100 %, the drive is out of its range."""
     plt = _figure()
-    fig, ax = plt.subplots(figsize=(7.6, 4.2), dpi=110)
     t = np.asarray(motion["times_s"], float)
     tau = np.abs(np.asarray(motion["torque_Nm"], float))
     hold = np.abs(np.asarray(motion.get("hold_torque_Nm", [np.nan] * len(joints)), float))
+    speed = np.abs(np.asarray(motion.get("speed_rad_s", np.zeros_like(tau)), float))
     dwell = float(motion.get("dwell_s", 0.0))
+    per_joint = motion.get("joints", {})
+    sides = {j: (per_joint.get(j) or {}).get("drive_side") or {} for j in joints}
+    hot = any("winding_temperature_C" in s for s in sides.values())
+    rows = 3 if hot else 2
+    fig, axes = plt.subplots(rows, 1, figsize=(7.6, 2.6 * rows + 0.6), dpi=110, sharex=True)
+    ax, axs = axes[0], axes[1]
+    end = t[-1] + dwell
     for i, j in enumerate(joints):
         top = limits.get(j)
-        if top:
-            (line,) = ax.plot(t, 100 * tau[:, i] / top, lw=1.4, label=j)
-            if dwell > 0 and np.isfinite(hold[i]):  # the dwell: holding the last pose
-                ax.plot([t[-1], t[-1] + dwell], [100 * hold[i] / top] * 2, lw=1.4, ls=":",
-                        color=line.get_color())  # fmt: skip
-    ax.axhline(100, color="#d62728", lw=1.4, ls="--", label="the drive's maximum")
-    return finish_axes(
-        fig,
-        ax,
-        "time [s]",
-        "|torque| / drive's max torque [%]",
-        "torque along the motion; dotted: holding the last pose in the dwell",
-        legend_size=7,
-    )
+        if not top:
+            continue
+        (line,) = ax.plot(t, 100 * tau[:, i] / top, lw=1.4, label=j)
+        color = line.get_color()
+        if dwell > 0 and np.isfinite(hold[i]):  # the dwell: holding the last pose
+            ax.plot([t[-1], end], [100 * hold[i] / top] * 2, lw=1.4, ls=":", color=color)
+        r = (per_joint.get(j) or {}).get("rms_torque_Nm")
+        if r is not None:
+            ax.plot([t[0], end], [100 * r / top] * 2, lw=0.9, ls="--", color=color)
+        w_top = (speed_limits or {}).get(j)
+        if w_top:
+            axs.plot(t, 100 * speed[:, i] / w_top, lw=1.4, color=color, label=j)
+    for a_ in (ax, axs):
+        a_.axhline(100, color="#d62728", lw=1.4, ls="--", label="the drive's maximum")
+        a_.set_ylim(bottom=0)
+        a_.grid(True, alpha=0.3)
+    ax.set_ylabel("|torque| / max [%]")
+    ax.set_title("along the motion: torque (dashed: its RMS; dotted: the dwell), speed"
+                 + (", winding temperature" if hot else ""), fontsize=10)  # fmt: skip
+    ax.legend(fontsize=7, loc="best")
+    axs.set_ylabel("|speed| / max [%]")
+    if hot:
+        axt = axes[2]
+        for i, j in enumerate(joints):
+            sd = sides[j]
+            if "winding_temperature_C" not in sd:
+                continue
+            color = f"C{i}"
+            curve = sd.get("winding_temperature_trace_C")
+            if curve:
+                tt = np.r_[t, end] if dwell > 0 else t
+                axt.plot(tt[: len(curve)], curve, lw=1.4, color=color, label=j)
+            else:
+                axt.plot([t[0], end], [sd["winding_temperature_C"]] * 2, lw=1.4, ls="--",
+                         color=color, label=f"{j} (steady, at the RMS current)")  # fmt: skip
+            if sd.get("max_winding_temperature_C"):
+                axt.axhline(sd["max_winding_temperature_C"], color=color, lw=0.9, ls=":")
+        axt.set_ylabel("winding [°C]")
+        axt.grid(True, alpha=0.3)
+        axt.legend(fontsize=6, loc="best")
+        axt.set_xlabel("time [s]")
+    else:
+        axs.set_xlabel("time [s]")
+    fig.tight_layout()
+    return fig
 
 
 def finish_axes(fig, ax, xlabel: str, ylabel: str, title: str, legend_size: int = 8):
