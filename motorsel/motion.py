@@ -209,9 +209,9 @@ def motion_loads(task: Task, masses: np.ndarray | None):
     else:  # a payload per segment: the dynamics is linear in it (a point mass at a fixed place)
         t0, h0, _ = along(0.0)
         t1, h1, _ = along(1.0)
-        p = mo.payload_kg[:, None]
-        tau, hold = t0 + p * (t1 - t0), h0 + mo.payload_kg[-1] * (h1 - h0)
-        loaded = robot.loaded_model(float(mo.payload_kg.max()), masses)
+        pay = np.where(np.isnan(mo.payload_kg), task.payload_kg, mo.payload_kg)  # unset: the task's
+        tau, hold = t0 + pay[:, None] * (t1 - t0), h0 + pay[-1] * (h1 - h0)
+        loaded = robot.loaded_model(float(pay.max()), masses)
     inertia = np.max([np.diag(robot.mass_matrix(loaded, q)) for q in mo.positions], axis=0)
     return tau, hold, inertia
 

@@ -1072,3 +1072,91 @@ def test_diagnosis_of_a_motion_no_candidate_survives(tmp_path, capsys):
     m = _re.search(r"joint j1: .*?the largest continuous torque is ([0-9.e+-]+) N\*m", err)
     assert m and float(m.group(1)) == pytest.approx(best, rel=1e-3)
     assert err.count("\n") == 1 and "Traceback" not in err
+
+
+LEGS = """
+[[motion.legs]]            # to the pick, empty, fast
+waypoints = [[0.3, 0.5], [0.9, 1.2]]
+max_speed_rad_s = 3.0
+max_accel_rad_s2 = 12.0
+payload_kg = 0.0
+dwell_s = 0.3              # gripping
+[[motion.legs]]            # to the place with the part, slower, S-curve
+waypoints = [[0.9, 1.2], [0.5, 0.2]]
+profile = "s-curve"
+max_speed_rad_s = 1.5
+max_accel_rad_s2 = 6.0
+max_jerk_rad_s3 = 40.0
+payload_kg = 0.5
+dwell_s = 0.2              # letting go
+[[motion.legs]]            # back, empty
+waypoints = [[0.5, 0.2], [0.3, 0.5]]
+max_speed_rad_s = 3.0
+max_accel_rad_s2 = 12.0
+payload_kg = 0.0
+"""
+
+
+def _legs_task(tmp_path, legs=LEGS):
+    text = (
+        MOTION_TASK.split("[motion]")[0]
+        + "[motion]\ndwell_s = 0.4\n"
+        + legs
+        + (
+            "[drives.j1]\nenvelope = [[0, 0], [1, 0], [1, 3.0], [0, 6.0]]\nmass_kg = 0.08\n"
+            "[drives.j2]\nenvelope = [[0, 0], [0.5, 0], [0.5, 4.0], [0, 8.0]]\nmass_kg = 0.05\n"
+        )
+    )
+    p = tmp_path / "legs.toml"
+    p.write_text(text)
+    return p
+
+
+def test_several_motions_as_legs_of_one_cycle(tmp_path):
+    """Legs one after the other: the times run on (with the pauses), each leg's own law and
+    limits, each leg's payload in the torques (inverse dynamics with it, recomputed here), the
+    pause's sample holding the heavier of its two legs' loads."""
+    from motorsel.motion import motion_loads
+    from motorsel.task import load_task
+
+    task = load_task(_legs_task(tmp_path))
+    mo, r = task.motion, task.robot
+    assert np.all(np.diff(mo.times) > 0)
+    gaps = np.flatnonzero(np.diff(mo.times) > 0.19)
+    assert [round(float(np.diff(mo.times)[g]), 9) for g in gaps] == [0.3, 0.2]
+    k1, k2 = gaps
+    assert mo.positions[k1] == pytest.approx([0.9, 1.2]) and mo.positions[k2] == pytest.approx(
+        [0.5, 0.2]
+    )
+    leg2 = slice(k1 + 2, k2)  # the S-curve leg: slower
+    assert np.abs(mo.velocities[leg2]).max() <= 1.5 + 1e-9
+    assert np.abs(mo.velocities[:k1]).max() > 1.5
+    assert "s-curve" in mo.law and "leg 2" in mo.law
+    tau, _, _ = motion_loads(task, np.array([0.08, 0.05]))
+    for i, pay in ((k1 // 2, 0.0), (k1 + 1, 0.5), ((k1 + k2) // 2, 0.5), (k2 + 1, 0.5),
+                   (len(mo.times) - 2, 0.0)):  # fmt: skip
+        want = r.inverse_dynamics(r.loaded_model(pay, [0.08, 0.05]), mo.positions[i],
+                                  mo.velocities[i], mo.accelerations[i])  # fmt: skip
+        assert tau[i] == pytest.approx(want, abs=1e-12), i
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "words"),
+    [
+        ("waypoints = [[0.9, 1.2], [0.5, 0.2]]", "waypoints = [[0.8, 1.2], [0.5, 0.2]]",
+         "motion.legs[1].waypoints[0]: [0.8, 1.2], expected where leg 0 ends"),
+        ("payload_kg = 0.0\n\"\"\"", "payload_kg = 0.0\ndwell_s = 1.0\n\"\"\"",
+         "the last leg's pause"),
+        ("payload_kg = 0.5", "payload_kg = 0.5\nspeed = 3", "motion.legs[1].speed: unknown key"),
+        ("max_jerk_rad_s3 = 40.0\n", "", "motion.legs[1].max_jerk_rad_s3: missing"),
+    ],
+)  # fmt: skip
+def test_bad_legs(tmp_path, capsys, old, new, words):
+    from motorsel.cli import main
+
+    legs = (LEGS + '"""').replace(old, new, 1)[:-3]
+    assert legs != LEGS
+    p = _legs_task(tmp_path, legs)
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and err.count("\n") == 1, err

@@ -36,8 +36,13 @@ MOTION_KEYS = frozenset(
         "max_tip_accel_m_s2",
         "max_tip_jerk_m_s3",
         "ik_initial",
+        "legs",
     }
 )
+LEG_KEYS = frozenset(
+    {"waypoints", "profile", "max_speed_rad_s", "max_accel_rad_s2", "max_jerk_rad_s3",
+     "sample_s", "pause_s", "segment_payload_kg", "segment_times_s", "payload_kg", "dwell_s"}
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -61,6 +66,8 @@ def read_motion(data, n: int) -> Motion | None:
         return None
     t = table(data, "motion")
     check_keys(t, MOTION_KEYS, "motion")
+    if "legs" in t:
+        return _legs(t, n)
     if "waypoints" in t:
         return _timed_waypoints(t, n)
     if "tip_waypoints" in t:
@@ -369,6 +376,77 @@ def tip_path_motion(t: dict, robot, rows: list[int], q0: np.ndarray, hold: list[
         "accelerations by 2nd-order finite differences"
     )
     return Motion(times, q, qd, qdd, dwell, True, ambient, law, payload)
+
+
+def _legs(t: dict, n: int) -> Motion:
+    """[[motion.legs]]: several motions one after the other, one duty cycle (a pick, a place, a
+    return): each leg joint way-points with its own timing law and limits, its payload
+    (`payload_kg`, default the task's) and a pause at its end (`dwell_s`); each leg starts where
+    the last one ended. The cycle's `dwell_s` and `ambient_C` are the motion's."""
+    for k in ("times_s", "positions", "velocities", "accelerations", "waypoints", "tip_waypoints"):
+        if k in t:
+            raise TaskError(f"motion.{k}: give legs or {k}, not both")
+    legs = t["legs"]
+    if not isinstance(legs, list) or not legs or not all(isinstance(x, dict) for x in legs):
+        raise TaskError("motion.legs: expected [[motion.legs]] tables, at least one")
+    parts, laws = [], []
+    for k, leg in enumerate(legs):
+        where = f"motion.legs[{k}]"
+        check_keys(leg, LEG_KEYS, where)
+        if "waypoints" not in leg:
+            raise TaskError(f"{where}.waypoints: missing (a leg is joint way-points)")
+        try:
+            mo = _timed_waypoints({kk: v for kk, v in leg.items() if kk != "payload_kg"}, n)
+        except TaskError as e:
+            raise TaskError(str(e).replace("motion.", f"{where}.", 1)) from None
+        if parts and not np.allclose(mo.positions[0], parts[-1][0].positions[-1], atol=1e-9):
+            raise TaskError(
+                f"{where}.waypoints[0]: {mo.positions[0].tolist()}, expected where leg {k - 1} "
+                f"ends, {parts[-1][0].positions[-1].tolist()}"
+            )
+        pay = (
+            number(leg["payload_kg"], f"{where}.payload_kg", minimum=0.0)
+            if "payload_kg" in leg
+            else np.nan
+        )
+        parts.append((mo, pay))
+        laws.append(f"leg {k}: {mo.law}" + (f"; {mo.dwell_s:g} s pause" if mo.dwell_s else ""))
+    times, q, qd, qdd, payload = [], [], [], [], []
+    start = 0.0
+    for k, (mo, pay) in enumerate(parts):
+        p = mo.payload_kg if mo.payload_kg is not None else np.full(len(mo.times), pay)
+        p = np.where(np.isnan(p), pay, p)
+        first = 0 if k == 0 else 1  # a leg's first sample is the last one's last
+        times.append(start + mo.times[first:])
+        q.append(mo.positions[first:])
+        qd.append(mo.velocities[first:])
+        qdd.append(mo.accelerations[first:])
+        payload.append(p[first:])
+        start += float(mo.times[-1])
+        if mo.dwell_s > 0 and k < len(parts) - 1:  # the pause after the leg, at rest
+            start += mo.dwell_s
+            times.append(np.array([start]))
+            q.append(mo.positions[-1:])
+            qd.append(np.zeros((1, n)))
+            qdd.append(np.zeros((1, n)))
+            both = np.array([p[-1], parts[k + 1][1]])  # the heavier of the two legs' loads
+            payload.append(np.array([both[~np.isnan(both)].max() if (~np.isnan(both)).any() else np.nan]))
+                np.array(
+                    [np.nanmax([p[-1], nxt]) if not (np.isnan(p[-1]) and np.isnan(nxt)) else np.nan]
+                )
+            )
+    if parts[-1][0].dwell_s:
+        raise TaskError(
+            f"motion.legs[{len(parts) - 1}].dwell_s: the last leg's pause is the cycle's dwell; "
+            "give it as motion.dwell_s"
+        )
+    dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
+    ambient = number(t.get("ambient_C", 25.0), "motion.ambient_C", minimum=-60.0)
+    pay = np.concatenate(payload)
+    return Motion(
+        np.concatenate(times), np.vstack(q), np.vstack(qd), np.vstack(qdd), dwell, False,
+        ambient, "; ".join(laws), None if np.all(np.isnan(pay)) else pay,
+    )  # fmt: skip
 
 
 def _limits(v: np.ndarray) -> str:
