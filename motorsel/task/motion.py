@@ -430,11 +430,8 @@ def _legs(t: dict, n: int) -> Motion:
             qd.append(np.zeros((1, n)))
             qdd.append(np.zeros((1, n)))
             both = np.array([p[-1], parts[k + 1][1]])  # the heavier of the two legs' loads
-            payload.append(np.array([both[~np.isnan(both)].max() if (~np.isnan(both)).any() else np.nan]))
-                np.array(
-                    [np.nanmax([p[-1], nxt]) if not (np.isnan(p[-1]) and np.isnan(nxt)) else np.nan]
-                )
-            )
+            known = both[~np.isnan(both)]
+            payload.append(np.array([known.max() if len(known) else np.nan]))
     if parts[-1][0].dwell_s:
         raise TaskError(
             f"motion.legs[{len(parts) - 1}].dwell_s: the last leg's pause is the cycle's dwell; "
