@@ -284,6 +284,18 @@ class Robot:
         M = np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle
         return M[np.ix_(self._iv, self._iv)].copy()
 
+    def follow_path(self, targets, rows, q0, hold=(), tol: float = 1e-6):
+        """Joint positions for each target in turn by `inverse_kinematics`, each from the last
+        (the path's closest solutions): (positions (k, n), None) or, where a target is missed
+        by more than `tol` [m], (the positions so far, (its index, the residual))."""
+        q, out = np.asarray(q0, float), []
+        for k, target in enumerate(targets):
+            q, err = self.inverse_kinematics(target, rows, q, hold)
+            if err > tol:
+                return np.array(out), (k, err)
+            out.append(q.copy())
+        return np.array(out), None
+
     def inverse_kinematics(
         self,
         target: np.ndarray,

@@ -251,15 +251,22 @@ def validate(
     Checks per file: kind, unknown/missing/duplicate columns, numbers, ranges, self-consistency
     of motor data; across files: duplicate ids, compatibility rows naming parts that do not exist.
     """
+    files, ours = _files_of(paths, shipped)
+    if all(f.is_file() for f in files):
+        return cached(files, lambda: _validate(files, ours), summary_of)
+    return _validate(files, ours)
+
+
+def _files_of(paths, shipped: bool | None) -> tuple[list[Path], tuple[Path, ...]]:
+    """The catalogue files to validate together (the shipped ones first where asked, default:
+    only without paths) and which of them are shipped."""
     shipped = paths is None if shipped is None else shipped
     given = catalog_files(paths) if paths is not None else []
     files = catalog_files(default_catalog_dirs()) if shipped else []
     seen = {f.resolve() for f in files}
     ours = tuple(files)
     files += [f for f in given if f.resolve() not in seen]
-    if all(f.is_file() for f in files):
-        return cached(files, lambda: _validate(files, ours), summary_of)
-    return _validate(files, ours)
+    return files, ours
 
 
 def summary_of(result: tuple[list[str], Catalog]) -> dict:
@@ -278,12 +285,7 @@ def summary_of(result: tuple[list[str], Catalog]) -> dict:
 def validate_summary(paths=None, *, shipped: bool | None = None) -> dict:
     """`summary_of(validate(paths, shipped=shipped))`, from the cache's summary where it has one
     (without loading the parts)."""
-    shipped = paths is None if shipped is None else shipped
-    given = catalog_files(paths) if paths is not None else []
-    files = catalog_files(default_catalog_dirs()) if shipped else []
-    seen = {f.resolve() for f in files}
-    ours = tuple(files)
-    files += [f for f in given if f.resolve() not in seen]
+    files, ours = _files_of(paths, shipped)
     if all(f.is_file() for f in files):
         return cached(files, lambda: _validate(files, ours), summary_of, summary_only=True)
     return summary_of(_validate(files, ours))

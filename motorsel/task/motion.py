@@ -351,17 +351,14 @@ def tip_path_motion(t: dict, robot, rows: list[int], q0: np.ndarray, hold: list[
     times, x, _, _, payload, note, dt = _sample_segments(
         t, w, limits_of, jmax is not None, "tip_waypoints", "tip way-point"
     )
-    q, out = np.asarray(q0, float), []
-    for k, target in enumerate(x):
-        q, err = robot.inverse_kinematics(target, rows, q, hold)
-        if err > 1e-6:
-            raise TaskError(
-                f"motion.tip_waypoints: the path at {times[k]:.4g} s ({target.round(4).tolist()}) "
-                f"is not reached by inverse kinematics (residual {err * 1e3:.3g} mm); is it in "
-                "the workspace?"
-            )
-        out.append(q.copy())
-    q = np.array(out)
+    q, miss = robot.follow_path(x, rows, q0, hold)
+    if miss is not None:
+        k, err = miss
+        raise TaskError(
+            f"motion.tip_waypoints: the path at {times[k]:.4g} s ({x[k].round(4).tolist()}) "
+            f"is not reached by inverse kinematics (residual {err * 1e3:.3g} mm); is it in "
+            "the workspace?"
+        )
     qd = np.gradient(q, times, axis=0, edge_order=2)
     qdd = np.gradient(qd, times, axis=0, edge_order=2)
     dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)

@@ -368,14 +368,11 @@ def solve_path(robot: Robot, tip_path: np.ndarray, space: list[str], t: dict) ->
         raise TaskError("task.tip_path: only for translational spaces; give configurations")
     rows = [COMPONENTS.index(c) for c in space]
     q0, hold = ik_start(robot, t)
-    out = []
-    q = q0
-    for i, target in enumerate(tip_path):
-        q, err = robot.inverse_kinematics(target, rows, q, hold)
-        if err > 1e-6:
-            raise TaskError(
-                f"task.tip_path[{i}]: {target.tolist()} not reached by inverse "
-                f"kinematics (residual {err * 1e3:.3g} mm); is it in the workspace?"
-            )
-        out.append(q.copy())
-    return np.array(out)
+    qs, miss = robot.follow_path(tip_path, rows, q0, hold)
+    if miss is not None:
+        i, err = miss
+        raise TaskError(
+            f"task.tip_path[{i}]: {tip_path[i].tolist()} not reached by inverse "
+            f"kinematics (residual {err * 1e3:.3g} mm); is it in the workspace?"
+        )
+    return qs
