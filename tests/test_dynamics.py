@@ -461,7 +461,8 @@ def test_pauses_and_payload_per_segment(tmp_path):
     task = load_task(p)
     mo = task.motion
     gap = np.flatnonzero(np.diff(mo.times) > 0.39)
-    assert len(gap) == 1 and mo.times[gap[0] + 1] - mo.times[gap[0]] == pytest.approx(0.4)
+    assert len(gap) == 1 and mo.times[gap[0] + 1] - mo.times[gap[0] - 1] == pytest.approx(0.4)
+    assert mo.times[gap[0]] - mo.times[gap[0] - 1] < 1e-5  # the pause's first sample
     k = gap[0]
     assert mo.positions[k] == pytest.approx([0.9, 1.2]) and mo.positions[k + 1] == pytest.approx(
         [0.9, 1.2]
@@ -1123,7 +1124,7 @@ def test_several_motions_as_legs_of_one_cycle(tmp_path):
     mo, r = task.motion, task.robot
     assert np.all(np.diff(mo.times) > 0)
     gaps = np.flatnonzero(np.diff(mo.times) > 0.19)
-    assert [round(float(np.diff(mo.times)[g]), 9) for g in gaps] == [0.3, 0.2]
+    assert [round(float(mo.times[g + 1] - mo.times[g - 1]), 9) for g in gaps] == [0.3, 0.2]
     k1, k2 = gaps
     assert mo.positions[k1] == pytest.approx([0.9, 1.2]) and mo.positions[k2] == pytest.approx(
         [0.5, 0.2]

@@ -225,6 +225,22 @@ def _speed_for_time(v: float, a: float, j: float | None, T: float, jerk: bool, k
     return (lo + hi) / 2
 
 
+PAUSE_EDGE_S = 1e-6  # the pause's first sample, just after the motion stops there
+
+
+def _pause(times, q, qd, qdd, payload, start, duration, pose, held) -> None:
+    """Samples of a pause at rest at `pose` from `start` for `duration` [s], holding `held`
+    [kg]: one just after its start and one at its end, so that the torque is the holding
+    torque throughout (and a change of payload a step, not a ramp)."""
+    n = len(pose)
+    for at in (start + min(PAUSE_EDGE_S, duration / 2), start + duration):
+        times.append(np.array([at]))
+        q.append(np.asarray(pose, float)[None, :])
+        qd.append(np.zeros((1, n)))
+        qdd.append(np.zeros((1, n)))
+        payload.append(np.full(1, held))
+
+
 def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, noun: str):
     """Rest-to-rest segments between the points `w` (rows), each on one normalised profile
     whose limits `limits_of(d)` gives for its displacement d (speed, acceleration, jerk or
@@ -281,15 +297,11 @@ def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, n
         qdd.append(np.outer(sdd, dq))
         payload.append(np.full(len(local), loads[k] if loads is not None else np.nan))
         start += T
-        if pauses[k + 1] > 0:  # at rest on the point: one more sample at the pause's end
-            times.append(np.array([start + pauses[k + 1]]))
-            q.append(w[k + 1][None, :])
-            qd.append(np.zeros((1, n)))
-            qdd.append(np.zeros((1, n)))
+        if pauses[k + 1] > 0:  # at rest on the point: samples at the pause's start and end
             held = np.nan  # while it pauses the arm holds the heavier of the two segments' loads
             if loads is not None:
                 held = max(loads[k], loads[min(k + 1, len(loads) - 1)])
-            payload.append(np.full(1, held))
+            _pause(times, q, qd, qdd, payload, start, pauses[k + 1], w[k + 1], held)
             start += pauses[k + 1]
     note = ""
     if pauses.any():
@@ -421,14 +433,11 @@ def _legs(t: dict, n: int) -> Motion:
         payload.append(p[first:])
         start += float(mo.times[-1])
         if mo.dwell_s > 0 and k < len(parts) - 1:  # the pause after the leg, at rest
-            start += mo.dwell_s
-            times.append(np.array([start]))
-            q.append(mo.positions[-1:])
-            qd.append(np.zeros((1, n)))
-            qdd.append(np.zeros((1, n)))
             both = np.array([p[-1], parts[k + 1][1]])  # the heavier of the two legs' loads
             known = both[~np.isnan(both)]
-            payload.append(np.array([known.max() if len(known) else np.nan]))
+            held = known.max() if len(known) else np.nan
+            _pause(times, q, qd, qdd, payload, start, mo.dwell_s, mo.positions[-1], held)
+            start += mo.dwell_s
     if parts[-1][0].dwell_s:
         raise TaskError(
             f"motion.legs[{len(parts) - 1}].dwell_s: the last leg's pause is the cycle's dwell; "
