@@ -18,11 +18,17 @@ from .errors import EnvelopeError
 from .task import Task
 
 
-def rms(times: np.ndarray, values: np.ndarray, dwell_s: float, hold: np.ndarray) -> np.ndarray:
+def rms(
+    times: np.ndarray, values: np.ndarray, dwell_s: float, hold: np.ndarray, axis: int = 0
+) -> np.ndarray:
     """sqrt((integral of values^2 dt over the samples, trapezoidal) + hold^2 dwell) / cycle),
-    per column; the cycle is the motion's duration plus the dwell."""
-    sq = values**2
-    energy = np.sum((sq[1:] + sq[:-1]) / 2 * np.diff(times)[:, None], axis=0)
+    per column (`axis` 0: samples down the rows) or per row (1); the cycle is the motion's
+    duration plus the dwell."""
+    sq = np.asarray(values, float) ** 2
+    if axis == 0:
+        energy = np.sum((sq[1:] + sq[:-1]) / 2 * np.diff(times)[:, None], axis=0)
+    else:
+        energy = np.sum((sq[:, 1:] + sq[:, :-1]) / 2 * np.diff(times)[None, :], axis=1)
     duration = float(times[-1] - times[0]) + dwell_s
     return np.sqrt((energy + hold**2 * dwell_s) / duration)
 
@@ -186,7 +192,7 @@ def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m
     return peak, (float(start[0]), float(start[1])), np.interp(at, tg, np.array(tw))
 
 
-def motion_loads(task: Task, masses: np.ndarray | None):
+def motion_loads(task: Task, masses: np.ndarray | None, with_inertia: bool = True):
     """Joint torques along the task's motion by inverse dynamics (N x n), the holding torque at
     the last pose (n,), and each joint's largest joint-space inertia along it (n,) [kg m^2];
     `masses`: the drives' masses [kg] where the task counts them (None: not). Without them
@@ -212,6 +218,8 @@ def motion_loads(task: Task, masses: np.ndarray | None):
         pay = np.where(np.isnan(mo.payload_kg), task.payload_kg, mo.payload_kg)  # unset: the task's
         tau, hold = t0 + pay[:, None] * (t1 - t0), h0 + pay[-1] * (h1 - h0)
         loaded = robot.loaded_model(float(pay.max()), masses)
+    if not with_inertia:  # (the inertia ratio's only; not wanted for the mass decomposition)
+        return tau, hold, None
     inertia = np.max([np.diag(robot.mass_matrix(loaded, q)) for q in mo.positions], axis=0)
     return tau, hold, inertia
 
@@ -279,10 +287,7 @@ def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta
             & (wp <= col(W) * (1 + tol) + tol)
             & (col(alpha) * tp + wp <= col(beta) * (1 + tol) + tol)
         ).all(axis=1)
-    sq = t**2
-    energy = np.sum((sq[:, 1:] + sq[:, :-1]) / 2 * np.diff(times)[None, :], axis=1)
-    duration = float(times[-1] - times[0]) + dwell_s
-    t_rms = np.sqrt((energy + hold**2 * dwell_s) / duration)
+    t_rms = rms(times, t, dwell_s, np.full(len(t), hold), axis=1)
     return inside, t_rms <= np.asarray(T_cont, float) * (1 + tol) + tol
 
 
@@ -419,7 +424,12 @@ def with_motion_samples(task: Task) -> Task:
     idx = np.arange(0, len(mo.times), task.targets.along_motion_every)
     if idx[-1] != len(mo.times) - 1:
         idx = np.r_[idx, len(mo.times) - 1]
-    loads = mass_loads(task)
+    if task.drive_masses:  # the torques affine in the drives' masses
+        loads = mass_loads(task)
+        tau0, per_kg = loads.tau0, loads.D
+    else:  # the drives' masses are in the model: the torques alone (no decomposition to make)
+        tau0 = motion_loads(task, None, with_inertia=False)[0]
+        per_kg = np.zeros((len(tau0), task.robot.n, task.robot.n))
     n0 = len(task.configurations)
 
     def repeat(name: str):
@@ -439,7 +449,7 @@ def with_motion_samples(task: Task) -> Task:
         configurations=np.r_[task.configurations, mo.positions[idx]],
         **{k: repeat(k) for k in names},
         n_static=n0,
-        sample_torque=loads.tau0[idx],
-        sample_per_kg=loads.D[idx],
+        sample_torque=tau0[idx],
+        sample_per_kg=per_kg[idx],
         sample_times=mo.times[idx],
     )

@@ -60,12 +60,12 @@ def mass_loads(task) -> MassLoads:
     from ..motion import motion_loads
 
     mo, n = task.motion, task.robot.n
-    tau0, hold0, _ = motion_loads(task, np.zeros(n))
+    tau0, hold0, _ = motion_loads(task, np.zeros(n), with_inertia=False)
     cols, hcols = [], []
     for k in range(n):
         e = np.zeros(n)
         e[k] = 1.0
-        t, h, _ = motion_loads(task, e)
+        t, h, _ = motion_loads(task, e, with_inertia=False)
         cols.append(t - tau0)
         hcols.append(h - hold0)
     D = np.stack(cols, axis=2)  # (N, n, n)
@@ -149,12 +149,11 @@ def g_range(t: JointTerms, loads: MassLoads, i: int, a: np.ndarray, b: np.ndarra
 
 
 def rms_of(values: np.ndarray, times: np.ndarray, dwell_s: float, samples: int) -> np.ndarray:
-    """RMS over the cycle per row of (K, P) |torque| values (the samples, then the holding
-    point), as `motion.rms` computes it."""
-    sq = values[:, :samples] ** 2
-    energy = np.sum((sq[:, 1:] + sq[:, :-1]) / 2 * np.diff(times)[None, :], axis=1)
-    hold = values[:, samples] ** 2 * dwell_s if values.shape[1] > samples else 0.0
-    return np.sqrt((energy + hold) / (float(times[-1] - times[0]) + dwell_s))
+    """`motion.rms` per row of (K, P) |torque| values: the samples, then the holding point."""
+    from ..motion import rms
+
+    hold = values[:, samples] if values.shape[1] > samples else np.zeros(len(values))
+    return rms(times, values[:, :samples], dwell_s, hold, axis=1)
 
 
 def _meets(t: JointTerms, a: np.ndarray, b: np.ndarray) -> np.ndarray:
