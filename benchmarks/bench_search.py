@@ -236,17 +236,19 @@ def whole_catalogue(tmp) -> None:
                 total = time.perf_counter() - t
             if label not in runs or total < runs[label][0]:
                 runs[label] = (total, ph.t, r)
-    # the path as it was when issue 11 was filed: drives built one by one and the dominance
-    # filter candidate by candidate (its reference, kept in tests/test_search.py), the catalogue
-    # validated from the CSV files
+    # the path as it was when issue 11 was filed: drives built one by one, the dominance filter
+    # candidate by candidate (its reference, kept in tests/test_search.py), the MILP's big-M
+    # speed rows at every joint, the catalogue validated from the CSV files
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
     from test_search import _undominated_reference
 
     prune_mod = importlib.import_module("motorsel.search.prune")
+    milp_mod = importlib.import_module("motorsel.search.milp")
     saved = prune_mod.undominated_indices
     prune_mod.undominated_indices = lambda T, W, a, b, m, o, **_: _undominated_reference(
         T, W, a, b, m, o
     )
+    milp_mod.Milp.fixed_holding_rows = False  # the big-M rows of the time, at every joint
     try:
         ph = Phases()
         ph.builder = per_drive_builder
@@ -257,8 +259,12 @@ def whole_catalogue(tmp) -> None:
         runs["as filed (per drive, per candidate pruning)"] = (total + no_cache - warm, ph.t, r)
     finally:
         prune_mod.undominated_indices = saved
+        milp_mod.Milp.fixed_holding_rows = True
     best = runs["columns"][2]
     same = all(
+        abs(x[2].ranking[0].objective - best.ranking[0].objective) <= 1e-12 for x in runs.values()
+    )
+    drives = sum(
         [d.drive for d in x[2].ranking[0].drives.values()]
         == [d.drive for d in best.ranking[0].drives.values()]
         for x in runs.values()
@@ -266,8 +272,9 @@ def whole_catalogue(tmp) -> None:
     print(
         "0. whole catalogue: UR5, 200 configurations, velocity 0.5 m/s + 10 % torque margin, "
         f"top 1 ({best.stats['candidates']} -> {best.stats['after_pruning']} candidates, "
-        f"{best.stats['rounds']} MILP rounds, optimal: {best.optimal}, same answer on every "
-        f"path: {'yes' if same else 'NO'})"
+        f"{best.stats['rounds']} MILP rounds, optimal: {best.optimal}, the same optimum on "
+        f"every path: {'yes' if same else 'NO'}; the same drives on {drives} of {len(runs)} "
+        "paths, the others another of equally light drives)"
     )
     print(f"   catalogue load: {no_cache:.3f} s validated from CSV, {warm:.3f} s from the cache")
     phases = ["candidates", "configurations", "pruning", "MILP", "exact checks"]

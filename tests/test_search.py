@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -90,7 +91,12 @@ def random_catalog(d: Path, rng: np.random.Generator, n_motors: int, n_gears: in
 
 
 def random_task(
-    path: Path, rng: np.random.Generator, n: int, force: bool, extra: bool = False
+    path: Path,
+    rng: np.random.Generator,
+    n: int,
+    force: bool,
+    extra: bool = False,
+    drive_masses: bool = True,
 ) -> Path:
     L = rng.uniform(0.1, 0.3, size=n)
     masses = rng.uniform(0.02, 0.3, size=n)
@@ -100,7 +106,7 @@ def random_task(
 lengths_m = {L.tolist()}
 masses_kg = {masses.tolist()}
 [robot]
-drive_masses = true
+drive_masses = {str(drive_masses).lower()}
 [task]
 space = "translation"
 payload_kg = {rng.uniform(0, 0.5):.4f}
@@ -152,6 +158,40 @@ def test_search_equals_brute_force(tmp_path, seed):
                 assert c["force"]["isotropic"] >= tg.force_isotropic * (1 - 1e-6)
     else:
         assert r.diagnosis
+
+
+@pytest.mark.parametrize("seed", range(16))
+def test_search_with_fixed_holding_torques_equals_brute_force(tmp_path, seed, monkeypatch):
+    """Without the drives' masses in the model every holding torque is a constant, and the MILP
+    takes one speed row per joint and configuration (`Milp._fixed_holding`) instead of big-M
+    rows: the same optimum as enumerating every assignment, and that path was taken."""
+    from motorsel.search.milp import Milp
+
+    calls = []
+    inner = Milp._fixed_holding
+    monkeypatch.setattr(Milp, "_fixed_holding", lambda self, *a: calls.append(1) or inner(self, *a))
+    rng = np.random.default_rng(100 + seed)
+    cat = load_catalog([random_catalog(tmp_path / "cat", rng, n_motors=6, n_gears=4)])
+    n = 2 if seed % 3 else 3
+    path = random_task(
+        tmp_path / "task.toml", rng, n, force=seed % 2 == 0, extra=seed >= 8, drive_masses=False
+    )
+    # a payload whose holding torques take much of the drives' speed, and a speed target that
+    # only some sets reach: where the holding torques were misread, the optimum would differ
+    text = re.sub(r"payload_kg = .*", f"payload_kg = {rng.uniform(0.5, 2.0):.3f}", path.read_text())
+    text = re.sub(
+        r"velocity_isotropic = .*", f"velocity_isotropic = {rng.uniform(0.05, 0.3):.3f}", text
+    )
+    path.write_text(text)
+    task = load_task(path, cat)
+    objective, _, filters = search_settings(task)
+    p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
+    brute = brute_force(p)
+    r = search(task, cat, top=1)
+    assert r.optimal and r.feasible == bool(brute)
+    if brute:
+        assert calls
+        assert r.ranking[0].objective == pytest.approx(brute[0][0], rel=1e-12)
 
 
 def test_drive_masses_decide(tmp_path):

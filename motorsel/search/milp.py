@@ -53,6 +53,10 @@ class Rows:
 class Milp:
     """The MILP over an active set of configurations (rebuilt as the set grows)."""
 
+    # one speed row per joint where its holding torque is a constant (`_fixed_holding`); False:
+    # the general big-M rows everywhere (the same answers; the benchmark's reference path)
+    fixed_holding_rows = True
+
     def __init__(self, p: Problem, threads: int | None = None):
         self.p = p
         self.threads = threads
@@ -94,6 +98,9 @@ class Milp:
             for i in range(n):
                 xi, t, u = slot.x(i), slot.t[i], slot.u[i]
                 bcols, bvals, b0 = slot.holding(i)
+                if not len(bcols) and self.fixed_holding_rows:  # b_i does not depend on x
+                    self._fixed_holding(rows, i, u, b0, cfg)
+                    continue
                 for ref in cfg.refs_torque[:, i]:
                     for s in (1.0, -1.0):  # s (b_i + ref) + ell <= t
                         rows.add(
@@ -147,6 +154,21 @@ class Milp:
         if not res.ok:
             return res.status, None
         return "optimal", [int(np.argmax(res.x[off[i] : off[i + 1]])) for i in range(n)]
+
+    def _fixed_holding(self, rows: Rows, i: int, u: int, b0: float, cfg) -> None:
+        """Joint i's rows where its holding torque b_i is a constant: the required torque is then
+        the constant t = max_v |b_i + ref_v| + ell_i (the least t the general rows allow, and
+        the best, since a larger t only lowers the usable speed), so u_i <= sum_c xi_c(t) x_c,
+        with xi_c(t) the speed candidate c has left at t (negative, so never chosen, where t is
+        above its torque cap): one row instead of one big-M row per sloped edge, and an exact
+        relaxation of the speed where the general rows' is weak."""
+        t = float(np.max(np.abs(b0 + cfg.refs_torque[:, i]))) + float(cfg.refs_ellipsoid[i])
+        off = self.offsets
+        speed = self.Wcap[off[i] : off[i + 1]].copy()
+        xc, at, _, bb = self.edges[i].T  # a_w = 1 (`milp_shape`)
+        np.minimum.at(speed, xc.astype(np.int64) - off[i], bb - at * t)
+        speed[self.Tcap[off[i] : off[i + 1]] < t] = -1.0
+        rows.add(np.r_[u, np.arange(off[i], off[i + 1])], np.r_[1.0, -speed], 0.0)
 
     def _motion_rows(self, rows: Rows, points) -> None:
         """tau0 + sum_k D[i, k] m_k(x) <= sum_c hi_c x_c and >= sum_c lo_c x_c at each point:
