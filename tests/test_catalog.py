@@ -39,6 +39,19 @@ def test_shipped_rows_have_sources_and_unique_ids(shipped):
         assert re.fullmatch(r"[a-z0-9]+", maker), part.id
 
 
+def test_shipped_sources_are_reproducible(shipped):
+    """Every shipped row names where its values can be found again: a maker's datasheet or
+    page, or a repository file at a commit (no 'repository unknown')."""
+    parts = [*shipped.motors.values(), *shipped.gears.values(), *shipped.actuators.values()]
+    for part in parts:
+        s = part.source
+        assert not re.search(r"unknown|not identified", s, re.I), (part.id, s)
+        if "GitHub" in s:
+            assert re.search(r"GitHub [\w.-]+/[\w.-]+ .+@ ?[0-9a-f]{40}", s), (part.id, s)
+    a_max = shipped.motors["maxon-110064"].source
+    assert "hannahvsawiuk/ll391" in a_max and "d287a3f7b0ab564e717d0cc3d13b6ca247d3bbc3" in a_max
+
+
 def test_shipped_makers_present(shipped):
     makers = {p.manufacturer for p in shipped.motors.values()}
     assert {"maxon", "Faulhaber", "Allied Motion", "T-Motor"} <= makers
