@@ -194,6 +194,41 @@ def test_search_with_fixed_holding_torques_equals_brute_force(tmp_path, seed, mo
         assert r.ranking[0].objective == pytest.approx(brute[0][0], rel=1e-12)
 
 
+@pytest.mark.parametrize("seed", [2, 3, 5, 10])  # seeds where the loose MILP errs
+def test_an_answer_the_exact_check_rejects_is_never_returned(tmp_path, seed, monkeypatch):
+    """Where the MILP accepts a set that the exact check rejects at a configuration the MILP
+    already holds (its tolerances, or here a MILP made too loose on purpose: the holding torque
+    read as zero), that set is cut and the search goes on: the answer is still brute force's."""
+    from motorsel.search.milp import Milp
+
+    def loose(self, rows, i, u, b0, cfg):  # as `Milp._fixed_holding`, holding torque dropped
+        off = self.offsets
+        speed = self.Wcap[off[i] : off[i + 1]].copy()
+        rows.add(np.r_[u, np.arange(off[i], off[i + 1])], np.r_[1.0, -speed], 0.0)
+
+    monkeypatch.setattr(Milp, "_fixed_holding", loose)
+    rng = np.random.default_rng(100 + seed)
+    cat = load_catalog([random_catalog(tmp_path / "cat", rng, n_motors=6, n_gears=4)])
+    n = 2 if seed % 3 else 3
+    path = random_task(
+        tmp_path / "task.toml", rng, n, force=seed % 2 == 0, extra=seed >= 8, drive_masses=False
+    )
+    text = re.sub(r"payload_kg = .*", f"payload_kg = {rng.uniform(0.5, 2.0):.3f}", path.read_text())
+    text = re.sub(
+        r"velocity_isotropic = .*", f"velocity_isotropic = {rng.uniform(0.05, 0.3):.3f}", text
+    )
+    path.write_text(text)
+    task = load_task(path, cat)
+    objective, _, filters = search_settings(task)
+    p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
+    brute = brute_force(p)
+    r = search(task, cat, top=1)
+    assert r.feasible == bool(brute)
+    if brute:
+        assert r.ranking[0].objective == pytest.approx(brute[0][0], rel=1e-12)
+    assert r.stats.get("tolerance_cuts", 0) > 0  # the loose MILP's sets were cut
+
+
 def test_drive_masses_decide(tmp_path):
     """Joint 2 has a light weak drive and a heavy strong one; with the heavy one, joint 1's
     light drive cannot hold the arm. Ignoring the coupling would pick the wrong set."""

@@ -107,6 +107,8 @@ def search(
     optimal = status in ("optimal", "infeasible") and (feasible or status == "infeasible")
     diag = [] if feasible else diagnose(p)
     stats = {"rounds": st.rounds, "active_configurations": len(st.active), "solver_status": status}
+    if st.tolerance_cuts:
+        stats["tolerance_cuts"] = st.tolerance_cuts
     if p.task.motion is not None:
         stats["motion_cuts"] = st.motion_cuts
     if p.coupled:
@@ -127,7 +129,7 @@ class Lazy:
 
             self.points = coupled.initial_points(p, milp.terms)
         self.cuts: list = []
-        self.rounds = self.motion_cuts = 0
+        self.rounds = self.motion_cuts = self.tolerance_cuts = 0
 
     def best(self, time_limit_s, round_done=lambda r: None):
         """(solver status, the best assignment not cut that passes every exact check or None,
@@ -163,6 +165,10 @@ class Lazy:
             if failing:  # fails the motion: not this set again
                 self.cuts.append([[ci] for ci in choice])
                 self.motion_cuts += 1
+                continue
+            if not a["feasible"]:  # violated only where the MILP holds the configuration
+                self.cuts.append([[ci] for ci in choice])  # already: within the solver's
+                self.tolerance_cuts += 1  # tolerances, not the exact check's; not this set
                 continue
             return status, choice, a
 
