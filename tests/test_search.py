@@ -160,6 +160,28 @@ def test_search_equals_brute_force(tmp_path, seed):
         assert r.diagnosis
 
 
+def heavy_fixed_holding_case(tmp_path, seed: int):
+    """A seeded task without the drives' masses in the model (every holding torque a constant),
+    a payload whose holding torques take much of the drives' speed and a speed target only some
+    sets reach, where misread holding torques change the optimum: (task, catalogue, brute
+    force's feasible sets by objective)."""
+    rng = np.random.default_rng(100 + seed)
+    cat = load_catalog([random_catalog(tmp_path / "cat", rng, n_motors=6, n_gears=4)])
+    n = 2 if seed % 3 else 3
+    path = random_task(
+        tmp_path / "task.toml", rng, n, force=seed % 2 == 0, extra=seed >= 8, drive_masses=False
+    )
+    text = re.sub(r"payload_kg = .*", f"payload_kg = {rng.uniform(0.5, 2.0):.3f}", path.read_text())
+    text = re.sub(
+        r"velocity_isotropic = .*", f"velocity_isotropic = {rng.uniform(0.05, 0.3):.3f}", text
+    )
+    path.write_text(text)
+    task = load_task(path, cat)
+    objective, _, filters = search_settings(task)
+    p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
+    return task, cat, brute_force(p)
+
+
 @pytest.mark.parametrize("seed", range(16))
 def test_search_with_fixed_holding_torques_equals_brute_force(tmp_path, seed, monkeypatch):
     """Without the drives' masses in the model every holding torque is a constant, and the MILP
@@ -170,23 +192,7 @@ def test_search_with_fixed_holding_torques_equals_brute_force(tmp_path, seed, mo
     calls = []
     inner = Milp._fixed_holding
     monkeypatch.setattr(Milp, "_fixed_holding", lambda self, *a: calls.append(1) or inner(self, *a))
-    rng = np.random.default_rng(100 + seed)
-    cat = load_catalog([random_catalog(tmp_path / "cat", rng, n_motors=6, n_gears=4)])
-    n = 2 if seed % 3 else 3
-    path = random_task(
-        tmp_path / "task.toml", rng, n, force=seed % 2 == 0, extra=seed >= 8, drive_masses=False
-    )
-    # a payload whose holding torques take much of the drives' speed, and a speed target that
-    # only some sets reach: where the holding torques were misread, the optimum would differ
-    text = re.sub(r"payload_kg = .*", f"payload_kg = {rng.uniform(0.5, 2.0):.3f}", path.read_text())
-    text = re.sub(
-        r"velocity_isotropic = .*", f"velocity_isotropic = {rng.uniform(0.05, 0.3):.3f}", text
-    )
-    path.write_text(text)
-    task = load_task(path, cat)
-    objective, _, filters = search_settings(task)
-    p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
-    brute = brute_force(p)
+    task, cat, brute = heavy_fixed_holding_case(tmp_path, seed)
     r = search(task, cat, top=1)
     assert r.optimal and r.feasible == bool(brute)
     if brute:
@@ -207,21 +213,7 @@ def test_an_answer_the_exact_check_rejects_is_never_returned(tmp_path, seed, mon
         rows.add(np.r_[u, np.arange(off[i], off[i + 1])], np.r_[1.0, -speed], 0.0)
 
     monkeypatch.setattr(Milp, "_fixed_holding", loose)
-    rng = np.random.default_rng(100 + seed)
-    cat = load_catalog([random_catalog(tmp_path / "cat", rng, n_motors=6, n_gears=4)])
-    n = 2 if seed % 3 else 3
-    path = random_task(
-        tmp_path / "task.toml", rng, n, force=seed % 2 == 0, extra=seed >= 8, drive_masses=False
-    )
-    text = re.sub(r"payload_kg = .*", f"payload_kg = {rng.uniform(0.5, 2.0):.3f}", path.read_text())
-    text = re.sub(
-        r"velocity_isotropic = .*", f"velocity_isotropic = {rng.uniform(0.05, 0.3):.3f}", text
-    )
-    path.write_text(text)
-    task = load_task(path, cat)
-    objective, _, filters = search_settings(task)
-    p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
-    brute = brute_force(p)
+    task, cat, brute = heavy_fixed_holding_case(tmp_path, seed)
     r = search(task, cat, top=1)
     assert r.feasible == bool(brute)
     if brute:
