@@ -145,6 +145,13 @@ def build_parser() -> argparse.ArgumentParser:
     env.add_argument(
         "--current-limit", type=float, metavar="A", help="controller current limit (default: none)"
     )
+    env.add_argument(
+        "--gear-efficiency",
+        type=float,
+        metavar="ETA",
+        help="the gearhead's efficiency (fraction), where its row leaves it to the user "
+        "(strain-wave, cycloidal)",
+    )
     env.add_argument("--json", action="store_true", help="print one JSON object")
     env.add_argument(
         "--plot", metavar="FILE", help=f"draw the operating range ({', '.join(PLOT_FORMATS)})"
@@ -332,10 +339,24 @@ def cmd_envelope(args) -> int:
         from .report.plots import check_plot_path
 
         check_plot_path(args.plot, force=args.force)
+    eta = args.gear_efficiency
+    if eta is not None and not (math.isfinite(eta) and 0 < eta <= 1):
+        raise MotorselError(f"--gear-efficiency {eta}: expected a fraction in (0, 1]")
     cat = _load(args)
     from .envelope import drive_from_id
 
     drive = drive_from_id(cat, args.drive)
+    if eta is not None:
+        if drive.gear is None:
+            raise MotorselError(f"--gear-efficiency: {drive.id} has no gearhead")
+        if drive.gear.efficiency is not None:
+            raise MotorselError(
+                f"--gear-efficiency: gearhead {drive.gear.id} gives its efficiency "
+                f"({drive.gear.efficiency:g}) in its row; the option is for rows that leave it "
+                "to the user"
+            )
+        cat = cat.with_gear_efficiency({drive.gear.id: eta}, "--gear-efficiency")
+        drive = drive_from_id(cat, args.drive)
     env = drive.envelope(args.mode, voltage_V=args.voltage, current_limit_A=args.current_limit)
     if args.plot:
         from .report.plots import envelope_figure, save_figure

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import bisect
 import csv
+import dataclasses
 import difflib
-from collections.abc import Iterable
+import fnmatch
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import CatalogError, IncompatibleParts, UnknownPart
+from ..errors import CatalogError, IncompatibleParts, MotorselError, UnknownPart
 from .cache import cached
 from .identity import series_matches
 from .parts import PART_CLASS, Actuator, Gearhead, Motor, Part
@@ -199,6 +201,39 @@ class Catalog:
     def pairs(self) -> list[tuple[str, str]]:
         """Every compatible (motor id, gearhead id), motors sorted, each motor's gears sorted."""
         return [(m, g) for m in sorted(self.compatibility) for g in self.gears_for(m)]
+
+    def with_gear_efficiency(self, settings: Mapping[str, float], where: str) -> Catalog:
+        """This catalogue with the efficiencies a task sets for the gearheads whose rows leave
+        it to the task (`settings`: gear id or fnmatch pattern -> fraction; `where` names the
+        setting in errors). Rows that give an efficiency keep theirs; a pattern that matches no
+        row without one, or two patterns for one gear, is an error."""
+        if not settings:
+            return self
+        open_ = sorted(g for g, part in self.gears.items() if part.efficiency is None)
+        chosen: dict[str, tuple[str, float]] = {}
+        for pattern, eta in settings.items():
+            hits = [g for g in open_ if fnmatch.fnmatchcase(g, pattern)]
+            if not hits:
+                raise MotorselError(
+                    f"{where}.{pattern!r}: matches no gearhead whose catalogue row leaves the "
+                    f"efficiency to the task ({len(open_)} do"
+                    + (f", e.g. {', '.join(open_[:3])})" if open_ else ")")
+                )
+            for g in hits:
+                if g in chosen:
+                    raise MotorselError(
+                        f"{where}: {g} matched by both {chosen[g][0]!r} and {pattern!r}, "
+                        "expected one efficiency per gearhead"
+                    )
+                chosen[g] = (pattern, eta)
+        gears = dict(self.gears)
+        for g, (pattern, eta) in chosen.items():
+            old = gears[g]
+            note = f"efficiency {eta:g} set by the task ({where}.{pattern!r}; the row gives none)"
+            values = {**old.values, "efficiency": eta}
+            values["notes"] = " ".join(x for x in (note, str(old.values.get("notes") or "")) if x)
+            gears[g] = Gearhead(old.kind, values, old.file, old.row)
+        return dataclasses.replace(self, gears=gears)
 
     def drive_ids(self) -> list[str]:
         """Every drive the catalogue offers: motor+gear pairs and integrated actuators."""

@@ -160,8 +160,11 @@ class Gearhead(Part):
         return float(self.values["reduction"])
 
     @property
-    def efficiency(self) -> float:
-        return float(self.values["efficiency"])
+    def efficiency(self) -> float | None:
+        """The max. efficiency (fraction); None where the row leaves it to the task (strain-wave
+        and cycloidal rows may: `Catalog.with_gear_efficiency`)."""
+        v = self.values.get("efficiency")
+        return None if v is None else float(v)
 
 
 class Actuator(Part):

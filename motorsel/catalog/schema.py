@@ -240,7 +240,7 @@ def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
     for name, col in cols.items():
         v = values.get(name)
         if v is None:
-            if col.required:
+            if col.required and not _may_be_empty(kind, name, values):
                 problems.append((name, f"empty, expected a value{_unit_words(name)} (required)"))
             continue
         if col.type != "text":
@@ -263,6 +263,15 @@ def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
                 ("id", f"{pid!r} contains '+', which joins motor and gear ids in a drive")
             )
     return problems
+
+
+# gear types whose catalogues draw the efficiency as curves over speed, torque and temperature:
+# their rows may leave it empty, and the task sets it ([gear_efficiency], docs/task-files.md)
+EFFICIENCY_FROM_TASK = ("strain_wave", "cycloidal")
+
+
+def _may_be_empty(kind: str, name: str, values: Mapping[str, Value]) -> bool:
+    return kind == "gear" and name == "efficiency" and values.get("type") in EFFICIENCY_FROM_TASK
 
 
 def _torque_ladder(v: Mapping[str, Value]) -> list[tuple[str, str]]:

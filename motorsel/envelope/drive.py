@@ -128,11 +128,22 @@ class Bounds:
         )
 
 
+def no_efficiency(drive_id: str, gear_id: str) -> str:
+    """Why a drive whose gearhead row leaves the efficiency to the task has no envelope yet."""
+    return (
+        f"{drive_id}: gearhead {gear_id} gives no efficiency (its catalogue row leaves it to the "
+        "task): set it under [gear_efficiency] in the task file (`motorsel envelope`: "
+        "--gear-efficiency)"
+    )
+
+
 def _motor_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) -> Bounds:
     m, g = d.motor, d.gear
     assert m is not None
     notes: list[str] = []
     i, eta = (g.reduction, g.efficiency) if g is not None else (1.0, 1.0)
+    if eta is None:
+        raise EnvelopeError(no_efficiency(d.id, g.id))
     U_nom = m.voltage_V
     U = U_nom if U is None else U
     w0 = m.no_load_speed_rad_s

@@ -284,10 +284,14 @@ def _gear_columns(g, mode: str) -> tuple[float, float, float, float]:
         torque = gi or gc or None
     return (
         g.reduction,
-        g.efficiency,
+        np.nan if g.efficiency is None else g.efficiency,
         speed or np.nan,
         np.nan if torque is None else torque,
     )
+
+
+# why a pair whose gearhead row leaves the efficiency to the task is no candidate
+NO_EFFICIENCY = "gear efficiency not in the catalogue (set it under [gear_efficiency])"
 
 
 def _nanmin(*xs: np.ndarray) -> np.ndarray:
@@ -382,6 +386,7 @@ def drive_columns(
         alpha[k_idx] = np.where(at > EDGE_TOL, at, 0.0)
         beta[k_idx] = np.where(at > EDGE_TOL, bb, np.inf)
         fail[k_idx[~ok]] = no_env
+        fail[k_idx[has_gear & np.isnan(eta)]] = NO_EFFICIENCY
         motors = [catalog.motors[m] for m in m_ids]
         gears = [catalog.gears[g] for g in g_ids]
         m_mass = np.array([p.mass_kg for p in motors])
@@ -628,6 +633,8 @@ def build_candidates_per_drive(
 def _one_drive(catalog: Catalog, did: str, f: JointFilter, objective: str) -> Candidate | str:
     """One drive's candidate through `Drive.bounds`, or why it has none."""
     drive = drive_from_id(catalog, did)
+    if drive.gear is not None and drive.gear.efficiency is None:
+        return NO_EFFICIENCY
     try:
         bd = drive.bounds(f.mode, voltage_V=f.voltage_V, current_limit_A=f.current_limit_A)
         if not (bd.max_torque > 0 and bd.max_speed > 0):

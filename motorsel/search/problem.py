@@ -12,7 +12,7 @@ from ..catalog import Catalog
 from ..configuration import Configuration, prepare
 from ..errors import TaskError
 from ..requirements import Requirement, requirements_of
-from ..task import JointFilter, Targets, Task
+from ..task import JointFilter, Targets, Task, catalog_for
 from .candidates import CandidateSet, build_candidates
 from .progress import Progress, quiet
 
@@ -106,6 +106,7 @@ def make_problem(
     targets: Targets,
     progress: Progress = quiet,
 ) -> tuple[Problem, list[Counter], dict]:
+    catalog = catalog_for(task, catalog)  # with the task's [gear_efficiency]
     cache: dict = {}
     cands, rejected = [], []
     for j in task.robot.joints:

@@ -18,7 +18,7 @@ from .schema import (
 )
 from .search_settings import JointFilter, SearchSettings, read_search, search_settings
 from .targets import Targets, read_targets
-from .task import PLANAR_SPACES, SPACES, Task, load_task
+from .task import PLANAR_SPACES, SPACES, Task, catalog_for, load_task
 
 __all__ = [
     "PLANAR_SPACES",
@@ -29,6 +29,7 @@ __all__ = [
     "Targets",
     "Task",
     "boolean",
+    "catalog_for",
     "check_keys",
     "integer",
     "load_joint_drive",

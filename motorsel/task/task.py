@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..catalog import Catalog
-from ..errors import TaskError
+from ..errors import MotorselError, TaskError
 from ..robot import COMPONENTS, Robot
 from .drives import JointDrive, load_joint_drive
 from .motion import Motion, read_motion
@@ -47,7 +47,7 @@ _TASK_KEYS = {
 }
 
 
-TOP_KEYS = frozenset({"robot", "task", "drives", "targets", "search", "motion"})
+TOP_KEYS = frozenset({"robot", "task", "drives", "targets", "search", "motion", "gear_efficiency"})
 
 
 @dataclass(frozen=True)
@@ -77,6 +77,9 @@ class Task:
     search: SearchSettings | None = None
     motion: Motion | None = None
     sections: frozenset[str] = frozenset()
+    # [gear_efficiency]: gear id or pattern -> efficiency, for gearheads whose rows leave it to
+    # the task (`catalog_for` applies it)
+    gear_efficiency: dict[str, float] = field(default_factory=dict)
     # `[targets] along_motion`: configurations from n_static on are samples of the motion,
     # with the torque the motion needs there (inverse dynamics) instead of statics
     n_static: int | None = None
@@ -271,6 +274,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
     has_rvs = rvs_vertices is not None or rvs_generators is not None
     targets = read_targets(targets_table, has_rvs=has_rvs, k=M.shape[1])
     search = read_search(data.get("search"), robot.joints)
+    gear_eff = read_gear_efficiency(data.get("gear_efficiency", {}))
     drives_table = table(data.get("drives", {}), "drives")
     for j in drives_table:
         if j not in robot.joints:
@@ -293,7 +297,11 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
             from ..catalog import load_catalog
 
             catalog = load_catalog()  # once for every joint
+        if catalog is not None:
+            catalog = _with_efficiency(catalog, gear_eff)
         drives = {j: load_joint_drive(j, drives_table[j], catalog) for j in robot.joints}
+    elif gear_eff and catalog is not None:
+        _with_efficiency(catalog, gear_eff)  # its patterns checked now, not at the search
     task = Task(
         path=path,
         robot=robot,
@@ -315,6 +323,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         search=search,
         motion=_motion(data, robot, space, t, configs),
         sections=frozenset(data),
+        gear_efficiency=gear_eff,
     )
     if targets.along_motion:
         if task.motion is None:
@@ -323,6 +332,36 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
 
         task = with_motion_samples(task)
     return task
+
+
+def read_gear_efficiency(spec) -> dict[str, float]:
+    """[gear_efficiency]: gear id or fnmatch pattern (`harmonicdrive-CSG-*`) -> the efficiency
+    (fraction) for gearheads whose catalogue rows give none (strain-wave, cycloidal: their
+    makers draw it as curves over speed, torque and temperature; read yours off the chart)."""
+    out = {}
+    for key, v in table(spec, "gear_efficiency").items():
+        eta = number(v, f"gear_efficiency.{key}", positive=True)
+        if eta > 1:
+            raise TaskError(f"gear_efficiency.{key}: {eta:g}, expected a fraction in (0, 1]")
+        out[str(key)] = eta
+    return out
+
+
+def _with_efficiency(catalog: Catalog, settings: dict[str, float]) -> Catalog:
+    try:
+        return catalog.with_gear_efficiency(settings, "gear_efficiency")
+    except MotorselError as e:
+        raise TaskError(str(e)) from None
+
+
+def catalog_for(task: Task, catalog: Catalog) -> Catalog:
+    """The catalogue as the task sees it: with the efficiencies its [gear_efficiency] sets."""
+    if not task.gear_efficiency:
+        return catalog
+    try:
+        return _with_efficiency(catalog, task.gear_efficiency)
+    except TaskError as e:
+        raise TaskError(f"{task.path}: {e}") from None
 
 
 def ik_start(robot: Robot, t: dict) -> tuple[np.ndarray, list[int]]:
