@@ -173,3 +173,28 @@ def test_columns_and_per_drive_paths_agree_on_such_rows(tmp_path):
     f = JointFilter(candidates=(f"{MOTOR}+test-SW100", f"{MOTOR}+test-SW100e"))
     assert _same(cat, f) == 1
     assert _same(cat.with_gear_efficiency({"test-SW100": 0.7}, "gear_efficiency"), f) == 2
+
+
+def test_grasp_tasks_take_the_efficiency_too(tmp_path, capsys):
+    """A hand search draws on such a row once the grasp task sets its efficiency; a pattern
+    matching no open row is a one-line error there too."""
+    from motorsel.grasp.search import candidates_for
+    from motorsel.search.candidates import NO_EFFICIENCY
+    from motorsel.task.grasp import load_grasp_task
+
+    d = user_dir(tmp_path)
+    cat = load_catalog([d], shipped=True)
+    base = (REPO / "examples/search-grasp/task.toml").read_text()
+    base = base.replace('makers = ["maxon"]\n', "").replace("max_mass_kg = 0.3\n", "")
+    path = tmp_path / "hand.toml"
+    path.write_text(base)
+    _, rejected = candidates_for(load_grasp_task(path, cat), cat)
+    assert rejected[NO_EFFICIENCY] == 1
+    path.write_text(base + '\n[gear_efficiency]\n"test-SW100" = 0.7\n')
+    cands, rejected = candidates_for(load_grasp_task(path, cat), cat)
+    assert NO_EFFICIENCY not in rejected
+    assert f"{MOTOR}+test-SW100" in cands.ids
+    path.write_text(base + '\n[gear_efficiency]\n"nothing-*" = 0.7\n')
+    assert main(["search", str(path), "--catalog", str(d)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "matches no gearhead" in err and str(path) in err

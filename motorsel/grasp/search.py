@@ -125,6 +125,9 @@ class _Checker:
 
 
 def candidates_for(task, catalog) -> tuple[list[Candidate], Counter]:
+    from ..task import catalog_for
+
+    catalog = catalog_for(task, catalog)  # with the task's [gear_efficiency]
     cands, rejected = build_candidates(catalog, task.joint_filter, task.objective, {})
     return cands, rejected
 

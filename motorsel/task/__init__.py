@@ -2,7 +2,7 @@
 key checked; docs/task-files.md describes every key. Errors name the key and the problem, in one
 line. One module per section; `schema` holds the validators they share."""
 
-from .drives import JointDrive, load_joint_drive
+from .drives import JointDrive, catalog_for, load_joint_drive
 from .robot_section import load_robot
 from .schema import (
     boolean,
@@ -18,7 +18,7 @@ from .schema import (
 )
 from .search_settings import JointFilter, SearchSettings, read_search, search_settings
 from .targets import Targets, read_targets
-from .task import PLANAR_SPACES, SPACES, Task, catalog_for, load_task
+from .task import PLANAR_SPACES, SPACES, Task, load_task
 
 __all__ = [
     "PLANAR_SPACES",

@@ -103,3 +103,34 @@ def load_joint_drive(joint: str, spec: dict, catalog: Catalog | None) -> JointDr
         else number(spec["mass_kg"], f"{where}.mass_kg", minimum=0.0)
     )
     return JointDrive(joint, env, mass, drive.id, mode, voltage, drive, current)
+
+
+def read_gear_efficiency(spec) -> dict[str, float]:
+    """[gear_efficiency]: gear id or fnmatch pattern (`harmonicdrive-CSG-*`) -> the efficiency
+    (fraction) for gearheads whose catalogue rows give none (strain-wave, cycloidal: their
+    makers draw it as curves over speed, torque and temperature; read yours off the chart)."""
+    out = {}
+    for key, v in table(spec, "gear_efficiency").items():
+        eta = number(v, f"gear_efficiency.{key}", positive=True)
+        if eta > 1:
+            raise TaskError(f"gear_efficiency.{key}: {eta:g}, expected a fraction in (0, 1]")
+        out[str(key)] = eta
+    return out
+
+
+def with_efficiency(catalog: Catalog, settings: dict[str, float]) -> Catalog:
+    try:
+        return catalog.with_gear_efficiency(settings, "gear_efficiency")
+    except MotorselError as e:
+        raise TaskError(str(e)) from None
+
+
+def catalog_for(task, catalog: Catalog) -> Catalog:
+    """The catalogue as a task (a `Task` or a `GraspTask`) sees it: with the efficiencies its
+    [gear_efficiency] sets."""
+    if not task.gear_efficiency:
+        return catalog
+    try:
+        return with_efficiency(catalog, task.gear_efficiency)
+    except TaskError as e:
+        raise TaskError(f"{task.path}: {e}") from None

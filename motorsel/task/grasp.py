@@ -18,7 +18,7 @@ from ..catalog import Catalog
 from ..errors import TaskError
 from ..grasp.model import Contact
 from ..robot import FingerSpec, Hand, example_robot_path, skew
-from .drives import JointDrive, load_joint_drive
+from .drives import JointDrive, load_joint_drive, read_gear_efficiency, with_efficiency
 from .schema import (
     boolean,
     check_keys,
@@ -32,7 +32,7 @@ from .schema import (
 )
 from .search_settings import JointFilter, joint_filter
 
-TOP_KEYS = frozenset({"hand", "object", "grasp", "drives", "targets", "search"})
+TOP_KEYS = frozenset({"hand", "object", "grasp", "drives", "targets", "search", "gear_efficiency"})
 _HAND_KEYS = {"gravity", "fingers", "finger_defaults", "urdf", "example_robot_data", "joints"}
 _FINGER_KEYS = {"base_m", "base_rpy_deg", "axes", "lengths_m", "masses_kg", "com_fraction"}
 _OBJECT_KEYS = {"position_m", "radius_m", "mu"}
@@ -101,6 +101,7 @@ class GraspTask:
     objective: str = "mass"
     joint_filter: JointFilter = field(default_factory=JointFilter)
     sections: frozenset[str] = frozenset()
+    gear_efficiency: dict[str, float] = field(default_factory=dict)  # [gear_efficiency]
 
     @property
     def space(self) -> list[str]:
@@ -324,7 +325,8 @@ def _load(path: Path, data: dict, catalog: Catalog | None) -> GraspTask:
             )
     configs = _configurations(hand, q0, p_o, radius, contact_specs, lift)
 
-    drives = _drives(data.get("drives"), hand, catalog)
+    gear_eff = read_gear_efficiency(data.get("gear_efficiency", {}))
+    drives = _drives(data.get("drives"), hand, catalog, gear_eff)
     targets = table(data.get("targets", {}), "targets")
     check_keys(targets, {"tvmmp"}, "targets")
     tvmmp_target = (
@@ -355,6 +357,7 @@ def _load(path: Path, data: dict, catalog: Catalog | None) -> GraspTask:
         objective=objective,
         joint_filter=jf,
         sections=frozenset(data),
+        gear_efficiency=gear_eff,
     )
 
 
@@ -426,8 +429,10 @@ def _auto_sliding(hand, q, po, specs, s, point, direction) -> np.ndarray:
     return hand.point_jacobian(q, s.link, point) @ qdot - Gt @ rdot
 
 
-def _drives(spec, hand: Hand, catalog) -> dict[str, JointDrive]:
+def _drives(spec, hand: Hand, catalog, gear_eff: dict[str, float]) -> dict[str, JointDrive]:
     if spec is None:
+        if gear_eff and catalog is not None:
+            with_efficiency(catalog, gear_eff)  # its patterns checked now, not at the search
         return {}
     d = table(spec, "drives")
     for j in d:
@@ -443,6 +448,8 @@ def _drives(spec, hand: Hand, catalog) -> dict[str, JointDrive]:
         from ..catalog import load_catalog
 
         catalog = load_catalog()
+    if catalog is not None:
+        catalog = with_efficiency(catalog, gear_eff)
     shared = load_joint_drive("all", d["all"], catalog) if "all" in d else None
     out = {}
     for j in hand.joints:

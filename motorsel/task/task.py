@@ -8,9 +8,14 @@ from pathlib import Path
 import numpy as np
 
 from ..catalog import Catalog
-from ..errors import MotorselError, TaskError
+from ..errors import TaskError
 from ..robot import COMPONENTS, Robot
-from .drives import JointDrive, load_joint_drive
+from .drives import (
+    JointDrive,
+    load_joint_drive,
+    read_gear_efficiency,
+    with_efficiency,
+)
 from .motion import Motion, read_motion
 from .robot_section import load_robot
 from .schema import boolean, check_keys, matrix, number, read_toml, strings, table, vector
@@ -298,10 +303,10 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
 
             catalog = load_catalog()  # once for every joint
         if catalog is not None:
-            catalog = _with_efficiency(catalog, gear_eff)
+            catalog = with_efficiency(catalog, gear_eff)
         drives = {j: load_joint_drive(j, drives_table[j], catalog) for j in robot.joints}
     elif gear_eff and catalog is not None:
-        _with_efficiency(catalog, gear_eff)  # its patterns checked now, not at the search
+        with_efficiency(catalog, gear_eff)  # its patterns checked now, not at the search
     task = Task(
         path=path,
         robot=robot,
@@ -332,36 +337,6 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
 
         task = with_motion_samples(task)
     return task
-
-
-def read_gear_efficiency(spec) -> dict[str, float]:
-    """[gear_efficiency]: gear id or fnmatch pattern (`harmonicdrive-CSG-*`) -> the efficiency
-    (fraction) for gearheads whose catalogue rows give none (strain-wave, cycloidal: their
-    makers draw it as curves over speed, torque and temperature; read yours off the chart)."""
-    out = {}
-    for key, v in table(spec, "gear_efficiency").items():
-        eta = number(v, f"gear_efficiency.{key}", positive=True)
-        if eta > 1:
-            raise TaskError(f"gear_efficiency.{key}: {eta:g}, expected a fraction in (0, 1]")
-        out[str(key)] = eta
-    return out
-
-
-def _with_efficiency(catalog: Catalog, settings: dict[str, float]) -> Catalog:
-    try:
-        return catalog.with_gear_efficiency(settings, "gear_efficiency")
-    except MotorselError as e:
-        raise TaskError(str(e)) from None
-
-
-def catalog_for(task: Task, catalog: Catalog) -> Catalog:
-    """The catalogue as the task sees it: with the efficiencies its [gear_efficiency] sets."""
-    if not task.gear_efficiency:
-        return catalog
-    try:
-        return _with_efficiency(catalog, task.gear_efficiency)
-    except TaskError as e:
-        raise TaskError(f"{task.path}: {e}") from None
 
 
 def ik_start(robot: Robot, t: dict) -> tuple[np.ndarray, list[int]]:
