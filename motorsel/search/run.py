@@ -166,9 +166,11 @@ class Lazy:
                 self.cuts.append([[ci] for ci in choice])
                 self.motion_cuts += 1
                 continue
-            if not a["feasible"]:  # violated only where the MILP holds the configuration
-                self.cuts.append([[ci] for ci in choice])  # already: within the solver's
-                self.tolerance_cuts += 1  # tolerances, not the exact check's; not this set
+            if not a["feasible"]:
+                # violated only at configurations the MILP already holds: the solver's
+                # tolerances accepted what the exact check does not; not this set again
+                self.cuts.append([[ci] for ci in choice])
+                self.tolerance_cuts += 1
                 continue
             return status, choice, a
 
