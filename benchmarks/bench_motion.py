@@ -63,7 +63,8 @@ def timed(f):
 def whole_catalogue(tmp: Path, cat) -> None:
     text = UR5.read_text()
     static = tmp / "static.toml"
-    static.write_text(re.sub(r"\[motion\].*?(?=\n\[targets\])", "", text, flags=re.S))
+    text = re.sub(r"\[motion\].*?(?=\n\[targets\])", "", text, flags=re.S)
+    static.write_text(re.sub(r"(?m)^along_motion.*\n", "", text))  # the poses only
     with_motion = load_task(UR5, cat)
     without = load_task(static, cat)
     search(without, cat, top=1)  # warm-up: imports, caches
@@ -83,7 +84,8 @@ def whole_catalogue(tmp: Path, cat) -> None:
         f"   with the motion                  {t_m:7.3f} s  {r_m.ranking[0].total_mass_kg:.3f} kg"
         f"  ({t_m / t_s:.2f}x the static search)"
     )
-    print(f"   of which the motion screen       {t_screen:7.3f} s  (6 x 84,117 candidates)")
+    per_joint = " / ".join(f"{n:,}" for n in r_m.stats["candidates"])
+    print(f"   of which the motion screen       {t_screen:7.3f} s  ({per_joint} candidates)")
     print(
         f"   candidates left after pruning: static {r_s.stats['after_pruning']}, "
         f"motion {r_m.stats['after_pruning']}\n"
