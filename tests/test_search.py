@@ -207,7 +207,7 @@ def test_an_answer_the_exact_check_rejects_is_never_returned(tmp_path, seed, mon
     read as zero), that set is cut and the search goes on: the answer is still brute force's."""
     from motorsel.search.milp import Milp
 
-    def loose(self, rows, i, u, b0, cfg):  # as `Milp._fixed_holding`, holding torque dropped
+    def loose(self, rows, i, u, t):  # as `Milp._fixed_holding`, the required torque dropped
         off = self.offsets
         speed = self.Wcap[off[i] : off[i + 1]].copy()
         rows.add(np.r_[u, np.arange(off[i], off[i + 1])], np.r_[1.0, -speed], 0.0)

@@ -99,7 +99,7 @@ class Milp:
                 xi, t, u = slot.x(i), slot.t[i], slot.u[i]
                 bcols, bvals, b0 = slot.holding(i)
                 if not len(bcols) and self.fixed_holding_rows:  # b_i does not depend on x
-                    self._fixed_holding(rows, i, u, b0, cfg)
+                    self._fixed_holding(rows, i, u, float(t_hi[i]))
                     continue
                 for ref in cfg.refs_torque[:, i]:
                     for s in (1.0, -1.0):  # s (b_i + ref) + ell <= t
@@ -155,14 +155,14 @@ class Milp:
             return res.status, None
         return "optimal", [int(np.argmax(res.x[off[i] : off[i + 1]])) for i in range(n)]
 
-    def _fixed_holding(self, rows: Rows, i: int, u: int, b0: float, cfg) -> None:
+    def _fixed_holding(self, rows: Rows, i: int, u: int, t: float) -> None:
         """Joint i's rows where its holding torque b_i is a constant: the required torque is then
-        the constant t = max_v |b_i + ref_v| + ell_i (the least t the general rows allow, and
-        the best, since a larger t only lowers the usable speed), so u_i <= sum_c xi_c(t) x_c,
-        with xi_c(t) the speed candidate c has left at t (negative, so never chosen, where t is
-        above its torque cap): one row instead of one big-M row per sloped edge, and an exact
-        relaxation of the speed where the general rows' is weak."""
-        t = float(np.max(np.abs(b0 + cfg.refs_torque[:, i]))) + float(cfg.refs_ellipsoid[i])
+        the constant t = max_v |b_i + ref_v| + ell_i (`torque_bounds`, whose interval is a point
+        here; the least t the general rows allow, and the best, since a larger t only lowers the
+        usable speed), so u_i <= sum_c xi_c(t) x_c, with xi_c(t) the speed candidate c has left
+        at t (negative, so never chosen, where t is above its torque cap): one row instead of one
+        big-M row per sloped edge, and an exact relaxation of the speed where the general rows'
+        is weak."""
         off = self.offsets
         speed = self.Wcap[off[i] : off[i + 1]].copy()
         xc, at, _, bb = self.edges[i].T  # a_w = 1 (`milp_shape`)
