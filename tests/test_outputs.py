@@ -115,16 +115,6 @@ def test_an_empty_or_own_directory(record, tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
-def test_a_report_of_an_older_version_without_manifest_is_ours(record, tmp_path):
-    out = tmp_path / "old"
-    out.mkdir()
-    for name in ("report.html", "report.xlsx", "result.json"):
-        (out / name).write_text("old")
-    assert main(["report", str(record), "-o", str(out), "--force"]) == 0
-    assert {p.name for p in out.iterdir()} == REPORT_FILES
-    assert (out / "result.json").read_text() != "old"
-
-
 def test_a_previous_file_the_new_report_does_not_write_goes_away(tmp_path):
     out = tmp_path / "o"
     write_directory(out, {"a.txt": b"1", "b.txt": b"2"}, force=False)

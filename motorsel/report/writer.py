@@ -1,5 +1,5 @@
-"""Write a report directory: report.html, report.xlsx and result.json together, never deleting a
-file that motorsel did not write (`fileio.write_directory`)."""
+"""Write a report directory: report.html, report.xlsx and result.json together, never replacing
+or deleting a file that motorsel cannot prove it wrote (`fileio.write_directory`)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,9 @@ REPORT_FILES = ("report.html", "report.xlsx", "result.json")
 
 def write_report(record: dict, out_dir: str | Path, *, force: bool = False) -> Path:
     """Render the record, then write the three files into `out_dir`. A directory that holds a
-    previous report is replaced only with `force`; one that holds other files too keeps them."""
+    previous report is replaced only with `force`; one that holds other files too keeps them;
+    a file of the same name as one of the report's that motorsel cannot prove it wrote (the
+    user's, or one changed since) is refused, with `force` too."""
     if str(record.get("kind", "")).startswith("grasp"):
         from .grasp import write_grasp_report
 
