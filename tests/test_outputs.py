@@ -351,27 +351,99 @@ def _poison(record: dict, text: str) -> dict:
     return rec
 
 
-def test_no_user_text_becomes_a_formula_in_the_workbook(record):
+# text a spreadsheet program reads as (the start of) a formula
+_FORMULAS = ['=HYPERLINK("http://evil.example/?x","pwn")', "=1+1", "+1+1", "-1+1", "@SUM(1)",
+             "\t=1+1", "\r=1+1"]  # fmt: skip
+
+
+def _no_formula_in(data: bytes) -> list[str]:
+    """Every text cell of the workbook `data` that starts like a formula; asserts that none is
+    one (in openpyxl's reading and in the sheets' XML) and that each is kept as quoted text."""
     import io
     import zipfile
 
     import openpyxl
 
-    from motorsel.report import excel
-
-    evil = '=HYPERLINK("http://evil.example/?x","pwn")'
-    data = excel.workbook_bytes(_poison(json.loads(record.read_text()), evil))
     with zipfile.ZipFile(io.BytesIO(data)) as z:
         sheets = [n for n in z.namelist() if n.startswith("xl/worksheets/")]
         assert sheets and not any(b"<f>" in z.read(n) or b"<f " in z.read(n) for n in sheets)
     wb = openpyxl.load_workbook(io.BytesIO(data))
-    seen = 0
+    seen = []
     for ws in wb.worksheets:
         for row in ws.iter_rows():
             for cell in row:
                 assert cell.data_type != "f", (ws.title, cell.coordinate, cell.value)
-                seen += isinstance(cell.value, str) and cell.value.startswith("=HYPERLINK")
-    assert seen >= 4  # the text is there, as text
+                if isinstance(cell.value, str) and cell.value[:1] in "=+-@\t\r\n":
+                    assert cell.data_type == "s" and cell.quotePrefix, (ws.title, cell.value)
+                    seen.append(cell.value)
+    return seen
+
+
+@pytest.mark.parametrize("evil", _FORMULAS)
+def test_no_user_text_becomes_a_formula_in_the_workbook(record, evil):
+    from motorsel.report import excel
+
+    data = excel.workbook_bytes(_poison(json.loads(record.read_text()), evil))
+    seen = _no_formula_in(data)
+    read = evil.replace("\r", "\n")  # XML gives a carriage return back as a line feed
+    assert sum(v.startswith(read) for v in seen) >= 4  # the text is there, as text
+
+
+def test_the_same_record_gives_the_same_workbook_at_any_time(record, monkeypatch):
+    """openpyxl stamps a saved file with the time of saving; the reports' workbooks carry the
+    record's time stamp only, so a file's checksum (the manifest's) depends on its content."""
+    import time
+
+    from motorsel.report import excel
+
+    rec = json.loads(record.read_text())
+    first = excel.workbook_bytes(rec)
+    real = time.time
+    monkeypatch.setattr(time, "time", lambda: real() + 86400 * 400)
+    assert excel.workbook_bytes(rec) == first
+
+
+def _grasp_task(src: Path, dest: Path, finger: str, **replace: str) -> None:
+    """A grasp example with its finger f1 renamed."""
+    text = src.read_text()
+    text = text.replace("[hand.fingers.f1]", f"[hand.fingers.{json.dumps(finger)}]")
+    text = text.replace('name = "f1"', f"name = {json.dumps(finger)}")
+    text = text.replace('link = "f1_link4"', f"link = {json.dumps(finger + '_link4')}")
+    for old, new in replace.items():
+        text = text.replace(old, new)
+    dest.write_text(text)
+
+
+def test_no_user_text_becomes_a_formula_in_a_grasp_workbook(tmp_path, monkeypatch, capsys):
+    """A grasp task file named =1+1 with a finger named =1+1 (evaluate, and a per-finger search
+    whose ranking names each finger's drive), and a record whose task is a HYPERLINK formula:
+    each report renders, and its workbook holds the names as text, no formula."""
+    from test_grasp import FINGER_SET
+
+    monkeypatch.chdir(tmp_path)
+    _grasp_task(REPO / "examples" / "grasp-case2" / "task.toml", tmp_path / "=1+1", "=1+1")
+    assert main(["evaluate", "=1+1", "--report", "ev"]) == 0
+    seen = _no_formula_in((tmp_path / "ev" / "report.xlsx").read_bytes())
+    assert "=1+1" in seen and "=1+1_j1" in seen  # the task file, the finger's joints
+
+    search = REPO / "examples" / "search-grasp" / "task-per-finger.toml"
+    _grasp_task(search, tmp_path / "@f.toml", "=1+1", **{
+        "steps = 10": "steps = 1",
+        'makers = ["maxon"]': f"candidates = {json.dumps(list(FINGER_SET))}",
+    })  # fmt: skip
+    assert main(["search", "@f.toml", "--report", "se", "--quiet"]) == 0
+    seen = _no_formula_in((tmp_path / "se" / "report.xlsx").read_bytes())
+    assert "@f.toml" in seen and any(v.startswith("=1+1: maxon-") for v in seen)
+
+    for kind in ("ev", "se"):
+        rec = json.loads((tmp_path / kind / "result.json").read_text())
+        for k, evil in enumerate(_FORMULAS):
+            rec["task"] = evil
+            (tmp_path / f"{kind}{k}.json").write_text(json.dumps(rec))
+            assert main(["report", f"{kind}{k}.json", "-o", f"{kind}{k}"]) == 0
+            seen = _no_formula_in((tmp_path / f"{kind}{k}" / "report.xlsx").read_bytes())
+            assert evil.replace("\r", "\n") in seen
+    capsys.readouterr()
 
 
 def test_dollar_signs_in_names_do_not_break_plots(record, tmp_path):

@@ -1,5 +1,6 @@
 """The Excel workbook: sheets Ranking, Drives, Measures, Operating points, Task, Bill of
-materials (of the first alternative), and Motion where the task has one (openpyxl)."""
+materials (of the first alternative), and Motion where the task has one (openpyxl); and
+`write_workbook`, which writes the workbooks of every report kind (the grasp reports' too)."""
 
 from __future__ import annotations
 
@@ -212,6 +213,25 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
 
 
 def workbook_bytes(record: dict) -> bytes:
+    """The arm report's workbook (`tables`), written by `write_workbook`."""
+    return write_workbook(tables(record), generated_at=record.get("generated_at"))
+
+
+# text a spreadsheet program would read as a formula (or as the start of one: a sign, an @, a
+# tab or line break before one) when the cell is entered or edited; a workbook's XML gives a
+# carriage return back as a line feed, so both
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r", "\n")
+
+
+def write_workbook(sheets: dict[str, tuple[list, list[list]]], *, generated_at=None) -> bytes:
+    """The one workbook writer of the reports (arm and grasp): one sheet per entry, name ->
+    (headers, rows), headers bold and frozen, a filter, columns as wide as their values.
+
+    Every cell is data: text is never a formula. openpyxl takes any string starting with '=' as
+    one; such a cell, and every string that starts like a formula (`_FORMULA_START`), is stored
+    as text with the quote prefix Excel and LibreOffice use to keep it text when edited. A
+    control character that a workbook cannot hold becomes U+FFFD. The file's time stamps are
+    `generated_at` (the record's "%Y-%m-%d %H:%M:%S UTC"), 2000-01-01 without one."""
     import openpyxl
     from openpyxl.styles import Font, PatternFill
     from openpyxl.utils import get_column_letter
@@ -220,20 +240,19 @@ def workbook_bytes(record: dict) -> bytes:
     wb.remove(wb.active)
     stamp = _dt.datetime(2000, 1, 1)
     try:
-        stamp = _dt.datetime.strptime(record.get("generated_at", ""), "%Y-%m-%d %H:%M:%S UTC")
+        stamp = _dt.datetime.strptime(generated_at or "", "%Y-%m-%d %H:%M:%S UTC")
     except ValueError:
         pass
     wb.properties.created = wb.properties.modified = stamp
     wb.properties.creator = "motorsel"
-    for name, (head, rows) in tables(record).items():
+    for name, (head, rows) in sheets.items():
         ws = wb.create_sheet(name)
-        ws.append(head)
+        ws.append([_cell(v) for v in head])
         for r in rows:
             ws.append([_cell(v) for v in r])
         for row in ws.iter_rows():
             for cell in row:
-                if cell.data_type == "f":  # openpyxl takes any text starting with '=' as a formula
-                    cell.data_type = "s"  # everything we write is data: keep it text
+                _as_data(cell)
         for cell in ws[1]:
             cell.font = Font(bold=True)
             cell.fill = PatternFill("solid", fgColor="EEF3F8")
@@ -249,11 +268,39 @@ def workbook_bytes(record: dict) -> bytes:
             ws.column_dimensions[letter].width = min(60, width + 2)
             for r in range(2, len(rows) + 2):
                 c = ws.cell(r, col)
-                if isinstance(c.value, float):
-                    c.number_format = "0.0000" if abs(c.value) < 1e4 else "0.00E+00"
-    buf = io.BytesIO()
-    wb.save(buf)
-    return buf.getvalue()
+                if isinstance(c.value, float):  # four decimals, or a power of ten
+                    fixed = c.value == 0 or 1e-3 <= abs(c.value) < 1e4
+                    c.number_format = "0.0000" if fixed else "0.00E+00"
+    return _saved(wb, stamp)
+
+
+def _saved(wb, stamp: _dt.datetime) -> bytes:
+    """The workbook's bytes, the same for the same content: openpyxl's `save` stamps the file
+    as modified now and its zip members with the time of writing; here both are `stamp`."""
+    import zipfile
+
+    from openpyxl.writer.excel import ExcelWriter
+
+    raw = io.BytesIO()
+    with zipfile.ZipFile(raw, "w", zipfile.ZIP_DEFLATED, allowZip64=True) as archive:
+        ExcelWriter(wb, archive).save()
+    out = io.BytesIO()
+    when = (max(stamp.year, 1980), stamp.month, stamp.day, stamp.hour, stamp.minute, stamp.second)
+    with zipfile.ZipFile(raw) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            member = zipfile.ZipInfo(info.filename, date_time=when)
+            member.compress_type = zipfile.ZIP_DEFLATED
+            dst.writestr(member, src.read(info))
+    return out.getvalue()
+
+
+def _as_data(cell) -> None:
+    """Keep a cell's text text (see `write_workbook`)."""
+    if cell.data_type == "f" or (
+        isinstance(cell.value, str) and cell.value.startswith(_FORMULA_START)
+    ):
+        cell.data_type = "s"
+        cell.quotePrefix = True
 
 
 def _plain(v):
@@ -266,8 +313,14 @@ def _plain(v):
 
 
 def _cell(v):
-    if isinstance(v, list | dict):
-        return str(v)
+    """A value as openpyxl takes it: lists and tables as text, text without the control
+    characters a workbook cannot hold."""
+    from openpyxl.cell.cell import ILLEGAL_CHARACTERS_RE
+
+    if isinstance(v, list | dict | tuple):
+        v = str(v)
+    if isinstance(v, str):
+        return ILLEGAL_CHARACTERS_RE.sub("\ufffd", v)
     return v
 
 

@@ -1,17 +1,17 @@
 """Reports of grasp tasks: the TVMMP along the lift against the target (for a search: of every
 ranked drive), the balance verdict, binding REFS/RVDS pairs, the TVMP's dimension and volume per
 configuration, the drives' envelopes; an HTML page, a workbook and the JSON record, written as the
-arm's reports are (`fileio.write_directory`: nothing it did not write is ever replaced)."""
+arm's reports are (`fileio.write_directory`: nothing motorsel cannot prove it wrote is ever
+replaced) and its workbook by the same writer (`excel.write_workbook`)."""
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
 
 from ..fileio import to_json, write_directory
-from . import plots
+from . import excel, plots
 
 
 def _lift_mm(record: dict) -> list[float]:
@@ -62,49 +62,50 @@ def render(record: dict) -> str:
     return tpl.render(r=record, fig=figs, lift=_lift_mm(record))
 
 
-def workbook_bytes(record: dict) -> bytes:
-    import openpyxl
-
-    wb = openpyxl.Workbook()
-    ws = wb.active
-    ws.title = "Task"
-    ws.append(["report", record["kind"]])
-    ws.append(["task file", record["task"]])
+def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
+    """The workbook's content: sheet -> (headers, rows): Task, then Ranking and TVMMP (search)
+    or Configurations and Drives (evaluate)."""
+    out: dict[str, tuple[list[str], list[list]]] = {}
+    task = [["report", record["kind"]], ["task file", record["task"]]]
     if record.get("target_tvmmp") is not None:
-        ws.append(["target TVMMP", record["target_tvmmp"]])
+        task.append(["target TVMMP", record["target_tvmmp"]])
+    out["Task"] = (["key", "value"], task)
     lift = _lift_mm(record)
     if record["kind"] == "grasp-search":
-        rk = wb.create_sheet("Ranking")
         per_finger = record.get("assign") == "finger"
-        rk.append(["rank", "drive per finger" if per_finger else "drive (every joint)",
-                   "mass per joint [kg]", "mass, all joints [kg]", "smallest TVMMP"])  # fmt: skip
-        for c in record["ranked"]:
-            rk.append([c["rank"], c["drive"], c["mass_per_joint_kg"], c["mass_total_kg"],
-                       c["min_tvmmp"]])  # fmt: skip
-        al = wb.create_sheet("TVMMP")
+        head = ["rank", "drive per finger" if per_finger else "drive (every joint)",
+                "mass per joint [kg]", "mass, all joints [kg]", "smallest TVMMP"]  # fmt: skip
+        rows = [[c["rank"], c["drive"], c["mass_per_joint_kg"], c["mass_total_kg"],
+                 c["min_tvmmp"]] for c in record["ranked"]]  # fmt: skip
+        out["Ranking"] = (head, rows)
         heads = [
             f"#{c['rank']}" if c.get("by_finger") else f"#{c['rank']} {c['drive']}"
             for c in record["ranked"]
         ]
-        al.append(["lift [mm]", *heads])
-        for k, x in enumerate(lift):
-            al.append([x] + [c["tvmmp"][k] for c in record["ranked"]])
+        rows = [[x] + [c["tvmmp"][k] for c in record["ranked"]] for k, x in enumerate(lift)]
+        out["TVMMP"] = (["lift [mm]", *heads], rows)
     else:
-        cf = wb.create_sheet("Configurations")
-        cf.append(["#", "lift [mm]", "balanced", "TVMMP", "binding REFS", "binding RVDS",
-                   "TVMP dimension", "TVMP volume in its hull"])  # fmt: skip
+        head = ["#", "lift [mm]", "balanced", "TVMMP", "binding REFS", "binding RVDS",
+                "TVMP dimension", "TVMP volume in its hull"]  # fmt: skip
+        rows = []
         for k, (x, c) in enumerate(zip(lift, record["configurations"], strict=True)):
             g = c["grasp"]
             b = g.get("binding") or {}
-            cf.append([k, x, "yes" if g["feasible"] else "NO", g.get("tvmmp"), b.get("refs"),
-                       b.get("rvds"), g.get("dimension"), g.get("hull_volume")])  # fmt: skip
-        dr = wb.create_sheet("Drives")
-        dr.append(["joint", "drive", "mode", "mass [kg]"])
-        for j, d in record["drives"].items():
-            dr.append([j, d["drive"] or "given envelope", d["mode"], d["mass_kg"]])
-    buf = io.BytesIO()
-    wb.save(buf)
-    return buf.getvalue()
+            rows.append([k, x, "yes" if g["feasible"] else "NO", g.get("tvmmp"), b.get("refs"),
+                         b.get("rvds"), g.get("dimension"), g.get("hull_volume")])  # fmt: skip
+        out["Configurations"] = (head, rows)
+        rows = [
+            [j, d["drive"] or "given envelope", d["mode"], d["mass_kg"]]
+            for j, d in record["drives"].items()
+        ]
+        out["Drives"] = (["joint", "drive", "mode", "mass [kg]"], rows)
+    return out
+
+
+def workbook_bytes(record: dict) -> bytes:
+    """The grasp report's workbook (`tables`), written by the reports' one workbook writer
+    (`excel.write_workbook`: no text in it is ever a formula)."""
+    return excel.write_workbook(tables(record), generated_at=record.get("generated_at"))
 
 
 def write_grasp_report(record: dict, out_dir: str | Path, *, force: bool = False) -> Path:
