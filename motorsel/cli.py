@@ -20,6 +20,7 @@ from . import __version__
 from .catalog import load_catalog
 from .catalog.parts import drive_name, mass_text
 from .catalog.schema import FROM_TASK
+from .checks import VERDICT_WORDS
 from .errors import CatalogError, InfeasibleError, MotorselError
 from .fileio import PLOT_FORMATS, to_json
 from .units import MODES, RPM
@@ -485,17 +486,24 @@ def cmd_evaluate(args) -> int:
             f"dwell; torques by inverse dynamics, speeds and accelerations {mo['derivatives']}"
         )
         print(
-            f"    {'joint':24s} {'peak [N*m]':>11s} {'RMS [N*m]':>10s} {'cont. [N*m]':>11s} "
-            f"{'peak [rad/s]':>12s} {'outside':>8s}  ok"
+            f"    {'joint':24s} {'joint torque [N*m]':>20s} {'motor side [N*m]':>18s} "
+            f"{'peak speed':>11s} {'points':>8s}  verdict"
+        )
+        print(
+            f"    {'':24s} {'peak':>9s} {'RMS':>10s} {'peak':>8s} {'RMS':>9s} {'[rad/s]':>11s} "
+            f"{'outside':>8s}"
         )
         for j, m in mo["joints"].items():
-            cont = m["continuous_torque_Nm"]
             print(
-                f"    {j:24s} {m['peak_torque_Nm']:11.4g} {m['rms_torque_Nm']:10.4g} "
-                f"{'-' if cont is None else format(cont, '.4g'):>11s} "
-                f"{m['peak_speed_rad_s']:12.4g} {m['points_outside_envelope']:8d}  "
-                f"{'yes' if m['ok'] else 'NO'}"
+                f"    {j:24s} {m['peak_torque_Nm']:9.4g} {m['rms_torque_Nm']:10.4g} "
+                f"{m['peak_motor_side_torque_Nm']:8.4g} {m['rms_motor_side_torque_Nm']:9.4g} "
+                f"{m['peak_speed_rad_s']:11.4g} {m['points_outside_envelope']:8d}  "
+                f"{VERDICT_WORDS[m['status']]}"
             )
+            for line in m["failed"]:
+                print(f"        failed: {line}")
+            for line in m["not_checked"]:
+                print(f"        not checked: {line.replace(': not checked (', ' (')}")
         sides = {j: m["drive_side"] for j, m in mo["joints"].items() if m.get("drive_side")}
         if sides:
             print(
@@ -642,6 +650,8 @@ def _print_ranking(task, r) -> None:
                 f"{d.mass_kg * 1e3:.4g} g, {d.max_torque_Nm:.4g} N*m / "
                 f"{d.max_speed_rad_s:.4g} rad/s  [{d.drive}]"
             )
+            for why in d.not_checked:
+                print(f"    {'':{width}s}  {why}")
             if e.variants.get(j):
                 print(f"    {'':{width}s}  {VARIANTS_SAY[r.settings.get('distinct', 'variant')]}: "
                       + ", ".join(e.variants[j]))  # fmt: skip

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .checks import FAILED, MET, NOT_CHECKED, Check, verdict
 from .envelope import Envelope
 from .errors import EnvelopeError
 from .task import Task
@@ -244,9 +245,12 @@ def motor_friction(m) -> tuple[float, float]:
 
 
 def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont,
-           chunk: int = 4096):  # fmt: skip
+           T_gear, T_cont_gear, chunk: int = 4096):  # fmt: skip
     """`_screen` over blocks of `chunk` candidates (the arrays are candidates x samples)."""
-    arrays = [np.asarray(a, float) for a in (ratio, eta, J, T, W, alpha, beta, T_cont)]
+    arrays = [
+        np.asarray(a, float)
+        for a in (ratio, eta, J, T, W, alpha, beta, T_cont, T_gear, T_cont_gear)
+    ]
     n = len(arrays[0])
     inside, rms_ok = np.zeros(n, bool), np.zeros(n, bool)
     # the speed along the motion is the same for every drive: too slow is out at once
@@ -258,7 +262,8 @@ def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta,
     if len(fast) and len(hard) < len(tau):
         passed, _ = _screen(
             tau[hard], qd[hard], qdd[hard], times[hard], 0.0, hold,
-            *[x[fast] for x in arrays[:7]], np.full(len(fast), np.inf),
+            *[x[fast] for x in arrays[:7]], np.full(len(fast), np.inf), arrays[8][fast],
+            np.full(len(fast), np.inf),
         )  # fmt: skip
         fast = fast[passed]
     for a in range(0, len(fast), chunk):
@@ -267,12 +272,15 @@ def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta,
     return inside, rms_ok
 
 
-def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont):
+def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont,
+            T_gear, T_cont_gear):  # fmt: skip
     """The motion checks of many drives at one joint at once, for a torque along the motion
     that does not depend on the drive (drive masses not counted): (every point inside the
-    bounds tau <= T, qd <= W, alpha tau + qd <= beta, RMS torque <= continuous torque). A
-    relaxation of `motion_checks` by a tolerance (1e-7 against its 1e-9), so that no drive
-    passing the exact check fails here."""
+    motor side's bounds tau_eq <= T, qd <= W, alpha tau_eq + qd <= beta and the joint torque
+    within the gearhead's limit, |tau| <= T_gear; the RMS of tau_eq within the motor side's
+    continuous torque and the RMS of tau within the gearhead's). A relaxation of
+    `motion_checks` by a tolerance (1e-7 against its 1e-9), so that no drive passing the exact
+    check fails here."""
     col = lambda a: np.asarray(a, float)[:, None]  # noqa: E731
     t = np.abs(drive_torque(tau[None, :], qd[None, :], qdd[None, :], col(ratio), col(eta), col(J)))
     w = np.abs(qd)[None, :]
@@ -287,8 +295,20 @@ def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta
             & (wp <= col(W) * (1 + tol) + tol)
             & (col(alpha) * tp + wp <= col(beta) * (1 + tol) + tol)
         ).all(axis=1)
+    inside &= gear_holds(tau, hold, dwell_s, T_gear, tol)
     t_rms = rms(times, t, dwell_s, np.full(len(t), hold), axis=1)
-    return inside, t_rms <= np.asarray(T_cont, float) * (1 + tol) + tol
+    out_rms = float(rms(times, np.abs(tau)[:, None], dwell_s, np.array([hold]))[0])
+    cool = (t_rms <= np.asarray(T_cont, float) * (1 + tol) + tol) & (
+        out_rms <= np.asarray(T_cont_gear, float) * (1 + tol) + tol
+    )
+    return inside, cool
+
+
+def gear_holds(tau, hold, dwell_s, T_gear, tol: float = 1e-7) -> np.ndarray:
+    """Per drive: the joint torque's peak along the motion (and the holding point) within the
+    gearhead's output limit `T_gear` (inf: none), by the screens' tolerance."""
+    peak = max(float(np.abs(tau).max()), abs(hold) if dwell_s > 0 else 0.0)
+    return peak <= np.asarray(T_gear, float) * (1 + tol) + tol
 
 
 def _side_utilisation(side: dict, ambient_C: float) -> dict:
@@ -309,10 +329,92 @@ def _side_utilisation(side: dict, ambient_C: float) -> dict:
     return {k: float(v) for k, v in out.items()}
 
 
+def drive_limits(d) -> dict:
+    """What a motion is checked against at a joint with the task's drive `d`: the envelope of
+    the motor side (for a motor on a gearhead: without the gearhead's torque limit, which holds
+    the joint torque instead), the continuous torque for the RMS, and the gearhead's peak and
+    continuous output limits, each None where a datum is missing (with what is missing)."""
+    drive = getattr(d, "drive", None)
+    out = {
+        "envelope": d.envelope,
+        "points_name": "operating points outside the envelope",
+        "rms_name": "RMS torque",
+        "continuous": None,
+        "continuous_missing": "",
+        "gear": False,
+        "gear_peak": None,
+        "gear_peak_missing": "",
+        "gear_continuous": None,
+    }
+    if drive is None:
+        if d.mode == "given":
+            out["continuous"] = float(d.envelope.max_torque)
+        else:
+            out["continuous_missing"] = "a drive known by its power gives no continuous torque"
+        return out
+    try:
+        cont = drive.bounds("continuous", voltage_V=d.voltage_V)
+        out["continuous"] = float(cont.motor_side().max_torque)
+    except EnvelopeError:
+        out["continuous_missing"] = (
+            "no output_continuous_torque_Nm in the actuator's row"
+            if drive.actuator is not None
+            else "no continuous rating in the motor's row (nominal_torque_mNm, or "
+            "nominal_current_A with torque_constant_mNm_per_A)"
+        )
+    g = drive.gear
+    if g is None:
+        return out
+    bd = drive.bounds(d.mode, voltage_V=d.voltage_V, current_limit_A=d.current_limit_A)
+    out["envelope"] = bd.motor_side().envelope()
+    out["points_name"] = "operating points outside the motor side's envelope"
+    out["rms_name"] = "motor-side RMS torque (output-equivalent)"
+    out["gear"] = True
+    if np.isfinite(bd.gear_torque):
+        out["gear_peak"] = bd.gear_torque
+    elif d.mode == "line":
+        out["gear_peak_missing"] = (
+            "line mode holds no gearhead torque limit; modes intermittent and continuous do"
+        )
+    else:
+        out["gear_peak_missing"] = "no torque rating in the gearhead's row"
+    out["gear_continuous"] = g.si("max_continuous_torque_Nm") or None
+    return out
+
+
+def _side_checks(side: dict, has_gear: bool) -> list[Check]:
+    """The drive side's checks (docs/method.md 7.3), each met, failed or not checked."""
+    out = []
+    if "voltage_needed_max_V" in side:
+        out.append(Check.of("supply voltage needed", side["voltage_needed_max_V"],
+                            side["supply_V"], "V"))  # fmt: skip
+    else:
+        why = "no torque constant or terminal resistance in the motor's row"
+        out.append(Check("supply voltage needed", None, None, "V", NOT_CHECKED, why))
+    if side.get("current_limit_A") is not None:
+        out.append(Check.of("peak current", side["current_peak_A"], side["current_limit_A"], "A"))
+    if has_gear:
+        out.append(Check.of("gearhead mean input speed", side["input_speed_mean_rpm"],
+                            side.get("input_speed_mean_limit_rpm"), "rpm",
+                            "no max_continuous_input_speed_rpm in the gearhead's row"))  # fmt: skip
+    if "winding_temperature_C" in side:
+        hot = side.get("winding_temperature_peak_C", side["winding_temperature_C"])
+        out.append(Check.of("winding temperature", hot, side.get("max_winding_temperature_C"),
+                            "C", "no max_winding_temperature_C in the motor's row"))  # fmt: skip
+    else:
+        out.append(Check("winding temperature", None, None, "C", NOT_CHECKED,
+                         "no thermal resistances in the motor's row"))  # fmt: skip
+    return out
+
+
 def motion_checks(task: Task, drives=None, loads=None) -> dict:
     """The motion's demands on the drives (default: the task's), per joint, with the checks
-    (JSON-ready). Per joint `envelope_ok`: every point inside the envelope and the RMS within
-    the continuous torque (what the search requires); `ok`: that and the drive side's checks.
+    (JSON-ready), each met, failed or not checked (`checks`). The motor side's output-equivalent
+    torque i eta tau_m is checked against the motor side's envelope and its RMS against the
+    motor's continuous torque; the joint torque, which the gearhead's output carries whichever
+    way the power flows, against the gearhead's peak and continuous limits (docs/method.md
+    7.2). Per joint `envelope_status`: those checks together (what the search requires);
+    `status`: those and the drive side's; `envelope_ok` and `ok` are True only where met.
     `loads`: `motion_loads` for these drives, where already computed."""
     mo = task.motion
     robot = task.robot
@@ -321,7 +423,6 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
         masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
         loads = motion_loads(task, masses)
     tau, hold, inertia = loads
-    tau = tau.copy()  # replaced below by the drives' own torques
     sides = [
         drive_side(
             d, tau[:, i], mo.velocities[:, i], mo.accelerations[:, i], mo.times, mo.dwell_s,
@@ -329,67 +430,94 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
         )
         for i, d in enumerate(drives)
     ]  # fmt: skip
-    for i, side in enumerate(sides):  # the drive's own inertia and losses, where known
+    # the motor side's torque: output-equivalent, i eta tau_m, with the drive's own inertia and
+    # losses where known; the gearhead's output carries the joint torque tau itself
+    tau_eq = tau.copy()
+    for i, side in enumerate(sides):
         if side is not None:
-            tau[:, i] = side.pop("torque_Nm")
-    tau_rms = rms(mo.times, tau, mo.dwell_s, hold)
+            tau_eq[:, i] = side.pop("torque_Nm")
+    rms_eq = rms(mo.times, tau_eq, mo.dwell_s, hold)
+    rms_out = rms(mo.times, tau, mo.dwell_s, hold)
     joints = {}
     for i, (j, d) in enumerate(zip(robot.joints, drives, strict=True)):
-        continuous = None
-        if d.drive is not None:
-            try:
-                continuous = float(d.drive.envelope("continuous", voltage_V=d.voltage_V).max_torque)
-            except EnvelopeError:
-                continuous = None
-        elif d.mode == "given":
-            continuous = float(d.envelope.max_torque)
-        env = d.envelope
-        pts_t, pts_w = tau[:, i], mo.velocities[:, i]
+        lim = drive_limits(d)
+        env = lim["envelope"]
+        w = mo.velocities[:, i]
+        pts_t, pts_w, pts_out = tau_eq[:, i], w, tau[:, i]
         if mo.dwell_s > 0:  # the holding point at the last pose is an operating point too
             pts_t, pts_w = np.r_[pts_t, hold[i]], np.r_[pts_w, 0.0]
+            pts_out = np.r_[pts_out, hold[i]]
         if isinstance(env, Envelope):
             inside = env.contains(pts_t, pts_w)
         else:  # a power-rated drive: its exact speed limit
             inside = np.array(
                 [
-                    abs(t) <= env.max_torque and abs(w) <= env.speed_at(abs(t)) * (1 + 1e-9)
-                    for t, w in zip(pts_t, pts_w, strict=True)
+                    abs(t) <= env.max_torque and abs(v) <= env.speed_at(abs(t)) * (1 + 1e-9)
+                    for t, v in zip(pts_t, pts_w, strict=True)
                 ]
             )
-        rms_ok = None if continuous is None else bool(tau_rms[i] <= continuous * (1 + 1e-9))
+        peak_eq, peak_out = float(np.abs(pts_t).max()), float(np.abs(pts_out).max())
+        outside = int((~inside).sum())
+        checks = [
+            Check(
+                lim["points_name"], float(outside), 0.0, "points", MET if not outside else FAILED
+            ),
+            Check.of(lim["rms_name"], float(rms_eq[i]), lim["continuous"], "N*m",
+                     lim["continuous_missing"]),
+        ]  # fmt: skip
+        if lim["gear"]:
+            checks.append(
+                Check.of("gearhead output peak torque", peak_out, lim["gear_peak"], "N*m",
+                         lim["gear_peak_missing"])
+            )  # fmt: skip
+            checks.append(
+                Check.of("gearhead output RMS torque", float(rms_out[i]), lim["gear_continuous"],
+                         "N*m", "no max_continuous_torque_Nm in the gearhead's row")
+            )  # fmt: skip
+        search_checks = len(checks)  # the ones the search makes
+        side = sides[i]
+        if side is not None:
+            checks += _side_checks(side, lim["gear"])
+        status = verdict(c.status for c in checks)
+        envelope_status = verdict(c.status for c in checks[:search_checks])
         joints[j] = {
-            "peak_torque_Nm": float(np.abs(pts_t).max()),
-            "rms_torque_Nm": float(tau_rms[i]),
-            "peak_speed_rad_s": float(np.abs(mo.velocities[:, i]).max()),
-            "continuous_torque_Nm": continuous,
-            "rms_within_continuous": rms_ok,
-            "points_outside_envelope": int((~inside).sum()),
+            # the joint torque: what the gearhead's output carries, in both power directions
+            "peak_torque_Nm": peak_out,
+            "rms_torque_Nm": float(rms_out[i]),
+            # the motor side's, output-equivalent (i eta tau_m), against the envelope
+            "peak_motor_side_torque_Nm": peak_eq,
+            "rms_motor_side_torque_Nm": float(rms_eq[i]),
+            "peak_speed_rad_s": float(np.abs(w).max()),
+            "motor_side_max_torque_Nm": float(env.max_torque),
+            "continuous_torque_Nm": lim["continuous"],
+            "gear_torque_limit_Nm": lim["gear_peak"] if lim["gear"] else None,
+            "gear_continuous_torque_Nm": lim["gear_continuous"] if lim["gear"] else None,
+            "rms_within_continuous": None
+            if lim["continuous"] is None
+            else bool(checks[1].status == MET),
+            "points_outside_envelope": outside,
             "utilisation": {  # share of each limit the cycle uses (1 = all of it)
-                "peak_torque": float(np.abs(pts_t).max() / env.max_torque)
-                if env.max_torque > 0
-                else None,
-                "rms_torque": None if not continuous else float(tau_rms[i] / continuous),
-                "peak_speed": float(np.abs(mo.velocities[:, i]).max() / env.max_speed)
+                "peak_torque": peak_eq / env.max_torque if env.max_torque > 0 else None,
+                "rms_torque": checks[1].utilisation,
+                "peak_speed": float(np.abs(w).max() / env.max_speed)
                 if env.max_speed > 0
                 else None,
             },
-            "envelope_ok": bool(inside.all() and rms_ok is not False),
-            "ok": bool(inside.all() and rms_ok is not False),
+            "checks": [c.to_dict() for c in checks],
+            "failed": [c.describe() for c in checks if c.status == FAILED],
+            "not_checked": [c.describe() for c in checks if c.status == NOT_CHECKED],
+            # what the search requires: met, failed or not checked
+            "envelope_status": envelope_status,
+            "envelope_ok": envelope_status == MET,
+            "status": status,
+            "ok": status == MET,
         }
-        side = sides[i]
+        if lim["gear"]:
+            u = joints[j]["utilisation"]
+            u["gear_peak_torque"] = checks[2].utilisation
+            u["gear_rms_torque"] = checks[3].utilisation
         if side is not None:
-            checks = [
-                side.get("voltage_margin_V", 0.0) >= 0,
-                side.get("current_limit_A") is None
-                or side["current_peak_A"] <= side["current_limit_A"] * (1 + 1e-9),
-                side.get("input_speed_mean_limit_rpm") is None
-                or side["input_speed_mean_rpm"] <= side["input_speed_mean_limit_rpm"] * (1 + 1e-9),
-                side.get("max_winding_temperature_C") is None
-                or side.get("winding_temperature_peak_C", side["winding_temperature_C"])
-                <= side["max_winding_temperature_C"],
-            ]
             joints[j]["drive_side"] = side
-            joints[j]["ok"] = bool(joints[j]["ok"] and all(checks))
             joints[j]["utilisation"].update(_side_utilisation(side, mo.ambient_C))
     return {
         "samples": len(mo.times),
@@ -401,9 +529,11 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
         "times_s": mo.times.tolist(),
         "hold_torque_Nm": hold.tolist(),
         "speed_rad_s": mo.velocities.tolist(),
-        "torque_Nm": tau.tolist(),
+        "torque_Nm": tau_eq.tolist(),  # the motor side's, output-equivalent
+        "joint_torque_Nm": tau.tolist(),  # what the gearheads' outputs carry
         "joints": joints,
         "envelope_ok": all(v["envelope_ok"] for v in joints.values()),
+        "status": verdict(v["status"] for v in joints.values()),
         "ok": all(v["ok"] for v in joints.values()),
     }
 

@@ -96,7 +96,15 @@ def test_search_with_drive_masses_equals_brute_force(tmp_path, cat, links, k, se
     best = [r.ranking[0].drives[j].drive for j in task.robot.joints]
     assert motion_checks(task, _drives(task, cat, best))["envelope_ok"]
     plain = search(task, cat, top=3, mass_cap=False)  # no bound from a quick feasible set
-    assert [x.objective for x in plain.ranking] == pytest.approx([x.objective for x in r.ranking])
+    assert plain.ranking[0].objective == pytest.approx(r.ranking[0].objective, abs=1e-12)
+    # every ranked set is one of brute force's, in order, never better than its rank there
+    # (with the bound the masses' ranges are narrower, so the same-mass dominance may leave out
+    # an alternative of equal mass that the unbounded search lists)
+    feasible = [round(b[0], 12) for b in brute]
+    for result in (r, plain):
+        got = [round(x.objective, 12) for x in result.ranking]
+        assert all(g in feasible for g in got) and got == sorted(got)
+        assert all(g >= f for g, f in zip(got, feasible, strict=False))
 
 
 def test_a_mass_bound_too_tight_for_top_k_is_dropped(tmp_path, cat):

@@ -349,7 +349,17 @@ def test_drive_side_of_a_motion_recomputed_by_hand(tmp_path):
         )
         side = res["joints"][j]["drive_side"]
         assert side["reflected_inertia_kg_m2"] == pytest.approx(i * i * J, rel=1e-12)
-        assert res["joints"][j]["peak_torque_Nm"] == pytest.approx(np.abs(i * eta * tm).max())
+        # the motor side's output-equivalent torque i eta tau_m; the joint torque itself is
+        # what the gearhead's output carries (both with the holding point of the dwell)
+        mj = res["joints"][j]
+        assert mj["peak_motor_side_torque_Nm"] == pytest.approx(
+            max(np.abs(i * eta * tm).max(), abs(hold[k]))
+        )
+        assert mj["peak_torque_Nm"] == pytest.approx(max(np.abs(t).max(), abs(hold[k])))
+        # line mode holds no gearhead torque limit: that check is not made, and says so
+        gear_peak = next(c for c in mj["checks"] if c["check"] == "gearhead output peak torque")
+        assert gear_peak["status"] == "not checked" and "line mode" in gear_peak["missing"]
+        assert mj["status"] != "met" and mj["ok"] is False
         cur = tm / kt + np.sign(tm) * I0
         assert side["current_peak_A"] == pytest.approx(np.abs(cur).max(), rel=1e-12)
         e = sum((cur[n] ** 2 + cur[n + 1] ** 2) / 2 * (times[n + 1] - times[n]) for n in range(30))
@@ -527,26 +537,34 @@ def test_ur5_pick_and_place_drives_hold_the_motion():
     res = motion_checks(task, drives)
     for j, m in res["joints"].items():
         assert m["envelope_ok"], j
-        assert m["rms_torque_Nm"] <= m["continuous_torque_Nm"], j
+        assert m["rms_motor_side_torque_Nm"] <= m["continuous_torque_Nm"], j
+        assert m["rms_torque_Nm"] <= m["gear_continuous_torque_Nm"], j
+        assert m["peak_torque_Nm"] <= m["gear_torque_limit_Nm"], j
     pan = res["joints"]["shoulder_pan_joint"]
     assert pan["peak_torque_Nm"] > 5  # the swing's acceleration, which statics does not see
 
 
 def test_motion_utilisation_is_each_check_over_its_limit(tmp_path):
-    """The per-joint utilisation: peak torque over the envelope's max torque, RMS over the
-    continuous torque, peak speed over the max speed."""
+    """The per-joint utilisation: the motor side's peak (output-equivalent) over its envelope's
+    max torque (the envelope without the gearhead's limit), its RMS over the motor's continuous
+    torque, the joint torque's peak and RMS over the gearhead's intermittent and continuous
+    ratings (GP 16 A: 0.375 and 0.25 N*m), peak speed over the max speed."""
     from motorsel.evaluate import evaluate
     from motorsel.task import load_task
 
     task = load_task(REPO / "examples" / "motion-planar2" / "task.toml")
     mo = evaluate(task).to_dict()["motion"]
     for j, m in mo["joints"].items():
-        env = task.drives[j].envelope
+        bd = task.drives[j].drive.bounds("intermittent").motor_side()
         u = m["utilisation"]
-        assert u["peak_torque"] == pytest.approx(m["peak_torque_Nm"] / env.max_torque)
-        assert u["rms_torque"] == pytest.approx(m["rms_torque_Nm"] / m["continuous_torque_Nm"])
-        assert u["peak_speed"] == pytest.approx(m["peak_speed_rad_s"] / env.max_speed)
-    assert mo["joints"]["j1"]["utilisation"]["peak_torque"] > 1  # the README's "NO"
+        assert u["peak_torque"] == pytest.approx(m["peak_motor_side_torque_Nm"] / bd.max_torque)
+        assert u["rms_torque"] == pytest.approx(
+            m["rms_motor_side_torque_Nm"] / m["continuous_torque_Nm"]
+        )
+        assert u["gear_peak_torque"] == pytest.approx(m["peak_torque_Nm"] / 0.375)
+        assert u["gear_rms_torque"] == pytest.approx(m["rms_torque_Nm"] / 0.25)
+        assert u["peak_speed"] == pytest.approx(m["peak_speed_rad_s"] / bd.max_speed)
+    assert mo["joints"]["j1"]["utilisation"]["gear_peak_torque"] > 1  # the README's FAILED
 
 
 @pytest.mark.parametrize("example", ["search-ur5", "search-panda-motion"])

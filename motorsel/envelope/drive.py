@@ -90,6 +90,37 @@ class Bounds:
         a = self.A[:, 1]
         return float(np.min(self.b[a > 0] / a[a > 0]))
 
+    @property
+    def gear_torque(self) -> float:
+        """The gearhead's output torque limit in this mode [N*m], which the joint torque must
+        keep in both power directions (inf: no gearhead, or its row gives none)."""
+        return float(self.limits.get("gear_torque_Nm", np.inf))
+
+    def motor_side(self) -> Bounds:
+        """These bounds without the gearhead's torque limit (with the motor's own, the
+        controller's, in its place): what the output-equivalent motor torque i eta tau_m of a
+        motion is checked against; the gearhead's limit holds the joint torque (`gear_torque`)."""
+        if "gear_torque_Nm" not in self.limits:
+            return self
+        keep = [
+            k
+            for k, n in enumerate(self.names)
+            if not (n.startswith("gear ") and self.A[k, 1] == 0.0)
+        ]
+        A, b, names = self.A[keep], self.b[keep], [self.names[k] for k in keep]
+        if "motor_torque_Nm" in self.limits and not any(
+            self.A[k, 1] == 0.0 and self.A[k, 0] > 0 for k in keep
+        ):
+            A = np.r_[A, [[1.0, 0.0]]]
+            b = np.r_[b, self.limits["motor_torque_Nm"]]
+            names.append(self.limits["motor_torque_bound"])
+        limits = {k: v for k, v in self.limits.items() if k != "gear_torque_Nm"}
+        if "motor_torque_Nm" in limits:
+            limits["max_torque_Nm"] = limits["motor_torque_Nm"]
+        else:
+            limits.pop("max_torque_Nm", None)
+        return Bounds(A, b, tuple(names), self.mode, self.label, self.notes, limits)
+
     def speed_at(self, torque):
         """As Envelope.speed_at, from the inequalities alone."""
         return max_other(
@@ -279,7 +310,20 @@ def _actuator_bounds(d: Drive, mode: str, U: float | None, I_lim: float | None) 
 
 
 def _with_torque_cap(A, b, names, limits, torques: dict[str, float], mode, label, notes) -> Bounds:
-    """Add the lowest of the named torque limits (if any) and freeze the bounds."""
+    """Add the lowest of the named torque limits (if any) and freeze the bounds. The gearhead's
+    own limit and the lowest of the others are kept apart in `limits` as well
+    (`gear_torque_Nm`, `motor_torque_Nm`): the polygon's torque axis is the output-equivalent
+    motor torque i eta tau_m where the motor drives the load, but the gearhead's output carries
+    the joint torque in both power directions, so a motion checks the two separately
+    (docs/method.md 7.2)."""
+    gear = {k: v for k, v in torques.items() if k.startswith("gear ")}
+    motor = {k: v for k, v in torques.items() if not k.startswith("gear ")}
+    if gear:
+        limits["gear_torque_Nm"] = min(gear.values())
+    if motor:
+        limits["motor_torque_bound"], limits["motor_torque_Nm"] = min(
+            motor.items(), key=lambda kv: kv[1]
+        )
     if torques:
         name, t_lim = min(torques.items(), key=lambda kv: kv[1])
         A.append([1.0, 0.0])

@@ -335,7 +335,9 @@ def polygons_figure(
 def motion_figure(motion: dict, joints: list[str], limits: dict[str, float],
                   speed_limits: dict[str, float] | None = None):  # fmt: skip
     """Each joint's torque along the motion as a share of its drive's short-term maximum
-    (`limits`: joint -> N*m), its RMS over the cycle dashed at the same scale; below, its speed
+    (`limits`: joint -> N*m; where the record gives both, the larger share of the joint torque
+    over the gearhead's limit and of the motor side's torque over the motor side's maximum),
+    its RMS over the cycle dashed at the same scale; below, its speed
     as a share of the drive's max speed (`speed_limits`); and, where the drive side gives it,
     the winding temperature over the cycle (the periodic state, or the steady value as a line)
     against the motor's maximum. Where a curve passes 100 %, the drive is out of its range."""
@@ -356,13 +358,26 @@ def motion_figure(motion: dict, joints: list[str], limits: dict[str, float],
         top = limits.get(j)
         if not top:
             continue
-        (line,) = ax.plot(t, 100 * tau[:, i] / top, lw=1.4, label=j)
+        m = per_joint.get(j) or {}
+        share, share_hold = tau[:, i] / top, hold[i] / top
+        r = m.get("rms_torque_Nm")
+        r_share = None if r is None else r / top
+        if m.get("motor_side_max_torque_Nm") and "joint_torque_Nm" in motion:
+            # the tighter of the two limits, sample by sample: the gearhead's on the joint
+            # torque (its output carries it), the motor side's on i eta tau_m
+            out = np.abs(np.asarray(motion["joint_torque_Nm"], float))[:, i]
+            ms, gl = m["motor_side_max_torque_Nm"], m.get("gear_torque_limit_Nm")
+            share, share_hold = tau[:, i] / ms, hold[i] / ms
+            r_share = m["rms_motor_side_torque_Nm"] / ms
+            if gl:
+                share, share_hold = np.maximum(share, out / gl), max(share_hold, hold[i] / gl)
+                r_share = max(r_share, m["rms_torque_Nm"] / gl)
+        (line,) = ax.plot(t, 100 * share, lw=1.4, label=j)
         color = line.get_color()
         if dwell > 0 and np.isfinite(hold[i]):  # the dwell: holding the last pose
-            ax.plot([t[-1], end], [100 * hold[i] / top] * 2, lw=1.4, ls=":", color=color)
-        r = (per_joint.get(j) or {}).get("rms_torque_Nm")
-        if r is not None:
-            ax.plot([t[0], end], [100 * r / top] * 2, lw=0.9, ls="--", color=color)
+            ax.plot([t[-1], end], [100 * share_hold] * 2, lw=1.4, ls=":", color=color)
+        if r_share is not None:
+            ax.plot([t[0], end], [100 * r_share] * 2, lw=0.9, ls="--", color=color)
         w_top = (speed_limits or {}).get(j)
         if w_top:
             axs.plot(t, 100 * speed[:, i] / w_top, lw=1.4, color=color, label=j)
@@ -370,7 +385,7 @@ def motion_figure(motion: dict, joints: list[str], limits: dict[str, float],
         a_.axhline(100, color="#d62728", lw=1.4, ls="--", label="the drive's maximum")
         a_.set_ylim(bottom=0)
         a_.grid(True, alpha=0.3)
-    ax.set_ylabel("|torque| / max [%]")
+    ax.set_ylabel("|torque| / its limit [%]")
     ax.set_title("along the motion: torque (dashed: its RMS; dotted: the dwell), speed"
                  + (", winding temperature" if hot else ""), fontsize=10)  # fmt: skip
     ax.legend(fontsize=7, loc="best")

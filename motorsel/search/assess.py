@@ -49,10 +49,13 @@ def assess(p: Problem, choice: list[int]) -> dict:
 
 
 def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
-    """Joints whose drive fails the task's motion in this assignment (a point outside its
-    envelope or the RMS torque above its continuous torque: `motion.motion_checks`), with how
-    far: the largest of peak / max torque - 1 and RMS / continuous torque - 1 (or 1 where a
-    point is outside by speed only)."""
+    """Joints whose drive fails the task's motion in this assignment (a check the search makes
+    failed: a point outside the motor side's envelope, the joint torque above the gearhead's
+    limit, an RMS torque above its continuous limit; `motion.motion_checks`), with how far: the
+    largest value / limit - 1 of the failed checks (1 for points outside). A check that could
+    not be made (a rating the row lacks) is no shortfall: such drives are no candidates unless
+    the task allows them (`[search] unchecked`)."""
+    from ..checks import FAILED
     from ..motion import motion_checks
     from ..task import JointDrive
 
@@ -63,11 +66,11 @@ def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
     res = motion_checks(p.task, drives, p.motion_loads())
     out = []
     for j, m in res["joints"].items():
-        if m["envelope_ok"]:
+        if m["envelope_status"] != FAILED:
             continue
-        c = cands[p.task.robot.joints.index(j)]
-        by = max(m["peak_torque_Nm"] / c.envelope.max_torque - 1, 0.0)
-        if m["continuous_torque_Nm"]:
-            by = max(by, m["rms_torque_Nm"] / m["continuous_torque_Nm"] - 1)
+        by = 0.0
+        for c in m["checks"]:
+            if c["status"] == FAILED:
+                by = max(by, 1.0 if c["unit"] == "points" else c["value"] / c["limit"] - 1)
         out.append((j, by if by > 0 else 1.0))
     return out

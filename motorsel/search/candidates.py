@@ -44,9 +44,14 @@ class Candidate:
         drive: Drive | None = None,
         bounds: Bounds | None = None,
         source: Columns | None = None,
+        T_motor: float | None = None,
+        T_gear: float = np.inf,
     ):
         self.id, self.mass_kg, self.objective = id, mass_kg, objective
         self.T, self.W, self.edges = T, W, edges
+        # the motor side's torque cap and the gearhead's (docs/method.md 7.2)
+        self.T_motor = T if T_motor is None else T_motor
+        self.T_gear = T_gear
         self._drive, self._bounds, self._source = drive, bounds, source
         self._envelope: Envelope | None = None
 
@@ -153,6 +158,11 @@ class Columns:
     ratio: np.ndarray = None
     efficiency: np.ndarray = None
     inertia: np.ndarray = None
+    # the torque caps apart (docs/method.md 7.2): the motor side's (the speed-torque line's
+    # stall torque, the motor's and the controller's limits, output-equivalent) and the
+    # gearhead's output limit (inf where none); T is the smaller of the two
+    T_motor: np.ndarray = None
+    T_gear: np.ndarray = None
     _made: dict = field(default_factory=dict)
     _continuous: Columns | None = None  # the same drives in continuous mode, for a motion
 
@@ -172,6 +182,8 @@ class Columns:
                 float(self.W[k]),
                 edges,
                 source=self,
+                T_motor=float(self.T_motor[k]),
+                T_gear=float(self.T_gear[k]),
             )
             self._made[k] = c
         return c
@@ -186,6 +198,8 @@ class CandidateSet(Sequence):
         self.kept_unknown: dict[str, int] = {}  # filter field -> kept although not given
         if items is not None:
             self.T = np.array([c.T for c in items], float)
+            self.T_motor = np.array([c.T_motor for c in items], float)
+            self.T_gear = np.array([c.T_gear for c in items], float)
             self.W = np.array([c.W for c in items], float)
             self.mass = np.array([c.mass_kg for c in items], float)
             self.objective = np.array([c.objective for c in items], float)
@@ -196,6 +210,7 @@ class CandidateSet(Sequence):
         else:
             cols = columns
             self.T, self.W = cols.T[self.idx], cols.W[self.idx]
+            self.T_motor, self.T_gear = cols.T_motor[self.idx], cols.T_gear[self.idx]
             self.mass, self.objective = cols.mass[self.idx], cols.objective[self.idx]
             self.alpha, self.beta = cols.alpha[self.idx], cols.beta[self.idx]
             self.n_edges = (self.alpha > EDGE_TOL).astype(np.int64)
@@ -321,6 +336,7 @@ def drive_columns(
     n = len(drives)
     ids = [d[0] for d in drives]
     T, W = np.zeros(n), np.zeros(n)
+    T_motor, T_gear = np.zeros(n), np.full(n, np.inf)
     alpha, beta = np.zeros(n), np.full(n, np.inf)
     mass, obj = np.zeros(n), np.zeros(n)
     fail = np.full(n, "", dtype=object)
@@ -373,12 +389,15 @@ def drive_columns(
             bb = w0 / i
             speed_lim = _nanmin(m_speed[mi], g_speed) / i
             ie = i * eta
-            caps = [ie * m_torque[mi], g_torque]
+            caps = [ie * m_torque[mi]]
             if current_limit_A is not None:
                 caps.append(ie * kt_c[mi] * cur_c[mi])
-            t_lim = _nanmin(*caps)
+            m_lim = _nanmin(*caps)
+            t_lim = _nanmin(m_lim, g_torque)
             t_line = np.where(at > EDGE_TOL, bb / at, np.inf)
             Tk = np.minimum(t_line, np.where(np.isnan(t_lim), np.inf, t_lim))
+            Tm = np.minimum(t_line, np.where(np.isnan(m_lim), np.inf, m_lim))
+            Tg = np.where(np.isnan(g_torque), np.inf, g_torque)
             Wk = np.minimum(bb, np.where(np.isnan(speed_lim), np.inf, speed_lim))
             # the emptiness check of `Bounds.max_torque` (coefficients > 0, not > EDGE_TOL)
             t_chk = np.minimum(
@@ -386,6 +405,7 @@ def drive_columns(
             )
         ok = m_ok[mi] & (t_chk > 0) & (Wk > 0)
         T[k_idx], W[k_idx] = Tk, Wk
+        T_motor[k_idx], T_gear[k_idx] = Tm, Tg
         alpha[k_idx] = np.where(at > EDGE_TOL, at, 0.0)
         beta[k_idx] = np.where(at > EDGE_TOL, bb, np.inf)
         fail[k_idx[~ok]] = no_env
@@ -435,13 +455,14 @@ def drive_columns(
             continue
         obj[k] = value
         T[k], W[k], edges = milp_shape(bd)
+        T_motor[k] = T[k]  # an actuator's limits are all its own (no gearhead apart)
         if len(edges) > 1:  # not made by an actuator's bounds today; kept honest
             raise MotorselError(f"{did}: more than one sloped edge is not supported")
         if len(edges):
             alpha[k], beta[k] = edges[0, 0], edges[0, 2]
     return Columns(
         catalog, mode, voltage_V, current_limit_A, ids, fail, T, W, alpha, beta, mass, obj,
-        present, maker, series, dia, ratio, efficiency, inertia,
+        present, maker, series, dia, ratio, efficiency, inertia, T_motor, T_gear,
     )  # fmt: skip
 
 
@@ -652,15 +673,22 @@ def _one_drive(catalog: Catalog, did: str, f: JointFilter, objective: str) -> Ca
     if obj is None:
         return f"no value for objective {objective!r}"
     T, W, edges = milp_shape(bd)
-    return Candidate(did, drive.mass_kg, obj, T, W, edges, drive=drive, bounds=bd)
+    T_motor = milp_shape(bd.motor_side())[0]
+    return Candidate(
+        did, drive.mass_kg, obj, T, W, edges, drive=drive, bounds=bd, T_motor=T_motor,
+        T_gear=bd.gear_torque,
+    )  # fmt: skip
 
 
 def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective: str):
-    """Per candidate: gear ratio, efficiency, motor-side inertia [kg m^2] and the continuous
-    torque [N*m] at the filter's voltage without a current limit (nan where the drive has no
-    continuous rating), as the motion check reads them (`motion.motion_checks`)."""
+    """Per candidate: gear ratio, efficiency, motor-side inertia [kg m^2], the motor side's
+    continuous torque [N*m] (output-equivalent, at the filter's voltage without a current
+    limit; nan where the drive has no continuous rating) and the gearhead's continuous output
+    torque [N*m] (inf where no gearhead or its row gives none), as the motion check reads them
+    (`motion.motion_checks`: the RMS of i eta tau_m against the first, of the joint torque
+    against the second)."""
     if cs.columns is None:
-        ratio, eta, J, T = [], [], [], []
+        ratio, eta, J, T, Tg = [], [], [], [], []
         for k in range(len(cs)):
             d = cs[k].drive
             g, m = d.gear, d.motor
@@ -671,10 +699,13 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
                 + ((g.si("inertia_gcm2") or 0.0) if g is not None else 0.0)
             )
             try:
-                T.append(d.bounds("continuous", voltage_V=f.voltage_V).max_torque)
+                bd = d.bounds("continuous", voltage_V=f.voltage_V)
+                T.append(bd.motor_side().max_torque)
+                Tg.append(bd.gear_torque)
             except EnvelopeError:
                 T.append(np.nan)
-        return np.array(ratio), np.array(eta), np.array(J), np.array(T)
+                Tg.append(np.inf)
+        return np.array(ratio), np.array(eta), np.array(J), np.array(T), np.array(Tg, float)
     cols = cs.columns
     if getattr(cols, "_continuous", None) is None:
         if f.mode == "continuous" and f.current_limit_A is None:
@@ -684,5 +715,30 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
                 catalog, _drives_of(catalog, f), "continuous", f.voltage_V, None, objective
             )
     cont = cols._continuous
-    T = np.where(cont.fail == "", cont.T, np.nan)
-    return cols.ratio[cs.idx], cols.efficiency[cs.idx], cols.inertia[cs.idx], T[cs.idx]
+    T = np.where(cont.fail == "", cont.T_motor, np.nan)
+    Tg = np.where(cont.fail == "", cont.T_gear, np.inf)
+    return (
+        cols.ratio[cs.idx], cols.efficiency[cs.idx], cols.inertia[cs.idx], T[cs.idx], Tg[cs.idx]
+    )
+
+# why a drive is no candidate for a motion when a rating its checks need is missing (the task
+# may rank such drives with [search] unchecked = "allow"; every output then names the rating)
+NO_CONTINUOUS = "not checked: no continuous torque in the catalogue row (the RMS over the cycle)"
+NO_GEAR_CONTINUOUS = "not checked: no continuous torque in the gearhead's row (its RMS)"
+NO_GEAR_PEAK = "not checked: no torque limit of the gearhead in this mode (its peak)"
+
+
+def unchecked_ratings(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective: str):
+    """Per reason (NO_CONTINUOUS, NO_GEAR_CONTINUOUS, NO_GEAR_PEAK), which of the candidates
+    lack the rating that a motion's check needs (`motion.motion_checks` reports it as not
+    checked)."""
+    _, _, _, T_cont, T_cont_gear = motion_arrays(cs, catalog, f, objective)
+    if cs.columns is not None:
+        gear = cs.columns.present[1][cs.idx]
+    else:
+        gear = np.array([cs[k].drive.gear is not None for k in range(len(cs))], bool)
+    return {
+        NO_CONTINUOUS: np.isnan(T_cont),
+        NO_GEAR_CONTINUOUS: gear & np.isinf(T_cont_gear),
+        NO_GEAR_PEAK: gear & np.isinf(cs.T_gear),
+    }

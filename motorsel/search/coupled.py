@@ -7,13 +7,14 @@ links): at every point s of the motion, tau(s) = tau0(s) + D(s) m. A drive's own
 and gearhead inertia through the ratio, its efficiency in the direction the power flows) turns
 the joint torque tau into the output-equivalent torque g(tau) = f(tau) + r, f(tau) = tau where
 the motor drives the load and eta^2 tau where the load drives it, r = eta i^2 J qdd. f is
-increasing, so the envelope's condition |g(tau)| <= A (A: the drive's torque at that speed) is an
-interval of the joint torque, lo <= tau <= hi, per drive and point; with one drive chosen per
-joint (binaries x, sum 1), `tau0 + D m(x) <= sum_c hi_c x_c` and `>= sum_c lo_c x_c` are exact
-linear rows of the MILP, added lazily for the points an answer breaks. The RMS torque over the
-cycle is checked exactly on every answer; a failure cuts the failing drive together with the
-masses it carried (a no-good over that joint and the joints whose masses load it, which no
-other choice affects)."""
+increasing, so the motor side's condition |g(tau)| <= A (A: its torque at that speed) is an
+interval of the joint torque, and so is the gearhead's |tau| <= T_gear (its output carries the
+joint torque in both power directions): their meet lo <= tau <= hi, per drive and point;
+with one drive chosen per joint (binaries x, sum 1), `tau0 + D m(x) <= sum_c hi_c x_c` and
+`>= sum_c lo_c x_c` are exact linear rows of the MILP, added lazily for the points an answer
+breaks. The RMS torque over the cycle is checked exactly on every answer; a failure cuts the
+failing drive together with the masses it carried (a no-good over that joint and the joints
+whose masses load it, which no other choice affects)."""
 
 from __future__ import annotations
 
@@ -80,10 +81,12 @@ def mass_loads(task) -> MassLoads:
     return MassLoads(tau0, D, np.asarray(speed, float), np.asarray(accel, float), N)
 
 
-def available_torque(cs: CandidateSet, speeds: np.ndarray) -> np.ndarray:
-    """(K, P): every candidate's largest |torque| at each |speed| (-inf beyond its reach)."""
+def available_torque(cs: CandidateSet, speeds: np.ndarray, motor_side: bool = False) -> np.ndarray:
+    """(K, P): every candidate's largest |torque| at each |speed| (-inf beyond its reach);
+    `motor_side`: of its motor side alone (the output-equivalent i eta tau_m, without the
+    gearhead's torque limit, which holds the joint torque)."""
     w = np.abs(np.asarray(speeds, float))[None, :]
-    T, W = cs.T[:, None], cs.W[:, None]
+    T, W = (cs.T_motor if motor_side else cs.T)[:, None], cs.W[:, None]
     with np.errstate(divide="ignore", invalid="ignore"):
         line = np.where(cs.alpha[:, None] > 0, (cs.beta[:, None] - w) / cs.alpha[:, None], np.inf)
     A = np.minimum(T, line)
@@ -109,24 +112,27 @@ class JointTerms:
     hi: np.ndarray
     r: np.ndarray  # (K, P) eta i^2 J qdd (0 at the holding point)
     eta2: np.ndarray  # (K, 1)
-    T_cont: np.ndarray  # (K,) continuous torque (inf where the drive has none)
+    T_cont: np.ndarray  # (K,) the motor side's continuous torque (inf where the drive has none)
+    T_cont_gear: np.ndarray  # (K,) the gearhead's continuous output torque (inf: none)
 
 
 def joint_terms(cs: CandidateSet, arrays, loads: MassLoads, i: int, pts=None) -> JointTerms:
     """`JointTerms` of joint i's candidates `cs` (`arrays`: `candidates.motion_arrays`) at the
-    motion's points `pts` (default all)."""
-    ratio, eta, J, T_cont = (np.asarray(a, float) for a in arrays)
+    motion's points `pts` (default all): the interval of the motor side's envelope, |g(tau)| <=
+    A, met with the gearhead's, |tau| <= T_gear (the joint torque is what its output carries)."""
+    ratio, eta, J, T_cont, T_cont_gear = (np.asarray(a, float) for a in arrays)
     pts = slice(None) if pts is None else pts
     speed, accel = loads.speed[pts, i], loads.accel[pts, i]
-    A = available_torque(cs, speed)
+    A = available_torque(cs, speed, motor_side=True)
     r = (eta * ratio**2 * J)[:, None] * accel[None, :]
     eta2 = (eta**2)[:, None]
+    T_gear = cs.T_gear[:, None]
     with np.errstate(invalid="ignore"):
-        lo = _finv(-A - r, speed[None, :], eta2)
-        hi = _finv(A - r, speed[None, :], eta2)
+        lo = np.maximum(_finv(-A - r, speed[None, :], eta2), -T_gear)
+        hi = np.minimum(_finv(A - r, speed[None, :], eta2), T_gear)
     empty = ~np.isfinite(A)
     lo[empty], hi[empty] = np.inf, -np.inf
-    return JointTerms(lo, hi, r, eta2, np.where(np.isnan(T_cont), np.inf, T_cont))
+    return JointTerms(lo, hi, r, eta2, np.where(np.isnan(T_cont), np.inf, T_cont), T_cont_gear)
 
 
 def hard_points(loads: MassLoads, i: int, a: np.ndarray, b: np.ndarray, k: int = 8):
@@ -146,6 +152,20 @@ def g_range(t: JointTerms, loads: MassLoads, i: int, a: np.ndarray, b: np.ndarra
     gb = np.where(b[None, :] * s >= 0, b[None, :], t.eta2 * b[None, :]) + t.r
     least = np.where((ga <= 0) & (gb >= 0), 0.0, np.minimum(np.abs(ga), np.abs(gb)))
     return least, np.maximum(np.abs(ga), np.abs(gb))
+
+
+def tau_range(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The least and the largest |tau| per point for tau in [a, b], as (1, P) rows."""
+    least = np.where((a <= 0) & (b >= 0), 0.0, np.minimum(np.abs(a), np.abs(b)))
+    return least[None, :], np.maximum(np.abs(a), np.abs(b))[None, :]
+
+
+def cool(t: JointTerms, g_rms: np.ndarray, tau_rms: np.ndarray, loose: bool = False):
+    """Per candidate: the motor side's RMS `g_rms` (K,) within its continuous torque and the
+    joint torque's RMS `tau_rms` (1,) within the gearhead's continuous torque (`loose`: by
+    `TOL`, for the screens)."""
+    tol = TOL if loose else 0.0
+    return (g_rms <= t.T_cont * (1 + tol) + tol) & (tau_rms <= t.T_cont_gear * (1 + tol) + tol)
 
 
 def rms_of(values: np.ndarray, times: np.ndarray, dwell_s: float, samples: int) -> np.ndarray:
@@ -195,11 +215,15 @@ def screen(p, rejected: list[Counter], chunk: int = 2048) -> None:
                 k = k[_meets(t, a, b)]
                 t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
                 least, _ = g_range(t, loads, i, a, b)
-                cool = (
-                    rms_of(least, mo.times, mo.dwell_s, loads.samples) <= t.T_cont * (1 + TOL) + TOL
+                least_tau, _ = tau_range(a, b)
+                ok = cool(
+                    t,
+                    rms_of(least, mo.times, mo.dwell_s, loads.samples),
+                    rms_of(least_tau, mo.times, mo.dwell_s, loads.samples),
+                    loose=True,
                 )
-                keep[k[cool]] = True
-                hot[k[~cool]] = True
+                keep[k[ok]] = True
+                hot[k[~ok]] = True
             out = ~keep & ~hot
             if out.any():
                 rejected[i]["fails the motion (a point outside its envelope)"] += int(out.sum())
@@ -226,8 +250,13 @@ def safe(p, i: int) -> np.ndarray:
     k = np.flatnonzero(((t.lo <= a[hard]) & (t.hi >= b[hard])).all(axis=1))
     t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
     _, most = g_range(t, loads, i, a, b)
+    _, most_tau = tau_range(a, b)
     ok = ((t.lo <= a) & (t.hi >= b)).all(axis=1)
-    ok &= rms_of(most, mo.times, mo.dwell_s, loads.samples) <= t.T_cont
+    ok &= cool(
+        t,
+        rms_of(most, mo.times, mo.dwell_s, loads.samples),
+        rms_of(most_tau, mo.times, mo.dwell_s, loads.samples),
+    )
     out = np.zeros(len(cs), bool)
     out[k[ok]] = True
     return out
@@ -308,7 +337,12 @@ def greedy(p) -> list[int] | None:
             t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
             inside = ((t.lo <= tau) & (t.hi >= tau)).all(axis=1)
             least, _ = g_range(t, loads, i, tau, tau)
-            ok = inside & (rms_of(least, mo.times, mo.dwell_s, loads.samples) <= t.T_cont)
+            exact, _ = tau_range(tau, tau)
+            ok = inside & cool(
+                t,
+                rms_of(least, mo.times, mo.dwell_s, loads.samples),
+                rms_of(exact, mo.times, mo.dwell_s, loads.samples),
+            )
             if ok.any():
                 found = int(k[np.argmax(ok)])
                 break

@@ -97,8 +97,10 @@ def motion_misses(p: Problem) -> list[str]:
         if not len(all_cs):
             continue
         fast = all_cs.W >= w.max() * (1 - 1e-9)
-        cont = motion_arrays(all_cs, p.catalog, p.filters[i], p.objective)[3]
-        best_cont = float(np.nanmax(np.where(fast, cont, np.nan))) if fast.any() else None
+        arrays = motion_arrays(all_cs, p.catalog, p.filters[i], p.objective)
+        cont = np.minimum(arrays[3], arrays[4])  # the motor side's and the gearhead's
+        rated = np.where(fast, cont, np.nan)
+        best_cont = float(np.nanmax(rated)) if (~np.isnan(rated)).any() else None
         at_speed = available_torque(all_cs, np.array([w[k]]))[:, 0]
         best_short = float(at_speed.max()) if np.isfinite(at_speed).any() else None
         what = (

@@ -18,6 +18,8 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
     bound [kg] (None: no bound)."""
     n = p.n
     bound = None
+    if p.task.motion is not None:
+        unchecked_screen(p, rejected)
     if p.coupled:  # the motion's torques depend on the drives' masses: after the static
         from . import coupled  # screens, which narrow the masses' ranges at little cost
 
@@ -63,12 +65,35 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
     return bound
 
 
+def unchecked_screen(p: Problem, rejected: list[Counter]) -> None:
+    """Drop the candidates whose row lacks a rating one of the motion's checks needs (a
+    continuous torque for the RMS, the gearhead's limits for the joint torque), unless the
+    joint's filter allows them (`unchecked = "allow"`): a check not made is never passed."""
+    from .candidates import unchecked_ratings
+
+    for i, cs in enumerate(p.cands):
+        f = p.filters[i]
+        if not len(cs) or f.unchecked == "allow":
+            continue
+        drop = np.zeros(len(cs), bool)
+        for reason, mask in unchecked_ratings(cs, p.catalog, f, p.objective).items():
+            new = mask & ~drop
+            if new.any():
+                rejected[i][f'{reason}; [search] unchecked = "allow" ranks it'] += int(new.sum())
+            drop |= mask
+        p.cands[i] = cs.take(~drop)
+    update_mass_range(p)
+
+
+GEAR_REASON = "fails the motion (the joint torque above the gearhead's rating)"
+
+
 def motion_screen(p: Problem, rejected: list[Counter]) -> None:
     """Drop the candidates that fail the task's motion on their own: with the drives' masses
     not counted, a joint's torque along the motion is the same whatever the drives, and each
     candidate is checked (its envelope at every sample, its RMS against its continuous torque,
     its rotor inertia and efficiency included) as `motion.motion_checks` does, all at once."""
-    from ..motion import screen
+    from ..motion import gear_holds, screen
     from .candidates import motion_arrays
 
     mo = p.task.motion
@@ -77,14 +102,17 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
         if not len(cs):
             continue
         f = p.filters[i]
-        ratio, eta, J, T_cont = motion_arrays(cs, p.catalog, f, p.objective)
+        ratio, eta, J, T_cont, T_cont_gear = motion_arrays(cs, p.catalog, f, p.objective)
         inside, rms_ok = screen(
             tau[:, i], mo.velocities[:, i], mo.accelerations[:, i], mo.times, mo.dwell_s,
-            hold[i], ratio, eta, J, cs.T, cs.W, cs.alpha, cs.beta,
-            np.where(np.isnan(T_cont), np.inf, T_cont),
+            hold[i], ratio, eta, J, cs.T_motor, cs.W, cs.alpha, cs.beta,
+            np.where(np.isnan(T_cont), np.inf, T_cont), cs.T_gear, T_cont_gear,
         )  # fmt: skip
-        out = ~inside
+        gear = ~gear_holds(tau[:, i], hold[i], mo.dwell_s, cs.T_gear)
+        out = ~inside & ~gear
         hot = inside & ~rms_ok
+        if gear.any():
+            rejected[i][GEAR_REASON] += int(gear.sum())
         if out.any():
             rejected[i]["fails the motion (a point outside its envelope)"] += int(out.sum())
         if hot.any():

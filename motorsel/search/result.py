@@ -22,9 +22,12 @@ class ChosenDrive:
     max_torque_Nm: float
     max_speed_rad_s: float
     parts: tuple[dict, ...] = ()
+    # the motion's checks not made for want of a rating in the drive's rows (only where the
+    # task allows such drives: [search] unchecked = "allow")
+    not_checked: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
-        return {
+        out = {
             "drive": self.drive,
             "mass_kg": self.mass_kg,
             "objective": self.objective,
@@ -32,6 +35,9 @@ class ChosenDrive:
             "max_torque_Nm": self.max_torque_Nm,
             "max_speed_rad_s": self.max_speed_rad_s,
         }
+        if self.not_checked:
+            out["not_checked"] = list(self.not_checked)
+        return out
 
     @classmethod
     def from_dict(cls, d: dict, where: str = "drive") -> ChosenDrive:
@@ -43,6 +49,7 @@ class ChosenDrive:
             max_torque_Nm=float(required(d, "max_torque_Nm", where, _NUM)),
             max_speed_rad_s=float(required(d, "max_speed_rad_s", where, _NUM)),
             parts=tuple(parts),
+            not_checked=tuple(str(x) for x in d.get("not_checked") or ()),
         )
 
 

@@ -12,6 +12,7 @@ from ..catalog import Catalog
 from ..task import Task, search_settings
 from ..task.search_settings import distinct_of
 from .assess import assess
+from .candidates import unchecked_ratings
 from .diagnosis import diagnose
 from .milp import Milp
 from .problem import Problem, make_problem, torque_bounds
@@ -261,6 +262,10 @@ def _entry(
     for j, i, ci in zip(joints, range(p.n), choice, strict=True):
         c = p.cands[i][ci]
         d = c.drive
+        unchecked = ()
+        if p.task.motion is not None and p.filters[i].unchecked == "allow":
+            found = unchecked_ratings(p.cands[i].take([ci]), p.catalog, p.filters[i], p.objective)
+            unchecked = tuple(why for why, mask in found.items() if mask[0])
         drives[j] = ChosenDrive(
             drive=c.id,
             mass_kg=c.mass_kg,
@@ -268,6 +273,7 @@ def _entry(
             max_torque_Nm=c.T,
             max_speed_rad_s=c.W,
             parts=tuple(q.summary() for q in d.parts) if d else (),
+            not_checked=unchecked,
         )
     tg = p.targets
     v_min = a["min_velocity_isotropic"] if tg.velocity_isotropic is not None else None

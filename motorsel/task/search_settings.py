@@ -24,6 +24,7 @@ FILTER_KEYS = frozenset(
         "candidates",
         "drive",
         "unknown",
+        "unchecked",
     }
 )
 SEARCH_KEYS = FILTER_KEYS | {"objective", "top", "joints", "distinct"}
@@ -54,6 +55,10 @@ class JointFilter:
     actuators: bool = True
     candidates: tuple[str, ...] | None = None
     unknown: str = "keep"  # a drive whose series or diameter the catalogue does not give
+    # a drive whose row lacks a rating a motion's check needs (a continuous torque, the
+    # gearhead's limits): "reject" (no candidate) or "allow" (ranked, the check named as not
+    # made in every output)
+    unchecked: str = "reject"
 
     def to_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
@@ -94,6 +99,8 @@ def joint_filter(spec: dict, base: JointFilter, where: str) -> JointFilter:
             v = string(v, key, MODES)
         elif k == "unknown":
             v = string(v, key, ("keep", "drop"))
+        elif k == "unchecked":
+            v = string(v, key, ("reject", "allow"))
         elif k in ("makers", "series", "candidates"):
             v = tuple(strings(v, key))
         elif k in ("direct_drive", "actuators"):

@@ -1,0 +1,71 @@
+"""A check has three outcomes: met, failed, or not checked (a datum it needs is missing, and
+it names which). Nothing that was not computed is ever reported as met."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+MET, FAILED, NOT_CHECKED = "met", "failed", "not checked"
+REL_TOL = 1e-9  # a value counts as within its limit up to this relative excess
+VERDICT_WORDS = {MET: "met", FAILED: "FAILED", NOT_CHECKED: "not checked"}  # in text and tables
+
+
+@dataclass(frozen=True)
+class Check:
+    """One check of one joint: `value` against `limit` (both in `unit`), or not checked for
+    want of `missing` (what the catalogue row or the task does not give)."""
+
+    name: str
+    value: float | None
+    limit: float | None
+    unit: str
+    status: str
+    missing: str | None = None
+
+    @classmethod
+    def of(
+        cls, name: str, value: float, limit: float | None, unit: str, missing: str = ""
+    ) -> Check:
+        """value <= limit: met or failed; no limit: not checked, for want of `missing`."""
+        if limit is None:
+            return cls(name, float(value), None, unit, NOT_CHECKED, missing or "a limit")
+        ok = value <= limit * (1 + REL_TOL) + 1e-12
+        return cls(name, float(value), float(limit), unit, MET if ok else FAILED)
+
+    @property
+    def utilisation(self) -> float | None:
+        """value / limit (1 = all of it), where both are known and the limit is positive."""
+        if self.limit is None or self.value is None or not self.limit > 0:
+            return None
+        return self.value / self.limit
+
+    def describe(self) -> str:
+        """One line: 'gearhead output peak torque 0.5155 N*m > 0.375 N*m', or 'not checked:
+        ... (no ...)'."""
+        v = "-" if self.value is None else f"{self.value:.4g}"
+        if self.unit == "points":  # a count: '9 operating points outside the envelope'
+            return f"{v} {self.name}" + ("" if self.status != NOT_CHECKED else f" ({self.missing})")
+        if self.status == NOT_CHECKED:
+            return f"{self.name} {v} {self.unit}: not checked ({self.missing})"
+        rel = "<=" if self.status == MET else ">"
+        return f"{self.name} {v} {self.unit} {rel} {self.limit:.4g} {self.unit}"
+
+    def to_dict(self) -> dict:
+        return {
+            "check": self.name,
+            "value": self.value,
+            "limit": self.limit,
+            "unit": self.unit,
+            "status": self.status,
+            "missing": self.missing,
+        }
+
+
+def verdict(statuses) -> str:
+    """failed if any failed, else not checked if any was not, else met (also for none)."""
+    statuses = list(statuses)
+    if FAILED in statuses:
+        return FAILED
+    if NOT_CHECKED in statuses:
+        return NOT_CHECKED
+    return MET

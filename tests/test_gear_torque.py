@@ -1,0 +1,193 @@
+"""The gearhead's output carries the joint torque whichever way the power flows: its limits
+are checked against it, not against the motor side's output-equivalent torque i eta tau_m
+(eta^2 tau where the load drives the motor). And a check that could not be made (a rating the
+row lacks) is never passed: the search leaves such drives out unless the task allows them."""
+
+import json
+
+import numpy as np
+import pytest
+
+from motorsel import load_catalog
+from motorsel.cli import main
+from motorsel.evaluate import evaluate
+from motorsel.search import brute_force, make_problem, search, search_settings
+from motorsel.task import load_task
+
+G = 9.81
+L, M_LINK, COM, PAYLOAD = 0.1, 0.051, 0.5, 0.5
+# the joint torque holding the link horizontal: what the gearhead's output carries there
+HOLD = G * (PAYLOAD * L + M_LINK * COM * L)  # 0.5155 N*m
+GP16A = "maxon-110064+maxon-110324"  # A-max 16 on GP 16 A 369.59:1, 65 %: 0.375 N*m short-term
+
+TASK = """
+[robot.planar]
+lengths_m = [{L}]
+masses_kg = [{m}]
+com_fraction = [{c}]
+[robot]
+drive_masses = {masses}
+[task]
+space = "translation"
+payload_kg = {p}
+configurations = [[1.4]]
+[motion]
+waypoints = {waypoints}
+max_speed_rad_s = 0.5
+max_accel_rad_s2 = 0.5
+sample_s = 0.01
+{drives}
+"""
+
+
+def _task(tmp_path, *, lowering=True, masses=False, drives=None, search=None):
+    """One link swung through the horizontal at 0.5 rad/s: lowering the payload (the load
+    drives the motor) or raising it (the motor drives the load)."""
+    way = [[1.2], [-1.2]] if lowering else [[-1.2], [1.2]]
+    body = ""
+    if drives is not None:
+        body = f'[drives.j1]\ndrive = "{drives}"\nmode = "intermittent"\n'
+    if search is not None:
+        body = '[search]\nmode = "intermittent"\ntop = 1\n' + search
+    p = tmp_path / f"link-{'down' if lowering else 'up'}-{masses}.toml"
+    p.write_text(
+        TASK.format(
+            L=L, m=M_LINK, c=COM, p=PAYLOAD, masses=str(masses).lower(),
+            waypoints=json.dumps(way), drives=body,
+        )  # fmt: skip
+    )
+    return p
+
+
+@pytest.fixture(scope="module")
+def cat():
+    return load_catalog()
+
+
+@pytest.mark.parametrize("lowering", [True, False])
+def test_the_gearheads_output_torque_in_both_power_directions(tmp_path, cat, lowering):
+    """Through the horizontal at constant speed (no acceleration) the joint torque is HOLD =
+    g (m_p L + m_l c L) = 0.5155 N*m. Lowering, the motor side sees eta^2 HOLD = 0.2178 N*m
+    (the gear's losses help), raising it sees HOLD itself; the gearhead's output carries HOLD
+    in both, above its 0.375 N*m short-term rating: failed, named with both numbers."""
+    res = evaluate(load_task(_task(tmp_path, lowering=lowering, drives=GP16A))).to_dict()
+    mo = res["motion"]
+    eta = cat.gears["maxon-110324"].efficiency
+    tau, eq = np.array(mo["joint_torque_Nm"])[:, 0], np.array(mo["torque_Nm"])[:, 0]
+    w = np.array(mo["speed_rad_s"])[:, 0]
+    k = int(np.argmax(np.abs(tau)))
+    assert abs(w[k]) == pytest.approx(0.5)  # cruising: no acceleration there
+    assert tau[k] == pytest.approx(HOLD, rel=1e-9)
+    assert eq[k] == pytest.approx(eta**2 * HOLD if lowering else HOLD, rel=1e-9)
+    j = mo["joints"]["j1"]
+    assert j["peak_torque_Nm"] == pytest.approx(HOLD, rel=1e-9)
+    gear = next(c for c in j["checks"] if c["check"] == "gearhead output peak torque")
+    assert gear["status"] == "failed" and gear["limit"] == pytest.approx(0.375)
+    assert "gearhead output peak torque 0.5155 N*m > 0.375 N*m" in j["failed"]
+    assert j["status"] == "failed" and j["ok"] is False and j["envelope_ok"] is False
+
+
+def test_lowering_fails_in_the_evaluate_text(tmp_path, capsys):
+    assert main(["evaluate", str(_task(tmp_path, drives=GP16A))]) == 0
+    out = capsys.readouterr().out
+    assert "failed: gearhead output peak torque 0.5155 N*m > 0.375 N*m" in out
+    line = next(x for x in out.splitlines() if x.strip().startswith("j1 ") and "FAILED" in x)
+    assert "0.5155" in line
+
+
+def test_lowering_at_a_lower_speed_limit_passes_on_a_stronger_gear(tmp_path, cat):
+    """The same drive with the payload halved: HOLD' = g (0.25 L + m_l c L) = 0.2703 N*m is
+    within 0.375 N*m: the gear check is met (it is not a check that always fails)."""
+    p = _task(tmp_path, drives=GP16A)
+    p.write_text(p.read_text().replace(f"payload_kg = {PAYLOAD}", "payload_kg = 0.25"))
+    j = evaluate(load_task(p)).to_dict()["motion"]["joints"]["j1"]
+    gear = next(c for c in j["checks"] if c["check"] == "gearhead output peak torque")
+    assert gear["value"] == pytest.approx(G * (0.25 * L + M_LINK * COM * L), rel=1e-9)
+    assert gear["status"] == "met"
+
+
+@pytest.mark.parametrize("masses", [False, True])
+def test_the_search_rejects_a_gearhead_overloaded_while_braking(tmp_path, cat, masses):
+    """Lowering: the GP 16 A drive was ranked when its gear was checked against eta^2 tau; now
+    it is left out for the gearhead's rating (the decoupled screen, and the coupled path with
+    the drives' masses), and the search equals brute force over a few candidates."""
+    others = [f"{m}+{g}" for m, g in cat.pairs() if m == "maxon-110064"][:8]
+    cands = json.dumps(sorted({GP16A, *others}))
+    p = _task(tmp_path, masses=masses, search=f"candidates = {cands}\n")
+    task = load_task(p, cat)
+    r = search(task, cat, top=1)
+    assert all(x.drives["j1"].drive != GP16A for x in r.ranking)
+    obj, _, filters = search_settings(task)
+    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    brute = brute_force(prob)
+    assert [prob.cands[0][c[0]].id for _, c in brute if prob.cands[0][c[0]].id == GP16A] == []
+    if brute:
+        assert r.feasible and r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
+    else:
+        assert not r.feasible
+    if not masses:  # the decoupled screen names the reason
+        from motorsel.search.prune import GEAR_REASON
+
+        assert r.rejected["j1"].get(GEAR_REASON, 0) >= 1
+
+
+def _actuator_only(tmp_path, allow: bool):
+    p = _task(
+        tmp_path,
+        search='candidates = ["robotis-XC330-M288"]\n' + ('unchecked = "allow"\n' if allow else ""),
+    )
+    return p
+
+
+def test_a_drive_without_a_continuous_rating_is_not_ranked_by_default(tmp_path, cat, capsys):
+    """The XC330-M288's row has no continuous torque (its stall torque is a momentary rating):
+    the RMS over the cycle cannot be checked, so by default the search ranks nothing and says
+    why; with unchecked = "allow" it ranks it and names the check not made."""
+    r = search(load_task(_actuator_only(tmp_path, allow=False), cat), cat, top=1)
+    assert not r.feasible and not r.ranking
+    why = [k for k in r.rejected["j1"] if k.startswith("not checked: no continuous torque")]
+    assert why and 'unchecked = "allow"' in why[0]
+    assert main(["search", str(_actuator_only(tmp_path, allow=False))]) == 2
+    err = capsys.readouterr()
+    assert "not checked: no continuous torque" in err.out + err.err
+
+    r = search(load_task(_actuator_only(tmp_path, allow=True), cat), cat, top=1)
+    assert r.feasible
+    marked = r.ranking[0].drives["j1"].not_checked
+    assert marked and marked[0].startswith("not checked: no continuous torque")
+    assert r.to_dict()["ranking"][0]["drives"]["j1"]["not_checked"] == list(marked)
+    assert main(["search", str(_actuator_only(tmp_path, allow=True))]) == 0
+    assert "not checked: no continuous torque in the catalogue row" in capsys.readouterr().out
+
+
+def test_evaluate_never_says_met_for_a_check_not_made(tmp_path):
+    """The same actuator in evaluate: its RMS check is 'not checked' with the missing datum,
+    the joint's verdict is not checked (never met), `ok` is False."""
+    p = _task(tmp_path, drives="robotis-XC330-M288")
+    j = evaluate(load_task(p)).to_dict()["motion"]["joints"]["j1"]
+    rms = next(c for c in j["checks"] if c["check"] == "RMS torque")
+    assert rms["status"] == "not checked" and "output_continuous_torque_Nm" in rms["missing"]
+    assert j["rms_within_continuous"] is None
+    assert j["status"] in ("not checked", "failed") and j["ok"] is False
+
+
+def test_the_motion_planar2_readme_shows_what_evaluate_prints(capsys):
+    """Every line of the README's output block after its '...' is printed by evaluate today."""
+    from conftest import REPO
+
+    text = (REPO / "examples" / "motion-planar2" / "README.md").read_text()
+    block = text.split("$ motorsel evaluate examples/motion-planar2/task.toml\n")[1]
+    shown = block.split("```")[0].splitlines()
+    shown = [x for x in shown if x.strip() and x.strip() != "..."]
+    import os
+
+    here = os.getcwd()
+    os.chdir(REPO)
+    try:
+        assert main(["evaluate", "examples/motion-planar2/task.toml"]) == 0
+    finally:
+        os.chdir(here)
+    printed = capsys.readouterr().out.splitlines()
+    assert len(shown) > 10
+    for line in shown:
+        assert line in printed, line
