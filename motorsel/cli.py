@@ -1,7 +1,9 @@
 """The ``motorsel`` command: parses arguments, calls the library, prints. Nothing else.
 
 Bad input ends in one line per problem on stderr and exit code 2, never a traceback; an internal
-error in one line and exit code 3 (``--debug`` shows its traceback).
+error in one line and exit code 3 (``--debug`` shows its traceback); Ctrl-C (SIGINT) in the line
+``motorsel: interrupted`` and exit code 130, the outputs of earlier runs intact (every output is
+written atomically, ``fileio``).
 
 Why one module of ~500 lines: it holds one small function per sub-command and the parser that
 names them all; each is argument handling and printing only, and splitting them would scatter the
@@ -204,7 +206,32 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+INTERRUPTED = 130  # the shell's code for a command ended by SIGINT (128 + 2)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # Ctrl-C: one line, no traceback; outputs are written atomically
+        return _interrupted(command_line=argv is None)
+
+
+def _interrupted(*, command_line: bool) -> int:
+    """Say that the run was interrupted, once, and return 130. Run as the command, a second
+    Ctrl-C from here to the exit changes nothing (called from Python, the handler is left)."""
+    import signal
+
+    if command_line:
+        with contextlib.suppress(ValueError):  # not the main thread: no handler to change
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with contextlib.suppress(OSError, ValueError):
+        tty = sys.stderr.isatty()
+        # on a terminal the line starts below the ^C echo (and any progress bar)
+        print(("\n" if tty else "") + "motorsel: interrupted", file=sys.stderr, flush=True)
+    return INTERRUPTED
+
+
+def _main(argv: Sequence[str] | None) -> int:
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as e:  # --help, --version, or a usage error (already printed)
