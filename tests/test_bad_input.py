@@ -784,7 +784,7 @@ def test_report_into_the_current_directory_is_refused(tmp_path, capsys, records,
     (tmp_path / "notes.txt").write_text("mine")
     monkeypatch.chdir(tmp_path)
     code, _, err = _run(tmp_path, capsys, ["report", "result.json", "-o", "."])
-    _assert_one_line(code, err, "holds files motorsel did not write (notes.txt, result.json)")
+    _assert_one_line(code, err, "not a motorsel report: result.json is not a file motorsel wrote")
     assert (tmp_path / "notes.txt").read_text() == "mine"
 
 
