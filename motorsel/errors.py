@@ -6,6 +6,9 @@ fault and says what was expected. The CLI prints the message on one line and exi
 
 from __future__ import annotations
 
+import math
+import sys
+
 
 def shown(value) -> str:
     """A value as an error message quotes it: its repr, cut to 60 characters."""
@@ -25,7 +28,17 @@ def required(data, key: str, where: str, types=None):
     if not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds):
         names = " or ".join("null" if t is type(None) else t.__name__ for t in kinds)
         raise MotorselError(f"{where}.{key}: got {shown(value)}, expected {names}")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise MotorselError(f"{where}.{key}: got {shown(value)}, expected a finite number")
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > _FLOAT_MAX:
+        raise MotorselError(
+            f"{where}.{key}: an integer of {len(str(abs(value)))} digits, expected a number "
+            "within the range of floating point (about 1.8e308)"
+        )
     return value
+
+
+_FLOAT_MAX = sys.float_info.max
 
 
 class MotorselError(Exception):

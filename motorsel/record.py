@@ -8,6 +8,7 @@ A record that does not fit gives one line naming the file, the key path and what
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -17,9 +18,10 @@ from .search.result import SearchResult
 RECORD_VERSION = 1  # the version this motorsel writes
 MAX_BYTES = 200_000_000  # a result record is a few MB at most
 
-NUM, OPT_NUM, STR, OPT_STR, BOOL, OPT_BOOL, ANY = (
-    "a number",
-    "a number or null",
+NUM, OPT_NUM, MASS, STR, OPT_STR, BOOL, OPT_BOOL, ANY = (
+    "a number (finite)",
+    "a number (finite) or null",
+    "a number >= 0 (a mass in kg)",
     "a string",
     "a string or null",
     "true or false",
@@ -40,7 +42,7 @@ _DRIVE = {
     "drive": OPT_STR,
     "mode": STR,
     "voltage_V": OPT_NUM,
-    "mass_kg": NUM,
+    "mass_kg": MASS,
     "max_torque_Nm": NUM,
     "max_speed_rad_s": NUM,
     "envelope_notes": _list_of(STR),
@@ -72,7 +74,7 @@ SCHEMA = {
         "joints": _list_of(STR),
         "space": _list_of(STR),
         "gravity_m_s2": _list_of(NUM),
-        "payload_kg": NUM,
+        "payload_kg": MASS,
         "drive_masses": BOOL,
         "torque_margin": NUM,
         "configurations": _list_of(_list_of(NUM)),
@@ -85,7 +87,7 @@ SCHEMA = {
     "alternatives": _list_of(
         {
             "label": STR,
-            "total_mass_kg": NUM,
+            "total_mass_kg": MASS,
             "drives": _list_of(_DRIVE),
             "configurations": _list_of(_CONFIGURATION),
         }
@@ -114,8 +116,12 @@ def _fits(value: Any, want: str) -> bool:
         return True
     if value is None:
         return want in (OPT_NUM, OPT_STR, OPT_BOOL)
-    if want in (NUM, OPT_NUM):
-        return isinstance(value, int | float) and not isinstance(value, bool)
+    if want in (NUM, OPT_NUM, MASS):
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            return False
+        if isinstance(value, int) and abs(value) > 10**300:  # json reads 5,000 digits
+            return False
+        return math.isfinite(value) and (want != MASS or value >= 0)
     if want in (STR, OPT_STR):
         return isinstance(value, str)
     if want in (BOOL, OPT_BOOL):
@@ -185,7 +191,7 @@ GRASP_SCHEMA = {
                 "rank": NUM,
                 "drive": STR,
                 "mass_per_joint_kg": OPT_NUM,
-                "mass_total_kg": NUM,
+                "mass_total_kg": MASS,
                 "tvmmp": _list_of(NUM),
                 "min_tvmmp": NUM,
             }  # fmt: skip
@@ -211,6 +217,17 @@ def validate_record(record: Any) -> dict:
     record = migrate(record)
     _check(record, SCHEMA, "")
     SearchResult.from_dict(record, where="result")  # ranking, rejected, diagnosis, ...
+    for k, ranked in enumerate(record["ranking"]):  # types checked: masses are numbers here
+        masses = [("total_mass_kg", ranked.get("total_mass_kg"))]
+        drives = ranked.get("drives") if isinstance(ranked.get("drives"), dict) else {}
+        masses += [
+            (f"drives.{j}.mass_kg", d.get("mass_kg"))
+            for j, d in drives.items()
+            if isinstance(d, dict)
+        ]
+        for key, m in masses:
+            if m is not None and not _fits(m, MASS):
+                raise _bad(f"ranking[{k}].{key}", m, MASS)
     joints = record["task"]["joints"]
     for k, alt in enumerate(record["alternatives"]):
         got = [d["joint"] for d in alt["drives"]]
@@ -222,6 +239,21 @@ def validate_record(record: Any) -> dict:
         if len(view["plane"]) != 2:
             raise _bad(f"views[{k}].plane", view["plane"], "two component names")
     return record
+
+
+class _NotFinite(Exception):
+    """A NaN, Infinity or out-of-range number in a record's JSON text."""
+
+
+def _no_constant(name: str):
+    raise _NotFinite(name)
+
+
+def _finite_float(text: str) -> float:
+    x = float(text)
+    if not math.isfinite(x):
+        raise _NotFinite(text if len(text) <= 40 else text[:37] + "...")
+    return x
 
 
 def load_record(path: str | Path) -> dict:
@@ -238,9 +270,15 @@ def load_record(path: str | Path) -> dict:
     except UnicodeDecodeError:
         raise MotorselError(f"{p}: not a JSON file (not UTF-8 text)") from None
     try:
-        record = json.loads(text)
+        record = json.loads(text, parse_constant=_no_constant, parse_float=_finite_float)
     except json.JSONDecodeError as e:
         raise MotorselError(f"{p}: not a JSON file ({e})") from None
+    except _NotFinite as e:
+        raise MotorselError(
+            f"{p}: not a result record: {e} is not a finite number (motorsel writes none)"
+        ) from None
+    except ValueError as e:  # e.g. an integer of more than 4,300 digits
+        raise MotorselError(f"{p}: not a result record ({str(e)[:120]})") from None
     except RecursionError:
         raise MotorselError(f"{p}: not a result record (nested too deeply)") from None
     try:

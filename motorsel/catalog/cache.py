@@ -34,8 +34,10 @@ def cache_dir() -> Path | None:
 def key_of(files: Sequence[Path]) -> str | None:
     """The cache key of a set of catalogue files (None where one cannot be read)."""
     from .. import __version__
+    from ..task.limits import max_pairs
 
-    h = hashlib.sha256(f"motorsel {__version__} cache {FORMAT}\n".encode())
+    # the limit on compatible pairs decides which rows are refused: part of the key
+    h = hashlib.sha256(f"motorsel {__version__} cache {FORMAT} {max_pairs()}\n".encode())
     # the code that validates is part of the key too: a changed rule is never answered from an
     # entry that the old rules wrote (during development the version does not change)
     here = Path(__file__).resolve().parent

@@ -335,6 +335,8 @@ def validate_summary(paths=None, *, shipped: bool | None = None) -> dict:
 
 
 def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[str], Catalog]:
+    from ..task.limits import pairs_problem  # here: the task package imports the catalogue
+
     problems: list[str] = []
     shipped_shown = {_display(f) for f in shipped}
     cat = Catalog()
@@ -407,6 +409,16 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
             problems.append(f"{shown}:{i}:gear_id: {gid!r} {what} in the catalogue")
             ok = False
         if ok:
+            rule_problem = pairs_problem(
+                f"{shown}:{i}:gear_id",
+                len(mids) * len(matched),
+                f"motor_id {mid!r} ({len(mids)} motors) with gear_id {gid!r} "
+                f"({len(matched)} gearheads)",
+            )
+            if rule_problem:
+                problems.append(rule_problem)
+                ok = False
+        if ok:
             src = str(values["source"])
             if src not in texts:
                 texts[src] = len(cat.sources)
@@ -416,6 +428,10 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
                 patterns, which = cat.compatibility_rows.setdefault(m, ([], []))
                 patterns.append(canonical.get(gid, gid))
                 which.append(texts[src])
+    total = sum(len(v) for v in cat.compatibility.values())
+    whole = pairs_problem("-:-:-", total, "the compatibility rows together")
+    if whole:
+        problems.append(whole)
     return problems, cat
 
 

@@ -187,9 +187,13 @@ def parse_value(col: Column, text: str) -> tuple[Value, str | None]:
     text = text.strip()
     if text == "":
         return None, None
+    if "\x00" in text:
+        return None, f"{text!r} holds a NUL byte (\\x00), expected text; is this a binary file?"
     if col.type == "text":
         return text, None
     try:
+        if "_" in text:  # Python reads 2_1 as 21; a datasheet never means that
+            raise ValueError(text)
         x = float(text)
     except ValueError:
         unit = _unit_words(col.name)

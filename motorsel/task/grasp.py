@@ -36,7 +36,7 @@ from .schema import (
     table,
     vector,
 )
-from .search_settings import JointFilter, joint_filter
+from .search_settings import JointFilter, joint_filter, read_objective
 
 TOP_KEYS = frozenset(
     {"hand", "object", "grasp", "drives", "targets", "search", "gear_efficiency", "gear_mass"}
@@ -348,7 +348,7 @@ def _load(path: Path, data: dict, catalog: Catalog | None) -> GraspTask:
     check_keys(s, _SEARCH_KEYS, "search")
     assign = string(s.get("assign", "same"), "search.assign", ("same", "finger"))
     top = integer(s.get("top", 5), "search.top", minimum=1)
-    objective = string(s.get("objective", "mass"), "search.objective")
+    objective = read_objective(s.get("objective", "mass"), "search.objective")
     jf = joint_filter(s, JointFilter(), "search")
     return GraspTask(
         path=path,

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import TaskError
+from .limits import DEFAULT, MIN_STEP_S, MIN_STEP_SHARE, Limits
 from .schema import check_keys, matrix, number, table, vector
 
 MOTION_KEYS = frozenset(
@@ -61,15 +62,28 @@ class Motion:
     payload_kg: np.ndarray | None = None  # (N,) per sample where segments differ, else None
 
 
-def read_motion(data, n: int) -> Motion | None:
+AMBIENT_C = (-60.0, 200.0)  # the ambient temperatures a motion may give [C]
+
+
+def _ambient(t: dict) -> float:
+    lo, hi = AMBIENT_C
+    x = number(t.get("ambient_C", 25.0), "motion.ambient_C")
+    if not lo <= x <= hi:
+        raise TaskError(
+            f"motion.ambient_C: {x:g} C, expected an ambient temperature from {lo:g} to {hi:g} C"
+        )
+    return x
+
+
+def read_motion(data, n: int, limits: Limits = DEFAULT) -> Motion | None:
     if data is None:
         return None
     t = table(data, "motion")
     check_keys(t, MOTION_KEYS, "motion")
     if "legs" in t:
-        return _legs(t, n)
+        return _legs(t, n, limits)
     if "waypoints" in t:
-        return _timed_waypoints(t, n)
+        return _timed_waypoints(t, n, limits)
     if "tip_waypoints" in t:
         raise TaskError("motion.tip_waypoints: needs the robot (read by the task loader)")
     for k in ("times_s", "positions"):
@@ -78,8 +92,10 @@ def read_motion(data, n: int) -> Motion | None:
     times = vector(t["times_s"], "motion.times_s")
     if len(times) < 3:
         raise TaskError(f"motion.times_s: {len(times)} samples, expected at least 3")
+    limits.check("motion_samples", len(times), "motion.times_s")
     if np.any(np.diff(times) <= 0):
         raise TaskError("motion.times_s: expected strictly increasing times")
+    _check_steps(times)
     q = matrix(t["positions"], "motion.positions", cols=n, rows=len(times))
     given = [k for k in ("velocities", "accelerations") if k in t]
     if len(given) == 1:
@@ -88,11 +104,38 @@ def read_motion(data, n: int) -> Motion | None:
         qd = matrix(t["velocities"], "motion.velocities", cols=n, rows=len(times))
         qdd = matrix(t["accelerations"], "motion.accelerations", cols=n, rows=len(times))
     else:
+        qd, qdd = differences(q, times, "motion.positions")
+    dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
+    ambient = _ambient(t)
+    return Motion(times, q, qd, qdd, dwell, not given, ambient)
+
+
+def _check_steps(times: np.ndarray) -> None:
+    """Refuse time steps too short to take differences over: below MIN_STEP_S, or below
+    MIN_STEP_SHARE of the motion's length (the sample times' own rounding)."""
+    steps = np.diff(times)
+    length = float(times[-1] - times[0])
+    floor = max(MIN_STEP_S, MIN_STEP_SHARE * length)
+    k = int(np.argmin(steps))
+    if steps[k] < floor:
+        raise TaskError(
+            f"motion.times_s: the step from sample {k} to {k + 1} is {steps[k]:.3g} s, expected "
+            f"at least {floor:.3g} s (1e-6 s, and 1e-9 of the motion's {length:.4g} s)"
+        )
+
+
+def differences(q: np.ndarray, times: np.ndarray, key: str) -> tuple[np.ndarray, np.ndarray]:
+    """Speeds and accelerations of the positions `q` at `times` (second-order finite
+    differences); a TaskError naming `key` where they are not finite numbers."""
+    with np.errstate(all="ignore"):
         qd = np.gradient(q, times, axis=0, edge_order=2)
         qdd = np.gradient(qd, times, axis=0, edge_order=2)
-    dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
-    ambient = number(t.get("ambient_C", 25.0), "motion.ambient_C", minimum=-60.0)
-    return Motion(times, q, qd, qdd, dwell, not given, ambient)
+    if not (np.all(np.isfinite(qd)) and np.all(np.isfinite(qdd))):
+        raise TaskError(
+            f"{key}: the speeds or accelerations from these positions and times are not finite "
+            "numbers (positions too large, or times too close)"
+        )
+    return qd, qdd
 
 
 def _per_joint(value, key: str, n: int) -> np.ndarray:
@@ -241,7 +284,28 @@ def _pause(times, q, qd, qdd, payload, start, duration, pose, held) -> None:
         payload.append(np.full(1, held))
 
 
-def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, noun: str):
+def _check_sampling(plans, pauses: np.ndarray, dt: float, limits: Limits) -> None:
+    """Refuse a sampling step longer than the motion, and a motion of more samples than the
+    limit, before sampling it."""
+    length = float(sum(p[2] for p in plans) + pauses.sum())
+    if not np.isfinite(length):
+        raise TaskError(
+            "motion: the timing law's limits give a segment of endless duration; expected "
+            "speed, acceleration (and jerk) limits that move the arm"
+        )
+    if dt > length:
+        raise TaskError(
+            f"motion.sample_s: {dt:g} s is longer than the motion ({length:.4g} s), expected a "
+            "step of at most its length"
+        )
+    count = sum(p[2] / dt + len(p[3]) + 1 for p in plans) + 2 * np.count_nonzero(pauses) + 1
+    why = f"the timing law takes {length:.4g} s, sampled every {dt:g} s"
+    limits.check("motion_samples", count, "motion", why)
+
+
+def _sample_segments(
+    t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, noun: str, limits: Limits = DEFAULT
+):
     """Rest-to-rest segments between the points `w` (rows), each on one normalised profile
     whose limits `limits_of(d)` gives for its displacement d (speed, acceleration, jerk or
     None), sampled every `sample_s` and at every phase end; pauses at inner points and a payload
@@ -267,9 +331,7 @@ def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, n
         loads = vector(t["segment_payload_kg"], "motion.segment_payload_kg", len(w) - 1)
         if np.any(loads < 0):
             raise TaskError("motion.segment_payload_kg: expected masses >= 0")
-    times, q, qd, qdd = [np.zeros(1)], [w[:1]], [np.zeros((1, n))], [np.zeros((1, n))]
-    payload = [np.full(1, loads[0] if loads is not None else np.nan)]
-    start = 0.0
+    plans = []  # per segment: displacement, acceleration time, duration, phase ends, phases
     for k in range(len(w) - 1):
         dq = w[k + 1] - w[k]
         if not np.any(np.abs(dq) > 0):
@@ -277,6 +339,7 @@ def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, n
         v, a, j = limits_of(dq)
         if given is not None:  # slower than the limits allow: a lower peak speed fills the time
             v = _speed_for_time(v, a, j, float(given[k]), jerk, f"motion.segment_times_s[{k}]")
+        ta, phases = 0.0, None
         if not jerk:
             ta, T = trapezoid(v, a)
             ends = [ta, T - ta]
@@ -284,6 +347,12 @@ def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, n
             phases = scurve(v, a, j)
             ends = list(np.cumsum([d for d, _ in phases]))
             T = float(ends[-1])
+        plans.append((dq, ta, T, ends, phases))
+    _check_sampling(plans, pauses, dt, limits)
+    times, q, qd, qdd = [np.zeros(1)], [w[:1]], [np.zeros((1, n))], [np.zeros((1, n))]
+    payload = [np.full(1, loads[0] if loads is not None else np.nan)]
+    start = 0.0
+    for k, (dq, ta, T, ends, phases) in enumerate(plans):
         local = np.unique(np.r_[np.arange(dt, T, dt), T, ends])
         local = local[(local > 0) & (local <= T)]
         keep = np.r_[True, np.diff(local) > 1e-6 * dt]  # the grid and a phase end may coincide
@@ -312,7 +381,7 @@ def _sample_segments(t: dict, w: np.ndarray, limits_of, jerk: bool, what: str, n
             None if loads is None else np.concatenate(payload), note, dt)  # fmt: skip
 
 
-def _timed_waypoints(t: dict, n: int) -> Motion:
+def _timed_waypoints(t: dict, n: int, limits: Limits = DEFAULT) -> Motion:
     for k in ("times_s", "positions", "velocities", "accelerations", "tip_waypoints"):
         if k in t:
             raise TaskError(f"motion.{k}: give way-points with a timing law, or samples; not both")
@@ -329,19 +398,21 @@ def _timed_waypoints(t: dict, n: int) -> Motion:
         return v, a, j
 
     times, q, qd, qdd, payload, note, dt = _sample_segments(
-        t, w, limits_of, jmax is not None, "waypoints", "way-point"
+        t, w, limits_of, jmax is not None, "waypoints", "way-point", limits
     )
     dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
-    ambient = number(t.get("ambient_C", 25.0), "motion.ambient_C", minimum=-60.0)
-    limits = f"speed <= {_limits(vmax)} rad/s, acceleration <= {_limits(amax)} rad/s^2"
+    ambient = _ambient(t)
+    bounds = f"speed <= {_limits(vmax)} rad/s, acceleration <= {_limits(amax)} rad/s^2"
     if jmax is not None:
-        limits += f", jerk <= {_limits(jmax)} rad/s^3"
+        bounds += f", jerk <= {_limits(jmax)} rad/s^3"
     law = f"from way-points by {'an s-curve' if jmax is not None else 'a trapezoidal'} timing "
-    law += f"law ({limits}), sampled every {dt:g} s{note}"
+    law += f"law ({bounds}), sampled every {dt:g} s{note}"
     return Motion(times, q, qd, qdd, dwell, False, ambient, law, payload)
 
 
-def tip_path_motion(t: dict, robot, rows: list[int], q0: np.ndarray, hold: list[int]) -> Motion:
+def tip_path_motion(
+    t: dict, robot, rows: list[int], q0: np.ndarray, hold: list[int], limits: Limits = DEFAULT
+) -> Motion:
     """[motion] tip_waypoints: straight tip segments between the points (the task's
     translational components), each rest to rest on one profile along its length under the tip
     speed, acceleration (and jerk) limits; the joint positions by inverse kinematics at every
@@ -361,7 +432,7 @@ def tip_path_motion(t: dict, robot, rows: list[int], q0: np.ndarray, hold: list[
         return vmax[0] / L, amax[0] / L, None if jmax is None else jmax[0] / L
 
     times, x, _, _, payload, note, dt = _sample_segments(
-        t, w, limits_of, jmax is not None, "tip_waypoints", "tip way-point"
+        t, w, limits_of, jmax is not None, "tip_waypoints", "tip way-point", limits
     )
     q, miss = robot.follow_path(x, rows, q0, hold)
     if miss is not None:
@@ -371,23 +442,22 @@ def tip_path_motion(t: dict, robot, rows: list[int], q0: np.ndarray, hold: list[
             f"is not reached by inverse kinematics (residual {err * 1e3:.3g} mm); is it in "
             "the workspace?"
         )
-    qd = np.gradient(q, times, axis=0, edge_order=2)
-    qdd = np.gradient(qd, times, axis=0, edge_order=2)
+    qd, qdd = differences(q, times, "motion.tip_waypoints")
     dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
-    ambient = number(t.get("ambient_C", 25.0), "motion.ambient_C", minimum=-60.0)
-    limits = f"tip speed <= {vmax[0]:g} m/s, acceleration <= {amax[0]:g} m/s^2"
+    ambient = _ambient(t)
+    bounds = f"tip speed <= {vmax[0]:g} m/s, acceleration <= {amax[0]:g} m/s^2"
     if jmax is not None:
-        limits += f", jerk <= {jmax[0]:g} m/s^3"
+        bounds += f", jerk <= {jmax[0]:g} m/s^3"
     kind = "an s-curve" if jmax is not None else "a trapezoidal"
     law = (
-        f"from tip way-points: straight segments, {kind} timing law along each ({limits}), "
+        f"from tip way-points: straight segments, {kind} timing law along each ({bounds}), "
         f"sampled every {dt:g} s{note}; joint positions by inverse kinematics, speeds and "
         "accelerations by 2nd-order finite differences"
     )
     return Motion(times, q, qd, qdd, dwell, True, ambient, law, payload)
 
 
-def _legs(t: dict, n: int) -> Motion:
+def _legs(t: dict, n: int, limits: Limits = DEFAULT) -> Motion:
     """[[motion.legs]]: several motions one after the other, one duty cycle (a pick, a place, a
     return): each leg joint way-points with its own timing law and limits, its payload
     (`payload_kg`, default the task's) and a pause at its end (`dwell_s`); each leg starts where
@@ -405,7 +475,7 @@ def _legs(t: dict, n: int) -> Motion:
         if "waypoints" not in leg:
             raise TaskError(f"{where}.waypoints: missing (a leg is joint way-points)")
         try:
-            mo = _timed_waypoints({kk: v for kk, v in leg.items() if kk != "payload_kg"}, n)
+            mo = _timed_waypoints({kk: v for kk, v in leg.items() if kk != "payload_kg"}, n, limits)
         except TaskError as e:
             raise TaskError(str(e).replace("motion.", f"{where}.", 1)) from None
         if parts and not np.allclose(mo.positions[0], parts[-1][0].positions[-1], atol=1e-9):
@@ -419,6 +489,7 @@ def _legs(t: dict, n: int) -> Motion:
             else np.nan
         )
         parts.append((mo, pay))
+        limits.check("motion_samples", sum(len(m.times) for m, _ in parts), "motion.legs")
         laws.append(f"leg {k}: {mo.law}" + (f"; {mo.dwell_s:g} s pause" if mo.dwell_s else ""))
     times, q, qd, qdd, payload = [], [], [], [], []
     start = 0.0
@@ -444,7 +515,7 @@ def _legs(t: dict, n: int) -> Motion:
             "give it as motion.dwell_s"
         )
     dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
-    ambient = number(t.get("ambient_C", 25.0), "motion.ambient_C", minimum=-60.0)
+    ambient = _ambient(t)
     pay = np.concatenate(payload)
     return Motion(
         np.concatenate(times), np.vstack(q), np.vstack(qd), np.vstack(qdd), dwell, False,

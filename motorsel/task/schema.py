@@ -28,7 +28,7 @@ def read_toml(path: str | Path) -> dict:
     except IsADirectoryError:
         raise TaskError(f"{p}: is a directory, expected a task file (TOML)") from None
     try:
-        return tomllib.loads(text.decode("utf-8"))
+        return tomllib.loads(text.decode("utf-8-sig"))  # a BOM (Windows editors) is no error
     except UnicodeDecodeError as e:
         raise TaskError(
             f"{p}: not UTF-8 text (byte {e.start}: {text[e.start : e.start + 1]!r}); "

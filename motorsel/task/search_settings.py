@@ -111,8 +111,38 @@ def joint_filter(spec: dict, base: JointFilter, where: str) -> JointFilter:
             v = number(v, key, minimum=0.0)
         changes[k] = v
     if "drive" in spec:
+        if "candidates" in spec:
+            raise TaskError(
+                f"{where}: candidates = {list(changes['candidates'])!r} and drive = "
+                f"{spec['drive']!r}: give one of candidates or drive (drive fixes the joint's "
+                "drive, candidates is a shortlist to choose from)"
+            )
         changes["candidates"] = (string(spec["drive"], f"{where}.drive"),)
     return replace(base, **changes)
+
+
+def objective_columns() -> tuple[list[str], list[str]]:
+    """The catalogue's numeric columns (what an objective may sum) and its text columns."""
+    from ..catalog.schema import columns
+
+    numeric, text = set(), set()
+    for kind in ("motor", "gear", "actuator"):
+        for name, col in columns(kind).items():
+            (text if col.type == "text" else numeric).add(name)
+    return sorted(numeric), sorted(text - numeric)
+
+
+def read_objective(value, key: str) -> str:
+    """`mass` or a numeric catalogue column; anything else is refused with the valid ones."""
+    objective = string(value, key)
+    numeric, text = objective_columns()
+    if objective == "mass" or objective in numeric:
+        return objective
+    why = "a text column" if objective in text else "not a catalogue column"
+    raise TaskError(
+        f"{key}: {objective!r} is {why}, expected 'mass' or a numeric catalogue column, "
+        f"summed over a drive's parts: {', '.join(numeric)}"
+    )
 
 
 def read_search(data: dict | None, joints: list[str]) -> SearchSettings | None:
@@ -121,7 +151,7 @@ def read_search(data: dict | None, joints: list[str]) -> SearchSettings | None:
         return None
     s = table(data, "search")
     check_keys(s, SEARCH_KEYS, "search")
-    objective = string(s.get("objective", "mass"), "search.objective")
+    objective = read_objective(s.get("objective", "mass"), "search.objective")
     top = integer(s.get("top", 5), "search.top", minimum=1)
     base = joint_filter(s, JointFilter(), "search")
     per_joint = table(s.get("joints", {}), "search.joints")

@@ -17,6 +17,7 @@ from .drives import (
     read_gear_mass,
     with_gear_settings,
 )
+from .limits import Limits, read_limits
 from .motion import Motion, read_motion
 from .robot_section import load_robot
 from .schema import boolean, check_keys, matrix, number, read_toml, strings, table, vector
@@ -54,7 +55,17 @@ _TASK_KEYS = {
 
 
 TOP_KEYS = frozenset(
-    {"robot", "task", "drives", "targets", "search", "motion", "gear_efficiency", "gear_mass"}
+    {
+        "robot",
+        "task",
+        "drives",
+        "targets",
+        "search",
+        "motion",
+        "gear_efficiency",
+        "gear_mass",
+        "limits",
+    }
 )
 
 
@@ -174,6 +185,7 @@ def load_task(
 def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
     data = read_toml(path)
     check_keys(data, TOP_KEYS, "top level")
+    limits = read_limits(data.get("limits"))
     robot = load_robot(data, path.parent)
     n = robot.n
     t = table(data.get("task", {}), "task")
@@ -216,8 +228,10 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         raise TaskError("task: give exactly one of configurations or tip_path")
     if "configurations" in t:
         configs = matrix(t["configurations"], "task.configurations", cols=n)
+        limits.check("configurations", len(configs), "task.configurations")
     else:
         tip_path = matrix(t["tip_path"], "task.tip_path", cols=D)
+        limits.check("configurations", len(tip_path), "task.tip_path")
         configs = solve_path(robot, tip_path, space, t)
 
     N = len(configs)
@@ -244,7 +258,9 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
     def vertices(key):
         if key not in t:
             return None
-        return per_config(key, t[key], lambda v, k: matrix(v, k, cols=D))
+        out = per_config(key, t[key], lambda v, k: matrix(v, k, cols=D))
+        limits.check("refs_vertices", out.shape[1], f"task.{key}")
+        return out
 
     def generators(ell_key, gen_key):
         if ell_key in t and gen_key in t:
@@ -331,7 +347,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         drives=drives,
         targets=targets,
         search=search,
-        motion=_motion(data, robot, space, t, configs),
+        motion=_motion(data, robot, space, t, configs, limits),
         sections=frozenset(data),
         gear_efficiency=gear_eff,
         gear_mass=gear_mass,
@@ -363,12 +379,19 @@ def ik_start(robot: Robot, t: dict) -> tuple[np.ndarray, list[int]]:
     return q0, hold
 
 
-def _motion(data: dict, robot: Robot, space: list[str], t: dict, configs: np.ndarray):
+def _motion(
+    data: dict, robot: Robot, space: list[str], t: dict, configs: np.ndarray, limits: Limits
+):
     """[motion]: samples or joint way-points (`read_motion`), or a tip path (inverse
-    kinematics from [motion] ik_initial, else the first configuration, with [task] ik_hold)."""
+    kinematics from [motion] ik_initial, else the first configuration, with [task] ik_hold);
+    its positions within the model's joint limits."""
     m = data.get("motion")
     if not isinstance(m, dict) or "tip_waypoints" not in m:
-        return read_motion(m, robot.n)
+        motion = read_motion(m, robot.n, limits)
+        if motion is not None:
+            _check_waypoints(robot, m)  # the way-points first: the samples lie between them
+            check_joint_limits(robot, motion.positions, _motion_key(m), motion.times)
+        return motion
     from .motion import MOTION_KEYS, tip_path_motion
 
     check_keys(table(m, "motion"), MOTION_KEYS, "motion")
@@ -380,7 +403,65 @@ def _motion(data: dict, robot: Robot, space: list[str], t: dict, configs: np.nda
     if "ik_initial" in m:
         start = vector(m["ik_initial"], "motion.ik_initial", robot.n)
     rows = [COMPONENTS.index(c) for c in space]
-    return tip_path_motion(table(m, "motion"), robot, rows, start, hold)
+    motion = tip_path_motion(table(m, "motion"), robot, rows, start, hold, limits)
+    check_joint_limits(robot, motion.positions, "motion.tip_waypoints", motion.times)
+    return motion
+
+
+def _check_waypoints(robot: Robot, m: dict) -> None:
+    """The joint way-points of [motion] (or of its legs) within the model's joint limits."""
+    if "waypoints" in m:
+        check_joint_limits(robot, np.asarray(m["waypoints"], float), "motion.waypoints")
+    for k, leg in enumerate(m.get("legs", ())):
+        key = f"motion.legs[{k}].waypoints"
+        check_joint_limits(robot, np.asarray(leg["waypoints"], float), key)
+
+
+def _motion_key(m: dict) -> str:
+    """The [motion] key whose positions a motion's samples come from."""
+    for k in ("legs", "waypoints", "positions"):
+        if k in m:
+            return f"motion.{k}"
+    return "motion"
+
+
+def position_limits(robot: Robot) -> list[tuple[float, float] | None]:
+    """Per actuated joint, the model's finite position limits (lower, upper), or None where it
+    gives none (a continuous joint, a planar chain, limits of +-inf or lower >= upper)."""
+    m = robot.model
+    out: list[tuple[float, float] | None] = []
+    for name in robot.joints:
+        j = m.joints[m.getJointId(name)]
+        if j.nq != 1:
+            out.append(None)
+            continue
+        lo, hi = float(m.lowerPositionLimit[j.idx_q]), float(m.upperPositionLimit[j.idx_q])
+        finite = abs(lo) < 1e30 and abs(hi) < 1e30 and lo < hi
+        out.append((lo, hi) if finite else None)
+    return out
+
+
+def check_joint_limits(robot: Robot, q: np.ndarray, key: str, times=None) -> None:
+    """Refuse positions (rows of q) outside the model's finite joint limits, naming the first
+    joint, value and limit (a tolerance of 1e-9 rad for rounding)."""
+    for i, lim in enumerate(position_limits(robot)):
+        if lim is None:
+            continue
+        lo, hi = lim
+        col = q[:, i]
+        bad = np.flatnonzero((col < lo - 1e-9) | (col > hi + 1e-9))
+        if len(bad):
+            k = int(bad[0])
+            at = f"sample {k} ({times[k]:.4g} s)" if times is not None else f"way-point {k}"
+            side = (
+                f"below its lower limit {lo:.6g}"
+                if col[k] < lo
+                else (f"above its upper limit {hi:.6g}")
+            )
+            raise TaskError(
+                f"{key}: joint {robot.joints[i]} at {col[k]:.6g} at {at}, {side} in the robot "
+                f"model (limits [{lo:.6g}, {hi:.6g}]); expected positions within the limits"
+            )
 
 
 def solve_path(robot: Robot, tip_path: np.ndarray, space: list[str], t: dict) -> np.ndarray:
