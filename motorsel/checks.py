@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 MET, FAILED, NOT_CHECKED = "met", "failed", "not checked"
 REL_TOL = 1e-9  # a value counts as within its limit up to this relative excess
+AT_LEAST = {"gearhead life L10"}  # checks whose value must reach its limit (not stay below)
 VERDICT_WORDS = {MET: "met", FAILED: "FAILED", NOT_CHECKED: "not checked"}  # in text and tables
 
 
@@ -32,22 +33,38 @@ class Check:
         ok = value <= limit * (1 + REL_TOL) + 1e-12
         return cls(name, float(value), float(limit), unit, MET if ok else FAILED)
 
+    @classmethod
+    def at_least(cls, name: str, value: float | None, limit: float, unit: str,
+                 missing: str = "") -> Check:  # fmt: skip
+        """value >= limit (a life, a margin): met or failed; no value: not checked."""
+        if value is None:
+            return cls(name, None, float(limit), unit, NOT_CHECKED, missing or "a value")
+        ok = value >= limit * (1 - REL_TOL)
+        return cls(name, float(value), float(limit), unit, MET if ok else FAILED, None)
+
     @property
     def utilisation(self) -> float | None:
-        """value / limit (1 = all of it), where both are known and the limit is positive."""
+        """value / limit (1 = all of it), where both are known and the limit is positive; for
+        a value that must reach its limit (a life), limit / value."""
         if self.limit is None or self.value is None or not self.limit > 0:
             return None
+        if self.name in AT_LEAST:
+            return self.limit / self.value if self.value > 0 else float("inf")
         return self.value / self.limit
 
     def describe(self) -> str:
-        """One line: 'gearhead output peak torque 0.5155 N*m > 0.375 N*m', or 'not checked:
-        ... (no ...)'."""
+        """One line: 'gearhead output peak torque 0.5155 N*m > 0.375 N*m', or, not checked,
+        'gearhead mean input speed 1460 rpm (no ... in the gearhead's row)'."""
         v = "-" if self.value is None else f"{self.value:.4g}"
         if self.unit == "points":  # a count: '9 operating points outside the envelope'
             return f"{v} {self.name}" + ("" if self.status != NOT_CHECKED else f" ({self.missing})")
-        if self.status == NOT_CHECKED:
-            return f"{self.name} {v} {self.unit}: not checked ({self.missing})"
-        rel = "<=" if self.status == MET else ">"
+        if self.status == NOT_CHECKED:  # (the caller says "not checked")
+            if self.value is None:
+                return f"{self.name} ({self.missing})"
+            return f"{self.name} {v} {self.unit} ({self.missing})"
+        at_least = self.name in AT_LEAST
+        rel = ("<=", ">") if not at_least else (">=", "<")
+        rel = rel[0] if self.status == MET else rel[1]
         return f"{self.name} {v} {self.unit} {rel} {self.limit:.4g} {self.unit}"
 
     def to_dict(self) -> dict:

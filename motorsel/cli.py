@@ -530,7 +530,7 @@ def cmd_evaluate(args) -> int:
             for line in m["failed"]:
                 print(f"        failed: {line}")
             for line in m["not_checked"]:
-                print(f"        not checked: {line.replace(': not checked (', ' (')}")
+                print(f"        not checked: {line}")
         sides = {j: m["drive_side"] for j, m in mo["joints"].items() if m.get("drive_side")}
         if sides:
             print(

@@ -42,6 +42,7 @@ def mean_over_cycle(times: np.ndarray, values: np.ndarray, dwell_s: float) -> fl
     return total / (float(times[-1] - times[0]) + dwell_s)
 
 
+WAVE_AVERAGE = "gearhead average output torque (cubic mean, speed-weighted)"
 COPPER_ALPHA = 0.0039  # 1/K, the winding resistance's temperature coefficient (datasheets: 25 C)
 
 
@@ -329,6 +330,63 @@ def _side_utilisation(side: dict, ambient_C: float) -> dict:
     return {k: float(v) for k, v in out.items()}
 
 
+# Strain-wave gears are selected by their maker's procedure (Harmonic Drive AG, "HFUS-2A
+# Component Sets, Engineering Data", 1019658 11/2014, section 4.1 "Selection procedure" and
+# 4.1.2 "Life of the Wave Generator Bearing", table 21.1): the average output torque as the
+# speed-weighted cubic mean against the limit for average torque, the average input speed
+# against its limit, start/stop peaks against the limit for repeated peak torque, and the
+# wave generator bearing's life L50 = L_n (T_N / T_av)^3 (n_N / n_in_av), L10 ~ L50 / 5, with
+# T_N the rated torque at the rated input speed n_N (2000 rpm) and L_n by series:
+WAVE_L50_H = {"CSG": 50_000.0, "SHG": 50_000.0, "HFUC": 35_000.0, "HFUS": 35_000.0,
+              "CSD": 35_000.0, "CPU": 35_000.0, "CSF": 35_000.0, "SHD": 35_000.0}  # fmt: skip
+
+
+def _trapz(values: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Trapezoidal integral over the last axis."""
+    v = np.asarray(values, float)
+    return np.sum((v[..., 1:] + v[..., :-1]) / 2 * np.diff(times), axis=-1)
+
+
+def average_torque(times, tau, speed) -> np.ndarray:
+    """The strain-wave makers' average load torque, the speed-weighted cubic mean
+    T_av = (integral |T|^3 |n| dt / integral |n| dt)^(1/3) over the samples (trapezoidal; the
+    dwell, at rest, weighs nothing); `tau` (..., N), `speed` (N,). 0 where the joint never
+    moves."""
+    w = np.abs(np.asarray(speed, float))
+    den = float(_trapz(w, times))
+    if not den > 0:
+        return np.zeros(np.shape(tau)[:-1])
+    return (_trapz(np.abs(np.asarray(tau, float)) ** 3 * w, times) / den) ** (1 / 3)
+
+
+def wave_basis(g) -> tuple[float | None, float | None, float | None, str]:
+    """A strain-wave gear's life basis: (L10 at rated torque and speed [h], rated torque
+    [N*m], rated input speed [rpm], what is missing ("" if nothing))."""
+    series = str(g.values.get("series") or g.values.get("part_number") or "").upper()
+    family = next((f for f in sorted(WAVE_L50_H, key=len, reverse=True) if series.startswith(f)),
+                  None)  # fmt: skip
+    rated, n_rated = g.values.get("rated_torque_Nm"), g.values.get("nominal_input_speed_rpm")
+    missing = []
+    if family is None:
+        missing.append(f"no life basis known for series {series or '(none)'}")
+    if not rated:
+        missing.append("no rated_torque_Nm in the gearhead's row")
+    if not n_rated:
+        missing.append("no nominal_input_speed_rpm in the gearhead's row")
+    base = WAVE_L50_H[family] / 5 if family else None
+    return base, (float(rated) if rated else None), (float(n_rated) if n_rated else None), (
+        "; ".join(missing)
+    )
+
+
+def wave_life_h(base, rated, n_rated, t_av, n_av):
+    """L10 = L10_base (T_N / T_av)^3 (n_N / n_av) [h] (inf where the gear carries nothing or
+    does not turn)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        life = base * (rated / np.asarray(t_av, float)) ** 3 * (n_rated / np.asarray(n_av, float))
+    return np.where((np.asarray(t_av) > 0) & (np.asarray(n_av) > 0), life, np.inf)
+
+
 def drive_limits(d) -> dict:
     """What a motion is checked against at a joint with the task's drive `d`: the envelope of
     the motor side (for a motor on a gearhead: without the gearhead's torque limit, which holds
@@ -345,6 +403,7 @@ def drive_limits(d) -> dict:
         "gear_peak": None,
         "gear_peak_missing": "",
         "gear_continuous": None,
+        "wave": False,
     }
     if drive is None:
         if d.mode == "given":
@@ -379,10 +438,11 @@ def drive_limits(d) -> dict:
     else:
         out["gear_peak_missing"] = "no torque rating in the gearhead's row"
     out["gear_continuous"] = g.si("max_continuous_torque_Nm") or None
+    out["wave"] = g.values.get("type") == "strain_wave"
     return out
 
 
-def _side_checks(side: dict, has_gear: bool) -> list[Check]:
+def _side_checks(side: dict) -> list[Check]:
     """The drive side's checks (docs/method.md 7.3), each met, failed or not checked."""
     out = []
     if "voltage_needed_max_V" in side:
@@ -393,10 +453,6 @@ def _side_checks(side: dict, has_gear: bool) -> list[Check]:
         out.append(Check("supply voltage needed", None, None, "V", NOT_CHECKED, why))
     if side.get("current_limit_A") is not None:
         out.append(Check.of("peak current", side["current_peak_A"], side["current_limit_A"], "A"))
-    if has_gear:
-        out.append(Check.of("gearhead mean input speed", side["input_speed_mean_rpm"],
-                            side.get("input_speed_mean_limit_rpm"), "rpm",
-                            "no max_continuous_input_speed_rpm in the gearhead's row"))  # fmt: skip
     if "winding_temperature_C" in side:
         hot = side.get("winding_temperature_peak_C", side["winding_temperature_C"])
         out.append(Check.of("winding temperature", hot, side.get("max_winding_temperature_C"),
@@ -470,14 +526,41 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
                 Check.of("gearhead output peak torque", peak_out, lim["gear_peak"], "N*m",
                          lim["gear_peak_missing"])
             )  # fmt: skip
-            checks.append(
-                Check.of("gearhead output RMS torque", float(rms_out[i]), lim["gear_continuous"],
-                         "N*m", "no max_continuous_torque_Nm in the gearhead's row")
-            )  # fmt: skip
+            if lim["wave"]:  # the maker's average torque, not the RMS
+                t_av = float(average_torque(mo.times, tau[:, i], w))
+                checks.append(
+                    Check.of(WAVE_AVERAGE, t_av, lim["gear_continuous"], "N*m",
+                             "no limit for average torque in the gearhead's row")
+                )  # fmt: skip
+            else:
+                checks.append(
+                    Check.of("gearhead output RMS torque", float(rms_out[i]),
+                             lim["gear_continuous"], "N*m",
+                             "no max_continuous_torque_Nm in the gearhead's row")
+                )  # fmt: skip
+        unchecked_later: list[Check] = []
+        if lim["gear"]:  # the gearhead's mean input speed, where its row gives a limit
+            g = d.drive.gear
+            n_av = mean_over_cycle(mo.times, np.abs(w) * g.reduction, mo.dwell_s) * 60 / (2 * np.pi)
+            limit = g.values.get("max_continuous_input_speed_rpm")
+            why = "no max_continuous_input_speed_rpm in the gearhead's row"
+            speed_check = Check.of("gearhead mean input speed", n_av, limit, "rpm", why)
+            # the search makes it where the row gives the limit; where not, it is reported as
+            # not checked with the drive side's checks (the search ranks such drives)
+            (checks if limit else unchecked_later).append(speed_check)
+        wave_life = None
+        if lim["wave"]:
+            base, rated, n_rated, missing = wave_basis(g)
+            if not missing:
+                wave_life = float(wave_life_h(base, rated, n_rated, t_av, n_av))
+            need = getattr(mo, "life_h", None)
+            if need is not None:
+                checks.append(Check.at_least("gearhead life L10", wave_life, need, "h", missing))
         search_checks = len(checks)  # the ones the search makes
+        checks += unchecked_later
         side = sides[i]
         if side is not None:
-            checks += _side_checks(side, lim["gear"])
+            checks += _side_checks(side)
         status = verdict(c.status for c in checks)
         envelope_status = verdict(c.status for c in checks[:search_checks])
         joints[j] = {
@@ -515,7 +598,10 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
         if lim["gear"]:
             u = joints[j]["utilisation"]
             u["gear_peak_torque"] = checks[2].utilisation
-            u["gear_rms_torque"] = checks[3].utilisation
+            u["gear_rms_torque"] = checks[3].utilisation  # (the average torque, strain-wave)
+        if lim["wave"]:
+            joints[j]["gear_average_torque_Nm"] = t_av
+            joints[j]["gear_life_L10_h"] = wave_life
         if side is not None:
             joints[j]["drive_side"] = side
             joints[j]["utilisation"].update(_side_utilisation(side, mo.ambient_C))

@@ -52,8 +52,13 @@ def _task(tmp_path, *, lowering=True, masses=False, drives=None, search=None):
     p = tmp_path / f"link-{'down' if lowering else 'up'}-{masses}.toml"
     p.write_text(
         TASK.format(
-            L=L, m=M_LINK, c=COM, p=PAYLOAD, masses=str(masses).lower(),
-            waypoints=json.dumps(way), drives=body,
+            L=L,
+            m=M_LINK,
+            c=COM,
+            p=PAYLOAD,
+            masses=str(masses).lower(),
+            waypoints=json.dumps(way),
+            drives=body,
         )  # fmt: skip
     )
     return p
@@ -191,3 +196,122 @@ def test_the_motion_planar2_readme_shows_what_evaluate_prints(capsys):
     assert len(shown) > 10
     for line in shown:
         assert line in printed, line
+
+
+# ------------------------------------------------------------- the strain-wave makers' procedure
+
+
+def test_average_torque_is_the_makers_speed_weighted_cubic_mean():
+    """Harmonic Drive's selection example (start 150 N*m for 0.2 s at 10 rpm, 82 N*m for 3 s at
+    20 rpm, stop 130 N*m for 0.3 s at 10 rpm, 0.2 s at rest): T_av = (sum |n| t |T|^3 /
+    sum |n| t)^(1/3) = 89.4 N*m; the mean output speed 65 / 3.7 = 17.57 rpm. A piecewise
+    constant cycle, each jump as two samples at one time (the trapezoid is then exact)."""
+    from motorsel.motion import average_torque, mean_over_cycle
+
+    segs = [(150.0, 0.2, 10.0), (82.0, 3.0, 20.0), (130.0, 0.3, 10.0), (0.0, 0.2, 0.0)]
+    t, T, n, now = [], [], [], 0.0
+    for torque, dt, speed in segs:
+        t += [now, now + dt]
+        T += [torque, torque]
+        n += [speed, speed]
+        now += dt
+    t, T, n = np.array(t), np.array(T), np.array(n)
+    num = sum(abs(s) * dt * abs(x) ** 3 for x, dt, s in segs)
+    den = sum(abs(s) * dt for _, dt, s in segs)
+    assert (num / den) ** (1 / 3) == pytest.approx(89.38, abs=0.01)  # the hand number
+    assert float(average_torque(t, T, n)) == pytest.approx((num / den) ** (1 / 3), rel=1e-12)
+    assert mean_over_cycle(t, n, 0.0) == pytest.approx(65 / 3.7, rel=1e-12)
+    # not the RMS: sqrt(sum t T^2 / sum t) = sqrt(29742 / 3.7) = 89.66 N*m here
+    rms = np.sqrt(sum(dt * x**2 for x, dt, _ in segs) / 3.7)
+    assert rms == pytest.approx(89.66, abs=0.01)
+    assert abs(rms - float(average_torque(t, T, n))) > 0.2
+
+
+def test_wave_generator_life_by_hand(cat):
+    """L10 = L50 / 5 with L50 = L_n (T_N / T_av)^3 (n_N / n_av), L_n = 50,000 h for SHG:
+    an SHG-17-120 (rated 31 N*m at 2000 rpm) at T_av = 20 N*m and 1000 rpm lives
+    10,000 x (31 / 20)^3 x 2 = 74,478 h."""
+    from motorsel.motion import wave_basis, wave_life_h
+
+    base, rated, n_rated, missing = wave_basis(cat.gears["harmonicdrive-SHG-17-120-2UH"])
+    assert (base, rated, n_rated, missing) == (10_000.0, 31.0, 2000.0, "")
+    assert float(wave_life_h(base, rated, n_rated, 20.0, 1000.0)) == pytest.approx(
+        10_000 * (31 / 20) ** 3 * 2, rel=1e-12
+    )
+    assert float(wave_life_h(base, rated, n_rated, 0.0, 1000.0)) == np.inf
+
+
+SWING = """
+[robot.planar]
+lengths_m = [0.3]
+masses_kg = [0.01]
+com_fraction = [0.5]
+[task]
+space = "translation"
+payload_kg = 4.75
+configurations = [[0.0]]
+[motion]
+waypoints = [[-1.5707963], [1.5707963]]
+max_speed_rad_s = 1.0
+max_accel_rad_s2 = 20.0
+sample_s = 0.005
+dwell_s = 9.0
+[gear_efficiency]
+"harmonicdrive-SHG-*" = 0.7
+[gear_mass]
+"harmonicdrive-SHG-14-*" = 0.71
+"harmonicdrive-SHG-17-*" = 1.0
+"harmonicdrive-SHG-20-*" = 1.38
+"""
+SHG_14_50 = "alliedmotion-MF0060008_300V+harmonicdrive-SHG-14-50-2UH"
+
+
+def test_only_the_cubic_mean_fails_a_strain_wave_gear(tmp_path):
+    """A 4.75 kg payload at 0.3 m swung from hanging to upright at 1 rad/s, then 9 s at rest
+    upright (no torque): the joint torque's RMS over the cycle (5.08 N*m) is within the
+    SHG-14-50's 9 N*m limit for average torque, but the maker's average, the cubic mean
+    weighted by speed (the dwell weighs nothing), is 10.5 N*m: failed, on that check alone."""
+    p = tmp_path / "swing.toml"
+    p.write_text(SWING + f'[drives.j1]\ndrive = "{SHG_14_50}"\nmode = "intermittent"\n')
+    mo = evaluate(load_task(p)).to_dict()["motion"]
+    j = mo["joints"]["j1"]
+    t = np.array(mo["times_s"])
+    tau, w = (
+        np.abs(np.array(mo["joint_torque_Nm"])[:, 0]),
+        np.abs(np.array(mo["speed_rad_s"])[:, 0]),
+    )
+    f = tau**3 * w  # the cubic mean by an independent trapezoidal sum
+    num = sum((f[k] + f[k + 1]) / 2 * (t[k + 1] - t[k]) for k in range(len(t) - 1))
+    den = sum((w[k] + w[k + 1]) / 2 * (t[k + 1] - t[k]) for k in range(len(t) - 1))
+    assert j["gear_average_torque_Nm"] == pytest.approx((num / den) ** (1 / 3), rel=1e-9)
+    assert j["rms_torque_Nm"] < 9.0 < j["gear_average_torque_Nm"]
+    failed = [c["check"] for c in j["checks"] if c["status"] == "failed"]
+    assert failed == ["gearhead average output torque (cubic mean, speed-weighted)"]
+    assert j["gear_life_L10_h"] > 0
+
+
+@pytest.mark.parametrize("masses", [False, True])
+def test_the_search_sizes_strain_wave_gears_by_the_cubic_mean(tmp_path, cat, masses):
+    """The same swing as a search over a few SHG units (the drives' masses in the model, or
+    counted): the SHG-14-50, whose RMS passes, is left out for its average torque; the answer
+    equals brute force."""
+    from motorsel.search.coupled import CYCLE_REASON
+    from motorsel.search.prune import WAVE_AVERAGE_REASON
+
+    cands = [SHG_14_50] + [
+        f"alliedmotion-MF0060008_300V+harmonicdrive-SHG-{g}-2UH"
+        for g in ("14-80", "17-50", "17-80")
+    ]
+    p = tmp_path / "swing-search.toml"
+    p.write_text(
+        SWING.replace("[task]", f"[robot]\ndrive_masses = {str(masses).lower()}\n[task]")
+        + f'[search]\nmode = "intermittent"\ntop = 3\ncandidates = {json.dumps(cands)}\n'
+    )
+    task = load_task(p, cat)
+    r = search(task, cat, top=3)
+    assert r.feasible and all(x.drives["j1"].drive != SHG_14_50 for x in r.ranking)
+    assert r.rejected["j1"].get(CYCLE_REASON if masses else WAVE_AVERAGE_REASON) == 1
+    obj, _, filters = search_settings(task)
+    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    brute = brute_force(prob)
+    assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)

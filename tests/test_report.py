@@ -163,8 +163,8 @@ def test_rerender_is_identical_and_atomic(report, tmp_path, monkeypatch):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(html, "render", boom)
-    with pytest.raises(KeyboardInterrupt):
-        main(["report", str(report / "result.json"), "-o", str(out), "--force"])
+    # (the CLI answers Ctrl-C with one line and exit code 130)
+    assert main(["report", str(report / "result.json"), "-o", str(out), "--force"]) == 130
     assert (out / "report.html").read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["again"]
 

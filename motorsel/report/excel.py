@@ -192,22 +192,29 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
         out["Bill of materials"] = (head, rows)
     mo = alts[0].get("motion") if alts else None
     if mo:  # the first alternative along the motion, per joint (docs/method.md section 7)
-        head = ["alternative", "joint", "peak torque [N*m]", "RMS torque [N*m]",
-                "continuous torque [N*m]", "peak speed [rad/s]", "points outside envelope",
+        head = ["alternative", "joint", "joint torque peak [N*m]", "joint torque RMS [N*m]",
+                "gearhead limit short-term [N*m]", "gearhead limit continuous [N*m]",
+                "motor side peak [N*m]", "motor side RMS [N*m]",
+                "motor side continuous [N*m]", "peak speed [rad/s]", "points outside envelope",
                 "current peak [A]", "current RMS [A]", "voltage margin [V]", "winding [C]",
                 "energy fed back [J/cycle]", "reflected inertia [kg m^2]", "inertia ratio",
-                "ok"]  # fmt: skip
+                "verdict", "failed", "not checked"]  # fmt: skip
         rows = []
+        words = {"met": "met", "failed": "FAILED", "not checked": "not checked"}
         for j, m in mo["joints"].items():
             sd = m.get("drive_side") or {}
+            status = words[m["status"]] if "status" in m else ("yes" if m["ok"] else "NO")
             rows.append([alts[0]["label"], j, m["peak_torque_Nm"], m["rms_torque_Nm"],
+                         m.get("gear_torque_limit_Nm"), m.get("gear_continuous_torque_Nm"),
+                         m.get("peak_motor_side_torque_Nm"), m.get("rms_motor_side_torque_Nm"),
                          m["continuous_torque_Nm"], m["peak_speed_rad_s"],
                          m["points_outside_envelope"], sd.get("current_peak_A"),
                          sd.get("current_rms_A"), sd.get("voltage_margin_V"),
                          sd.get("winding_temperature_peak_C", sd.get("winding_temperature_C")),
                          sd.get("regenerated_J"),
                          sd.get("reflected_inertia_kg_m2"), sd.get("inertia_ratio"),
-                         "yes" if m["ok"] else "NO"])  # fmt: skip
+                         status, "; ".join(m.get("failed", [])),
+                         "; ".join(m.get("not_checked", []))])  # fmt: skip
         out["Motion"] = (head, rows)
     return out
 

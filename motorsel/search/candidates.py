@@ -684,9 +684,11 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
     """Per candidate: gear ratio, efficiency, motor-side inertia [kg m^2], the motor side's
     continuous torque [N*m] (output-equivalent, at the filter's voltage without a current
     limit; nan where the drive has no continuous rating) and the gearhead's continuous output
-    torque [N*m] (inf where no gearhead or its row gives none), as the motion check reads them
-    (`motion.motion_checks`: the RMS of i eta tau_m against the first, of the joint torque
-    against the second)."""
+    torque [N*m] (inf where no gearhead or its row gives none; a strain-wave gear's limit for
+    average torque), as the motion check reads them (`motion.motion_checks`: the RMS of
+    i eta tau_m against the first, the RMS of the joint torque, or its speed-weighted cubic
+    mean for a strain-wave gear, against the second); then the arrays of `gear_procedure`
+    (PROCEDURE, as floats)."""
     if cs.columns is None:
         ratio, eta, J, T, Tg = [], [], [], [], []
         for k in range(len(cs)):
@@ -705,7 +707,8 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
             except EnvelopeError:
                 T.append(np.nan)
                 Tg.append(np.inf)
-        return np.array(ratio), np.array(eta), np.array(J), np.array(T), np.array(Tg, float)
+        base = (np.array(ratio), np.array(eta), np.array(J), np.array(T), np.array(Tg, float))
+        return (*base, *_procedure_arrays(cs))
     cols = cs.columns
     if getattr(cols, "_continuous", None) is None:
         if f.mode == "continuous" and f.current_limit_A is None:
@@ -718,7 +721,8 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
     T = np.where(cont.fail == "", cont.T_motor, np.nan)
     Tg = np.where(cont.fail == "", cont.T_gear, np.inf)
     return (
-        cols.ratio[cs.idx], cols.efficiency[cs.idx], cols.inertia[cs.idx], T[cs.idx], Tg[cs.idx]
+        cols.ratio[cs.idx], cols.efficiency[cs.idx], cols.inertia[cs.idx], T[cs.idx], Tg[cs.idx],
+        *_procedure_arrays(cs),
     )
 
 # why a drive is no candidate for a motion when a rating its checks need is missing (the task
@@ -732,7 +736,7 @@ def unchecked_ratings(cs: CandidateSet, catalog: Catalog, f: JointFilter, object
     """Per reason (NO_CONTINUOUS, NO_GEAR_CONTINUOUS, NO_GEAR_PEAK), which of the candidates
     lack the rating that a motion's check needs (`motion.motion_checks` reports it as not
     checked)."""
-    _, _, _, T_cont, T_cont_gear = motion_arrays(cs, catalog, f, objective)
+    _, _, _, T_cont, T_cont_gear, *_ = motion_arrays(cs, catalog, f, objective)
     if cs.columns is not None:
         gear = cs.columns.present[1][cs.idx]
     else:
@@ -742,3 +746,50 @@ def unchecked_ratings(cs: CandidateSet, catalog: Catalog, f: JointFilter, object
         NO_GEAR_CONTINUOUS: gear & np.isinf(T_cont_gear),
         NO_GEAR_PEAK: gear & np.isinf(cs.T_gear),
     }
+
+
+PROCEDURE = ("wave", "n_av_limit", "life_base", "rated", "n_rated")  # motion_arrays[5:]
+
+
+def _procedure_arrays(cs: CandidateSet) -> tuple[np.ndarray, ...]:
+    proc = gear_procedure(cs)
+    return tuple(proc[n].astype(float) for n in PROCEDURE)
+
+
+def gear_procedure(cs: CandidateSet) -> dict[str, np.ndarray]:
+    """Per candidate, what its gearhead's maker's procedure needs beyond the envelope
+    (`motion.motion_checks`): `wave` (a strain-wave gear: its average torque is the speed-
+    weighted cubic mean, not the RMS), `n_av_limit` (its limit for average input speed [rpm],
+    nan where none), and the strain-wave life basis `life_base` [h], `rated` [N*m],
+    `n_rated` [rpm] (nan where not known)."""
+    from ..motion import wave_basis
+
+    def of(g) -> tuple:
+        if g is None:
+            return (False, np.nan, np.nan, np.nan, np.nan)
+        lim = g.values.get("max_continuous_input_speed_rpm")
+        lim = float(lim) if lim else np.nan
+        if g.values.get("type") != "strain_wave":
+            return (False, lim, np.nan, np.nan, np.nan)
+        base, rated, n_rated, missing = wave_basis(g)
+        if missing:
+            return (True, lim, np.nan, np.nan, np.nan)
+        return (True, lim, base, rated, n_rated)
+
+    def gear_of(drive_id: str, catalog):
+        return catalog.gears[drive_id.split("+", 1)[1].strip()] if "+" in drive_id else None
+
+    names = ("wave", "n_av_limit", "life_base", "rated", "n_rated")
+    if cs.columns is not None:
+        cols = cs.columns
+        if getattr(cols, "_procedure", None) is None:
+            rows = [of(gear_of(did, cols.catalog)) for did in cols.ids]
+            arr = np.array(rows, float).reshape(-1, 5)
+            cols._procedure = {n: arr[:, k] for k, n in enumerate(names)}
+            cols._procedure["wave"] = cols._procedure["wave"] > 0
+        return {n: v[cs.idx] for n, v in cols._procedure.items()}
+    rows = [of(cs[k].drive.gear) for k in range(len(cs))]
+    arr = np.array(rows, float).reshape(-1, 5)
+    out = {n: arr[:, k] for k, n in enumerate(names)}
+    out["wave"] = out["wave"] > 0
+    return out

@@ -23,8 +23,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .candidates import CandidateSet
+from .candidates import PROCEDURE, CandidateSet
 
+# a drive that fails a check over the whole cycle whatever the masses in range
+CYCLE_REASON = (
+    "fails the motion (over the cycle: its RMS, a strain-wave gear's average torque, the mean "
+    "input speed or the life)"
+)
+RPM_PER = 60 / (2 * np.pi)  # rpm per rad/s
 TOL = 1e-7  # relative: the screens and rows are this much looser than the exact check (1e-9)
 
 
@@ -114,13 +120,17 @@ class JointTerms:
     eta2: np.ndarray  # (K, 1)
     T_cont: np.ndarray  # (K,) the motor side's continuous torque (inf where the drive has none)
     T_cont_gear: np.ndarray  # (K,) the gearhead's continuous output torque (inf: none)
+    ratio: np.ndarray  # (K,)
+    proc: dict  # `candidates.gear_procedure`'s arrays (strain-wave average torque, n_av, life)
 
 
 def joint_terms(cs: CandidateSet, arrays, loads: MassLoads, i: int, pts=None) -> JointTerms:
     """`JointTerms` of joint i's candidates `cs` (`arrays`: `candidates.motion_arrays`) at the
     motion's points `pts` (default all): the interval of the motor side's envelope, |g(tau)| <=
     A, met with the gearhead's, |tau| <= T_gear (the joint torque is what its output carries)."""
-    ratio, eta, J, T_cont, T_cont_gear = (np.asarray(a, float) for a in arrays)
+    ratio, eta, J, T_cont, T_cont_gear, *rest = (np.asarray(a, float) for a in arrays)
+    proc = dict(zip(PROCEDURE, rest, strict=True))
+    proc["wave"] = proc["wave"] > 0
     pts = slice(None) if pts is None else pts
     speed, accel = loads.speed[pts, i], loads.accel[pts, i]
     A = available_torque(cs, speed, motor_side=True)
@@ -132,7 +142,8 @@ def joint_terms(cs: CandidateSet, arrays, loads: MassLoads, i: int, pts=None) ->
         hi = np.minimum(_finv(A - r, speed[None, :], eta2), T_gear)
     empty = ~np.isfinite(A)
     lo[empty], hi[empty] = np.inf, -np.inf
-    return JointTerms(lo, hi, r, eta2, np.where(np.isnan(T_cont), np.inf, T_cont), T_cont_gear)
+    T_cont = np.where(np.isnan(T_cont), np.inf, T_cont)
+    return JointTerms(lo, hi, r, eta2, T_cont, T_cont_gear, ratio, proc)
 
 
 def hard_points(loads: MassLoads, i: int, a: np.ndarray, b: np.ndarray, k: int = 8):
@@ -160,12 +171,33 @@ def tau_range(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return least[None, :], np.maximum(np.abs(a), np.abs(b))[None, :]
 
 
-def cool(t: JointTerms, g_rms: np.ndarray, tau_rms: np.ndarray, loose: bool = False):
-    """Per candidate: the motor side's RMS `g_rms` (K,) within its continuous torque and the
-    joint torque's RMS `tau_rms` (1,) within the gearhead's continuous torque (`loose`: by
-    `TOL`, for the screens)."""
+def cool(t: JointTerms, g_abs: np.ndarray, tau_abs: np.ndarray, mo, speed: np.ndarray,
+         samples: int, loose: bool = False) -> np.ndarray:  # fmt: skip
+    """Per candidate, the checks over the whole cycle, from |g| per candidate and point `g_abs`
+    (K, P) and |tau| per point `tau_abs` (1, P) (the least or the largest over the masses, for
+    a screen or `safe`): the motor side's RMS within its continuous torque; the joint torque's
+    RMS within the gearhead's continuous torque, or for a strain-wave gear its speed-weighted
+    cubic mean within the limit for average torque; the mean input speed within its limit
+    where the row gives one; a strain-wave gear's life L10 at least `mo.life_h` where the task
+    sets it (`loose`: by `TOL`, for the screens)."""
+    from ..motion import average_torque, mean_over_cycle, wave_life_h
+
     tol = TOL if loose else 0.0
-    return (g_rms <= t.T_cont * (1 + tol) + tol) & (tau_rms <= t.T_cont_gear * (1 + tol) + tol)
+    ok = rms_of(g_abs, mo.times, mo.dwell_s, samples) <= t.T_cont * (1 + tol) + tol
+    lim = t.T_cont_gear * (1 + tol) + tol
+    wave = t.proc["wave"]
+    tau_rms = rms_of(tau_abs, mo.times, mo.dwell_s, samples)
+    t_av = average_torque(mo.times, tau_abs[:, :samples], speed[:samples])
+    ok &= np.where(wave, t_av <= lim, tau_rms <= lim)
+    n_av = mean_over_cycle(mo.times, np.abs(speed[:samples]), mo.dwell_s) * t.ratio * RPM_PER
+    n_lim = t.proc["n_av_limit"]
+    ok &= np.isnan(n_lim) | (n_av <= n_lim * (1 + tol) + tol)
+    need = getattr(mo, "life_h", None)
+    if need is not None and wave.any():
+        p = t.proc
+        life = wave_life_h(p["life_base"], p["rated"], p["n_rated"], t_av, n_av)
+        ok &= ~wave | (np.nan_to_num(life, nan=np.inf) >= need * (1 - tol))
+    return ok
 
 
 def rms_of(values: np.ndarray, times: np.ndarray, dwell_s: float, samples: int) -> np.ndarray:
@@ -216,21 +248,14 @@ def screen(p, rejected: list[Counter], chunk: int = 2048) -> None:
                 t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
                 least, _ = g_range(t, loads, i, a, b)
                 least_tau, _ = tau_range(a, b)
-                ok = cool(
-                    t,
-                    rms_of(least, mo.times, mo.dwell_s, loads.samples),
-                    rms_of(least_tau, mo.times, mo.dwell_s, loads.samples),
-                    loose=True,
-                )
+                ok = cool(t, least, least_tau, mo, loads.speed[:, i], loads.samples, loose=True)
                 keep[k[ok]] = True
                 hot[k[~ok]] = True
             out = ~keep & ~hot
             if out.any():
                 rejected[i]["fails the motion (a point outside its envelope)"] += int(out.sum())
             if hot.any():
-                rejected[i]["fails the motion (RMS torque above its continuous torque)"] += int(
-                    hot.sum()
-                )
+                rejected[i][CYCLE_REASON] += int(hot.sum())
             p.cands[i] = cs.take(keep)
         update_mass_range(p)
 
@@ -252,11 +277,7 @@ def safe(p, i: int) -> np.ndarray:
     _, most = g_range(t, loads, i, a, b)
     _, most_tau = tau_range(a, b)
     ok = ((t.lo <= a) & (t.hi >= b)).all(axis=1)
-    ok &= cool(
-        t,
-        rms_of(most, mo.times, mo.dwell_s, loads.samples),
-        rms_of(most_tau, mo.times, mo.dwell_s, loads.samples),
-    )
+    ok &= cool(t, most, most_tau, mo, loads.speed[:, i], loads.samples)
     out = np.zeros(len(cs), bool)
     out[k[ok]] = True
     return out
@@ -338,11 +359,7 @@ def greedy(p) -> list[int] | None:
             inside = ((t.lo <= tau) & (t.hi >= tau)).all(axis=1)
             least, _ = g_range(t, loads, i, tau, tau)
             exact, _ = tau_range(tau, tau)
-            ok = inside & cool(
-                t,
-                rms_of(least, mo.times, mo.dwell_s, loads.samples),
-                rms_of(exact, mo.times, mo.dwell_s, loads.samples),
-            )
+            ok = inside & cool(t, least, exact, mo, loads.speed[:, i], loads.samples)
             if ok.any():
                 found = int(k[np.argmax(ok)])
                 break

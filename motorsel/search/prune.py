@@ -86,6 +86,9 @@ def unchecked_screen(p: Problem, rejected: list[Counter]) -> None:
 
 
 GEAR_REASON = "fails the motion (the joint torque above the gearhead's rating)"
+WAVE_AVERAGE_REASON = "fails the motion (average torque above the strain-wave gear's limit)"
+MEAN_SPEED_REASON = "fails the motion (mean input speed above the gearhead's limit)"
+LIFE_REASON = "fails the motion (strain-wave gear life L10 below the task's life_h)"
 
 
 def motion_screen(p: Problem, rejected: list[Counter]) -> None:
@@ -93,8 +96,8 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
     not counted, a joint's torque along the motion is the same whatever the drives, and each
     candidate is checked (its envelope at every sample, its RMS against its continuous torque,
     its rotor inertia and efficiency included) as `motion.motion_checks` does, all at once."""
-    from ..motion import gear_holds, screen
-    from .candidates import motion_arrays
+    from ..motion import average_torque, gear_holds, mean_over_cycle, screen, wave_life_h
+    from .candidates import PROCEDURE, motion_arrays
 
     mo = p.task.motion
     tau, hold, _ = p.motion_loads()
@@ -102,15 +105,38 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
         if not len(cs):
             continue
         f = p.filters[i]
-        ratio, eta, J, T_cont, T_cont_gear = motion_arrays(cs, p.catalog, f, p.objective)
+        ratio, eta, J, T_cont, T_cont_gear, *rest = motion_arrays(cs, p.catalog, f, p.objective)
+        proc = dict(zip(PROCEDURE, rest, strict=True))
+        wave = proc["wave"] > 0
         inside, rms_ok = screen(
             tau[:, i], mo.velocities[:, i], mo.accelerations[:, i], mo.times, mo.dwell_s,
             hold[i], ratio, eta, J, cs.T_motor, cs.W, cs.alpha, cs.beta,
-            np.where(np.isnan(T_cont), np.inf, T_cont), cs.T_gear, T_cont_gear,
+            np.where(np.isnan(T_cont), np.inf, T_cont), cs.T_gear,
+            np.where(wave, np.inf, T_cont_gear),  # strain-wave: the average torque, below
         )  # fmt: skip
         gear = ~gear_holds(tau[:, i], hold[i], mo.dwell_s, cs.T_gear)
+        # the gearhead maker's procedure: a strain-wave gear's average torque (the speed-
+        # weighted cubic mean) and life, every gearhead's mean input speed where it has a limit
+        w = mo.velocities[:, i]
+        t_av = float(average_torque(mo.times, tau[:, i], w))
+        n_av = mean_over_cycle(mo.times, np.abs(w), mo.dwell_s) * ratio * 60 / (2 * np.pi)
+        tol = 1e-7
+        avg_bad = wave & (t_av > T_cont_gear * (1 + tol) + tol)
+        lim = proc["n_av_limit"]
+        speed_bad = ~np.isnan(lim) & (n_av > lim * (1 + tol) + tol)
+        life_bad = np.zeros(len(cs), bool)
+        need = getattr(mo, "life_h", None)
+        if need is not None:
+            life = wave_life_h(proc["life_base"], proc["rated"], proc["n_rated"], t_av, n_av)
+            life_bad = wave & (np.nan_to_num(life, nan=np.inf) < need * (1 - tol))
+        for mask, why in ((avg_bad, WAVE_AVERAGE_REASON), (speed_bad, MEAN_SPEED_REASON),
+                          (life_bad, LIFE_REASON)):  # fmt: skip
+            new = mask & inside & rms_ok
+            if new.any():
+                rejected[i][why] += int(new.sum())
+        rms_ok &= ~(avg_bad | speed_bad | life_bad)
         out = ~inside & ~gear
-        hot = inside & ~rms_ok
+        hot = inside & ~rms_ok & ~(avg_bad | speed_bad | life_bad)
         if gear.any():
             rejected[i][GEAR_REASON] += int(gear.sum())
         if out.any():
