@@ -237,7 +237,12 @@ def _main(argv: Sequence[str] | None) -> int:
     except SystemExit as e:  # --help, --version, or a usage error (already printed)
         return int(e.code or 0)
     try:
-        return args.func(args)
+        import numpy as np
+
+        # the input is refused before a computation could overflow; where one still does, its
+        # floating-point warning is no message for the user (the result says what it is)
+        with np.errstate(all="ignore"):
+            return args.func(args)
     except CatalogError as e:
         for line in e.problems:
             print(line, file=sys.stderr)

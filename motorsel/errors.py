@@ -59,11 +59,14 @@ class CatalogError(MotorselError):
 class UnknownPart(MotorselError):
     """A part id that is not in the catalogue; lists the closest known ids."""
 
-    def __init__(self, part_id: str, known: list[str], what: str = "part"):
+    def __init__(self, part_id: str, known: list[str], what: str = "part", why: str = ""):
         self.part_id = part_id
-        self.known = known
-        hint = f"; did you mean {', '.join(known)}?" if known else ""
-        super().__init__(f"unknown {what} id {part_id!r}{hint}")
+        self.known = [k for k in known if k != part_id]  # never "did you mean" the same id
+        hint = f"; did you mean {', '.join(self.known)}?" if self.known else ""
+        if why:  # the id is in the catalogue, as another kind of part
+            super().__init__(f"{part_id!r} is no {what} id: {why}")
+        else:
+            super().__init__(f"unknown {what} id {part_id!r}{hint}")
 
 
 class IncompatibleParts(MotorselError):

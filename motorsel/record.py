@@ -235,7 +235,19 @@ def validate_record(record: Any) -> dict:
             raise MotorselError(
                 f"alternatives[{k}].drives: joints {got}, expected the task's joints {joints}"
             )
+    counts = {len(alt["configurations"]) for alt in record["alternatives"]}
+    for k, alt in enumerate(record["alternatives"]):
+        if not alt["configurations"]:
+            raise _bad(f"alternatives[{k}].configurations", [], "one entry per configuration")
+        if len(counts) > 1:
+            raise MotorselError(
+                f"alternatives[{k}].configurations: {len(alt['configurations'])} entries, "
+                f"expected as many as every other alternative ({sorted(counts)} differ)"
+            )
     for k, view in enumerate(record["views"]):
+        c = view["configuration"]
+        if counts and not (isinstance(c, int) and 0 <= c < min(counts)):
+            raise _bad(f"views[{k}].configuration", c, f"a configuration 0 to {min(counts) - 1}")
         if len(view["plane"]) != 2:
             raise _bad(f"views[{k}].plane", view["plane"], "two component names")
     return record

@@ -422,3 +422,113 @@ def test_a_ranked_set_with_a_negative_mass(tmp_path, capsys, records):
     p.write_text(json.dumps(_with(records["search"], -1.0, "ranking", 0, "total_mass_kg")))
     code, _, err = _run_unchanged(tmp_path, capsys, ["report", str(p), "-o", str(tmp_path / "o")])
     _assert_one_line(code, err, "ranking[0].total_mass_kg: got -1.0, expected a number >= 0")
+
+
+# ------------------------------------------------------------- tracebacks and messages (items 4, 5)
+
+ITEM4_CASES = [
+    (
+        "configurations-empty",
+        _set(BASE, "configurations", "[]"),
+        "task.configurations: empty, expected at least one configuration",
+    ),
+    (
+        "digits-5000",
+        _set(BASE, "payload_kg", "9" * 5000),
+        "not a task file: a number too long to read",
+    ),
+    (
+        "lengths-1e308",
+        _set(BASE, "lengths_m", "[1e308, 1e308]"),
+        "robot.planar.lengths_m: 1e+308 m, expected at most 1000 m",
+    ),
+    (
+        "masses-1e300",
+        _set(BASE, "masses_kg", "[1e300, 0.05]"),
+        "robot.planar.masses_kg: 1e+300 kg, expected at most 1e+06 kg",
+    ),
+    (
+        "actuator-with-gear",
+        BASE.replace(
+            "envelope = [[0, 0], [1.0, 0], [0, 3.0]]\nmass_kg = 0.05",
+            'drive = "robotis-XM430-W210+maxon-110324"',
+            1,
+        ),
+        "drives.j1.drive: 'robotis-XM430-W210' is no motor id: it is an integrated actuator: "
+        "give 'robotis-XM430-W210' alone as the drive, without a gearhead",
+    ),
+    (
+        "gear-as-motor",
+        BASE.replace(
+            "envelope = [[0, 0], [1.0, 0], [0, 3.0]]\nmass_kg = 0.05",
+            'drive = "maxon-110324+maxon-110324"',
+            1,
+        ),
+        "'maxon-110324' is no motor id: it is a gearhead",
+    ),
+    (
+        "motor-as-gear",
+        BASE.replace(
+            "envelope = [[0, 0], [1.0, 0], [0, 3.0]]\nmass_kg = 0.05",
+            'drive = "maxon-110064+maxon-110064"',
+            1,
+        ),
+        "'maxon-110064' is no gearhead id: it is a motor, not a gearhead",
+    ),
+]
+
+
+@pytest.mark.parametrize(("case", "text", "words"), ITEM4_CASES, ids=[c[0] for c in ITEM4_CASES])
+def test_no_traceback_for(tmp_path, capsys, case, text, words):
+    p = tmp_path / "task.toml"
+    p.write_text(text)
+    code, out, err = _run_unchanged(tmp_path, capsys, ["evaluate", str(p)])
+    _assert_one_line(code, err, words)
+    assert "Traceback" not in err and "internal error" not in err and "Warning" not in err
+
+
+def test_a_urdf_without_actuated_joints(tmp_path, capsys):
+    (tmp_path / "nj.urdf").write_text(
+        '<?xml version="1.0"?>\n<robot name="x"><link name="base"/><link name="tool"/>'
+        '<joint name="t" type="fixed"><parent link="base"/><child link="tool"/></joint></robot>\n'
+    )
+    p = tmp_path / "task.toml"
+    p.write_text('[robot]\nurdf = "nj.urdf"\ntip = "tool"\n[task]\nconfigurations = [[0]]\n')
+    code, _, err = _run_unchanged(tmp_path, capsys, ["evaluate", str(p)])
+    _assert_one_line(code, err, "nj.urdf has no actuated joint (no 1-DoF joint that is not fixed)")
+    assert "values, expected 0" not in err
+
+
+def test_a_byte_order_mark_is_read(tmp_path, capsys):
+    p = tmp_path / "task.toml"
+    p.write_bytes(b"\xef\xbb\xbf" + BASE.encode())
+    code, out, err = _run(tmp_path, capsys, ["evaluate", str(p)])
+    assert code == 0, err
+
+
+def _workbook(path):
+    import openpyxl
+
+    wb = openpyxl.Workbook()
+    wb.active.append(["Part number", "Manufacturer"])
+    wb.save(path)
+
+
+def test_an_excel_file_named_csv(tmp_path, capsys):
+    _workbook(tmp_path / "vendor.csv")
+    argv = ["catalog", "import", str(tmp_path / "vendor.csv"), "--kind", "motor"]
+    argv += ["-o", str(tmp_path / "o-motors.csv")]
+    code, _, err = _run_unchanged(tmp_path, capsys, argv)
+    _assert_one_line(code, err, "vendor.csv: an Excel workbook (.xlsx, a zip archive), not CSV")
+    d = tmp_path / "cat"
+    d.mkdir()
+    _workbook(d / "my-motors.csv")
+    code, _, err = _run_unchanged(tmp_path, capsys, ["catalog", "validate", str(d), "--no-shipped"])
+    assert code == 2 and "my-motors.csv:-:-: an Excel workbook" in err, err
+
+
+def test_a_record_without_configurations(tmp_path, capsys, records):
+    p = tmp_path / "result.json"
+    p.write_text(json.dumps(_with(records["search"], [], "alternatives", 0, "configurations")))
+    code, _, err = _run_unchanged(tmp_path, capsys, ["report", str(p), "-o", str(tmp_path / "o")])
+    _assert_one_line(code, err, "alternatives[0].configurations: got [], expected one entry")

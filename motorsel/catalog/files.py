@@ -161,11 +161,24 @@ class Catalog:
         return difflib.get_close_matches(part_id, ids, n=n, cutoff=0.6)
 
     def motor(self, part_id: str) -> Motor:
+        if part_id in self.actuators:
+            raise UnknownPart(
+                part_id,
+                [],
+                "motor",
+                f"it is an integrated actuator: give {part_id!r} alone as "
+                "the drive, without a gearhead",
+            )
+        if part_id in self.gears:
+            raise UnknownPart(part_id, [], "motor", "it is a gearhead: give MOTOR_ID+GEAR_ID")
         if part_id not in self.motors:
             raise UnknownPart(part_id, self.close_ids(part_id), "motor")
         return self.motors[part_id]
 
     def gear(self, part_id: str) -> Gearhead:
+        if part_id in self.motors or part_id in self.actuators:
+            what = "a motor" if part_id in self.motors else "an integrated actuator"
+            raise UnknownPart(part_id, [], "gearhead", f"it is {what}, not a gearhead")
         if part_id not in self.gears:
             raise UnknownPart(part_id, self.close_ids(part_id), "gearhead")
         return self.gears[part_id]
@@ -347,6 +360,12 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
             problems.append(f"{path}:-:-: no such file or directory, expected a catalogue CSV")
             continue
         shown = _display(path)
+        from ..importer.sheets import not_csv
+
+        why = not_csv(path)
+        if why:
+            problems.append(f"{shown}:-:-: {why} (catalog import reads workbooks)")
+            continue
         try:
             table = read_table(path, shown)
         except (OSError, UnicodeDecodeError, csv.Error) as e:

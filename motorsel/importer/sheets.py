@@ -40,7 +40,28 @@ def read_rows(path: Path, sheet: str | None) -> list[list[str]]:
     raise MotorselError(f"{path}: unsupported file type {suffix!r}, expected .xlsx or .csv")
 
 
+ZIP_MAGIC = b"PK\x03\x04"  # an .xlsx workbook is a zip archive
+XLS_MAGIC = b"\xd0\xcf\x11\xe0"  # an old .xls workbook (OLE2)
+
+
+def not_csv(path: Path) -> str | None:
+    """Why a file named .csv is not CSV text (an Excel workbook renamed), or None."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4)
+    except OSError:
+        return None
+    if head == ZIP_MAGIC:
+        return "an Excel workbook (.xlsx, a zip archive), not CSV text; rename it to .xlsx"
+    if head == XLS_MAGIC:
+        return "an old Excel workbook (.xls), not CSV text; save it as .xlsx or .csv"
+    return None
+
+
 def _read_csv(path: Path) -> list[list[str]]:
+    why = not_csv(path)
+    if why:
+        raise MotorselError(f"{path}: {why}")
     try:
         text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:

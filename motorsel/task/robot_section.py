@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import TaskError
 from ..robot import Robot, example_robot_path
 from .schema import check_keys, number, string, strings, table, vector
@@ -21,6 +23,8 @@ _ROBOT_KEYS = {
 
 
 _PLANAR_KEYS = {"lengths_m", "masses_kg", "com_fraction"}
+MAX_LENGTH_M = 1e3  # a planar chain's links: beyond these no robot (and the inertias overflow)
+MAX_MASS_KG = 1e6
 
 
 def load_robot(data: dict, base: Path) -> Robot:
@@ -50,9 +54,19 @@ def load_robot(data: dict, base: Path) -> Robot:
         if "fixed" in rob:
             raise TaskError("robot.fixed: a planar chain has no joints to fix; leave a link out")
         lengths = vector(pl["lengths_m"], "robot.planar.lengths_m")
+        masses = vector(pl["masses_kg"], "robot.planar.masses_kg")
+        for key, v, most, unit in (
+            ("lengths_m", lengths, MAX_LENGTH_M, "m"),
+            ("masses_kg", masses, MAX_MASS_KG, "kg"),
+        ):
+            if v.size and np.max(np.abs(v)) > most:
+                raise TaskError(
+                    f"robot.planar.{key}: {np.max(np.abs(v)):g} {unit}, expected at most "
+                    f"{most:g} {unit} (a robot's link)"
+                )
         robot = Robot.planar_chain(
             lengths,
-            vector(pl["masses_kg"], "robot.planar.masses_kg"),
+            masses,
             vector(pl["com_fraction"], "robot.planar.com_fraction")
             if "com_fraction" in pl
             else None,

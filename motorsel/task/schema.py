@@ -36,6 +36,12 @@ def read_toml(path: str | Path) -> dict:
         ) from None
     except tomllib.TOMLDecodeError as e:
         raise TaskError(f"{p}: not valid TOML ({e})") from None
+    except ValueError as e:  # an integer of more than 4,300 digits
+        raise TaskError(
+            f"{p}: not a task file: a number too long to read ({str(e)[:80]})"
+        ) from None
+    except RecursionError:
+        raise TaskError(f"{p}: not a task file: nested too deeply") from None
 
 
 def fail(key: str, value: Any, expected: str) -> TaskError:

@@ -188,6 +188,11 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
     limits = read_limits(data.get("limits"))
     robot = load_robot(data, path.parent)
     n = robot.n
+    if n == 0:
+        raise TaskError(
+            f"robot: {robot.source or 'the model'} has no actuated joint (no 1-DoF joint that "
+            "is not fixed), expected at least one"
+        )
     t = table(data.get("task", {}), "task")
     check_keys(t, _TASK_KEYS, "task")
     space_spec = t.get("space", "translation")
@@ -227,6 +232,8 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
     if ("configurations" in t) == ("tip_path" in t):
         raise TaskError("task: give exactly one of configurations or tip_path")
     if "configurations" in t:
+        if t["configurations"] == []:
+            raise TaskError("task.configurations: empty, expected at least one configuration")
         configs = matrix(t["configurations"], "task.configurations", cols=n)
         limits.check("configurations", len(configs), "task.configurations")
     else:
