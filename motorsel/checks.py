@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 MET, FAILED, NOT_CHECKED = "met", "failed", "not checked"
 REL_TOL = 1e-9  # a value counts as within its limit up to this relative excess
-AT_LEAST = {"gearhead life L10"}  # checks whose value must reach its limit (not stay below)
+# checks whose value must reach its limit (not stay below), by the end of their name
+AT_LEAST = ("gearhead life L10", "allowed momentary peaks")
 VERDICT_WORDS = {MET: "met", FAILED: "FAILED", NOT_CHECKED: "not checked"}  # in text and tables
 
 
@@ -48,7 +49,7 @@ class Check:
         a value that must reach its limit (a life), limit / value."""
         if self.limit is None or self.value is None or not self.limit > 0:
             return None
-        if self.name in AT_LEAST:
+        if self.name.endswith(AT_LEAST):
             return self.limit / self.value if self.value > 0 else float("inf")
         return self.value / self.limit
 
@@ -62,7 +63,7 @@ class Check:
             if self.value is None:
                 return f"{self.name} ({self.missing})"
             return f"{self.name} {v} {self.unit} ({self.missing})"
-        at_least = self.name in AT_LEAST
+        at_least = self.name.endswith(AT_LEAST)
         rel = ("<=", ">") if not at_least else (">=", "<")
         rel = rel[0] if self.status == MET else rel[1]
         return f"{self.name} {v} {self.unit} {rel} {self.limit:.4g} {self.unit}"

@@ -558,6 +558,17 @@ def cmd_evaluate(args) -> int:
                     f"{cell(sd.get('current_rms_A'), 7)} {cell(sd.get('voltage_margin_V'), 9)} "
                     f"{cell(hot, 8)} {cell(sd['regenerated_J'], 9)}"
                 )
+    for case in result.get("load_cases", []):
+        print(f"  {case['description']} ({case['states']} states)")
+        for j, m in case["joints"].items():
+            print(
+                f"    {j:24s} joint torque peak {m['peak_torque_Nm']:.4g} N*m, motor side "
+                f"{m['peak_motor_side_torque_Nm']:.4g} N*m  {VERDICT_WORDS[m['status']]}"
+            )
+            for line in m["failed"]:
+                print(f"        failed: {line}")
+            for line in m["not_checked"]:
+                print(f"        not checked: {line}")
     if targets:
         given = ", ".join(f"{k} = {v}" for k, v in result["targets"].items())
         verdict = "met at every configuration" if result["targets_met"] else "NOT met everywhere"

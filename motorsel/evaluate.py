@@ -230,6 +230,12 @@ def evaluate(task: Task) -> Evaluation:
         from .motion import motion_checks
 
         motion = motion_checks(task)
+    cases = ()
+    if getattr(task, "load_cases", ()):
+        from .load_cases import stop_checks
+
+        order = [task.drives[j] for j in task.robot.joints]
+        cases = tuple(stop_checks(task, order, case) for case in task.load_cases)
     return Evaluation(
         task=str(task.path),
         robot=task.robot.source,
@@ -253,4 +259,5 @@ def evaluate(task: Task) -> Evaluation:
         targets_met=all(c.feasible for c in out_cfgs)
         and all(t["met"] for c in out_cfgs for t in c.targets or ()),
         motion=motion,
+        load_cases=cases,
     )

@@ -145,6 +145,7 @@ class Evaluation:
     targets: dict = field(default_factory=dict)
     targets_met: bool = True
     motion: dict | None = None
+    load_cases: tuple[dict, ...] = ()  # [[load_case]]: `load_cases.stop_checks` per case
 
     def to_dict(self) -> dict:
         out = {
@@ -161,6 +162,8 @@ class Evaluation:
         }
         if self.motion is not None:
             out["motion"] = self.motion
+        if self.load_cases:
+            out["load_cases"] = list(self.load_cases)
         return out
 
     @classmethod
@@ -184,4 +187,5 @@ class Evaluation:
             targets=dict(d.get("targets", {})),
             targets_met=bool(d.get("targets_met", True)),
             motion=d.get("motion"),
+            load_cases=tuple(d.get("load_cases") or ()),
         )

@@ -234,6 +234,7 @@ def _alternative(
         "drives": records,
         "order": _order_list(drives, joints),
         "motion": res.get("motion"),
+        "load_cases": res.get("load_cases", []),
         "configurations": res["configurations"],
         "_task": t,
         "_result": res,

@@ -315,3 +315,181 @@ def test_the_search_sizes_strain_wave_gears_by_the_cubic_mean(tmp_path, cat, mas
     prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
     brute = brute_force(prob)
     assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
+
+
+# ------------------------------------------------------------------- load cases: emergency stop
+
+ESTOP = """
+[robot.planar]
+lengths_m = [1.0]
+masses_kg = [0.001]
+com_fraction = [0.5]
+[robot]
+gravity = [0.0, 0.0, -9.81]
+drive_masses = {masses}
+[task]
+space = "translation"
+payload_kg = 25.0
+configurations = [[0.0]]
+[motion]
+waypoints = [[0.0], [1.0]]
+max_speed_rad_s = 0.5
+max_accel_rad_s2 = 0.5
+sample_s = 0.01
+{case}
+[gear_efficiency]
+"harmonicdrive-SHG-*" = 0.7
+[gear_mass]
+"harmonicdrive-SHG-17-*" = 1.0
+"harmonicdrive-SHG-20-*" = 1.38
+"harmonicdrive-SHG-25-*" = 2.1
+"""
+STOP = '[[load_case]]\nkind = "emergency_stop"\nstop_time_s = 0.1\ncount = {count}\n'
+SHG17 = "alliedmotion-MF0060008_300V+harmonicdrive-SHG-17-120-2UH"
+
+
+def _estop(tmp_path, *, count=1000, masses=False, case=True, tail=""):
+    p = tmp_path / f"estop-{count}-{masses}-{case}.toml"
+    p.write_text(
+        ESTOP.format(masses=str(masses).lower(), case=STOP.format(count=count) if case else "")
+        + tail
+    )
+    return p
+
+
+def test_an_emergency_stop_fails_on_the_momentary_peak(tmp_path, cat, capsys):
+    """25 kg at 1 m in a horizontal plane (no gravity torque), stopped from 0.5 rad/s in 0.1 s:
+    the joint torque is m L^2 qdd = 25 x 1 x 5 = 125 N*m, above the SHG-17-120's 112 N*m
+    momentary peak; its motor side, braking, sees i eta tau_m = eta^2 x 125 + eta i^2 J x 5 N*m.
+    The allowed number of such stops, 1e4 / 2 / (n_in / 60 x t) with n_in = 0.5 x 120 rad/s,
+    is 5,236: 1,000 are met, 10,000 fail."""
+    tail = f'[drives.j1]\ndrive = "{SHG17}"\nmode = "intermittent"\n'
+    res = evaluate(load_task(_estop(tmp_path, tail=tail))).to_dict()
+    assert res["motion"]["joints"]["j1"]["status"] != "failed"  # the cycle alone passes
+    (case,) = res["load_cases"]
+    j = case["joints"]["j1"]
+    assert j["peak_torque_Nm"] == pytest.approx(125.0, rel=1e-3)  # (the link's 1 g adds 0.03 %)
+    g, m = cat.gears["harmonicdrive-SHG-17-120-2UH"], cat.motors["alliedmotion-MF0060008_300V"]
+    J = (m.values["rotor_inertia_gcm2"] + g.values["inertia_gcm2"]) * 1e-7
+    tau = j["peak_torque_Nm"]
+    assert j["peak_motor_side_torque_Nm"] == pytest.approx(
+        0.49 * tau + 0.7 * 120**2 * J * 5.0, rel=1e-9
+    )
+    assert j["failed"] == [
+        "load case 1: gearhead output peak torque (momentary peak) 125 N*m > 112 N*m"
+    ]
+    n_in = 0.5 * 120 * 60 / (2 * np.pi)
+    allowed = 1e4 / 2 / (n_in / 60 * 0.1)
+    peaks = next(c for c in j["checks"] if c["check"].endswith("allowed momentary peaks"))
+    assert peaks["value"] == pytest.approx(allowed, rel=1e-12) and peaks["status"] == "met"
+    assert round(allowed) == 5236
+    res = evaluate(load_task(_estop(tmp_path, count=10_000, tail=tail))).to_dict()
+    peaks = next(
+        c
+        for c in res["load_cases"][0]["joints"]["j1"]["checks"]
+        if c["check"].endswith("allowed momentary peaks")
+    )
+    assert peaks["status"] == "failed"
+    assert main(["evaluate", str(_estop(tmp_path, tail=tail))]) == 0
+    out = capsys.readouterr().out
+    assert (
+        "failed: load case 1: gearhead output peak torque (momentary peak) 125 N*m > 112 N*m" in out
+    )
+
+
+@pytest.mark.parametrize("masses", [False, True])
+def test_the_search_sizes_for_the_emergency_stop(tmp_path, cat, masses):
+    """Only the emergency stop rejects the SHG-17-120 (the cycle alone takes it): with the load
+    case the search takes a larger unit, equal to brute force, with and without drive masses."""
+    cands = [SHG17] + [
+        f"alliedmotion-MF0060008_300V+harmonicdrive-SHG-{s}-2UH" for s in ("20-120", "25-120")
+    ]
+    tail = f'[search]\nmode = "intermittent"\ntop = 2\ncandidates = {json.dumps(cands)}\n'
+    plain = search(load_task(_estop(tmp_path, masses=masses, case=False, tail=tail), cat), cat)
+    assert plain.ranking[0].drives["j1"].drive == SHG17  # without the stop, the lightest
+    task = load_task(_estop(tmp_path, masses=masses, tail=tail), cat)
+    r = search(task, cat, top=2)
+    assert r.feasible and all(x.drives["j1"].drive != SHG17 for x in r.ranking)
+    if not masses:
+        assert r.rejected["j1"].get("fails load case 1 (an emergency stop)") == 1
+    obj, _, filters = search_settings(task)
+    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    brute = brute_force(prob)
+    assert [x.objective for x in r.ranking] == pytest.approx([b[0] for b in brute[:2]])
+
+
+@pytest.mark.parametrize(
+    ("case", "words"),
+    [
+        ('[[load_case]]\nkind = "crash"\nstop_time_s = 0.1\n', "load_case[0].kind: got 'crash'"),
+        ('[[load_case]]\nkind = "emergency_stop"\nstop_time_s = 0.0\n', "stop_time_s"),
+        (
+            '[[load_case]]\nkind = "emergency_stop"\nstop_time_s = 0.1\nposes = [[0.0]]\n',
+            "give poses and speed_rad_s together",
+        ),
+        ('[[load_case]]\nkind = "emergency_stop"\nstop_time_s = 0.1\nspeed = 1\n', "speed"),
+    ],
+)
+def test_bad_load_cases(tmp_path, capsys, case, words):
+    p = tmp_path / "bad.toml"
+    p.write_text(
+        ESTOP.format(masses="false", case=case)
+        + f'[drives.j1]\ndrive = "{SHG17}"\nmode = "intermittent"\n'
+    )
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_an_emergency_stop_from_given_poses_and_speeds(tmp_path):
+    """poses and speed_rad_s instead of the motion: stopped from +-0.5 rad/s at the pose, the
+    same 125 N*m (two states, both signs)."""
+    case = (
+        '[[load_case]]\nkind = "emergency_stop"\nstop_time_s = 0.1\nposes = [[0.3]]\n'
+        "speed_rad_s = [0.5]\n"
+    )
+    p = tmp_path / "poses.toml"
+    p.write_text(
+        ESTOP.format(masses="false", case=case)
+        + f'[drives.j1]\ndrive = "{SHG17}"\nmode = "intermittent"\n'
+    )
+    (res,) = evaluate(load_task(p)).to_dict()["load_cases"]
+    assert res["states"] == 2
+    assert res["joints"]["j1"]["peak_torque_Nm"] == pytest.approx(125.0, rel=1e-3)
+
+
+def test_strain_wave_life_against_the_tasks_life_h(tmp_path, cat):
+    """[motion] life_h: the SHG-14-80's L10 on the swing, 10,000 h x (T_N / T_av)^3 x (2000 /
+    n_av) with its rated 10 N*m and the cycle's mean input speed (80 x pi rad over 3.19 + 9 s),
+    recomputed here; a life_h 1 % above it fails, 1 % below is met; the search leaves the unit
+    out for it with the reason."""
+    from motorsel.search.prune import LIFE_REASON
+
+    drive = "alliedmotion-MF0060008_300V+harmonicdrive-SHG-14-80-2UH"
+
+    def run(life_h):
+        p = tmp_path / f"life-{life_h}.toml"
+        text = SWING.replace("dwell_s = 9.0", f"dwell_s = 9.0\nlife_h = {life_h}")
+        p.write_text(text + f'[drives.j1]\ndrive = "{drive}"\nmode = "intermittent"\n')
+        return evaluate(load_task(p)).to_dict()["motion"]
+
+    mo = run(1000.0)
+    j = mo["joints"]["j1"]
+    t = np.array(mo["times_s"])
+    n_av = 80 * np.pi / (t[-1] - t[0] + 9.0) * 60 / (2 * np.pi)  # [rpm]: pi rad in the cycle
+    life = 10_000 * (10.0 / j["gear_average_torque_Nm"]) ** 3 * (2000 / n_av)
+    assert j["gear_life_L10_h"] == pytest.approx(life, rel=1e-6)
+    for need, status in ((1.01 * life, "failed"), (0.99 * life, "met")):
+        c = next(
+            c for c in run(need)["joints"]["j1"]["checks"] if c["check"] == "gearhead life L10"
+        )
+        assert c["status"] == status and c["limit"] == pytest.approx(need)
+    p = tmp_path / "life-search.toml"
+    p.write_text(
+        SWING.replace("[task]", "[robot]\ndrive_masses = false\n[task]").replace(
+            "dwell_s = 9.0", f"dwell_s = 9.0\nlife_h = {1.01 * life}"
+        )
+        + f'[search]\nmode = "intermittent"\ncandidates = ["{drive}"]\n'
+    )
+    r = search(load_task(p, cat), cat, top=1)
+    assert not r.feasible and r.rejected["j1"].get(LIFE_REASON) == 1

@@ -33,7 +33,7 @@ def assess(p: Problem, choice: list[int]) -> dict:
             by = r.shortfall(pt)
             if by > 0:
                 violations.append((k, r.name, by))
-    if p.task.motion is not None:
+    if p.task.motion is not None or getattr(p.task, "load_cases", ()):
         for j, by in motion_shortfalls(p, cands):
             violations.append((-1, f"motion at {j}", by))
     return {
@@ -55,7 +55,7 @@ def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
     largest value / limit - 1 of the failed checks (1 for points outside). A check that could
     not be made (a rating the row lacks) is no shortfall: such drives are no candidates unless
     the task allows them (`[search] unchecked`)."""
-    from ..checks import FAILED
+    from ..checks import AT_LEAST, FAILED
     from ..motion import motion_checks
     from ..task import JointDrive
 
@@ -63,14 +63,31 @@ def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
         JointDrive(j, c.envelope, c.mass_kg, c.id, f.mode, f.voltage_V, c.drive, f.current_limit_A)
         for j, c, f in zip(p.task.robot.joints, cands, p.filters, strict=True)
     ]
-    res = motion_checks(p.task, drives, p.motion_loads())
+    failing: dict[str, list[dict]] = {}
+    if p.task.motion is not None:
+        res = motion_checks(p.task, drives, p.motion_loads())
+        for j, m in res["joints"].items():
+            if m["envelope_status"] == FAILED:
+                failing.setdefault(j, []).extend(m["checks"])
+    for case in getattr(p.task, "load_cases", ()):  # an emergency stop, ...: every check counts
+        from ..load_cases import stop_checks
+
+        for j, m in stop_checks(p.task, drives, case)["joints"].items():
+            if m["status"] == FAILED:
+                failing.setdefault(j, []).extend(m["checks"])
     out = []
-    for j, m in res["joints"].items():
-        if m["envelope_status"] != FAILED:
+    for j in p.task.robot.joints:
+        if j not in failing:
             continue
         by = 0.0
-        for c in m["checks"]:
-            if c["status"] == FAILED:
-                by = max(by, 1.0 if c["unit"] == "points" else c["value"] / c["limit"] - 1)
+        for c in failing[j]:
+            if c["status"] != FAILED:
+                continue
+            if c["unit"] == "points":
+                by = max(by, 1.0)
+            elif c["check"].endswith(AT_LEAST):  # a value that must reach its limit
+                by = max(by, c["limit"] / max(c["value"], 1e-300) - 1)
+            else:
+                by = max(by, c["value"] / c["limit"] - 1)
         out.append((j, by if by > 0 else 1.0))
     return out

@@ -748,7 +748,8 @@ def unchecked_ratings(cs: CandidateSet, catalog: Catalog, f: JointFilter, object
     }
 
 
-PROCEDURE = ("wave", "n_av_limit", "life_base", "rated", "n_rated")  # motion_arrays[5:]
+# motion_arrays[5:]
+PROCEDURE = ("wave", "n_av_limit", "life_base", "rated", "n_rated", "peak_cap")
 
 
 def _procedure_arrays(cs: CandidateSet) -> tuple[np.ndarray, ...]:
@@ -760,36 +761,40 @@ def gear_procedure(cs: CandidateSet) -> dict[str, np.ndarray]:
     """Per candidate, what its gearhead's maker's procedure needs beyond the envelope
     (`motion.motion_checks`): `wave` (a strain-wave gear: its average torque is the speed-
     weighted cubic mean, not the RMS), `n_av_limit` (its limit for average input speed [rpm],
-    nan where none), and the strain-wave life basis `life_base` [h], `rated` [N*m],
-    `n_rated` [rpm] (nan where not known)."""
+    nan where none), the strain-wave life basis `life_base` [h], `rated` [N*m], `n_rated`
+    [rpm] (nan where not known), and `peak_cap`, its limit for a rare peak (an emergency
+    stop: `load_cases.gear_peak_limit`) [N*m] (nan: no gearhead or no rating)."""
+    from ..load_cases import gear_peak_limit
     from ..motion import wave_basis
 
     def of(g) -> tuple:
         if g is None:
-            return (False, np.nan, np.nan, np.nan, np.nan)
+            return (False, np.nan, np.nan, np.nan, np.nan, np.nan)
         lim = g.values.get("max_continuous_input_speed_rpm")
         lim = float(lim) if lim else np.nan
+        cap = gear_peak_limit(g)[0]
+        cap = np.nan if cap is None else cap
         if g.values.get("type") != "strain_wave":
-            return (False, lim, np.nan, np.nan, np.nan)
+            return (False, lim, np.nan, np.nan, np.nan, cap)
         base, rated, n_rated, missing = wave_basis(g)
         if missing:
-            return (True, lim, np.nan, np.nan, np.nan)
-        return (True, lim, base, rated, n_rated)
+            return (True, lim, np.nan, np.nan, np.nan, cap)
+        return (True, lim, base, rated, n_rated, cap)
 
     def gear_of(drive_id: str, catalog):
         return catalog.gears[drive_id.split("+", 1)[1].strip()] if "+" in drive_id else None
 
-    names = ("wave", "n_av_limit", "life_base", "rated", "n_rated")
+    names = PROCEDURE
     if cs.columns is not None:
         cols = cs.columns
         if getattr(cols, "_procedure", None) is None:
             rows = [of(gear_of(did, cols.catalog)) for did in cols.ids]
-            arr = np.array(rows, float).reshape(-1, 5)
+            arr = np.array(rows, float).reshape(-1, len(names))
             cols._procedure = {n: arr[:, k] for k, n in enumerate(names)}
             cols._procedure["wave"] = cols._procedure["wave"] > 0
         return {n: v[cs.idx] for n, v in cols._procedure.items()}
     rows = [of(cs[k].drive.gear) for k in range(len(cs))]
-    arr = np.array(rows, float).reshape(-1, 5)
+    arr = np.array(rows, float).reshape(-1, len(names))
     out = {n: arr[:, k] for k, n in enumerate(names)}
     out["wave"] = out["wave"] > 0
     return out

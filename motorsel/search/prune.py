@@ -20,6 +20,8 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
     bound = None
     if p.task.motion is not None:
         unchecked_screen(p, rejected)
+    if getattr(p.task, "load_cases", ()) and not p.coupled:
+        load_case_screen(p, rejected)
     if p.coupled:  # the motion's torques depend on the drives' masses: after the static
         from . import coupled  # screens, which narrow the masses' ranges at little cost
 
@@ -82,6 +84,43 @@ def unchecked_screen(p: Problem, rejected: list[Counter]) -> None:
                 rejected[i][f'{reason}; [search] unchecked = "allow" ranks it'] += int(new.sum())
             drop |= mask
         p.cands[i] = cs.take(~drop)
+    update_mass_range(p)
+
+
+def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
+    """Drop the candidates that fail a load case on their own (the joint torques of an
+    emergency stop do not depend on the drives when their masses are not counted): the joint
+    torque above the gearhead's limit for a rare peak, the motor side's points outside its
+    range, a strain-wave gear's allowed number of momentary peaks below the case's count. As
+    `load_cases.stop_checks`, all candidates at once, by the screens' tolerance."""
+    from ..load_cases import WAVE_PEAK_TURNS, stop_torques
+    from ..motion import screen
+    from .candidates import PROCEDURE, motion_arrays
+
+    for case in p.task.load_cases:
+        _, qd, qdd, tau = stop_torques(p.task, case, None)
+        if not len(tau):
+            continue
+        steps = np.arange(len(tau), dtype=float)  # (no time axis: no RMS here)
+        for i, cs in enumerate(p.cands):
+            if not len(cs):
+                continue
+            ratio, eta, J, _, _, *rest = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
+            proc = dict(zip(PROCEDURE, rest, strict=True))
+            cap = np.where(np.isnan(proc["peak_cap"]), np.inf, proc["peak_cap"])
+            inf = np.full(len(cs), np.inf)
+            inside, _ = screen(tau[:, i], qd[:, i], qdd[:, i], steps, 0.0, 0.0, ratio, eta, J,
+                               cs.T_motor, cs.W, cs.alpha, cs.beta, inf, cap, inf)  # fmt: skip
+            ok = inside
+            if case.count is not None:
+                n_in = np.abs(qd[:, i]).max() * ratio * 60 / (2 * np.pi)
+                with np.errstate(divide="ignore"):
+                    allowed = np.where(n_in > 0, WAVE_PEAK_TURNS / (n_in / 60 * case.stop_time_s),
+                                       np.inf)  # fmt: skip
+                ok &= ~(proc["wave"] > 0) | (allowed >= case.count * (1 - 1e-7))
+            if (~ok).any():
+                rejected[i][f"fails {case.name} (an emergency stop)"] += int((~ok).sum())
+            p.cands[i] = cs.take(ok)
     update_mass_range(p)
 
 

@@ -23,6 +23,7 @@ MOTION_KEYS = frozenset(
         "accelerations",
         "dwell_s",
         "ambient_C",
+        "life_h",
         "waypoints",
         "profile",
         "max_speed_rad_s",
@@ -60,6 +61,7 @@ class Motion:
     ambient_C: float = 25.0  # for the winding temperature
     law: str = ""  # how samples, speeds and accelerations came from a timing law, if they did
     payload_kg: np.ndarray | None = None  # (N,) per sample where segments differ, else None
+    life_h: float | None = None  # the life the gears must reach on this cycle [h] (strain-wave L10)
 
 
 AMBIENT_C = (-60.0, 200.0)  # the ambient temperatures a motion may give [C]

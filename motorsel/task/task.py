@@ -18,6 +18,7 @@ from .drives import (
     with_gear_settings,
 )
 from .limits import Limits, read_limits
+from .load_cases import read_load_cases
 from .motion import Motion, read_motion
 from .robot_section import load_robot
 from .schema import boolean, check_keys, matrix, number, read_toml, strings, table, vector
@@ -65,6 +66,7 @@ TOP_KEYS = frozenset(
         "gear_efficiency",
         "gear_mass",
         "limits",
+        "load_case",
     }
 )
 
@@ -95,6 +97,7 @@ class Task:
     targets: Targets = field(default_factory=Targets)
     search: SearchSettings | None = None
     motion: Motion | None = None
+    load_cases: tuple = ()  # [[load_case]]: `load_cases.EmergencyStop`, ...
     sections: frozenset[str] = frozenset()
     # [gear_efficiency]: gear id or pattern -> efficiency, for gearheads whose rows leave it to
     # the task (`catalog_for` applies it)
@@ -354,7 +357,8 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         drives=drives,
         targets=targets,
         search=search,
-        motion=_motion(data, robot, space, t, configs, limits),
+        motion=(motion := _with_life(_motion(data, robot, space, t, configs, limits), data)),
+        load_cases=read_load_cases(data.get("load_case"), robot.n, motion is not None),
         sections=frozenset(data),
         gear_efficiency=gear_eff,
         gear_mass=gear_mass,
@@ -384,6 +388,19 @@ def ik_start(robot: Robot, t: dict) -> tuple[np.ndarray, list[int]]:
         q0[k] = number(val, f"task.ik_hold.{j}")
         hold.append(k)
     return q0, hold
+
+
+def _with_life(motion, data: dict):
+    """The motion with [motion] life_h, the life its gears must reach on it [h], where given."""
+    m = data.get("motion")
+    if motion is None or not isinstance(m, dict) or "life_h" not in m:
+        return motion
+    import dataclasses
+
+    life = number(m["life_h"], "motion.life_h", positive=True)
+    if life > 1e7:
+        raise TaskError(f"motion.life_h: got {life:g} h, expected at most 1e7 h (over 1,000 years)")
+    return dataclasses.replace(motion, life_h=life)
 
 
 def _motion(

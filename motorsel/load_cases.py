@@ -1,0 +1,118 @@
+"""Load cases beyond the duty cycle (docs/method.md section 7.7): an emergency stop, from speed
+to standstill at constant deceleration, checked against what the parts may take once in a
+while: the gearhead's momentary peak torque (its short-term rating where the row gives none),
+with the strain-wave maker's allowed number of occurrences, and the motor side's short-term
+range."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .checks import FAILED, MET, Check, verdict
+from .envelope import Envelope
+
+# Harmonic Drive's allowed number of momentary peak torques: the wave generator may turn at
+# most 1e4 / 2 times under them, N = 1e4 / (2 (n_in / 60) t) with n_in the input speed [rpm]
+# while the peak lasts t [s] (Harmonic Drive LLC, CSF/CSG catalogue, "Selection procedure").
+WAVE_PEAK_TURNS = 1.0e4 / 2
+
+
+def stop_states(task, case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, qd, qdd), each (E, n): the states an emergency stop starts from, and the constant
+    deceleration that stops each joint in the case's time: the motion's samples (speeds times
+    `speed_scale`; samples at rest left out), or the case's poses at +-speed_rad_s."""
+    if case.poses is not None:
+        q = np.repeat(case.poses, 2, axis=0)
+        sign = np.tile([[1.0], [-1.0]], (len(case.poses), 1))
+        qd = sign * case.speed_rad_s[None, :]
+    else:
+        mo = task.motion
+        moving = np.abs(mo.velocities).max(axis=1) > 0
+        q, qd = mo.positions[moving], mo.velocities[moving] * case.speed_scale
+    return q, qd, -qd / case.stop_time_s
+
+
+def stop_torques(task, case, masses: np.ndarray | None) -> tuple[np.ndarray, ...]:
+    """(q, qd, qdd, tau) of an emergency stop: the joint torques by inverse dynamics (links,
+    the case's payload, the drives' masses where the task counts them)."""
+    q, qd, qdd = stop_states(task, case)
+    robot = task.robot
+    pay = task.payload_kg if case.payload_kg is None else case.payload_kg
+    loaded = robot.loaded_model(pay, masses)
+    tau = np.array([robot.inverse_dynamics(loaded, *s) for s in zip(q, qd, qdd, strict=True)])
+    return q, qd, qdd, tau.reshape(len(q), robot.n)
+
+
+def gear_peak_limit(g) -> tuple[float | None, str]:
+    """The gearhead's limit for a rare peak: its momentary peak torque, else its short-term
+    (intermittent) rating, else its continuous one [N*m], and which it is."""
+    order = (
+        ("momentary_peak_torque_Nm", "momentary peak"),
+        ("max_intermittent_torque_Nm", "short-term rating; no momentary peak given"),
+        ("max_continuous_torque_Nm", "continuous rating; no momentary peak given"),
+    )
+    for col, what in order:
+        v = g.si(col)
+        if v:
+            return float(v), what
+    return None, ""
+
+
+def stop_checks(task, drives, case) -> dict:
+    """The emergency stop's checks per joint (JSON-ready): the joint torque's peak against the
+    gearhead's momentary peak, the motor side's points (output-equivalent torque with the
+    rotor's inertia and the gear's losses in the direction the power flows) inside its
+    short-term range, and for a strain-wave gear the allowed number of such stops against the
+    case's `count`."""
+    from .motion import drive_limits, drive_torque
+
+    masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
+    q, qd, qdd, tau = stop_torques(task, case, masses)
+    joints = {}
+    for i, (j, d) in enumerate(zip(task.robot.joints, drives, strict=True)):
+        t, w, a = tau[:, i], qd[:, i], qdd[:, i]
+        drive = getattr(d, "drive", None)
+        checks = []
+        eq = t
+        if drive is not None and drive.motor is not None:
+            g, m = drive.gear, drive.motor
+            i_, eta = (g.reduction, g.efficiency) if g is not None else (1.0, 1.0)
+            J = (m.si("rotor_inertia_gcm2") or 0.0) + ((g.si("inertia_gcm2") or 0.0) if g else 0.0)
+            eq = drive_torque(t, w, a, i_, eta, J)
+        lim = drive_limits(d)
+        env = lim["envelope"]
+        if isinstance(env, Envelope):
+            inside = env.contains(eq, w)
+        else:
+            inside = np.array([abs(x) <= env.max_torque and abs(v) <= env.speed_at(abs(x))
+                               for x, v in zip(eq, w, strict=True)])  # fmt: skip
+        outside = int((~inside).sum())
+        checks.append(Check(f"{case.name}: {lim['points_name']}", float(outside), 0.0, "points",
+                            MET if not outside else FAILED))  # fmt: skip
+        peak = float(np.abs(t).max()) if len(t) else 0.0
+        if lim["gear"]:
+            g = drive.gear
+            cap, what = gear_peak_limit(g)
+            checks.append(Check.of(f"{case.name}: gearhead output peak torque ({what})", peak, cap,
+                                   "N*m", "no torque rating in the gearhead's row"))  # fmt: skip
+            if lim["wave"] and case.count is not None:
+                n_in = float(np.abs(w).max()) * g.reduction * 60 / (2 * np.pi) if len(w) else 0.0
+                allowed = (WAVE_PEAK_TURNS / (n_in / 60 * case.stop_time_s)) if n_in > 0 else np.inf
+                checks.append(Check.at_least(f"{case.name}: allowed momentary peaks", allowed,
+                                             float(case.count), "stops"))  # fmt: skip
+        joints[j] = {
+            "peak_torque_Nm": peak,
+            "peak_motor_side_torque_Nm": float(np.abs(eq).max()) if len(eq) else 0.0,
+            "checks": [c.to_dict() for c in checks],
+            "failed": [c.describe() for c in checks if c.status == FAILED],
+            "not_checked": [c.describe() for c in checks if c.status == "not checked"],
+            "status": verdict(c.status for c in checks),
+        }
+    return {
+        "name": case.name,
+        "kind": "emergency_stop",
+        "description": case.describe(),
+        "states": len(q),
+        "joints": joints,
+        "status": verdict(v["status"] for v in joints.values()),
+    }

@@ -1,0 +1,93 @@
+"""[[load_case]] tables: what an arm must survive beyond its duty cycle (docs/task-files.md).
+
+    [[load_case]]
+    kind = "emergency_stop"
+    stop_time_s = 0.15        # from speed to standstill, constant deceleration [s]
+    payload_kg = 5.0          # default: the task's payload
+    speed_scale = 1.0         # the motion's speeds times this (the rated speed of the arm)
+    count = 1000              # e-stops over the gear's life (strain-wave: its allowed number)
+    poses = [[...], ...]      # optional, with speed_rad_s: stop from these poses instead
+    speed_rad_s = [...]       # per joint, both signs
+
+By default an emergency stop starts from every sample of the task's motion at its speed."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import TaskError
+from .schema import check_keys, integer, number, table
+
+KINDS = ("emergency_stop",)
+_KEYS = frozenset(
+    {"kind", "stop_time_s", "payload_kg", "speed_scale", "count", "poses", "speed_rad_s", "name"}
+)
+
+
+@dataclass(frozen=True)
+class EmergencyStop:
+    """Stop from speed to standstill in `stop_time_s` at constant deceleration; the gearheads'
+    momentary peak (their short-term rating where the row gives none) holds the joint torque."""
+
+    name: str
+    stop_time_s: float
+    payload_kg: float | None = None
+    speed_scale: float = 1.0
+    count: int | None = None
+    poses: np.ndarray | None = None  # (P, n) [rad]
+    speed_rad_s: np.ndarray | None = None  # (n,)
+
+    def describe(self) -> str:
+        start = (
+            f"{len(self.poses)} pose(s) at {np.round(self.speed_rad_s, 4).tolist()} rad/s"
+            if self.poses is not None
+            else f"every sample of the motion at {self.speed_scale:g} x its speed"
+        )
+        pay = "" if self.payload_kg is None else f", payload {self.payload_kg:g} kg"
+        return f"{self.name}: emergency stop in {self.stop_time_s:g} s from {start}{pay}"
+
+
+def read_load_cases(data, n: int, has_motion: bool) -> tuple[EmergencyStop, ...]:
+    """Parse the task's [[load_case]] list (empty where it has none)."""
+    if data is None:
+        return ()
+    if not isinstance(data, list):
+        raise TaskError("load_case: expected [[load_case]] tables (a list)")
+    out = []
+    for k, item in enumerate(data):
+        where = f"load_case[{k}]"
+        t = table(item, where)
+        check_keys(t, _KEYS, where)
+        kind = t.get("kind")
+        if kind not in KINDS:
+            raise TaskError(f"{where}.kind: got {kind!r}, expected one of {', '.join(KINDS)}")
+        stop = number(t.get("stop_time_s"), f"{where}.stop_time_s", positive=True)
+        if stop < 1e-4 or stop > 60:
+            raise TaskError(f"{where}.stop_time_s: got {stop:g} s, expected 1e-4 to 60 s")
+        pay = t.get("payload_kg")
+        pay = None if pay is None else number(pay, f"{where}.payload_kg", minimum=0.0)
+        scale = number(t.get("speed_scale", 1.0), f"{where}.speed_scale", positive=True)
+        count = t.get("count")
+        count = None if count is None else integer(count, f"{where}.count", minimum=1)
+        poses = speeds = None
+        if ("poses" in t) != ("speed_rad_s" in t):
+            raise TaskError(f"{where}: give poses and speed_rad_s together (or neither)")
+        if "poses" in t:
+            poses = np.asarray(t["poses"], float) if isinstance(t["poses"], list) else None
+            if poses is None or poses.ndim != 2 or poses.shape[1] != n or not len(poses):
+                raise TaskError(f"{where}.poses: expected a list of poses of {n} joint values")
+            speeds = np.asarray(t["speed_rad_s"], float)
+            if speeds.shape != (n,) or not np.all(np.isfinite(speeds)) or np.any(speeds < 0):
+                raise TaskError(f"{where}.speed_rad_s: expected {n} speeds >= 0 [rad/s]")
+            if not np.all(np.isfinite(poses)):
+                raise TaskError(f"{where}.poses: expected finite joint values")
+        elif not has_motion:
+            raise TaskError(
+                f"{where}: an emergency stop starts from the motion's samples; the task has no "
+                "[motion]: give poses and speed_rad_s"
+            )
+        name = str(t.get("name") or f"load case {k + 1}")
+        out.append(EmergencyStop(name, stop, pay, scale, count, poses, speeds))
+    return tuple(out)
