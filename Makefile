@@ -24,7 +24,7 @@ demo: $(VENV)/.installed
 	@echo "reports written: $(OUT)/search-planar2/report.html (2-link arm) and $(OUT)/search-ur5/report.html (UR5, pick-and-place cycle)"
 
 test: $(VENV)/.installed
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto
 
 catalogs: $(VENV)/.installed
 	PATH="$(abspath $(BIN)):$$PATH" bash catalogs/build.sh
