@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 
 from .checks import FAILED, MET, Check, verdict
-from .envelope import Envelope
 
 # Harmonic Drive's allowed number of momentary peak torques: the wave generator may turn at
 # most 1e4 / 2 times under them, N = 1e4 / (2 (n_in / 60) t) with n_in the input speed [rpm]
@@ -64,10 +63,14 @@ def stop_checks(task, drives, case) -> dict:
     rotor's inertia and the gear's losses in the direction the power flows) inside its
     short-term range, and for a strain-wave gear the allowed number of such stops against the
     case's `count`."""
-    from .motion import drive_limits, drive_torque
+    from .motion import drive_limits, drive_torque, inside_envelope
 
     masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
     q, qd, qdd, tau = stop_torques(task, case, masses)
+    keep = 1.0 - task.torque_margin  # the torque margin holds for these peaks too
+    with_margin = (
+        f" (with the {100 * task.torque_margin:g} % torque margin)" if task.torque_margin else ""
+    )
     joints = {}
     for i, (j, d) in enumerate(zip(task.robot.joints, drives, strict=True)):
         t, w, a = tau[:, i], qd[:, i], qdd[:, i]
@@ -80,21 +83,18 @@ def stop_checks(task, drives, case) -> dict:
             J = (m.si("rotor_inertia_gcm2") or 0.0) + ((g.si("inertia_gcm2") or 0.0) if g else 0.0)
             eq = drive_torque(t, w, a, i_, eta, J)
         lim = drive_limits(d)
-        env = lim["envelope"]
-        if isinstance(env, Envelope):
-            inside = env.contains(eq, w)
-        else:
-            inside = np.array([abs(x) <= env.max_torque and abs(v) <= env.speed_at(abs(x))
-                               for x, v in zip(eq, w, strict=True)])  # fmt: skip
+        inside = inside_envelope(lim["envelope"], eq / keep, w)
         outside = int((~inside).sum())
-        checks.append(Check(f"{case.name}: {lim['points_name']}", float(outside), 0.0, "points",
-                            MET if not outside else FAILED))  # fmt: skip
+        checks.append(Check(f"{case.name}: {lim['points_name']}{with_margin}", float(outside),
+                            0.0, "points", MET if not outside else FAILED))  # fmt: skip
         peak = float(np.abs(t).max()) if len(t) else 0.0
         if lim["gear"]:
             g = drive.gear
             cap, what = gear_peak_limit(g)
-            checks.append(Check.of(f"{case.name}: gearhead output peak torque ({what})", peak, cap,
-                                   "N*m", "no torque rating in the gearhead's row"))  # fmt: skip
+            cap = None if cap is None else keep * cap
+            checks.append(Check.of(f"{case.name}: gearhead output peak torque ({what})"
+                                   f"{with_margin}", peak, cap, "N*m",
+                                   "no torque rating in the gearhead's row"))  # fmt: skip
             if lim["wave"] and case.count is not None:
                 n_in = float(np.abs(w).max()) * g.reduction * 60 / (2 * np.pi) if len(w) else 0.0
                 allowed = (WAVE_PEAK_TURNS / (n_in / 60 * case.stop_time_s)) if n_in > 0 else np.inf

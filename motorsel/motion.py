@@ -387,6 +387,20 @@ def wave_life_h(base, rated, n_rated, t_av, n_av):
     return np.where((np.asarray(t_av) > 0) & (np.asarray(n_av) > 0), life, np.inf)
 
 
+def inside_envelope(env, torques, speeds) -> np.ndarray:
+    """Per point, (|torque|, |speed|) inside `env` (an Envelope, or a power-rated drive: its
+    exact speed limit)."""
+    if isinstance(env, Envelope):
+        return env.contains(torques, speeds)
+    return np.array(
+        [
+            abs(t) <= env.max_torque and abs(v) <= env.speed_at(abs(t)) * (1 + 1e-9)
+            for t, v in zip(torques, speeds, strict=True)
+        ],
+        bool,
+    )
+
+
 def drive_limits(d) -> dict:
     """What a motion is checked against at a joint with the task's drive `d`: the envelope of
     the motor side (for a motor on a gearhead: without the gearhead's torque limit, which holds
@@ -494,6 +508,10 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
             tau_eq[:, i] = side.pop("torque_Nm")
     rms_eq = rms(mo.times, tau_eq, mo.dwell_s, hold)
     rms_out = rms(mo.times, tau, mo.dwell_s, hold)
+    keep = 1.0 - task.torque_margin  # the torque margin holds for the peaks too
+    with_margin = (
+        f" (with the {100 * task.torque_margin:g} % torque margin)" if task.torque_margin else ""
+    )
     joints = {}
     for i, (j, d) in enumerate(zip(robot.joints, drives, strict=True)):
         lim = drive_limits(d)
@@ -503,27 +521,21 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
         if mo.dwell_s > 0:  # the holding point at the last pose is an operating point too
             pts_t, pts_w = np.r_[pts_t, hold[i]], np.r_[pts_w, 0.0]
             pts_out = np.r_[pts_out, hold[i]]
-        if isinstance(env, Envelope):
-            inside = env.contains(pts_t, pts_w)
-        else:  # a power-rated drive: its exact speed limit
-            inside = np.array(
-                [
-                    abs(t) <= env.max_torque and abs(v) <= env.speed_at(abs(t)) * (1 + 1e-9)
-                    for t, v in zip(pts_t, pts_w, strict=True)
-                ]
-            )
+        inside = inside_envelope(env, pts_t / keep, pts_w)
         peak_eq, peak_out = float(np.abs(pts_t).max()), float(np.abs(pts_out).max())
         outside = int((~inside).sum())
         checks = [
             Check(
-                lim["points_name"], float(outside), 0.0, "points", MET if not outside else FAILED
+                lim["points_name"] + with_margin, float(outside), 0.0, "points",
+                MET if not outside else FAILED,
             ),
             Check.of(lim["rms_name"], float(rms_eq[i]), lim["continuous"], "N*m",
                      lim["continuous_missing"]),
         ]  # fmt: skip
         if lim["gear"]:
             checks.append(
-                Check.of("gearhead output peak torque", peak_out, lim["gear_peak"], "N*m",
+                Check.of("gearhead output peak torque" + with_margin, peak_out,
+                         None if lim["gear_peak"] is None else keep * lim["gear_peak"], "N*m",
                          lim["gear_peak_missing"])
             )  # fmt: skip
             if lim["wave"]:  # the maker's average torque, not the RMS

@@ -493,3 +493,36 @@ def test_strain_wave_life_against_the_tasks_life_h(tmp_path, cat):
     )
     r = search(load_task(p, cat), cat, top=1)
     assert not r.feasible and r.rejected["j1"].get(LIFE_REASON) == 1
+
+
+@pytest.mark.parametrize("masses", [False, True])
+def test_the_torque_margin_holds_along_the_motion(tmp_path, cat, masses):
+    """[task] torque_margin = 0.3 holds for the motion's peaks too: lowering 0.25 kg needs
+    9.81 (0.25 x 0.1 + 0.051 x 0.05) = 0.2703 N*m of the GP 16 A, within its 0.375 N*m but
+    not within 0.7 x 0.375 = 0.2625 N*m: failed in evaluate; the search (decoupled and with
+    the drives' masses) leaves it out and equals brute force."""
+    need = G * (0.25 * L + M_LINK * COM * L)
+    p = _task(tmp_path, masses=masses, drives=GP16A)
+    p.write_text(
+        p.read_text().replace(f"payload_kg = {PAYLOAD}", "payload_kg = 0.25\ntorque_margin = 0.3")
+    )
+    j = evaluate(load_task(p)).to_dict()["motion"]["joints"]["j1"]
+    gear = next(c for c in j["checks"] if c["check"].startswith("gearhead output peak torque"))
+    assert "30 % torque margin" in gear["check"] and gear["status"] == "failed"
+    assert gear["limit"] == pytest.approx(0.7 * 0.375) and gear["value"] == pytest.approx(need)
+    others = [f"{m}+{g}" for m, g in cat.pairs() if m == "maxon-110064"][:8]
+    cands = json.dumps(sorted({GP16A, *others}))
+    q = _task(tmp_path, masses=masses, search=f"candidates = {cands}\n")
+    q.write_text(
+        q.read_text().replace(f"payload_kg = {PAYLOAD}", "payload_kg = 0.25\ntorque_margin = 0.3")
+    )
+    task = load_task(q, cat)
+    r = search(task, cat, top=3)
+    assert all(x.drives["j1"].drive != GP16A for x in r.ranking)
+    obj, _, filters = search_settings(task)
+    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    brute = brute_force(prob)
+    assert brute and r.feasible
+    assert [x.objective for x in r.ranking] == pytest.approx([b[0] for b in brute[:3]])
+    no_margin = load_task(_task(tmp_path, masses=masses, drives=GP16A), cat)
+    assert no_margin.torque_margin == 0

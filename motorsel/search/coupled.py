@@ -124,7 +124,9 @@ class JointTerms:
     proc: dict  # `candidates.gear_procedure`'s arrays (strain-wave average torque, n_av, life)
 
 
-def joint_terms(cs: CandidateSet, arrays, loads: MassLoads, i: int, pts=None) -> JointTerms:
+def joint_terms(
+    cs: CandidateSet, arrays, loads: MassLoads, i: int, pts=None, margin: float = 0.0
+) -> JointTerms:
     """`JointTerms` of joint i's candidates `cs` (`arrays`: `candidates.motion_arrays`) at the
     motion's points `pts` (default all): the interval of the motor side's envelope, |g(tau)| <=
     A, met with the gearhead's, |tau| <= T_gear (the joint torque is what its output carries)."""
@@ -133,10 +135,11 @@ def joint_terms(cs: CandidateSet, arrays, loads: MassLoads, i: int, pts=None) ->
     proc["wave"] = proc["wave"] > 0
     pts = slice(None) if pts is None else pts
     speed, accel = loads.speed[pts, i], loads.accel[pts, i]
-    A = available_torque(cs, speed, motor_side=True)
+    keep = 1.0 - margin  # the torque margin holds for the peaks: |g| <= keep A, |tau| <= keep T_g
+    A = keep * available_torque(cs, speed, motor_side=True)
     r = (eta * ratio**2 * J)[:, None] * accel[None, :]
     eta2 = (eta**2)[:, None]
-    T_gear = cs.T_gear[:, None]
+    T_gear = keep * cs.T_gear[:, None]
     with np.errstate(invalid="ignore"):
         lo = np.maximum(_finv(-A - r, speed[None, :], eta2), -T_gear)
         hi = np.minimum(_finv(A - r, speed[None, :], eta2), T_gear)
@@ -239,13 +242,15 @@ def screen(p, rejected: list[Counter], chunk: int = 2048) -> None:
                 k = np.arange(s, min(len(cs), s + chunk))
                 k = k[fast[k]]
                 if len(k):  # first at the few hardest points, the whole motion for the rest
-                    t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, hard)
+                    t = joint_terms(
+                        cs.take(k), [x[k] for x in arrays], loads, i, hard, margin=p.margin
+                    )
                     k = k[_meets(t, a[hard], b[hard])]
                 if not len(k):
                     continue
-                t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
+                t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, margin=p.margin)
                 k = k[_meets(t, a, b)]
-                t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
+                t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, margin=p.margin)
                 least, _ = g_range(t, loads, i, a, b)
                 least_tau, _ = tau_range(a, b)
                 ok = cool(t, least, least_tau, mo, loads.speed[:, i], loads.samples, loose=True)
@@ -273,9 +278,9 @@ def safe(p, i: int) -> np.ndarray:
     a, b = loads.box(p.mass_lo, p.mass_hi, i)
     arrays = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
     hard = hard_points(loads, i, a, b)
-    t = joint_terms(cs, arrays, loads, i, hard)
+    t = joint_terms(cs, arrays, loads, i, hard, margin=p.margin)
     k = np.flatnonzero(((t.lo <= a[hard]) & (t.hi >= b[hard])).all(axis=1))
-    t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
+    t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, margin=p.margin)
     _, most = g_range(t, loads, i, a, b)
     _, most_tau = tau_range(a, b)
     ok = ((t.lo <= a) & (t.hi >= b)).all(axis=1)
@@ -298,7 +303,9 @@ def terms_of(p) -> list[JointTerms]:
 
     loads = p.coupled_loads()
     return [
-        joint_terms(cs, motion_arrays(cs, p.catalog, p.filters[i], p.objective), loads, i)
+        joint_terms(
+            cs, motion_arrays(cs, p.catalog, p.filters[i], p.objective), loads, i, margin=p.margin
+        )
         for i, cs in enumerate(p.cands)
     ]
 
@@ -357,7 +364,7 @@ def greedy(p) -> list[int] | None:
         found = None
         for s in range(0, len(cs), 512):
             k = np.argsort(cs.objective, kind="stable")[s : s + 512]
-            t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i)
+            t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, margin=p.margin)
             inside = ((t.lo <= tau) & (t.hi >= tau)).all(axis=1)
             least, _ = g_range(t, loads, i, tau, tau)
             exact, _ = tau_range(tau, tau)

@@ -109,8 +109,10 @@ def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
             proc = dict(zip(PROCEDURE, rest, strict=True))
             cap = np.where(np.isnan(proc["peak_cap"]), np.inf, proc["peak_cap"])
             inf = np.full(len(cs), np.inf)
+            keep = 1.0 - p.margin
             inside, _ = screen(tau[:, i], qd[:, i], qdd[:, i], steps, 0.0, 0.0, ratio, eta, J,
-                               cs.T_motor, cs.W, cs.alpha, cs.beta, inf, cap, inf)  # fmt: skip
+                               keep * cs.T_motor, cs.W, cs.alpha / keep, cs.beta, inf, keep * cap,
+                               inf)  # fmt: skip
             ok = inside
             if case.count is not None:
                 n_in = np.abs(qd[:, i]).max() * ratio * 60 / (2 * np.pi)
@@ -147,13 +149,14 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
         ratio, eta, J, T_cont, T_cont_gear, *rest = motion_arrays(cs, p.catalog, f, p.objective)
         proc = dict(zip(PROCEDURE, rest, strict=True))
         wave = proc["wave"] > 0
+        keep = 1.0 - p.margin  # the torque margin holds for the peaks: the caps times keep
         inside, rms_ok = screen(
             tau[:, i], mo.velocities[:, i], mo.accelerations[:, i], mo.times, mo.dwell_s,
-            hold[i], ratio, eta, J, cs.T_motor, cs.W, cs.alpha, cs.beta,
-            np.where(np.isnan(T_cont), np.inf, T_cont), cs.T_gear,
+            hold[i], ratio, eta, J, keep * cs.T_motor, cs.W, cs.alpha / keep, cs.beta,
+            np.where(np.isnan(T_cont), np.inf, T_cont), keep * cs.T_gear,
             np.where(wave, np.inf, T_cont_gear),  # strain-wave: the average torque, below
         )  # fmt: skip
-        gear = ~gear_holds(tau[:, i], hold[i], mo.dwell_s, cs.T_gear)
+        gear = ~gear_holds(tau[:, i], hold[i], mo.dwell_s, keep * cs.T_gear)
         # the gearhead maker's procedure: a strain-wave gear's average torque (the speed-
         # weighted cubic mean) and life, every gearhead's mean input speed where it has a limit
         w = mo.velocities[:, i]
