@@ -526,3 +526,22 @@ def test_the_torque_margin_holds_along_the_motion(tmp_path, cat, masses):
     assert [x.objective for x in r.ranking] == pytest.approx([b[0] for b in brute[:3]])
     no_margin = load_task(_task(tmp_path, masses=masses, drives=GP16A), cat)
     assert no_margin.torque_margin == 0
+
+
+def test_a_trapezoids_corner_samples_keep_full_acceleration_at_full_speed():
+    """The end of the acceleration phase (full speed, full acceleration) and the start of the
+    deceleration are samples with those values, so the hardest instants of the law are in the
+    motion's checks even where no grid point lands on them."""
+    from motorsel.task.motion import read_motion
+
+    mo = read_motion(
+        {"waypoints": [[0.0], [1.0]], "max_speed_rad_s": 1.0, "max_accel_rad_s2": 3.0,
+         "sample_s": 0.07},  # fmt: skip
+        1,
+    )
+    w, a = mo.velocities[:, 0], mo.accelerations[:, 0]
+    full = np.isclose(np.abs(w), 1.0) & np.isclose(np.abs(a), 3.0)
+    assert np.any(full & (a > 0)) and np.any(full & (a < 0))
+    # the corners are at 1/3 s and 1 s (1/3 s to full speed, 2/3 s cruising)
+    assert mo.times[full & (a > 0)][0] == pytest.approx(1 / 3)
+    assert mo.times[full & (a < 0)][0] == pytest.approx(1.0)

@@ -170,7 +170,10 @@ def _profile(t: np.ndarray, ta: float, T: float) -> tuple[np.ndarray, np.ndarray
         np.where(t <= T - ta, 0.5 * acc * ta**2 + peak * (t - ta), 1.0 - 0.5 * acc * (T - t) ** 2),
     )
     sd = np.where(t < ta, acc * t, np.where(t <= T - ta, peak, acc * (T - t)))
-    sdd = np.where(t < ta, acc, np.where(t <= T - ta, 0.0, -acc))
+    # at a corner the sample takes the harder side: the end of the acceleration (full speed and
+    # full acceleration) and the start of the deceleration; the cruise between them asks less
+    # (the torque is linear in the acceleration at a given state)
+    sdd = np.where(t <= ta, acc, np.where(t < T - ta, 0.0, -acc))
     return s, sd, sdd
 
 
