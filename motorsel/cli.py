@@ -670,6 +670,27 @@ VARIANTS_SAY = {  # how the ranked sets' variants are named, by `search.distinct
 }
 
 
+def _supply_line(r) -> str | None:
+    """One line where the ranked drives run at their motors' own nominal voltages (no common
+    supply given): which voltages rank 1 mixes, and how to ask for one bus."""
+    supply = r.settings.get("supply") or {}
+    own = [j for j, v in supply.items() if v == "the motor's nominal"]
+    if not own or not r.ranking:
+        return None
+    volts = []
+    for j in own:
+        for part in r.ranking[0].drives[j].parts:
+            v = part.get("nominal_voltage_V")
+            if v and v not in volts:
+                volts.append(v)
+    listed = ", ".join(f"{v:g}" for v in volts)
+    mixed = f"rank 1 mixes {listed} V" if len(volts) > 1 else f"rank 1 runs at {listed} V"
+    return (
+        f"  supply: no common supply voltage given, so each motor is judged at its own nominal "
+        f"voltage ({mixed}); set [search] voltage_V (or per joint) to size for one bus"
+    )
+
+
 def _print_ranking(task, r) -> None:
     st = r.stats
     print(
@@ -698,6 +719,9 @@ def _print_ranking(task, r) -> None:
             if e.variants.get(j):
                 print(f"    {'':{width}s}  {VARIANTS_SAY[r.settings.get('distinct', 'variant')]}: "
                       + ", ".join(e.variants[j]))  # fmt: skip
+    line = _supply_line(r)
+    if line:
+        print(line)
     if not r.ranking:  # why: the candidates left out per joint, by reason
         for j, reasons in r.rejected.items():
             left = st["after_pruning"][list(r.rejected).index(j)] if "after_pruning" in st else "?"

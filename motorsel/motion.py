@@ -134,6 +134,12 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
                     out["winding_temperature_peak_C"] = peak
                     # at the samples' times and the dwell's end
                     out["winding_temperature_trace_C"] = [float(v) for v in curve]
+                hot = out.get("winding_temperature_peak_C", out["winding_temperature_C"])
+                if np.isfinite(hot):  # the voltage with the winding's resistance at that heat
+                    R_hot = R * (1 + COPPER_ALPHA * (hot - 25.0))
+                    U_hot = R_hot * np.abs(current) + ke * np.abs(qd) * i
+                    out["voltage_needed_hot_max_V"] = float(U_hot.max())
+                    out["voltage_margin_hot_V"] = float(supply - U_hot.max())
     return out
 
 
@@ -320,7 +326,8 @@ def _side_utilisation(side: dict, ambient_C: float) -> dict:
     if side.get("current_limit_A"):
         out["current"] = side["current_peak_A"] / side["current_limit_A"]
     if side.get("supply_V"):
-        out["voltage"] = side["voltage_needed_max_V"] / side["supply_V"]
+        need = side.get("voltage_needed_hot_max_V", side["voltage_needed_max_V"])
+        out["voltage"] = need / side["supply_V"]
     t_max = side.get("max_winding_temperature_C")
     if t_max and "winding_temperature_C" in side and t_max > ambient_C:
         hot = side.get("winding_temperature_peak_C", side["winding_temperature_C"])
@@ -459,9 +466,13 @@ def drive_limits(d) -> dict:
 def _side_checks(side: dict) -> list[Check]:
     """The drive side's checks (docs/method.md 7.3), each met, failed or not checked."""
     out = []
-    if "voltage_needed_max_V" in side:
-        out.append(Check.of("supply voltage needed", side["voltage_needed_max_V"],
-                            side["supply_V"], "V"))  # fmt: skip
+    if "voltage_needed_hot_max_V" in side:  # with the winding's resistance when hot
+        hot = side.get("winding_temperature_peak_C", side.get("winding_temperature_C"))
+        out.append(Check.of(f"supply voltage needed (winding at {hot:.0f} C)",
+                            side["voltage_needed_hot_max_V"], side["supply_V"], "V"))  # fmt: skip
+    elif "voltage_needed_max_V" in side:
+        out.append(Check.of("supply voltage needed (winding at 25 C: its heat not known)",
+                            side["voltage_needed_max_V"], side["supply_V"], "V"))  # fmt: skip
     else:
         why = "no torque constant or terminal resistance in the motor's row"
         out.append(Check("supply voltage needed", None, None, "V", NOT_CHECKED, why))

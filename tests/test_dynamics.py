@@ -367,6 +367,11 @@ def test_drive_side_of_a_motion_recomputed_by_hand(tmp_path):
         assert side["current_rms_A"] == pytest.approx(I_rms, rel=1e-12)
         U = R * np.abs(cur) + np.abs(w) * i / kn
         assert side["voltage_margin_V"] == pytest.approx(9.0 - U.max(), rel=1e-12)
+        # hot: the winding's resistance at its predicted temperature (copper, 0.39 %/K)
+        T_hot = side.get("winding_temperature_peak_C", side["winding_temperature_C"])
+        U_hot = R * (1 + 0.0039 * (T_hot - 25)) * np.abs(cur) + np.abs(w) * i / kn
+        assert side["voltage_margin_hot_V"] == pytest.approx(9.0 - U_hot.max(), rel=1e-12)
+        assert side["voltage_margin_hot_V"] < side["voltage_margin_V"]
         # steady state: T = 40 + R(T) I^2 Rth with R(T) = R (1 + 0.0039 (T - 25)), by iteration
         T = 40.0
         for _ in range(200):
@@ -940,7 +945,8 @@ def test_drive_side_utilisation_is_each_limit_over_its_value(tmp_path):
     res = evaluate(load_task(p)).to_dict()["motion"]["joints"]
     for j in ("j1", "j2"):
         sd, u = res[j]["drive_side"], res[j]["utilisation"]
-        assert u["voltage"] == pytest.approx(sd["voltage_needed_max_V"] / sd["supply_V"])
+        need = sd.get("voltage_needed_hot_max_V", sd["voltage_needed_max_V"])  # hot where known
+        assert u["voltage"] == pytest.approx(need / sd["supply_V"])
     assert res["j1"]["utilisation"]["current"] == pytest.approx(
         res["j1"]["drive_side"]["current_peak_A"] / 0.5
     )

@@ -535,8 +535,12 @@ def test_a_trapezoids_corner_samples_keep_full_acceleration_at_full_speed():
     from motorsel.task.motion import read_motion
 
     mo = read_motion(
-        {"waypoints": [[0.0], [1.0]], "max_speed_rad_s": 1.0, "max_accel_rad_s2": 3.0,
-         "sample_s": 0.07},  # fmt: skip
+        {
+            "waypoints": [[0.0], [1.0]],
+            "max_speed_rad_s": 1.0,
+            "max_accel_rad_s2": 3.0,
+            "sample_s": 0.07,
+        },  # fmt: skip
         1,
     )
     w, a = mo.velocities[:, 0], mo.accelerations[:, 0]
@@ -545,3 +549,25 @@ def test_a_trapezoids_corner_samples_keep_full_acceleration_at_full_speed():
     # the corners are at 1/3 s and 1 s (1/3 s to full speed, 2/3 s cruising)
     assert mo.times[full & (a > 0)][0] == pytest.approx(1 / 3)
     assert mo.times[full & (a < 0)][0] == pytest.approx(1.0)
+
+
+def test_mixed_supply_voltages_are_said(tmp_path, capsys):
+    """Without a common supply voltage the search judges each motor at its own nominal voltage:
+    the text says so in one line with the voltages rank 1 mixes, the JSON's settings per joint,
+    the report in a note; with [search] voltage_V none of it."""
+    from conftest import REPO
+
+    task = REPO / "examples" / "search-planar2" / "task.toml"
+    assert main(["search", str(task), "--top", "1", "--report", str(tmp_path / "r")]) == 0
+    out = capsys.readouterr().out
+    line = next(x for x in out.splitlines() if x.startswith("  supply:"))
+    assert "each motor is judged at its own nominal voltage" in line and " V)" in line
+    rec = json.loads((tmp_path / "r" / "result.json").read_text())
+    assert set(rec["settings"]["supply"].values()) == {"the motor's nominal"}
+    assert (
+        "Supply: no common supply voltage was given" in (tmp_path / "r" / "report.html").read_text()
+    )
+    p = tmp_path / "bus.toml"
+    p.write_text(task.read_text().replace("[search]", "[search]\nvoltage_V = 12"))
+    assert main(["search", str(p), "--top", "1"]) == 0
+    assert "supply:" not in capsys.readouterr().out

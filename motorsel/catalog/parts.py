@@ -76,6 +76,8 @@ class Part:
         }
         if self.kind == "gear":
             out["reduction"] = self.values.get("reduction_nominal") or self.values["reduction"]
+        if self.kind in ("motor", "actuator") and self.values.get("nominal_voltage_V"):
+            out["nominal_voltage_V"] = float(self.values["nominal_voltage_V"])
         if datasheet:
             out["datasheet"] = {k: v for k, v in self.values.items() if v is not None}
         return out

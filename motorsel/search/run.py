@@ -57,6 +57,11 @@ def search(
         "joints": {j: filters[j].to_dict() for j in task.robot.joints},
         "configurations": len(task.configurations),
         "distinct": distinct_of(task),
+        # the supply voltage each joint's envelopes assume: the task's, else each motor's own
+        "supply": {
+            j: (f"{filters[j].voltage_V:g} V" if filters[j].voltage_V else "the motor's nominal")
+            for j in task.robot.joints
+        },
     }
     rej = {j: dict(rejected[i]) for i, j in enumerate(task.robot.joints)}
 
