@@ -10,6 +10,8 @@
    optimum, time ratio; the same with the drives' masses counted (the coupled search).
 3. The drives' masses counted, whole catalogue (examples/search-planar2-motion): the coupled
    search with its mass bound, without it, and the same task with drive_masses = false.
+4. Load cases: the UR5 example with an emergency stop from every sample of its cycle (0.15 s,
+   the cycle's payload) against the cycle alone, whole catalogue, time and ratio in one run.
 """
 
 from __future__ import annotations
@@ -149,6 +151,22 @@ def coupled(tmp: Path, cat) -> None:
           f"  ({t_b / t_p:.2f}x of it for the bounded coupled search)")  # fmt: skip
 
 
+def load_cases(tmp: Path, cat) -> None:
+    stop = tmp / "ur5-estop.toml"
+    stop.write_text(
+        UR5.read_text() + '\n[[load_case]]\nkind = "emergency_stop"\nstop_time_s = 0.15\n'
+    )
+    cycle, with_stop = load_task(UR5, cat), load_task(stop, cat)
+    search(cycle, cat, top=1)  # warm-up
+    r_c, t_c = timed(lambda: search(cycle, cat, top=1))
+    r_e, t_e = timed(lambda: search(with_stop, cat, top=1))
+    print("4. load cases, whole catalogue, UR5 pick and place, top 1")
+    print(f"   the cycle alone                  {t_c:7.3f} s  "
+          f"{r_c.ranking[0].total_mass_kg:.3f} kg")  # fmt: skip
+    print(f"   with an emergency stop (0.15 s)  {t_e:7.3f} s  {r_e.ranking[0].total_mass_kg:.3f} kg"
+          f"  ({t_e / t_c:.2f}x the cycle alone)")  # fmt: skip
+
+
 def main() -> None:
     cat = load_catalog()
     tmp = Path(tempfile.mkdtemp())
@@ -157,6 +175,8 @@ def main() -> None:
     against_brute_force(tmp, cat, masses=True)
     print()
     coupled(tmp, cat)
+    print()
+    load_cases(tmp, cat)
 
 
 if __name__ == "__main__":
