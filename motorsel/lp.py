@@ -202,11 +202,9 @@ def _result(h, c) -> LPResult:
 
 @contextlib.contextmanager
 def _stdout_silenced():
-    """Point file descriptor 1 at /dev/null for the duration (C++ output bypasses sys.stdout)."""
-    try:
-        fd = sys.stdout.fileno()
-    except (AttributeError, OSError, ValueError):  # pytest capture, no real stdout
-        fd = 1
+    """Point file descriptor 1 at /dev/null for the duration (C++ output bypasses sys.stdout,
+    and goes to descriptor 1 even where sys.stdout is another one, as under pytest's capfd)."""
+    fd = 1
     sys.stdout.flush()
     saved = os.dup(fd)
     try:

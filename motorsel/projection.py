@@ -7,11 +7,17 @@ The iterative-hull method finds it exactly: start from the support points in the
 then for every facet of the current hull ask one LP how far the projection reaches along the
 facet's normal; a facet the LP cannot push out is a facet of the projection. When no facet moves,
 the hull is the projection (up to the LP tolerance).
+
+Every convex hull of motorsel's polytopes is built by `convex_hull` here: qhull stops on
+precision errors (QH6271 "wide merge" where LP support points of one vertex differ by
+round-off); the hull is then built again from joggled input (qhull option QJ), and the result
+carries a note saying so, never qhull's own text.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -20,6 +26,96 @@ from .lp import solve
 
 TOL = 1e-9
 
+# where qhull needed help (`convex_hull`), points closer than this share of the points' size
+# to one another count as one (a joggled hull keeps every near-duplicate as a vertex)
+MERGE_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Hull:
+    """A convex hull: `vertices` (indices of the points given), `equations` (rows [n, c] of
+    n . x + c <= 0, unit n, as qhull's), `volume`, and `note` (None where qhull built it from
+    the points as given)."""
+
+    vertices: np.ndarray
+    equations: np.ndarray
+    volume: float
+    note: str | None = None
+
+
+def convex_hull(points, what: str = "a polytope") -> Hull:
+    """The convex hull of `points` (n, d), d >= 2, full-dimensional.
+
+    On a qhull precision error (QH6271 "wide merge" and the like) it is built again from
+    joggled input (qhull option QJ: every coordinate moved by a random amount of round-off
+    size, more where qhull retries), its vertices within MERGE_TOL of one another merged (a
+    joggled hull keeps every near-duplicate); where that fails too, from the points with
+    near-duplicates merged, as given and then joggled. The note says which. Where every try
+    fails: a one-line MotorselError naming qhull's error code, never qhull's text (which runs
+    to some 90 lines)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    pts = np.asarray(points, float)
+    try:
+        h = ConvexHull(pts)
+        return Hull(h.vertices, h.equations, float(h.volume))
+    except QhullError as e:
+        code = _qhull_code(e)
+    n, d = pts.shape
+    head = (
+        f"qhull stopped on a precision error ({code}) building the hull of {what} "
+        f"({n} points in {d}-D)"
+    )
+    try:
+        h = ConvexHull(pts, qhull_options="QJ")
+    except QhullError:
+        pass
+    else:
+        verts = h.vertices[_merge_close(pts[h.vertices])]
+        return Hull(
+            verts,
+            h.equations,
+            float(h.volume),
+            f"{head}; built again from joggled input (qhull option QJ: the points moved by "
+            "round-off size, and so may its facets and volume)",
+        )
+    keep = _merge_close(pts)
+    for options, how in ((None, "as given"), ("QJ", "joggled (qhull option QJ)")):
+        try:
+            h = ConvexHull(pts[keep], qhull_options=options)
+        except QhullError:
+            continue
+        verts = keep[h.vertices]
+        if options:
+            verts = verts[_merge_close(pts[verts])]
+        return Hull(
+            verts,
+            h.equations,
+            float(h.volume),
+            f"{head} and on joggled input; built from the {len(keep)} points left with "
+            f"near-duplicates merged (within {MERGE_TOL:g} of their size), {how}",
+        )
+    raise MotorselError(
+        f"{head}, on joggled input (QJ) and with near-duplicate points merged; the polytope is "
+        "too badly conditioned for its volume and facets"
+    )
+
+
+def _qhull_code(e: Exception) -> str:
+    m = re.search(r"QH\d{4}", str(e))
+    return m.group(0) if m else "no code"
+
+
+def _merge_close(pts: np.ndarray) -> np.ndarray:
+    """Indices of `pts` keeping the first of every group of points within MERGE_TOL (of the
+    points' size, in every coordinate) of one another: greedy, in order."""
+    scale = max(1.0, float(np.abs(pts).max())) if len(pts) else 1.0
+    keep: list[int] = []
+    for i, p in enumerate(pts):
+        if not keep or np.abs(pts[keep] - p).max(axis=1).min() > MERGE_TOL * scale:
+            keep.append(i)
+    return np.array(keep, int)
+
 
 @dataclass(frozen=True)
 class Projection:
@@ -27,7 +123,8 @@ class Projection:
 
     `dimension`: of its affine hull; `origin` + span of the orthonormal columns of `basis`
     (d, dimension) is that hull. A flat polytope has no facets in d dimensions: `volume()` is
-    0 and `hull_volume()` its volume in its own hull (a length for dimension 1)."""
+    0 and `hull_volume()` its volume in its own hull (a length for dimension 1). `notes`: what
+    the numbers rest on where qhull needed help (`convex_hull`), else empty."""
 
     vertices: np.ndarray
     normals: np.ndarray
@@ -36,6 +133,8 @@ class Projection:
     lps: int
     origin: np.ndarray | None = None
     basis: np.ndarray | None = None
+    notes: tuple[str, ...] = ()
+    own_volume: float | None = field(default=None, compare=False)
 
     def volume(self) -> float:
         if self.dimension < self.vertices.shape[1]:
@@ -49,9 +148,9 @@ class Projection:
         local = self.local_vertices()
         if self.dimension == 1:
             return float(local.max() - local.min())
-        from scipy.spatial import ConvexHull
-
-        return float(ConvexHull(local).volume)
+        if self.own_volume is not None:
+            return self.own_volume
+        return convex_hull(local).volume
 
     def local_vertices(self) -> np.ndarray:
         """Vertices in the coordinates of `basis` (about `origin`)."""
@@ -144,14 +243,21 @@ def project_support(
             )
         return Projection(ends, np.zeros((0, d)), np.zeros(0), 1, lps, origin, basis)
 
-    from scipy.spatial import ConvexHull
-
     def local(p: np.ndarray) -> np.ndarray:
         return (p - origin) @ basis
 
+    notes: list[str] = []
+
+    def hull_of(p: np.ndarray):
+        hull = convex_hull(local(p), "the support points")
+        # one note of each kind for the projection, not one per round of the iterative hull
+        if hull.note and hull.note.split(";")[-1] not in [m.split(";")[-1] for m in notes]:
+            notes.append(hull.note)
+        return hull
+
     done = np.zeros((0, dim))  # unit normals (hull coordinates) known to be facets
     for _ in range(max_rounds):
-        hull = ConvexHull(local(pts_arr))
+        hull = hull_of(pts_arr)
         eqs = merge_facets(hull.equations)
         # facets confirmed in an earlier round need no LP again (one matrix product, not a loop)
         known = (
@@ -174,15 +280,18 @@ def project_support(
         pts_arr = np.vstack([pts_arr, new_pts])
     else:
         raise MotorselError(f"projection did not converge in {max_rounds} rounds")
-    hull = ConvexHull(local(pts_arr))
+    hull = hull_of(pts_arr)
     eqs = merge_facets(hull.equations)
     verts = pts_arr[hull.vertices]
+    vol = float(hull.volume)
     if dim < d:  # facets live in the hull's coordinates: none in d dimensions
-        return Projection(verts, np.zeros((0, d)), np.zeros(0), dim, lps, origin, basis)
+        return Projection(
+            verts, np.zeros((0, d)), np.zeros(0), dim, lps, origin, basis, tuple(notes), vol
+        )
     # full: back to d coordinates (basis is orthonormal: n_d = basis n, offset shifted)
     normals = eqs[:, :dim] @ basis.T
     offsets = -eqs[:, dim] + normals @ origin
-    return Projection(verts, normals, offsets, d, lps, origin, basis)
+    return Projection(verts, normals, offsets, d, lps, origin, basis, tuple(notes), vol)
 
 
 def _affine_dim(pts: np.ndarray, tol: float = 1e-9) -> int:

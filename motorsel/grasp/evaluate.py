@@ -49,6 +49,8 @@ class GraspResult:
             g["hull_volume"] = None if p is None else p.hull_volume()
             g["vertices"] = None if p is None else p.vertices.tolist()
             g["hull_basis"] = None if p is None else p.basis.T.tolist()
+            if p is not None and p.notes:  # where qhull needed help (projection.convex_hull)
+                g["notes"] = list(p.notes)
         return {
             "lift_m": self.lift_m,
             "q": self.q.tolist(),
