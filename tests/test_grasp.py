@@ -600,3 +600,66 @@ def test_allegro_pinch_moved_sideways(capsys):
             R, t = task.hand.link_pose(cfg.q, c.link)
             start, loc = local[c.name]
             assert t + R @ loc == pytest.approx(start + [0.0, cfg.lift_m, 0.0], abs=1e-9)
+
+
+# ---------------------------------------------------------------- velocity cone, no -0 (issue 26)
+
+
+def _case2_text(steps: int = 2) -> str:
+    text = (CASE2 / "task.toml").read_text()
+    assert "\nsteps = 10\n" in text and "\nsolve_pose = true\n" in text
+    return text.replace("\nsteps = 10\n", f"\nsteps = {steps}\n")
+
+
+def _json_evaluate(capsys, path) -> dict:
+    import json
+
+    assert main(["evaluate", str(path), "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_the_velocity_cone_restricts_the_tvmp_only(tmp_path, capsys):
+    """docs/task-files.md: A_rvd rdot <= 0 restricts the TVMP; the TVMMP (G-28, G-29) has no cone
+    term, so an RVDS vertex outside the cone keeps its alpha (it was 0 before, printed -0)."""
+    plain = _case2_text()
+    coned = plain.replace(
+        "\nsolve_pose = true\n", "\nsolve_pose = true\nvelocity_cone = [[1, 0, 0, 0, 0, 0]]\n"
+    )
+    a = _json_evaluate(capsys, _write(tmp_path, plain))
+    coned_path = tmp_path / "coned.toml"
+    coned_path.write_text(coned)
+    b = _json_evaluate(capsys, coned_path)
+    for ca, cb in zip(a["configurations"], b["configurations"], strict=True):
+        np.testing.assert_allclose(cb["grasp"]["alphas"], ca["grasp"]["alphas"], rtol=1e-9)
+        # RVDS vertices 0 and 1 have xdot = +1, outside the cone: alpha is not 0 for them
+        assert min(cb["grasp"]["alphas"][0][:2]) > 0.5
+    # the TVMP: the cone cuts it (Case 1's TVMP reaches ydot > 0 without it)
+    task, mats, tvs = _case1()
+    cone = np.array([[0.0, 1.0, 0.0, 0.0, 0.0, 0.0]])
+    free = tvmp(mats, tvs, task.refs).projection
+    cut = tvmp(mats, tvs, task.refs, cone=cone).projection
+    assert free.vertices[:, 1].max() > 1e-3
+    assert cut.vertices[:, 1].max() <= 1e-9 and cut.hull_volume() < free.hull_volume()
+
+
+def test_no_negative_zero_is_printed_or_stored(tmp_path, capsys):
+    """A direction into the palm (a D contact, at the start of the lift) gives alpha = 0, which
+    HiGHS returns as -0.0: the table prints 0 and the JSON stores 0.0."""
+    import math
+
+    text = _case2_text()
+    start = text.index("\nrvds = ")
+    end = text.index("\nsolve_pose = true\n")
+    text = text[:start] + "\nrvds = [[0.0, 0.0, -1.0, 0.0, 0.0, 0.0]]" + text[end:]
+    p = _write(tmp_path, text)
+    assert main(["evaluate", str(p)]) == 0
+    out = capsys.readouterr().out
+    rows = [line.split() for line in out.splitlines()[2:] if line.strip()[:1].isdigit()]
+    assert rows[0][3] == "0" and float(rows[1][3]) > 0, out  # the palm is left at the end
+    assert "-0" not in out
+    d = _json_evaluate(capsys, p)
+    g = d["configurations"][0]["grasp"]
+    assert g["tvmmp"] == 0.0 and math.copysign(1.0, g["tvmmp"]) == 1.0
+    assert math.copysign(1.0, g["alphas"][0][0]) == 1.0
+    for c in d["configurations"]:
+        assert all(math.copysign(1.0, x) == 1.0 for x in c["q"] if x == 0.0)

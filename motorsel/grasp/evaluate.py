@@ -31,11 +31,12 @@ class GraspResult:
         return self.tvmp is not None and self.tvmp.feasible
 
     def to_dict(self, space: list[str]) -> dict:
+        """The result as JSON values; no -0.0 among them (a record shows 0 where it is 0)."""
         g: dict = {"feasible": self.feasible}
         if self.tvmmp is not None:
             t = self.tvmmp
-            g["tvmmp"] = t.alpha
-            g["alphas"] = [[None if np.isnan(a) else a for a in row] for row in t.alphas.tolist()]
+            g["tvmmp"] = _plain(t.alpha)
+            g["alphas"] = [[None if np.isnan(a) else a for a in row] for row in _plain(t.alphas)]
             g["binding"] = (
                 None if t.binding is None else {"refs": t.binding[0], "rvds": t.binding[1]}
             )
@@ -45,18 +46,24 @@ class GraspResult:
             p = self.tvmp.projection
             g["space"] = space
             g["dimension"] = None if p is None else p.dimension
-            g["volume"] = None if p is None else p.volume()
-            g["hull_volume"] = None if p is None else p.hull_volume()
-            g["vertices"] = None if p is None else p.vertices.tolist()
-            g["hull_basis"] = None if p is None else p.basis.T.tolist()
+            g["volume"] = None if p is None else _plain(p.volume())
+            g["hull_volume"] = None if p is None else _plain(p.hull_volume())
+            g["vertices"] = None if p is None else _plain(p.vertices)
+            g["hull_basis"] = None if p is None else _plain(p.basis.T)
             if p is not None and p.notes:  # where qhull needed help (projection.convex_hull)
                 g["notes"] = list(p.notes)
         return {
-            "lift_m": self.lift_m,
-            "q": self.q.tolist(),
-            "object_position_m": self.object_position_m.tolist(),
+            "lift_m": _plain(self.lift_m),
+            "q": _plain(self.q),
+            "object_position_m": _plain(self.object_position_m),
             "grasp": g,
         }
+
+
+def _plain(x):
+    """A number or array as JSON values with -0.0 made 0.0 (-0.0 + 0.0 is +0.0; nan and inf
+    stay)."""
+    return (np.asarray(x, float) + 0.0).tolist()
 
 
 def joint_tvs(task, envelopes=None) -> list[FourQuadrantTVS]:
@@ -80,7 +87,7 @@ def evaluate_grasp(task, tvs: list[FourQuadrantTVS] | None = None, *, with_tvmp=
         mats = grasp_matrices(
             task.hand, cfg.q, cfg.object_position_m, list(cfg.contacts), task.n_fric
         )
-        a = tvmmp(mats, tvs, task.refs, task.rvds, task.cone) if task.rvds is not None else None
+        a = tvmmp(mats, tvs, task.refs, task.rvds) if task.rvds is not None else None
         p = tvmp(mats, tvs, task.refs, task.components, task.cone) if with_tvmp else None
         if (a is not None and not a.feasible) or (p is not None and not p.feasible):
             check_balance(task, mats, len(out))

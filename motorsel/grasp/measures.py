@@ -36,17 +36,18 @@ def tvmmp(
     tvs: list[FourQuadrantTVS],
     wrenches: np.ndarray,
     directions: np.ndarray,
-    cone: np.ndarray | None = None,
 ) -> TVMMP:
     """(G-29): `wrenches` (K, 6) the REFS vertices, `directions` (L, 6) the RVDS vertices
     (zero rows skipped: remark 3 of the paper). One LP, re-solved with new bounds for each
-    wrench and new coefficients for each direction."""
+    wrench and new coefficients for each direction. A velocity cone (G-4) has no part in it:
+    it restricts the TVMP only, as the paper's (G-28) has no cone term (an RVDS vertex outside
+    the cone would otherwise get alpha 0). Every alpha is >= 0, never -0."""
     wrenches = np.atleast_2d(np.asarray(wrenches, float))
     directions = np.atleast_2d(np.asarray(directions, float))
     keep = np.linalg.norm(directions, axis=1) > 0
     if not keep.any():
         raise MotorselError("the RVDS has no vertex other than the origin")
-    lp = GraspLP(mats, tvs, wrenches[:1], cone)
+    lp = GraspLP(mats, tvs, wrenches[:1])
     alphas = np.full((len(wrenches), len(directions)), np.nan)
     unbalanced = []
     for k, w in enumerate(wrenches):
@@ -56,8 +57,8 @@ def tvmmp(
                 continue
             lp.set_direction(r)
             res = lp.max_alpha()
-            if res.ok:
-                alphas[k, ell] = res.x[lp.layout.alpha]
+            if res.ok:  # alpha >= 0 is a bound: HiGHS may return it as -0.0 (+ 0.0 is +0.0)
+                alphas[k, ell] = max(0.0, float(res.x[lp.layout.alpha])) + 0.0
             elif res.status == "unbounded":
                 alphas[k, ell] = np.inf
             elif res.status == "infeasible":

@@ -114,7 +114,7 @@ class _Checker:
         tvs = cand if isinstance(cand, list) else [four_quadrant(cand.envelope)] * self.task.hand.n
         out = [np.nan] * len(self.mats)
         for i in list(self.order):
-            r = tvmmp(self.mats[i], tvs, self.task.refs, self.task.rvds, self.task.cone)
+            r = tvmmp(self.mats[i], tvs, self.task.refs, self.task.rvds)
             self.lps += r.lps
             out[i] = r.alpha
             if stop_below is not None and r.alpha < stop_below:
