@@ -102,9 +102,13 @@ class ReusableLP:
     def set_coefficient(self, row: int, col: int, value: float) -> None:
         self._h.changeCoeff(int(row), int(col), float(value))
 
-    def solve(self, cost=None) -> LPResult:
+    def solve(self, cost=None, *, cold: bool = False) -> LPResult:
+        """`cold`: forget the last basis first, so the solve runs as on a model just passed (the
+        same path and answer as `solve()` of a new LP, without building it again)."""
         if cost is not None:
             self.set_cost(cost)
+        if cold:
+            self._h.clearSolver()
         self.solves += 1
         return _result(self._h, self.c)
 

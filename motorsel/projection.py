@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import MotorselError
-from .lp import solve
+from .lp import ReusableLP
 
 TOL = 1e-9
 
@@ -173,11 +173,17 @@ def project(A: np.ndarray, b: np.ndarray, d: int, *, max_rounds: int = 200) -> P
     A = np.asarray(A, float)
     b = np.asarray(b, float)
     n = A.shape[1]
+    # the rows go to HiGHS once; every support LP then runs cold (no basis kept), as a new LP
+    # would: the same optima, without building the model again (half the time of each LP). A
+    # warm start would be faster still but returns other optimal vertices, off by round-off,
+    # which the iterative hull takes for new points: on a badly conditioned polytope (a Panda's
+    # force polytope in 6-D) it then grows without end.
+    lp = ReusableLP(np.zeros(n), A_ub=A, b_ub=b)
 
     def support(u: np.ndarray) -> np.ndarray:
         c = np.zeros(n)
         c[:d] = -u
-        res = solve(c, A_ub=A, b_ub=b)
+        res = lp.solve(c, cold=True)
         if res.status == "unbounded":
             raise MotorselError(f"the projected set is unbounded along {np.round(u, 6).tolist()}")
         if not res.ok:
@@ -255,16 +261,16 @@ def project_support(
             notes.append(hull.note)
         return hull
 
+    from .task.limits import hull_lps_problem
+
     done = np.zeros((0, dim))  # unit normals (hull coordinates) known to be facets
     for _ in range(max_rounds):
         hull = hull_of(pts_arr)
         eqs = merge_facets(hull.equations)
-        # facets confirmed in an earlier round need no LP again (one matrix product, not a loop)
-        known = (
-            np.any(np.abs(eqs[:, :dim] @ done.T - 1.0) < 1e-12, axis=1)
-            if len(done)
-            else np.zeros(len(eqs), bool)
-        )
+        known = _known(eqs[:, :dim], done)
+        problem = hull_lps_problem(lps + int(np.sum(~known)), len(pts_arr), dim)
+        if problem:
+            raise MotorselError(problem)
         new_pts, confirmed = [], []
         for eq in eqs[~known]:
             normal, off = eq[:dim], -eq[dim]
@@ -292,6 +298,17 @@ def project_support(
     normals = eqs[:, :dim] @ basis.T
     offsets = -eqs[:, dim] + normals @ origin
     return Projection(verts, normals, offsets, d, lps, origin, basis, tuple(notes), vol)
+
+
+def _known(normals: np.ndarray, done: np.ndarray, chunk: int = 4096) -> np.ndarray:
+    """Which rows of `normals` are facets confirmed in an earlier round (they need no LP again):
+    matrix products in chunks of rows, so that a large hull needs no facets x confirmed array."""
+    known = np.zeros(len(normals), bool)
+    if len(done):
+        for s in range(0, len(normals), chunk):
+            part = normals[s : s + chunk] @ done.T
+            known[s : s + chunk] = np.any(np.abs(part - 1.0) < 1e-12, axis=1)
+    return known
 
 
 def _affine_dim(pts: np.ndarray, tol: float = 1e-9) -> int:

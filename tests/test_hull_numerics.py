@@ -98,3 +98,37 @@ def test_a_hull_qhull_cannot_build_at_all_is_one_line_not_exit_3(monkeypatch, ca
     assert len(lines) == 1, err
     assert "QH6271" in lines[0] and "joggled input" in lines[0] and "qhull said" not in err
     assert "Traceback" not in err and "internal error" not in err
+
+
+# ---------------------------------------------------------------- the iterative hull's LP limit
+
+
+def test_an_iterative_hull_growing_without_end_is_refused(monkeypatch):
+    """Support points off by more than the tolerance (LP round-off on a badly conditioned
+    polytope, as a warm-started LP gave on a Panda's force polytope: 25,533 points and 340 GiB
+    asked for after three rounds) stop at the limit on LPs, in one line naming the setting."""
+    from motorsel.errors import MotorselError
+
+    monkeypatch.setenv("MOTORSEL_MAX_HULL_LPS", "2000")
+    rng = np.random.default_rng(1)
+    box = np.array(np.meshgrid(*[[-1.0, 1.0]] * 6)).reshape(6, -1).T
+
+    def support(u):
+        return box[np.argmax(box @ u)] + rng.normal(scale=1e-5, size=6)
+
+    with pytest.raises(MotorselError) as e:
+        project_support(support, 6)
+    msg = str(e.value)
+    assert "\n" not in msg and "more than the limit of 2,000" in msg
+    assert "MOTORSEL_MAX_HULL_LPS=" in msg and "support points in 6-D" in msg
+
+
+def test_the_lp_limit_on_a_grasp_is_one_line_and_exit_2(monkeypatch, capfd):
+    monkeypatch.setenv("MOTORSEL_MAX_HULL_LPS", "20")
+    assert main(["evaluate", str(CASE1)]) == 2
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "MOTORSEL_MAX_HULL_LPS=" in err[0] and "limit of 20" in err[0]
+    monkeypatch.setenv("MOTORSEL_MAX_HULL_LPS", "lots")
+    assert main(["evaluate", str(CASE1)]) == 2
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "MOTORSEL_MAX_HULL_LPS='lots': expected a whole number" in err[0]

@@ -5,7 +5,8 @@ of 1e-7 s, a `*,*` compatibility row) that would otherwise run for minutes or fi
 
 A task file raises a limit in its `[limits]` table (`motion_samples = 1_000_000`); the catalogue's
 limit on compatible pairs, read before any task, by the environment variable
-`MOTORSEL_MAX_PAIRS`. docs/task-files.md lists them.
+`MOTORSEL_MAX_PAIRS`; the limit on support LPs of one exact projection by
+`MOTORSEL_MAX_HULL_LPS`. docs/task-files.md lists them.
 """
 
 from __future__ import annotations
@@ -26,6 +27,13 @@ TASK_LIMITS: dict[str, tuple[int, str]] = {
 
 PAIRS_VARIABLE = "MOTORSEL_MAX_PAIRS"
 PAIRS_DEFAULT = 1_000_000  # the shipped catalogues give 85,454 pairs
+
+# the support LPs of one exact projection (projection.project_support: a redundant arm's force
+# polytope, a grasp's TVMP): a Panda's 6-D force polytope takes 110 to 300, Case 1's TVMP about
+# 400; an iterative hull that LP round-off makes grow without end would take millions (and
+# tens of GB) before its round limit. Checked before each round's LPs.
+HULL_LPS_VARIABLE = "MOTORSEL_MAX_HULL_LPS"
+HULL_LPS_DEFAULT = 50_000
 
 # the shortest time step of a motion: at least this, and at least MIN_STEP_SHARE of its length
 MIN_STEP_S = 1e-6
@@ -76,16 +84,40 @@ def read_limits(data) -> Limits:
 
 def max_pairs() -> int:
     """The catalogue's limit on compatible motor + gearhead pairs (`MOTORSEL_MAX_PAIRS`)."""
-    text = os.environ.get(PAIRS_VARIABLE, "").strip()
+    return _whole_number_variable(PAIRS_VARIABLE, PAIRS_DEFAULT)
+
+
+def _whole_number_variable(name: str, default: int) -> int:
+    text = os.environ.get(name, "").strip()
     if not text:
-        return PAIRS_DEFAULT
+        return default
     try:
-        value = int(text.replace(",", ""))
+        value = int(text.replace(",", "").replace("_", ""))
     except ValueError:
         value = 0
     if value < 1:
-        raise MotorselError(f"{PAIRS_VARIABLE}={text!r}: expected a whole number >= 1")
+        raise MotorselError(f"{name}={text!r}: expected a whole number >= 1")
     return value
+
+
+def max_hull_lps() -> int:
+    """The limit on support LPs of one projection (`MOTORSEL_MAX_HULL_LPS`)."""
+    return _whole_number_variable(HULL_LPS_VARIABLE, HULL_LPS_DEFAULT)
+
+
+def hull_lps_problem(count: int, points: int, dim: int) -> str | None:
+    """The message for a projection whose next round would bring its LPs to `count`, above the
+    limit, or None."""
+    limit = max_hull_lps()
+    if count <= limit:
+        return None
+    return (
+        f"the exact projection (iterative hull, {points:,} support points in {dim}-D so far) "
+        f"would take {count:,} support LPs, more than the limit of {limit:,}: LP round-off on a "
+        "badly conditioned polytope makes it grow without end; raise the limit with the "
+        f"environment variable {HULL_LPS_VARIABLE}={_more(count).replace('_', '')} if you "
+        "mean it"
+    )
 
 
 def pairs_problem(where: str, count: int, what: str) -> str | None:
