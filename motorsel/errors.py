@@ -73,6 +73,18 @@ class IncompatibleParts(MotorselError):
     """A gearhead that does not mount on the motor it was paired with."""
 
 
+class ProjectionError(MotorselError):
+    """A polytope projection that could not be made (an internal failure, reported)."""
+
+
+class UnboundedProjection(ProjectionError):
+    """The projected set is unbounded (a result: e.g. a force polytope with a free direction)."""
+
+
+class EmptyProjection(ProjectionError):
+    """The set to project is empty (a result: e.g. no force the joints can hold)."""
+
+
 class EnvelopeError(MotorselError):
     """A drive's torque-speed envelope cannot be built from the data given."""
 

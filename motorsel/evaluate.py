@@ -58,7 +58,7 @@ def null_space_force(
     """The force polytope of a redundant arm as the paper builds it (M-27, M-33, M-34): for every
     RVS point r_v some joint velocity J^+ r_v + E k_v with |.| <= qdot_r, usable torques within
     each drive's envelope at qdot_r, and |b + a . f^| <= tau_U; projected onto f^ exactly (LPs)."""
-    from .errors import MotorselError
+    from .errors import EmptyProjection, UnboundedProjection
     from .projection import project
 
     J = cfg.J
@@ -108,17 +108,18 @@ def null_space_force(
     method = f"null space (M-27), RVS as {V} points"
     try:
         P = project(np.array(rows), np.array(rhs), D)
-    except MotorselError as e:
-        if "unbounded" in str(e):
-            return {
-                "volume": None,
-                "isotropic": None,
-                "peak": None,
-                "dimension": D,
-                "unbounded": True,
-                "method": method,
-            }
+    except UnboundedProjection:
+        return {
+            "volume": None,
+            "isotropic": None,
+            "peak": None,
+            "dimension": D,
+            "unbounded": True,
+            "method": method,
+        }
+    except EmptyProjection:  # no force the joints can hold: an empty polytope, a result
         return {**EMPTY_FORCE_POLYTOPE, "method": method}
+    # any other failure of the projection is an error, never an empty polytope
     out = {
         "volume": P.volume(),
         "isotropic": P.inradius_at_origin(),

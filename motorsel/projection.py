@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import MotorselError
+from .errors import EmptyProjection, MotorselError, ProjectionError, UnboundedProjection
 from .lp import ReusableLP
 
 TOL = 1e-9
@@ -185,9 +185,13 @@ def project(A: np.ndarray, b: np.ndarray, d: int, *, max_rounds: int = 200) -> P
         c[:d] = -u
         res = lp.solve(c, cold=True)
         if res.status == "unbounded":
-            raise MotorselError(f"the projected set is unbounded along {np.round(u, 6).tolist()}")
+            raise UnboundedProjection(
+                f"the projected set is unbounded along {np.round(u, 6).tolist()}"
+            )
+        if res.status == "infeasible":
+            raise EmptyProjection("the set to project is empty")
         if not res.ok:
-            raise MotorselError(f"the set to project is empty ({res.status})")
+            raise ProjectionError(f"a support LP of the projection ended {res.status}")
         return res.x[:d]
 
     return project_support(

@@ -513,3 +513,38 @@ mass_kg = 0.05
     err = capsys.readouterr().err
     assert "configuration 1 is singular or nearly" in err and "configuration 2 is singular" in err
     assert "(misses by 0.05 m/s)" in err
+
+
+@pytest.mark.parametrize(
+    ("error", "expect"),
+    [("UnboundedProjection", "unbounded"), ("EmptyProjection", "empty"),
+     ("ProjectionError", "raised")],
+)  # fmt: skip
+def test_a_projection_failure_is_an_error_not_an_empty_polytope(monkeypatch, error, expect):
+    """The redundant arm's force polytope: unbounded and empty are results (typed errors of the
+    projection), any other failure of the projection propagates as an error (it was silently
+    an empty force polytope while only the word 'unbounded' was looked for)."""
+    from motorsel import errors, projection
+    from motorsel.configuration import holding_torque
+    from motorsel.evaluate import null_space_force, rvs_points
+
+    task = load_task(EXAMPLES / "arm4" / "task-q2-0.toml")
+    envs = [task.drives[j].envelope for j in task.robot.joints]
+    masses = np.array([task.drives[j].mass_kg for j in task.robot.joints])
+    cfg = prepare(task, 0)
+    b = holding_torque(cfg, masses)[0]
+    kind = getattr(errors, error)
+
+    def fail(*args, **kwargs):
+        raise kind("did not converge in 200 rounds")
+
+    monkeypatch.setattr(projection, "project", fail)
+    if expect == "raised":
+        with pytest.raises(errors.ProjectionError, match="did not converge"):
+            null_space_force(cfg, envs, b, 0.0, rvs_points(task, 0))
+        return
+    out = null_space_force(cfg, envs, b, 0.0, rvs_points(task, 0))
+    if expect == "unbounded":
+        assert out["unbounded"] is True
+    else:
+        assert out["volume"] == 0 or out["dimension"] == 0
