@@ -128,8 +128,9 @@ def random_grasp(rng):
     return task.hand, cfg.q, cfg.object_position_m, contacts
 
 
-@pytest.mark.parametrize("seed", range(12))
-def test_tvmmp_lp_agrees_with_scipy_on_random_grasps(seed):
+def _agreeing_moving_cases(seed: int) -> int:
+    """One seeded random grasp: our TVMMP LPs against scipy's linprog (asserted), and how many
+    (REFS, direction) pairs give the object some speed."""
     rng = np.random.default_rng(seed)
     hand, q, po, contacts = random_grasp(rng)
     mats = grasp_matrices(hand, q, po, contacts, n_fric=8)
@@ -148,15 +149,19 @@ def test_tvmmp_lp_agrees_with_scipy_on_random_grasps(seed):
             else:
                 assert got == pytest.approx(theirs, rel=1e-6, abs=1e-7)
                 seen += theirs > 1e-6
-    FEASIBLE.append(seen)
+    return seen
 
 
-FEASIBLE: list[int] = []
+@pytest.mark.parametrize("seed", range(12))
+def test_tvmmp_lp_agrees_with_scipy_on_random_grasps(seed):
+    _agreeing_moving_cases(seed)
 
 
 def test_the_random_grasps_include_moving_ones():
-    """The seeded cases above are not all unbalanced or frozen (else they would test little)."""
-    assert len(FEASIBLE) == 12 and sum(x > 0 for x in FEASIBLE) >= 4
+    """The seeded cases above are not all unbalanced or frozen (else they would test little);
+    recomputed here, so that the test stands alone (the suite runs in several processes)."""
+    seen = [_agreeing_moving_cases(seed) for seed in range(12)]
+    assert sum(x > 0 for x in seen) >= 4
 
 
 def test_the_lp_is_built_once_and_resolved():
