@@ -419,7 +419,9 @@ def cmd_envelope(args) -> int:
     for p in drive.parts:
         print(f"  {p.kind:8s} {p.id:28s} {p.label}  [{p.source}]")
     print(f"  {'torque [N*m]':>14s} {'speed [rad/s]':>14s} {'speed [rpm]':>12s}")
+    tiny = 1e-12 * max(env.max_torque, env.max_speed, 1.0)  # round-off of a vertex at 0
     for t, w in env.vertices:
+        t, w = (0.0 if abs(t) < tiny else t), (0.0 if abs(w) < tiny else w)
         print(f"  {t:14.5g} {w:14.5g} {w / RPM:12.5g}")
     print(f"  max torque {env.max_torque:.5g} N*m, max speed {env.max_speed:.5g} rad/s")
     for n in env.notes:
@@ -486,7 +488,7 @@ def cmd_evaluate(args) -> int:
     print(head)
     for k, c in enumerate(result["configurations"]):
         v = c["velocity"]
-        pos = " ".join(f"{x:8.4f}" for x in c["tip_position_m"])
+        pos = " ".join(f"{(x if abs(x) >= 5e-5 else 0.0):8.4f}" for x in c["tip_position_m"])
         line = (
             f"  {k:3d} {pos:>26s} {'yes' if c['feasible'] else 'NO':>3s} {v['volume']:10.4g} "
             f"{v['isotropic']:10.4g} {v['peak']:10.4g} {c['yoshikawa']['measure']:10.4g}"

@@ -100,7 +100,7 @@ def envelope_data_figure(
     )
     if line is not None:
         stall = line["stall_torque_Nm"]
-        far = focus > 0 and stall > 3 * focus
+        far = focus > 0 and stall > 4 * focus  # (within 4x: the whole line, its stall on the plot)
         ax.plot(
             [0, stall],
             [line["no_load_speed_rad_s"], 0],
