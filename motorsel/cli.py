@@ -474,6 +474,10 @@ def cmd_evaluate(args) -> int:
             f"  {j}: {d['drive'] or 'given envelope'} ({d['mode']}), {d['mass_kg'] * 1e3:.1f} g, "
             f"max {d['max_torque_Nm']:.4g} N*m / {d['max_speed_rad_s']:.4g} rad/s"
         )
+        cat_drive = getattr(task.drives.get(j), "drive", None)
+        parts = [p.summary() for p in cat_drive.parts] if cat_drive is not None else []
+        for line in _extras_lines(task, j, parts):
+            print(f"      {line}")
     force = task.has_rvs
     unit = task.speed_unit
     head = (
@@ -672,6 +676,20 @@ VARIANTS_SAY = {  # how the ranked sets' variants are named, by `search.distinct
 }
 
 
+def _extras_lines(task, joint: str, parts) -> list[str]:
+    """What a drive's mass holds beyond its parts ([drive_extras]), or, for a frameless motor
+    without them, that its housing, bearings, encoder and brake are not counted."""
+    from .catalog.identity import is_frameless
+
+    kg, what = (getattr(task, "drive_extras", {}) or {}).get(joint, (0.0, ""))
+    if kg:
+        return [f"includes {kg * 1e3:.4g} g of drive extras ({what}; [drive_extras])"]
+    if any(is_frameless(p) for p in parts):
+        return ["add housing: a frameless motor, its mass without housing, bearings, encoder "
+                "or brake; set them under [drive_extras]"]  # fmt: skip
+    return []
+
+
 def _supply_line(r) -> str | None:
     """One line where the ranked drives run at their motors' own nominal voltages (no common
     supply given): which voltages rank 1 mixes, and how to ask for one bus."""
@@ -718,6 +736,8 @@ def _print_ranking(task, r) -> None:
             )
             for why in d.not_checked:
                 print(f"    {'':{width}s}  {why}")
+            for line in _extras_lines(task, j, d.parts):
+                print(f"    {'':{width}s}  {line}")
             if e.variants.get(j):
                 print(f"    {'':{width}s}  {VARIANTS_SAY[r.settings.get('distinct', 'variant')]}: "
                       + ", ".join(e.variants[j]))  # fmt: skip

@@ -571,3 +571,99 @@ def test_mixed_supply_voltages_are_said(tmp_path, capsys):
     p.write_text(task.read_text().replace("[search]", "[search]\nvoltage_V = 12"))
     assert main(["search", str(p), "--top", "1"]) == 0
     assert "supply:" not in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------------ [drive_extras]
+
+EXTRAS = """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+com_fraction = [0.5, 0.5]
+[robot]
+drive_masses = true
+[task]
+space = "translation"
+payload_kg = 0.2
+configurations = [[0.3, 0.5]]
+{extras}
+[drives.j1]
+drive = "{d}"
+mode = "intermittent"
+[drives.j2]
+drive = "{d}"
+mode = "intermittent"
+"""
+
+
+def test_drive_extras_count_in_the_drives_mass_by_hand(tmp_path, capsys):
+    """30 g of housing and encoder at j2 (the elbow): the drive weighs 82 g, and joint 1 holds
+    0.03 x 9.81 x 0.1 x cos(0.3) N*m more (the extra sits at the elbow, 0.1 m out)."""
+    torques = {}
+    for name, extras in (
+        ("plain", ""),
+        ("extras", '[drive_extras]\nj2 = { mass_kg = 0.03, what = "housing and encoder" }'),
+    ):
+        p = tmp_path / f"{name}.toml"
+        p.write_text(EXTRAS.format(extras=extras, d=GP16A))
+        res = evaluate(load_task(p)).to_dict()
+        torques[name] = res["configurations"][0]["torque_required_Nm"]
+        if name == "extras":
+            assert res["drives"]["j2"]["mass_kg"] == pytest.approx(0.052 + 0.03)
+            assert main(["evaluate", str(p)]) == 0
+            assert "includes 30 g of drive extras (housing and encoder" in capsys.readouterr().out
+    assert abs(torques["extras"][0]) - abs(torques["plain"][0]) == pytest.approx(
+        0.03 * 9.81 * 0.1 * np.cos(0.3), rel=1e-9
+    )
+    assert torques["extras"][1] == pytest.approx(torques["plain"][1], abs=1e-12)
+
+
+def test_the_search_counts_drive_extras_and_says_so(tmp_path, cat, capsys):
+    """A search with 50 g of extras at every joint (drive masses counted): every ranked drive's
+    mass is its parts' plus 50 g, the answer equals brute force; a frameless motor without
+    extras is flagged 'add housing'."""
+    pool = sorted(
+        {
+            f"{m}+{g}"
+            for m, g in cat.pairs()
+            if m.startswith(("maxon-DCX1", "maxon-DCX22", "faulhaber-2"))
+        }
+    )
+    others = [str(x) for x in np.random.default_rng(5).choice(pool, 16, replace=False)]
+    text = EXTRAS.split("[drives.j1]")[0].format(extras='[drive_extras]\n"*" = 0.05', d="")
+    text += "[targets]\nvelocity_isotropic = 0.05\n"
+    text += f'[search]\nmode = "intermittent"\ntop = 2\ncandidates = {json.dumps(others)}\n'
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    task = load_task(p, cat)
+    r = search(task, cat, top=2)
+    assert r.feasible
+    for x in r.ranking:
+        for d in x.drives.values():
+            parts = sum(q["mass_kg"] for q in d.parts)
+            assert d.mass_kg == pytest.approx(parts + 0.05, abs=1e-12)
+    obj, _, filters = search_settings(task)
+    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    brute = brute_force(prob)
+    assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
+    assert main(["search", str(p)]) == 0
+    assert "includes 50 g of drive extras" in capsys.readouterr().out
+    # a frameless motor without extras
+    q = _estop(
+        tmp_path,
+        case=False,
+        tail=f'[search]\nmode = "intermittent"\ntop = 1\ncandidates = ["{SHG17}"]\n',
+    )
+    assert main(["search", str(q)]) == 0
+    assert "add housing: a frameless motor" in capsys.readouterr().out
+
+
+def test_drive_extras_that_match_no_joint_are_refused(tmp_path, capsys):
+    p = tmp_path / "bad.toml"
+    p.write_text(EXTRAS.format(extras="[drive_extras]\nelbow = 0.1", d=GP16A))
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        "drive_extras.elbow: matches no actuated joint" in err
+        and len(err.strip().splitlines()) == 1
+    )

@@ -155,3 +155,18 @@ def describe(manufacturer: str, kind: str, ident: Identity, part_type: str | Non
     if ident.length_mm:
         text += f", {ident.length_mm:g} mm long"
     return text
+
+
+# Frameless motor kits (a rotor and a stator for the designer's own housing and bearings): their
+# catalogue mass has no housing, bearings, encoder or brake. A rule of ours, by maker and part
+# number: Allied Motion's MF series (MegaFlux frameless), the only frameless rows shipped.
+FRAMELESS = (("Allied Motion", "MF"),)
+
+
+def is_frameless(part: dict) -> bool:
+    """A part summary (`Part.summary`) of a frameless motor kit (`FRAMELESS`)."""
+    number = str(part.get("part_number") or "")
+    return part.get("kind") == "motor" and any(
+        part.get("manufacturer") == maker and number.startswith(prefix)
+        for maker, prefix in FRAMELESS
+    )

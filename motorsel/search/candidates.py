@@ -11,6 +11,7 @@ pruning uses; a `Candidate` object, and its `Drive` and `Bounds`, are made only 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import Counter
 from collections.abc import Sequence
@@ -516,6 +517,7 @@ def build_candidates(
         f.candidates,
         f.actuators,
         f.direct_drive,
+        f.extra_mass_kg,
     )
     if progress is not None:
         progress(0, 1)
@@ -524,6 +526,15 @@ def build_candidates(
         cols = drive_columns(
             catalog, _drives_of(catalog, f), f.mode, f.voltage_V, f.current_limit_A, objective
         )
+        if f.extra_mass_kg:  # [drive_extras]: in every drive's mass (and a mass objective)
+            extra = f.extra_mass_kg
+            cols = dataclasses.replace(
+                cols,
+                mass=cols.mass + extra,
+                objective=cols.objective + extra if objective == "mass" else cols.objective,
+                _made={},
+                _continuous=None,
+            )
         cache[key] = cols
     reason = cols.fail.copy()
     left = cols.fail == ""
@@ -674,9 +685,10 @@ def _one_drive(catalog: Catalog, did: str, f: JointFilter, objective: str) -> Ca
         return f"no value for objective {objective!r}"
     T, W, edges = milp_shape(bd)
     T_motor = milp_shape(bd.motor_side())[0]
+    extra = f.extra_mass_kg  # [drive_extras], as in the columns
     return Candidate(
-        did, drive.mass_kg, obj, T, W, edges, drive=drive, bounds=bd, T_motor=T_motor,
-        T_gear=bd.gear_torque,
+        did, drive.mass_kg + extra, obj + extra if objective == "mass" else obj, T, W, edges,
+        drive=drive, bounds=bd, T_motor=T_motor, T_gear=bd.gear_torque,
     )  # fmt: skip
 
 

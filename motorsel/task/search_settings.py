@@ -59,6 +59,9 @@ class JointFilter:
     # gearhead's limits): "reject" (no candidate) or "allow" (ranked, the check named as not
     # made in every output)
     unchecked: str = "reject"
+    # [drive_extras] at this joint (housing, bearings, encoder, brake) [kg], in every candidate's
+    # mass; set from the task's [drive_extras], not a [search] key
+    extra_mass_kg: float = 0.0
 
     def to_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,6 +18,7 @@ from .drives import (
     read_gear_mass,
     with_gear_settings,
 )
+from .extras import read_drive_extras
 from .limits import Limits, read_limits
 from .load_cases import read_load_cases
 from .motion import Motion, read_motion
@@ -67,6 +69,7 @@ TOP_KEYS = frozenset(
         "gear_mass",
         "limits",
         "load_case",
+        "drive_extras",
     }
 )
 
@@ -98,6 +101,8 @@ class Task:
     search: SearchSettings | None = None
     motion: Motion | None = None
     load_cases: tuple = ()  # [[load_case]]: `load_cases.EmergencyStop`, ...
+    # [drive_extras]: per joint, (extra mass [kg], what it is), counted in the drive's mass
+    drive_extras: dict = field(default_factory=dict)
     sections: frozenset[str] = frozenset()
     # [gear_efficiency]: gear id or pattern -> efficiency, for gearheads whose rows leave it to
     # the task (`catalog_for` applies it)
@@ -311,6 +316,15 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
     search = read_search(data.get("search"), robot.joints)
     gear_eff = read_gear_efficiency(data.get("gear_efficiency", {}))
     gear_mass = read_gear_mass(data.get("gear_mass", {}))
+    extras = read_drive_extras(data.get("drive_extras"), robot.joints)
+    if search is not None and extras:  # the search counts them in every candidate's mass
+        search = dataclasses.replace(
+            search,
+            filters={
+                j: dataclasses.replace(f, extra_mass_kg=extras.get(j, (0.0, ""))[0])
+                for j, f in search.filters.items()
+            },
+        )
     drives_table = table(data.get("drives", {}), "drives")
     for j in drives_table:
         if j not in robot.joints:
@@ -336,6 +350,8 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         if catalog is not None:
             catalog = with_gear_settings(catalog, gear_eff, gear_mass)
         drives = {j: load_joint_drive(j, drives_table[j], catalog) for j in robot.joints}
+        for j, (kg, _) in extras.items():  # the drive's mass with its extras
+            drives[j] = dataclasses.replace(drives[j], mass_kg=drives[j].mass_kg + kg)
     elif (gear_eff or gear_mass) and catalog is not None:
         with_gear_settings(catalog, gear_eff, gear_mass)  # patterns checked now, not at the search
     task = Task(
@@ -358,6 +374,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         targets=targets,
         search=search,
         motion=(motion := _with_life(_motion(data, robot, space, t, configs, limits), data)),
+        drive_extras=extras,
         load_cases=read_load_cases(data.get("load_case"), robot.n, motion is not None),
         sections=frozenset(data),
         gear_efficiency=gear_eff,
@@ -395,8 +412,6 @@ def _with_life(motion, data: dict):
     m = data.get("motion")
     if motion is None or not isinstance(m, dict) or "life_h" not in m:
         return motion
-    import dataclasses
-
     life = number(m["life_h"], "motion.life_h", positive=True)
     if life > 1e7:
         raise TaskError(f"motion.life_h: got {life:g} h, expected at most 1e7 h (over 1,000 years)")
