@@ -31,13 +31,35 @@ def stop_states(task, case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return q, qd, -qd / case.stop_time_s
 
 
+def rated_states(robot, loaded, case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, qd, qdd) of a rated-payload case: at each pose, from rest, per joint i the
+    accelerations qdd_k = sign(g_i) sign(M_ik) a_k that make |tau_i| = |g_i + M_i qdd| largest
+    over the box |qdd_k| <= a_k (exactly |g_i| + sum_k |M_ik| a_k): n states a pose."""
+    n = robot.n
+    rest = np.zeros(n)
+    qs, qdds = [], []
+    for q in case.poses:
+        g = robot.inverse_dynamics(loaded, q, rest, rest)
+        M = robot.mass_matrix(loaded, q)
+        for i in range(n):
+            s_g = 1.0 if g[i] >= 0 else -1.0
+            qdds.append(s_g * np.where(M[i] >= 0, 1.0, -1.0) * case.accel_rad_s2)
+            qs.append(q)
+    q = np.array(qs).reshape(-1, n)
+    return q, np.zeros_like(q), np.array(qdds).reshape(-1, n)
+
+
 def stop_torques(task, case, masses: np.ndarray | None) -> tuple[np.ndarray, ...]:
-    """(q, qd, qdd, tau) of an emergency stop: the joint torques by inverse dynamics (links,
-    the case's payload, the drives' masses where the task counts them)."""
-    q, qd, qdd = stop_states(task, case)
+    """(q, qd, qdd, tau) of a load case (an emergency stop, the rated payload): the joint
+    torques by inverse dynamics (links, the case's payload, the drives' masses where the task
+    counts them)."""
     robot = task.robot
     pay = task.payload_kg if case.payload_kg is None else case.payload_kg
     loaded = robot.loaded_model(pay, masses)
+    if getattr(case, "accel_rad_s2", None) is not None:
+        q, qd, qdd = rated_states(robot, loaded, case)
+    else:
+        q, qd, qdd = stop_states(task, case)
     tau = np.array([robot.inverse_dynamics(loaded, *s) for s in zip(q, qd, qdd, strict=True)])
     return q, qd, qdd, tau.reshape(len(q), robot.n)
 
@@ -67,6 +89,7 @@ def stop_checks(task, drives, case) -> dict:
 
     masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
     q, qd, qdd, tau = stop_torques(task, case, masses)
+    rated = getattr(case, "accel_rad_s2", None) is not None
     keep = 1.0 - task.torque_margin  # the torque margin holds for these peaks too
     with_margin = (
         f" (with the {100 * task.torque_margin:g} % torque margin)" if task.torque_margin else ""
@@ -88,7 +111,12 @@ def stop_checks(task, drives, case) -> dict:
         checks.append(Check(f"{case.name}: {lim['points_name']}{with_margin}", float(outside),
                             0.0, "points", MET if not outside else FAILED))  # fmt: skip
         peak = float(np.abs(t).max()) if len(t) else 0.0
-        if lim["gear"]:
+        if lim["gear"] and rated:  # the arm's rated duty: the gearhead's short-term rating
+            checks.append(Check.of(f"{case.name}: gearhead output peak torque (short-term "
+                                   f"rating){with_margin}", peak,
+                                   None if lim["gear_peak"] is None else keep * lim["gear_peak"],
+                                   "N*m", lim["gear_peak_missing"]))  # fmt: skip
+        elif lim["gear"]:
             g = drive.gear
             cap, what = gear_peak_limit(g)
             cap = None if cap is None else keep * cap
@@ -110,7 +138,7 @@ def stop_checks(task, drives, case) -> dict:
         }
     return {
         "name": case.name,
-        "kind": "emergency_stop",
+        "kind": "rated_payload" if rated else "emergency_stop",
         "description": case.describe(),
         "states": len(q),
         "joints": joints,

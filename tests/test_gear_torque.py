@@ -667,3 +667,94 @@ def test_drive_extras_that_match_no_joint_are_refused(tmp_path, capsys):
         "drive_extras.elbow: matches no actuated joint" in err
         and len(err.strip().splitlines()) == 1
     )
+
+
+# ------------------------------------------------------------------- load cases: rated payload
+
+RATED = """
+[robot.planar]
+lengths_m = [0.3, 0.25]
+masses_kg = [0.2, 0.15]
+com_fraction = [0.5, 0.5]
+[robot]
+drive_masses = {masses}
+[task]
+space = "translation"
+payload_kg = 0.1
+configurations = [[0.3, 0.5]]
+[[load_case]]
+kind = "rated_payload"
+payload_kg = 0.5
+accel_rad_s2 = [4.0, 6.0]
+{where}
+"""
+
+
+def test_rated_payload_is_the_worst_corner_of_the_acceleration_box(tmp_path):
+    """At each pose, from rest, the largest |tau_i| over |qdd_k| <= a_k is |g_i| + sum |M_ik| a_k:
+    checked against every corner of the box by inverse dynamics (independently), at 20 drawn
+    poses within the limits; and by hand for one link: m g L + m L^2 a."""
+    from motorsel.load_cases import stop_torques
+
+    p = tmp_path / "rated.toml"
+    p.write_text(
+        RATED.format(masses="false", where="samples = 20\nseed = 3")
+        + f'[drives.j1]\ndrive = "{GP16A}"\nmode = "intermittent"\n'
+        + f'[drives.j2]\ndrive = "{GP16A}"\nmode = "intermittent"\n'
+    )
+    task = load_task(p)
+    (case,) = task.load_cases
+    assert case.poses.shape == (20, 2)
+    q, qd, qdd, tau = stop_torques(task, case, None)
+    robot = task.robot
+    loaded = robot.loaded_model(0.5, None)
+    for k, pose in enumerate(case.poses):
+        mine = np.abs(tau[2 * k : 2 * k + 2]).max(axis=0)
+        corners = [
+            robot.inverse_dynamics(loaded, pose, np.zeros(2), np.array([s1 * 4.0, s2 * 6.0]))
+            for s1 in (1, -1)
+            for s2 in (1, -1)
+        ]
+        assert mine == pytest.approx(np.abs(corners).max(axis=0), rel=1e-12)
+    # one link, horizontal: 2 kg at 0.5 m, 4 rad/s^2 -> 2 x 9.81 x 0.5 + 2 x 0.25 x 4 = 11.81
+    one = tmp_path / "one.toml"
+    one.write_text(
+        '[robot.planar]\nlengths_m = [0.5]\nmasses_kg = [1e-6]\n[task]\nspace = "translation"\n'
+        "payload_kg = 0.1\nconfigurations = [[0.0]]\n"
+        '[[load_case]]\nkind = "rated_payload"\npayload_kg = 2.0\naccel_rad_s2 = 4.0\n'
+        "poses = [[0.0]]\n"
+        f'[drives.j1]\ndrive = "{SHG17}"\nmode = "intermittent"\n'
+        '[gear_efficiency]\n"harmonicdrive-SHG-*" = 0.7\n[gear_mass]\n"harmonicdrive-SHG-*" = 1.0\n'
+    )
+    (res,) = evaluate(load_task(one)).to_dict()["load_cases"]
+    j = res["joints"]["j1"]
+    assert j["peak_torque_Nm"] == pytest.approx(2 * 9.81 * 0.5 + 2 * 0.25 * 4, rel=1e-5)
+    gear = next(c for c in j["checks"] if "gearhead output peak torque" in c["check"])
+    assert gear["limit"] == pytest.approx(70.0) and gear["status"] == "met"
+
+
+@pytest.mark.parametrize("masses", [False, True])
+def test_the_search_sizes_for_the_rated_payload(tmp_path, cat, masses):
+    """A rated 0.5 kg anywhere (poses drawn within the limits) with the cycle-free task: the
+    search equals brute force, with and without drive masses; the case rejects drives the
+    task's own pose would take."""
+    pool = sorted(
+        {f"{m}+{g}" for m, g in cat.pairs() if m.startswith(("maxon-DCX22", "faulhaber-3"))}
+    )
+    cands = [str(x) for x in np.random.default_rng(2).choice(pool, 20, replace=False)]
+    search_text = f'[search]\nmode = "intermittent"\ntop = 2\ncandidates = {json.dumps(cands)}\n'
+    p = tmp_path / f"rated-{masses}.toml"
+    p.write_text(RATED.format(masses=str(masses).lower(), where="samples = 12") + search_text)
+    task = load_task(p, cat)
+    r = search(task, cat, top=2)
+    obj, _, filters = search_settings(task)
+    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    brute = brute_force(prob)
+    assert brute and r.feasible
+    assert [x.objective for x in r.ranking] == pytest.approx([b[0] for b in brute[:2]])
+    plain = tmp_path / f"plain-{masses}.toml"
+    plain.write_text(
+        RATED.split("[[load_case]]")[0].format(masses=str(masses).lower()) + search_text
+    )
+    r0 = search(load_task(plain, cat), cat, top=1)
+    assert r0.ranking[0].objective < r.ranking[0].objective  # the case asks more

@@ -107,21 +107,27 @@ def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
                 continue
             ratio, eta, J, _, _, *rest = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
             proc = dict(zip(PROCEDURE, rest, strict=True))
-            cap = np.where(np.isnan(proc["peak_cap"]), np.inf, proc["peak_cap"])
+            if getattr(case, "accel_rad_s2", None) is not None:  # the rated payload
+                cap = cs.T_gear  # the gearhead's rating in the search's mode
+            else:  # an emergency stop: its limit for a rare peak
+                cap = np.where(np.isnan(proc["peak_cap"]), np.inf, proc["peak_cap"])
             inf = np.full(len(cs), np.inf)
             keep = 1.0 - p.margin
             inside, _ = screen(tau[:, i], qd[:, i], qdd[:, i], steps, 0.0, 0.0, ratio, eta, J,
                                keep * cs.T_motor, cs.W, cs.alpha / keep, cs.beta, inf, keep * cap,
                                inf)  # fmt: skip
             ok = inside
-            if case.count is not None:
+            if getattr(case, "count", None) is not None:
                 n_in = np.abs(qd[:, i]).max() * ratio * 60 / (2 * np.pi)
                 with np.errstate(divide="ignore"):
                     allowed = np.where(n_in > 0, WAVE_PEAK_TURNS / (n_in / 60 * case.stop_time_s),
                                        np.inf)  # fmt: skip
                 ok &= ~(proc["wave"] > 0) | (allowed >= case.count * (1 - 1e-7))
             if (~ok).any():
-                rejected[i][f"fails {case.name} (an emergency stop)"] += int((~ok).sum())
+                what = "the rated payload" if getattr(case, "accel_rad_s2", None) is not None else (
+                    "an emergency stop"
+                )
+                rejected[i][f"fails {case.name} ({what})"] += int((~ok).sum())
             p.cands[i] = cs.take(ok)
     update_mass_range(p)
 

@@ -9,10 +9,22 @@
     poses = [[...], ...]      # optional, with speed_rad_s: stop from these poses instead
     speed_rad_s = [...]       # per joint, both signs
 
-By default an emergency stop starts from every sample of the task's motion at its speed."""
+By default an emergency stop starts from every sample of the task's motion at its speed.
+
+    [[load_case]]
+    kind = "rated_payload"
+    payload_kg = 5.0          # the arm's rated payload (default: the task's)
+    accel_rad_s2 = [...]      # the joints' acceleration limits (one number or one per joint)
+    samples = 200             # poses drawn uniformly within the joint limits (seeded), or
+    poses = [[...], ...]      # given poses
+    seed = 0
+
+At each pose, from rest, every joint's worst combination of the accelerations: for joint i,
+qdd_k = sign(g_i) sign(M_ik) a_k gives the largest |tau_i| = |g_i| + sum_k |M_ik| a_k."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,10 +32,12 @@ import numpy as np
 from ..errors import TaskError
 from .schema import check_keys, integer, number, table
 
-KINDS = ("emergency_stop",)
+KINDS = ("emergency_stop", "rated_payload")
 _KEYS = frozenset(
     {"kind", "stop_time_s", "payload_kg", "speed_scale", "count", "poses", "speed_rad_s", "name"}
 )
+_RATED_KEYS = frozenset({"kind", "payload_kg", "accel_rad_s2", "samples", "poses", "seed", "name"})
+MAX_SAMPLES = 5000  # poses a rated-payload case may draw
 
 
 @dataclass(frozen=True)
@@ -49,7 +63,64 @@ class EmergencyStop:
         return f"{self.name}: emergency stop in {self.stop_time_s:g} s from {start}{pay}"
 
 
-def read_load_cases(data, n: int, has_motion: bool) -> tuple[EmergencyStop, ...]:
+@dataclass(frozen=True)
+class RatedPayload:
+    """The rated payload anywhere: at each pose, from rest, the worst combination of the joints'
+    accelerations for each joint; the gearheads' short-term ratings hold the joint torques."""
+
+    name: str
+    payload_kg: float | None
+    accel_rad_s2: np.ndarray  # (n,)
+    poses: np.ndarray  # (P, n) [rad]
+
+    def describe(self) -> str:
+        pay = "the task's payload" if self.payload_kg is None else f"{self.payload_kg:g} kg"
+        return (
+            f"{self.name}: rated payload ({pay}) at {len(self.poses)} poses, from rest at the "
+            f"worst of +-{np.round(self.accel_rad_s2, 4).tolist()} rad/s^2"
+        )
+
+
+def rated_poses(robot, samples: int, seed: int) -> np.ndarray:
+    """`samples` poses drawn uniformly within the model's joint limits (+-pi where it gives
+    none), seeded."""
+    from .task import position_limits
+
+    rng = np.random.default_rng(seed)
+    lims = [lim if lim is not None else (-np.pi, np.pi) for lim in position_limits(robot)]
+    lo, hi = np.array([a for a, _ in lims]), np.array([b for _, b in lims])
+    return lo + rng.random((samples, len(lims))) * (hi - lo)
+
+
+def _read_rated(t: dict, where: str, robot) -> RatedPayload:
+    check_keys(t, _RATED_KEYS, where)
+    n = robot.n
+    pay = t.get("payload_kg")
+    pay = None if pay is None else number(pay, f"{where}.payload_kg", minimum=0.0)
+    acc = t.get("accel_rad_s2")
+    if acc is None:
+        raise TaskError(f"{where}.accel_rad_s2: missing (the joints' acceleration limits)")
+    acc = np.full(n, float(acc)) if isinstance(acc, int | float) else np.asarray(acc, float)
+    if acc.shape != (n,) or not np.all(np.isfinite(acc)) or np.any(acc < 0) or np.any(acc > 1e4):
+        raise TaskError(f"{where}.accel_rad_s2: expected one or {n} values from 0 to 1e4 rad/s^2")
+    if ("poses" in t) == ("samples" in t):
+        raise TaskError(f"{where}: give samples (poses drawn within the joint limits) or poses")
+    if "poses" in t:
+        poses = np.asarray(t["poses"], float) if isinstance(t["poses"], list) else None
+        if poses is None or poses.ndim != 2 or poses.shape[1] != n or not len(poses):
+            raise TaskError(f"{where}.poses: expected a list of poses of {n} joint values")
+        if not np.all(np.isfinite(poses)):
+            raise TaskError(f"{where}.poses: expected finite joint values")
+    else:
+        k = integer(t["samples"], f"{where}.samples", minimum=1)
+        if k > MAX_SAMPLES:
+            raise TaskError(f"{where}.samples: got {k}, expected at most {MAX_SAMPLES}")
+        seed = integer(t.get("seed", 0), f"{where}.seed", minimum=0)
+        poses = rated_poses(robot, k, seed)
+    return RatedPayload(str(t.get("name") or where), pay, acc, poses)
+
+
+def read_load_cases(data, n: int, has_motion: bool, robot=None) -> tuple:
     """Parse the task's [[load_case]] list (empty where it has none)."""
     if data is None:
         return ()
@@ -59,10 +130,14 @@ def read_load_cases(data, n: int, has_motion: bool) -> tuple[EmergencyStop, ...]
     for k, item in enumerate(data):
         where = f"load_case[{k}]"
         t = table(item, where)
-        check_keys(t, _KEYS, where)
         kind = t.get("kind")
         if kind not in KINDS:
             raise TaskError(f"{where}.kind: got {kind!r}, expected one of {', '.join(KINDS)}")
+        if kind == "rated_payload":
+            rated = _read_rated(t, where, robot)
+            out.append(dataclasses.replace(rated, name=str(t.get("name") or f"load case {k + 1}")))
+            continue
+        check_keys(t, _KEYS, where)
         stop = number(t.get("stop_time_s"), f"{where}.stop_time_s", positive=True)
         if stop < 1e-4 or stop > 60:
             raise TaskError(f"{where}.stop_time_s: got {stop:g} s, expected 1e-4 to 60 s")

@@ -375,7 +375,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         search=search,
         motion=(motion := _with_life(_motion(data, robot, space, t, configs, limits), data)),
         drive_extras=extras,
-        load_cases=read_load_cases(data.get("load_case"), robot.n, motion is not None),
+        load_cases=read_load_cases(data.get("load_case"), robot.n, motion is not None, robot),
         sections=frozenset(data),
         gear_efficiency=gear_eff,
         gear_mass=gear_mass,
