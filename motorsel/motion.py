@@ -58,7 +58,9 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     (input side); tau_eq = i eta tau_m, the torque at the shaft that the envelope (shaft torques,
     the motor's own friction already taken off) is checked against. The current is
     (tau_m + sign(w_m) (T_c + k_v |w_m|)) / k_t with the motor's friction where its row gives
-    it, else tau_m / k_t + sign(tau_m) I_0 (the no-load current: the friction at no-load)."""
+    it, else tau_m / k_t + sign(w_m) I_0 (the no-load current: the friction at no-load, opposing
+    the motion). The energy fed back per cycle is -integral of min(0, tau_m w_m) dt, at the motor
+    shaft."""
     drive = getattr(d, "drive", None)
     m = getattr(drive, "motor", None)
     if m is None:
@@ -80,7 +82,9 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
         if m.si("rotor_inertia_gcm2")
         else None,
     }
-    power = tau_eq * qd  # at the joint [W]; negative: the load drives the motor
+    # at the motor shaft [W], tau_m w_m: negative where the load drives the motor (what reaches
+    # the winding, before its copper losses; at the joint it was eta times less)
+    power = tau_m * (qd * i)
     neg = np.minimum(power, 0.0)
     out["regenerated_J"] = float(-np.sum((neg[1:] + neg[:-1]) / 2 * np.diff(times))) + 0.0
     kt = m.torque_constant_Nm_per_A
@@ -91,7 +95,9 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
             out["friction"] = "the row's Coulomb and viscous friction"
         else:  # else the no-load current, the friction at no-load speed
             I0 = m.si("no_load_current_mA") or 0.0
-            current = tau_m / kt + np.sign(tau_m) * I0
+            # the friction the no-load current stands for opposes the motion (by the speed's
+            # sign, 0 at rest), helping where the motor brakes, as the rows' friction does
+            current = tau_m / kt + np.sign(qd) * I0
         I_rms = float(rms(times, current[:, None], dwell_s, np.array([hold_m / kt]))[0])
         out["current_peak_A"] = float(np.abs(current).max())
         out["current_rms_A"] = I_rms

@@ -360,7 +360,7 @@ def test_drive_side_of_a_motion_recomputed_by_hand(tmp_path):
         gear_peak = next(c for c in mj["checks"] if c["check"] == "gearhead output peak torque")
         assert gear_peak["status"] == "not checked" and "line mode" in gear_peak["missing"]
         assert mj["status"] != "met" and mj["ok"] is False
-        cur = tm / kt + np.sign(tm) * I0
+        cur = tm / kt + np.sign(w) * I0  # the no-load current opposes the motion
         assert side["current_peak_A"] == pytest.approx(np.abs(cur).max(), rel=1e-12)
         e = sum((cur[n] ** 2 + cur[n + 1] ** 2) / 2 * (times[n + 1] - times[n]) for n in range(30))
         I_rms = np.sqrt((e + (hold[k] / (i * eta) / kt) ** 2 * 0.4) / 1.0)
@@ -377,7 +377,7 @@ def test_drive_side_of_a_motion_recomputed_by_hand(tmp_path):
         for _ in range(200):
             T = 40 + R * (1 + 0.0039 * (T - 25)) * I_rms**2 * rth
         assert side["winding_temperature_C"] == pytest.approx(T, rel=1e-9)
-        P = i * eta * tm * w
+        P = tm * w * i  # at the motor shaft
         neg = np.minimum(P, 0)
         fed = -np.sum((neg[1:] + neg[:-1]) / 2 * np.diff(times))
         assert side["regenerated_J"] == pytest.approx(fed, abs=1e-15)
@@ -860,7 +860,7 @@ def test_drive_side_uses_the_thermal_time_constants_where_given(tmp_path):
     t = tau[:, 1]
     tm = np.where(t * w >= 0, t / (i * eta), t * eta / i) + J * i * a
     kt = hot.torque_constant_Nm_per_A
-    current = tm / kt + np.sign(tm) * hot.si("no_load_current_mA")
+    current = tm / kt + np.sign(w) * hot.si("no_load_current_mA")
     peak, _ = cycle_temperature(
         mo.times, current, mo.dwell_s, hold[1] / (i * eta) / kt,
         hot.si("terminal_resistance_ohm"), hot.si("thermal_resistance_winding_housing_K_per_W"),

@@ -197,7 +197,8 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
                 "motor side peak [N*m]", "motor side RMS [N*m]",
                 "motor side continuous [N*m]", "peak speed [rad/s]", "points outside envelope",
                 "current peak [A]", "current RMS [A]", "voltage margin [V]", "winding [C]",
-                "energy fed back [J/cycle]", "reflected inertia [kg m^2]", "inertia ratio",
+                "energy fed back at the motor shaft [J/cycle]", "reflected inertia [kg m^2]",
+                "inertia ratio",
                 "verdict", "failed", "not checked"]  # fmt: skip
         rows = []
         words = {"met": "met", "failed": "FAILED", "not checked": "not checked"}
