@@ -538,10 +538,7 @@ def cmd_evaluate(args) -> int:
                 f"{m['peak_speed_rad_s']:11.4g} {m['points_outside_envelope']:8d}  "
                 f"{VERDICT_WORDS[m['status']]}"
             )
-            for line in m["failed"]:
-                print(f"        failed: {line}")
-            for line in m["not_checked"]:
-                print(f"        not checked: {line}")
+            _print_check_lines(m)
         sides = {j: m["drive_side"] for j, m in mo["joints"].items() if m.get("drive_side")}
         if sides:
             print(
@@ -571,10 +568,7 @@ def cmd_evaluate(args) -> int:
                 f"    {j:24s} joint torque peak {m['peak_torque_Nm']:.4g} N*m, motor side "
                 f"{m['peak_motor_side_torque_Nm']:.4g} N*m  {VERDICT_WORDS[m['status']]}"
             )
-            for line in m["failed"]:
-                print(f"        failed: {line}")
-            for line in m["not_checked"]:
-                print(f"        not checked: {line}")
+            _print_check_lines(m)
     if targets:
         given = ", ".join(f"{k} = {v}" for k, v in result["targets"].items())
         verdict = "met at every configuration" if result["targets_met"] else "NOT met everywhere"
@@ -674,6 +668,14 @@ VARIANTS_SAY = {  # how the ranked sets' variants are named, by `search.distinct
     "variant": "or a variant (same mass, envelope within 2 %)",
     "family": "or another of the same families that meets every target (ratio, winding)",
 }
+
+
+def _print_check_lines(m: dict) -> None:
+    """A joint's failed checks, then those not made (with the missing datum), one a line."""
+    for line in m["failed"]:
+        print(f"        failed: {line}")
+    for line in m["not_checked"]:
+        print(f"        not checked: {line}")
 
 
 def _extras_lines(task, joint: str, parts) -> list[str]:
