@@ -112,8 +112,9 @@ def stop_checks(task, drives, case) -> dict:
                             0.0, "points", MET if not outside else FAILED))  # fmt: skip
         peak = float(np.abs(t).max()) if len(t) else 0.0
         if lim["gear"] and rated:  # the arm's rated duty: the gearhead's short-term rating
-            checks.append(Check.of(f"{case.name}: gearhead output peak torque (short-term "
-                                   f"rating){with_margin}", peak,
+            rating = "short-term rating" if d.mode == "intermittent" else f"{d.mode} rating"
+            checks.append(Check.of(f"{case.name}: gearhead output peak torque ({rating})"
+                                   f"{with_margin}", peak,
                                    None if lim["gear_peak"] is None else keep * lim["gear_peak"],
                                    "N*m", lim["gear_peak_missing"]))  # fmt: skip
         elif lim["gear"]:

@@ -773,3 +773,49 @@ def test_the_rated_ur5_example_finds_what_its_readme_says():
     assert f"{best.total_mass_kg:.3f} kg of drives" in (ex / "README.md").read_text()
     assert best.drives["shoulder_lift_joint"].drive.endswith("SHG-25-120-2UH")
     assert best.drives["elbow_joint"].drive.endswith("SHG-17-100-2UH")
+
+
+# ------------------------------------------------ review findings: load cases in the search
+
+
+def test_a_load_case_with_drive_masses_is_not_screened_without_them(tmp_path, cat):
+    """A rated payload at a pose where the elbow drive's mass lowers joint 1's torque (elbow
+    behind the base, tip in front): screened without the masses the GP 16 A at joint 1 was
+    rejected and the search said infeasible; the exact check with the masses passes it, and the
+    search now equals brute force."""
+    j2 = "maxon-110089+maxon-144005"
+    p = tmp_path / "behind.toml"
+    p.write_text(
+        "[robot.planar]\nlengths_m = [0.1, 0.3]\nmasses_kg = [0.001, 0.001]\n"
+        "com_fraction = [0.5, 0.5]\n[robot]\ndrive_masses = true\n[task]\n"
+        'space = "translation"\npayload_kg = 0.214\nconfigurations = [[1.5707963, 0.0]]\n'
+        '[[load_case]]\nkind = "rated_payload"\naccel_rad_s2 = 0.0\n'
+        "poses = [[3.14159265, 3.14159265]]\n"
+        f"[search.joints.j1]\ncandidates = {json.dumps([GP16A])}\n"
+        f"[search.joints.j2]\ncandidates = {json.dumps([j2])}\n"
+        '[search]\nmode = "intermittent"\ntop = 1\n'
+    )
+    task = load_task(p, cat)
+    r = search(task, cat, top=1)
+    obj, _, filters = search_settings(task)
+    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    brute = brute_force(prob)
+    assert brute and r.feasible and r.ranking[0].objective == pytest.approx(brute[0][0])
+
+
+def test_a_load_case_whose_gear_limit_is_missing_is_not_ranked(tmp_path, cat):
+    """Load cases without a motion, in line mode (which holds no gearhead torque limit): the
+    rated payload's gearhead check cannot be made, so no drive is ranked by default."""
+    others = [f"{m}+{g}" for m, g in cat.pairs() if m == "maxon-110064"][:10]
+    p = tmp_path / "line.toml"
+    p.write_text(
+        "[robot.planar]\nlengths_m = [0.1]\nmasses_kg = [0.051]\ncom_fraction = [0.5]\n"
+        '[robot]\ndrive_masses = false\n[task]\nspace = "translation"\npayload_kg = 0.2\n'
+        'configurations = [[1.4]]\n[[load_case]]\nkind = "rated_payload"\naccel_rad_s2 = 2.0\n'
+        f'poses = [[0.0]]\n[search]\nmode = "line"\ntop = 1\ncandidates = {json.dumps(others)}\n'
+    )
+    r = search(load_task(p, cat), cat, top=1)
+    assert not r.ranking
+    assert any(
+        k.startswith("not checked: no torque limit of the gearhead") for k in r.rejected["j1"]
+    )

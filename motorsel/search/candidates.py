@@ -742,22 +742,29 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
 NO_CONTINUOUS = "not checked: no continuous torque in the catalogue row (the RMS over the cycle)"
 NO_GEAR_CONTINUOUS = "not checked: no continuous torque in the gearhead's row (its RMS)"
 NO_GEAR_PEAK = "not checked: no torque limit of the gearhead in this mode (its peak)"
+NO_LIFE_BASIS = "not checked: no life basis for the strain-wave gear (rated torque, speed, series)"
 
 
-def unchecked_ratings(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective: str):
-    """Per reason (NO_CONTINUOUS, NO_GEAR_CONTINUOUS, NO_GEAR_PEAK), which of the candidates
-    lack the rating that a motion's check needs (`motion.motion_checks` reports it as not
-    checked)."""
-    _, _, _, T_cont, T_cont_gear, *_ = motion_arrays(cs, catalog, f, objective)
+def unchecked_ratings(
+    cs: CandidateSet, catalog: Catalog, f: JointFilter, objective: str, life_h=None
+):
+    """Per reason (NO_CONTINUOUS, NO_GEAR_CONTINUOUS, NO_GEAR_PEAK, and NO_LIFE_BASIS where the
+    task asks a life), which of the candidates lack the rating that a motion's check needs
+    (`motion.motion_checks` reports it as not checked)."""
+    _, _, _, T_cont, T_cont_gear, *rest = motion_arrays(cs, catalog, f, objective)
+    proc = dict(zip(PROCEDURE, rest, strict=True))
     if cs.columns is not None:
         gear = cs.columns.present[1][cs.idx]
     else:
         gear = np.array([cs[k].drive.gear is not None for k in range(len(cs))], bool)
-    return {
+    out = {
         NO_CONTINUOUS: np.isnan(T_cont),
         NO_GEAR_CONTINUOUS: gear & np.isinf(T_cont_gear),
         NO_GEAR_PEAK: gear & np.isinf(cs.T_gear),
     }
+    if life_h is not None:
+        out[NO_LIFE_BASIS] = (proc["wave"] > 0) & np.isnan(proc["life_base"])
+    return out
 
 
 # motion_arrays[5:]

@@ -99,7 +99,7 @@ def available_torque(cs: CandidateSet, speeds: np.ndarray, motor_side: bool = Fa
     for k in np.flatnonzero(cs.n_edges > 1):
         t = np.asarray(cs[int(k)].bounds.torque_at(w[0]), float)
         A[k] = np.where(np.isfinite(t), t, -np.inf)
-    return np.where(w <= W * (1 + 1e-12), A, -np.inf)
+    return np.where(w <= W * (1 + 1e-9) + 1e-9, A, -np.inf)  # (the exact check's tolerance)
 
 
 def _finv(y: np.ndarray, speed: np.ndarray, eta2: np.ndarray) -> np.ndarray:
@@ -336,6 +336,8 @@ def no_good(p, choice: list[int], i: int) -> list[list[int]]:
     """A cut for joint i's drive failing the motion: not this drive at joint i together with
     drives of the same masses at every joint that loads it (the failure depends on nothing
     else); other joints free (empty lists)."""
+    if getattr(p.task, "load_cases", ()):  # a load case may be loaded by masses the motion
+        return [[c] for c in choice]  # never feels: cut this very set, nothing more
     cut: list[list[int]] = [[] for _ in range(p.n)]
     cut[i] = [choice[i]]
     for k in p.coupled_loads().loaded_by(i):

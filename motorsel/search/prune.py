@@ -18,9 +18,10 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
     bound [kg] (None: no bound)."""
     n = p.n
     bound = None
-    if p.task.motion is not None:
+    cases = getattr(p.task, "load_cases", ())
+    if p.task.motion is not None or cases:
         unchecked_screen(p, rejected)
-    if getattr(p.task, "load_cases", ()) and not p.coupled:
+    if cases and not p.task.drive_masses:  # (with the masses counted: the exact check alone)
         load_case_screen(p, rejected)
     if p.coupled:  # the motion's torques depend on the drives' masses: after the static
         from . import coupled  # screens, which narrow the masses' ranges at little cost
@@ -47,6 +48,8 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
     joints = [i for i in range(n) if len(p.cands[i]) > 1 and mass_never_helps(p, i)]
     if p.coupled:
         joints = [i for i in range(n) if len(p.cands[i]) > 1]
+    if cases and p.task.drive_masses:  # no screen made the survivors pass the load cases
+        joints = []
     prepared = {i: _dominance_arrays(p.cands[i]) for i in joints}
     if p.coupled:
         kept = {}
@@ -67,18 +70,25 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
     return bound
 
 
+def _life_h(p: Problem) -> float | None:
+    return getattr(p.task.motion, "life_h", None) if p.task.motion is not None else None
+
+
 def unchecked_screen(p: Problem, rejected: list[Counter]) -> None:
     """Drop the candidates whose row lacks a rating one of the motion's checks needs (a
     continuous torque for the RMS, the gearhead's limits for the joint torque), unless the
     joint's filter allows them (`unchecked = "allow"`): a check not made is never passed."""
-    from .candidates import unchecked_ratings
+    from .candidates import NO_GEAR_PEAK, unchecked_ratings
 
     for i, cs in enumerate(p.cands):
         f = p.filters[i]
         if not len(cs) or f.unchecked == "allow":
             continue
         drop = np.zeros(len(cs), bool)
-        for reason, mask in unchecked_ratings(cs, p.catalog, f, p.objective).items():
+        found = unchecked_ratings(cs, p.catalog, f, p.objective, life_h=_life_h(p))
+        if p.task.motion is None:  # load cases only: they need the gearhead's peak limit
+            found = {k: v for k, v in found.items() if k == NO_GEAR_PEAK}
+        for reason, mask in found.items():
             new = mask & ~drop
             if new.any():
                 rejected[i][f'{reason}; [search] unchecked = "allow" ranks it'] += int(new.sum())

@@ -12,7 +12,7 @@ from ..catalog import Catalog
 from ..task import Task, search_settings
 from ..task.search_settings import distinct_of
 from .assess import assess
-from .candidates import unchecked_ratings
+from .candidates import NO_GEAR_PEAK, unchecked_ratings
 from .diagnosis import diagnose
 from .milp import Milp
 from .problem import Problem, make_problem, torque_bounds
@@ -268,8 +268,14 @@ def _entry(
         c = p.cands[i][ci]
         d = c.drive
         unchecked = ()
-        if p.task.motion is not None and p.filters[i].unchecked == "allow":
-            found = unchecked_ratings(p.cands[i].take([ci]), p.catalog, p.filters[i], p.objective)
+        cases = getattr(p.task, "load_cases", ())
+        if (p.task.motion is not None or cases) and p.filters[i].unchecked == "allow":
+            life = getattr(p.task.motion, "life_h", None) if p.task.motion is not None else None
+            found = unchecked_ratings(
+                p.cands[i].take([ci]), p.catalog, p.filters[i], p.objective, life_h=life
+            )
+            if p.task.motion is None:
+                found = {k: v for k, v in found.items() if k == NO_GEAR_PEAK}
             unchecked = tuple(why for why, mask in found.items() if mask[0])
         drives[j] = ChosenDrive(
             drive=c.id,
