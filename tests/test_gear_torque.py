@@ -819,3 +819,27 @@ def test_a_load_case_whose_gear_limit_is_missing_is_not_ranked(tmp_path, cat):
     assert any(
         k.startswith("not checked: no torque limit of the gearhead") for k in r.rejected["j1"]
     )
+
+
+def test_a_strain_wave_gear_without_a_life_basis_is_not_ranked_when_a_life_is_asked(
+    tmp_path, cat, monkeypatch
+):
+    """With [motion] life_h, a strain-wave row whose life basis is missing (a user's row; the
+    shipped ones have it) cannot have its life checked: not ranked by default, named."""
+    from motorsel import motion as motion_module
+    from motorsel.search.candidates import NO_LIFE_BASIS
+
+    monkeypatch.setattr(
+        motion_module, "wave_basis", lambda g: (None, None, None, "no rated_torque_Nm")
+    )
+    drive = "alliedmotion-MF0060008_300V+harmonicdrive-SHG-14-80-2UH"
+    p = tmp_path / "nolife.toml"
+    p.write_text(
+        SWING.replace("[task]", "[robot]\ndrive_masses = false\n[task]").replace(
+            "dwell_s = 9.0", "dwell_s = 9.0\nlife_h = 1000"
+        )
+        + f'[search]\nmode = "intermittent"\ncandidates = ["{drive}"]\n'
+    )
+    r = search(load_task(p, cat), cat, top=1)
+    assert not r.ranking
+    assert any(k.startswith(NO_LIFE_BASIS) for k in r.rejected["j1"])
