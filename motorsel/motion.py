@@ -34,12 +34,16 @@ def rms(
     return np.sqrt((energy + hold**2 * dwell_s) / duration)
 
 
+def _trapz(values: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Trapezoidal integral over the last axis."""
+    v = np.asarray(values, float)
+    return np.sum((v[..., 1:] + v[..., :-1]) / 2 * np.diff(times), axis=-1)
+
+
 def mean_over_cycle(times: np.ndarray, values: np.ndarray, dwell_s: float) -> float:
     """(integral of values dt over the samples, trapezoidal) / (the motion's duration + the
     dwell, at 0)."""
-    v = np.asarray(values, float)
-    total = float(np.sum((v[1:] + v[:-1]) / 2 * np.diff(times)))
-    return total / (float(times[-1] - times[0]) + dwell_s)
+    return float(_trapz(values, times)) / (float(times[-1] - times[0]) + dwell_s)
 
 
 WAVE_AVERAGE = "gearhead average output torque (cubic mean, speed-weighted)"
@@ -85,8 +89,7 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     # at the motor shaft [W], tau_m w_m: negative where the load drives the motor (what reaches
     # the winding, before its copper losses; at the joint it was eta times less)
     power = tau_m * (qd * i)
-    neg = np.minimum(power, 0.0)
-    out["regenerated_J"] = float(-np.sum((neg[1:] + neg[:-1]) / 2 * np.diff(times))) + 0.0
+    out["regenerated_J"] = -float(_trapz(np.minimum(power, 0.0), times)) + 0.0
     kt = m.torque_constant_Nm_per_A
     if kt:
         coulomb, viscous = motor_friction(m)
@@ -354,12 +357,6 @@ WAVE_L50_H = {"CSG": 50_000.0, "SHG": 50_000.0, "HFUC": 35_000.0, "HFUS": 35_000
               "CSD": 35_000.0, "CPU": 35_000.0, "CSF": 35_000.0, "SHD": 35_000.0}  # fmt: skip
 
 
-def _trapz(values: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """Trapezoidal integral over the last axis."""
-    v = np.asarray(values, float)
-    return np.sum((v[..., 1:] + v[..., :-1]) / 2 * np.diff(times), axis=-1)
-
-
 def average_torque(times, tau, speed) -> np.ndarray:
     """The strain-wave makers' average load torque, the speed-weighted cubic mean
     T_av = (integral |T|^3 |n| dt / integral |n| dt)^(1/3) over the samples (trapezoidal; the
@@ -549,7 +546,10 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
             Check.of(lim["rms_name"], float(rms_eq[i]), lim["continuous"], "N*m",
                      lim["continuous_missing"]),
         ]  # fmt: skip
-        if lim["gear"]:
+        unchecked_later: list[Check] = []
+        wave_life = None
+        if lim["gear"]:  # (a motor on a gearhead: its drive side is there)
+            side = sides[i]
             checks.append(
                 Check.of("gearhead output peak torque" + with_margin, peak_out,
                          None if lim["gear_peak"] is None else keep * lim["gear_peak"], "N*m",
@@ -567,24 +567,21 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
                              lim["gear_continuous"], "N*m",
                              "no max_continuous_torque_Nm in the gearhead's row")
                 )  # fmt: skip
-        unchecked_later: list[Check] = []
-        if lim["gear"]:  # the gearhead's mean input speed, where its row gives a limit
-            g = d.drive.gear
-            n_av = mean_over_cycle(mo.times, np.abs(w) * g.reduction, mo.dwell_s) * 60 / (2 * np.pi)
-            limit = g.values.get("max_continuous_input_speed_rpm")
+            # the mean input speed: the search makes it where the row gives the limit; where
+            # not, it is reported as not checked with the drive side's checks (and ranked)
+            n_av, limit = side["input_speed_mean_rpm"], side["input_speed_mean_limit_rpm"]
             why = "no max_continuous_input_speed_rpm in the gearhead's row"
             speed_check = Check.of("gearhead mean input speed", n_av, limit, "rpm", why)
-            # the search makes it where the row gives the limit; where not, it is reported as
-            # not checked with the drive side's checks (the search ranks such drives)
             (checks if limit else unchecked_later).append(speed_check)
-        wave_life = None
-        if lim["wave"]:
-            base, rated, n_rated, missing = wave_basis(g)
-            if not missing:
-                wave_life = float(wave_life_h(base, rated, n_rated, t_av, n_av))
-            need = getattr(mo, "life_h", None)
-            if need is not None:
-                checks.append(Check.at_least("gearhead life L10", wave_life, need, "h", missing))
+            if lim["wave"]:
+                base, rated, n_rated, missing = wave_basis(d.drive.gear)
+                if not missing:
+                    wave_life = float(wave_life_h(base, rated, n_rated, t_av, n_av))
+                need = getattr(mo, "life_h", None)
+                if need is not None:
+                    checks.append(
+                        Check.at_least("gearhead life L10", wave_life, need, "h", missing)
+                    )
         search_checks = len(checks)  # the ones the search makes
         checks += unchecked_later
         side = sides[i]
