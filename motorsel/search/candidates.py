@@ -817,3 +817,26 @@ def gear_procedure(cs: CandidateSet) -> dict[str, np.ndarray]:
     out = {n: arr[:, k] for k, n in enumerate(names)}
     out["wave"] = out["wave"] > 0
     return out
+
+
+def procedure_fails(proc: dict, ratio, T_cont_gear, t_av, output_speed_mean_rpm: float,
+                    life_h: float | None, tol: float):  # fmt: skip
+    """Per candidate, the cycle checks of its gearhead maker's procedure that fail (masks):
+    a strain-wave gear's average torque `t_av` (the speed-weighted cubic mean of the joint
+    torque) above its limit for average torque, the mean input speed (the output's mean times
+    the ratio) above the row's limit where it gives one, a strain-wave gear's life L10 below
+    `life_h` where the task asks one (an unknown basis is not failed here: it is unchecked);
+    `proc`: `gear_procedure`'s arrays (as `motion_arrays` gives them), `tol` relative and
+    absolute (the screens' looseness; 0 for the exact side)."""
+    from ..motion import wave_life_h
+
+    wave = np.asarray(proc["wave"]) > 0
+    average = wave & (t_av > T_cont_gear * (1 + tol) + tol)
+    n_av = output_speed_mean_rpm * np.asarray(ratio, float)
+    limit = proc["n_av_limit"]
+    speed = ~np.isnan(limit) & (n_av > limit * (1 + tol) + tol)
+    life = np.zeros(len(wave), bool)
+    if life_h is not None and wave.any():
+        L10 = wave_life_h(proc["life_base"], proc["rated"], proc["n_rated"], t_av, n_av)
+        life = wave & (np.nan_to_num(L10, nan=np.inf) < life_h * (1 - tol))
+    return average, speed, life

@@ -183,23 +183,18 @@ def cool(t: JointTerms, g_abs: np.ndarray, tau_abs: np.ndarray, mo, speed: np.nd
     cubic mean within the limit for average torque; the mean input speed within its limit
     where the row gives one; a strain-wave gear's life L10 at least `mo.life_h` where the task
     sets it (`loose`: by `TOL`, for the screens)."""
-    from ..motion import average_torque, mean_over_cycle, wave_life_h
+    from ..motion import average_torque, mean_over_cycle
+    from .candidates import procedure_fails
 
     tol = TOL if loose else 0.0
     ok = rms_of(g_abs, mo.times, mo.dwell_s, samples) <= t.T_cont * (1 + tol) + tol
-    lim = t.T_cont_gear * (1 + tol) + tol
-    wave = t.proc["wave"]
-    tau_rms = rms_of(tau_abs, mo.times, mo.dwell_s, samples)
+    tau_rms = rms_of(tau_abs, mo.times, mo.dwell_s, samples)  # (a strain-wave gear: below)
+    ok &= t.proc["wave"] | (tau_rms <= t.T_cont_gear * (1 + tol) + tol)
     t_av = average_torque(mo.times, tau_abs[:, :samples], speed[:samples])
-    ok &= np.where(wave, t_av <= lim, tau_rms <= lim)
-    n_av = mean_over_cycle(mo.times, np.abs(speed[:samples]), mo.dwell_s) * t.ratio * RPM_PER
-    n_lim = t.proc["n_av_limit"]
-    ok &= np.isnan(n_lim) | (n_av <= n_lim * (1 + tol) + tol)
-    need = getattr(mo, "life_h", None)
-    if need is not None and wave.any():
-        p = t.proc
-        life = wave_life_h(p["life_base"], p["rated"], p["n_rated"], t_av, n_av)
-        ok &= ~wave | (np.nan_to_num(life, nan=np.inf) >= need * (1 - tol))
+    n_out = mean_over_cycle(mo.times, np.abs(speed[:samples]), mo.dwell_s) * RPM_PER
+    for fails in procedure_fails(t.proc, t.ratio, t.T_cont_gear, t_av, n_out,
+                                 getattr(mo, "life_h", None), tol):  # fmt: skip
+        ok &= ~fails
     return ok
 
 

@@ -153,8 +153,8 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
     not counted, a joint's torque along the motion is the same whatever the drives, and each
     candidate is checked (its envelope at every sample, its RMS against its continuous torque,
     its rotor inertia and efficiency included) as `motion.motion_checks` does, all at once."""
-    from ..motion import average_torque, gear_holds, mean_over_cycle, screen, wave_life_h
-    from .candidates import PROCEDURE, motion_arrays
+    from ..motion import average_torque, gear_holds, mean_over_cycle, screen
+    from .candidates import PROCEDURE, motion_arrays, procedure_fails
 
     mo = p.task.motion
     tau, hold, _ = p.motion_loads()
@@ -177,16 +177,10 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
         # weighted cubic mean) and life, every gearhead's mean input speed where it has a limit
         w = mo.velocities[:, i]
         t_av = float(average_torque(mo.times, tau[:, i], w))
-        n_av = mean_over_cycle(mo.times, np.abs(w), mo.dwell_s) * ratio * 60 / (2 * np.pi)
-        tol = 1e-7
-        avg_bad = wave & (t_av > T_cont_gear * (1 + tol) + tol)
-        lim = proc["n_av_limit"]
-        speed_bad = ~np.isnan(lim) & (n_av > lim * (1 + tol) + tol)
-        life_bad = np.zeros(len(cs), bool)
-        need = getattr(mo, "life_h", None)
-        if need is not None:
-            life = wave_life_h(proc["life_base"], proc["rated"], proc["n_rated"], t_av, n_av)
-            life_bad = wave & (np.nan_to_num(life, nan=np.inf) < need * (1 - tol))
+        n_out = mean_over_cycle(mo.times, np.abs(w), mo.dwell_s) * 60 / (2 * np.pi)
+        avg_bad, speed_bad, life_bad = procedure_fails(
+            proc, ratio, T_cont_gear, t_av, n_out, getattr(mo, "life_h", None), 1e-7
+        )
         for mask, why in ((avg_bad, WAVE_AVERAGE_REASON), (speed_bad, MEAN_SPEED_REASON),
                           (life_bad, LIFE_REASON)):  # fmt: skip
             new = mask & inside & rms_ok
