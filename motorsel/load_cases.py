@@ -16,6 +16,14 @@ from .checks import FAILED, MET, Check, verdict
 WAVE_PEAK_TURNS = 1.0e4 / 2
 
 
+def allowed_peaks(input_speed_rpm, peak_s: float):
+    """Harmonic Drive's allowed number of momentary peaks at input speed `input_speed_rpm`
+    lasting `peak_s` (inf at rest)."""
+    n = np.asarray(input_speed_rpm, float)
+    with np.errstate(divide="ignore"):
+        return np.where(n > 0, WAVE_PEAK_TURNS / (n / 60 * peak_s), np.inf)
+
+
 def stop_states(task, case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q, qd, qdd), each (E, n): the states an emergency stop starts from, and the constant
     deceleration that stops each joint in the case's time: the motion's samples (speeds times
@@ -56,7 +64,7 @@ def stop_torques(task, case, masses: np.ndarray | None) -> tuple[np.ndarray, ...
     robot = task.robot
     pay = task.payload_kg if case.payload_kg is None else case.payload_kg
     loaded = robot.loaded_model(pay, masses)
-    if getattr(case, "accel_rad_s2", None) is not None:
+    if case.kind == "rated_payload":
         q, qd, qdd = rated_states(robot, loaded, case)
     else:
         q, qd, qdd = stop_states(task, case)
@@ -89,7 +97,7 @@ def stop_checks(task, drives, case) -> dict:
 
     masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
     q, qd, qdd, tau = stop_torques(task, case, masses)
-    rated = getattr(case, "accel_rad_s2", None) is not None
+    rated = case.kind == "rated_payload"
     keep = 1.0 - task.torque_margin  # the torque margin holds for these peaks too
     with_margin = (
         f" (with the {100 * task.torque_margin:g} % torque margin)" if task.torque_margin else ""
@@ -126,7 +134,7 @@ def stop_checks(task, drives, case) -> dict:
                                    "no torque rating in the gearhead's row"))  # fmt: skip
             if lim["wave"] and case.count is not None:
                 n_in = float(np.abs(w).max()) * g.reduction * 60 / (2 * np.pi) if len(w) else 0.0
-                allowed = (WAVE_PEAK_TURNS / (n_in / 60 * case.stop_time_s)) if n_in > 0 else np.inf
+                allowed = float(allowed_peaks(n_in, case.stop_time_s))
                 checks.append(Check.at_least(f"{case.name}: allowed momentary peaks", allowed,
                                              float(case.count), "stops"))  # fmt: skip
         joints[j] = {
@@ -139,7 +147,7 @@ def stop_checks(task, drives, case) -> dict:
         }
     return {
         "name": case.name,
-        "kind": "rated_payload" if rated else "emergency_stop",
+        "kind": case.kind,
         "description": case.describe(),
         "states": len(q),
         "joints": joints,

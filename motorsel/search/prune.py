@@ -70,25 +70,29 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
     return bound
 
 
-def _life_h(p: Problem) -> float | None:
-    return getattr(p.task.motion, "life_h", None) if p.task.motion is not None else None
+def unchecked_found(p: Problem, i: int, cs: CandidateSet) -> dict[str, np.ndarray]:
+    """Per reason, which of joint i's candidates `cs` lack a rating a check of the task needs
+    (`candidates.unchecked_ratings`): a motion's (with the life where it asks one), else only
+    the gearhead's peak limit the load cases need."""
+    from .candidates import NO_GEAR_PEAK, unchecked_ratings
+
+    mo = p.task.motion
+    life = getattr(mo, "life_h", None) if mo is not None else None
+    found = unchecked_ratings(cs, p.catalog, p.filters[i], p.objective, life_h=life)
+    if mo is None:  # load cases only
+        found = {k: v for k, v in found.items() if k == NO_GEAR_PEAK}
+    return found
 
 
 def unchecked_screen(p: Problem, rejected: list[Counter]) -> None:
     """Drop the candidates whose row lacks a rating one of the motion's checks needs (a
     continuous torque for the RMS, the gearhead's limits for the joint torque), unless the
     joint's filter allows them (`unchecked = "allow"`): a check not made is never passed."""
-    from .candidates import NO_GEAR_PEAK, unchecked_ratings
-
     for i, cs in enumerate(p.cands):
-        f = p.filters[i]
-        if not len(cs) or f.unchecked == "allow":
+        if not len(cs) or p.filters[i].unchecked == "allow":
             continue
         drop = np.zeros(len(cs), bool)
-        found = unchecked_ratings(cs, p.catalog, f, p.objective, life_h=_life_h(p))
-        if p.task.motion is None:  # load cases only: they need the gearhead's peak limit
-            found = {k: v for k, v in found.items() if k == NO_GEAR_PEAK}
-        for reason, mask in found.items():
+        for reason, mask in unchecked_found(p, i, cs).items():
             new = mask & ~drop
             if new.any():
                 rejected[i][f'{reason}; [search] unchecked = "allow" ranks it'] += int(new.sum())
@@ -103,7 +107,7 @@ def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
     torque above the gearhead's limit for a rare peak, the motor side's points outside its
     range, a strain-wave gear's allowed number of momentary peaks below the case's count. As
     `load_cases.stop_checks`, all candidates at once, by the screens' tolerance."""
-    from ..load_cases import WAVE_PEAK_TURNS, stop_torques
+    from ..load_cases import allowed_peaks, stop_torques
     from ..motion import screen
     from .candidates import PROCEDURE, motion_arrays
 
@@ -117,7 +121,7 @@ def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
                 continue
             ratio, eta, J, _, _, *rest = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
             proc = dict(zip(PROCEDURE, rest, strict=True))
-            if getattr(case, "accel_rad_s2", None) is not None:  # the rated payload
+            if case.kind == "rated_payload":
                 cap = cs.T_gear  # the gearhead's rating in the search's mode
             else:  # an emergency stop: its limit for a rare peak
                 cap = np.where(np.isnan(proc["peak_cap"]), np.inf, proc["peak_cap"])
@@ -129,15 +133,10 @@ def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
             ok = inside
             if getattr(case, "count", None) is not None:
                 n_in = np.abs(qd[:, i]).max() * ratio * 60 / (2 * np.pi)
-                with np.errstate(divide="ignore"):
-                    allowed = np.where(n_in > 0, WAVE_PEAK_TURNS / (n_in / 60 * case.stop_time_s),
-                                       np.inf)  # fmt: skip
+                allowed = allowed_peaks(n_in, case.stop_time_s)
                 ok &= ~(proc["wave"] > 0) | (allowed >= case.count * (1 - 1e-7))
             if (~ok).any():
-                what = "the rated payload" if getattr(case, "accel_rad_s2", None) is not None else (
-                    "an emergency stop"
-                )
-                rejected[i][f"fails {case.name} ({what})"] += int((~ok).sum())
+                rejected[i][f"fails {case.name} ({case.what})"] += int((~ok).sum())
             p.cands[i] = cs.take(ok)
     update_mass_range(p)
 

@@ -12,12 +12,11 @@ from ..catalog import Catalog
 from ..task import Task, search_settings
 from ..task.search_settings import distinct_of
 from .assess import assess
-from .candidates import NO_GEAR_PEAK, unchecked_ratings
 from .diagnosis import diagnose
 from .milp import Milp
 from .problem import Problem, make_problem, torque_bounds
 from .progress import Progress, quiet
-from .prune import prune
+from .prune import prune, unchecked_found
 from .result import ChosenDrive, RankedSet, SearchResult
 
 
@@ -268,14 +267,9 @@ def _entry(
         c = p.cands[i][ci]
         d = c.drive
         unchecked = ()
-        cases = getattr(p.task, "load_cases", ())
-        if (p.task.motion is not None or cases) and p.filters[i].unchecked == "allow":
-            life = getattr(p.task.motion, "life_h", None) if p.task.motion is not None else None
-            found = unchecked_ratings(
-                p.cands[i].take([ci]), p.catalog, p.filters[i], p.objective, life_h=life
-            )
-            if p.task.motion is None:
-                found = {k: v for k, v in found.items() if k == NO_GEAR_PEAK}
+        checked = p.task.motion is not None or getattr(p.task, "load_cases", ())
+        if checked and p.filters[i].unchecked == "allow":
+            found = unchecked_found(p, i, p.cands[i].take([ci]))
             unchecked = tuple(why for why, mask in found.items() if mask[0])
         drives[j] = ChosenDrive(
             drive=c.id,

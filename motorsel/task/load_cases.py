@@ -48,6 +48,8 @@ class EmergencyStop:
     name: str
     stop_time_s: float
     payload_kg: float | None = None
+    kind = "emergency_stop"  # (a class attribute: the [[load_case]] kind)
+    what = "an emergency stop"
     speed_scale: float = 1.0
     count: int | None = None
     poses: np.ndarray | None = None  # (P, n) [rad]
@@ -71,6 +73,8 @@ class RatedPayload:
     name: str
     payload_kg: float | None
     accel_rad_s2: np.ndarray  # (n,)
+    kind = "rated_payload"
+    what = "the rated payload"
     poses: np.ndarray  # (P, n) [rad]
 
     def describe(self) -> str:
