@@ -803,20 +803,18 @@ def gear_procedure(cs: CandidateSet) -> dict[str, np.ndarray]:
     def gear_of(drive_id: str, catalog):
         return catalog.gears[drive_id.split("+", 1)[1].strip()] if "+" in drive_id else None
 
-    names = PROCEDURE
-    if cs.columns is not None:
+    def arrays(rows) -> dict[str, np.ndarray]:
+        arr = np.array(rows, float).reshape(-1, len(PROCEDURE))
+        out = {n: arr[:, k] for k, n in enumerate(PROCEDURE)}
+        out["wave"] = out["wave"] > 0
+        return out
+
+    if cs.columns is not None:  # once per columns, for every drive of the catalogue
         cols = cs.columns
         if getattr(cols, "_procedure", None) is None:
-            rows = [of(gear_of(did, cols.catalog)) for did in cols.ids]
-            arr = np.array(rows, float).reshape(-1, len(names))
-            cols._procedure = {n: arr[:, k] for k, n in enumerate(names)}
-            cols._procedure["wave"] = cols._procedure["wave"] > 0
+            cols._procedure = arrays([of(gear_of(did, cols.catalog)) for did in cols.ids])
         return {n: v[cs.idx] for n, v in cols._procedure.items()}
-    rows = [of(cs[k].drive.gear) for k in range(len(cs))]
-    arr = np.array(rows, float).reshape(-1, len(names))
-    out = {n: arr[:, k] for k, n in enumerate(names)}
-    out["wave"] = out["wave"] > 0
-    return out
+    return arrays([of(cs[k].drive.gear) for k in range(len(cs))])
 
 
 def procedure_fails(proc: dict, ratio, T_cont_gear, t_av, output_speed_mean_rpm: float,

@@ -268,8 +268,6 @@ def safe(p, i: int) -> np.ndarray:
     from .candidates import motion_arrays
 
     loads, mo, cs = p.coupled_loads(), p.task.motion, p.cands[i]
-    if getattr(p.task, "load_cases", ()):  # (not screened with the masses: none may dominate)
-        return np.zeros(len(cs), bool)
     a, b = loads.box(p.mass_lo, p.mass_hi, i)
     arrays = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
     hard = hard_points(loads, i, a, b)
