@@ -107,10 +107,18 @@ def test_ctrl_c_during_a_report_keeps_the_previous_report(tmp_path, env, previou
     assert sorted(os.listdir(tmp_path)) == ["rep"]
 
 
-def test_ctrl_c_during_an_evaluation(tmp_path, env):
-    task = str(REPO / "examples" / "motion-planar2" / "task.toml")  # about 3 s with the report
+def test_ctrl_c_during_an_evaluation(tmp_path, tmp_path_factory, env):
+    # the motion-planar2 arm on a timing law sampled every 0.1 ms: about 6 s with the report
+    # (the example itself finished within a second on a fast run, before the signal landed)
+    text = (REPO / "examples" / "motion-planar2" / "task.toml").read_text()
+    text = text[: text.index("[motion]")] + (
+        "[motion]\nwaypoints = [[0.2, -2.4], [1.2, -0.8], [0.2, -2.4]]\nmax_speed_rad_s = 2.0\n"
+        "max_accel_rad_s2 = 8.0\nsample_s = 0.0001\ndwell_s = 0.4\n\n"
+    ) + text[text.index("[drives.j1]") :]
+    task = tmp_path_factory.mktemp("long") / "task.toml"
+    task.write_text(text)
     rep = tmp_path / "ev"
-    code, _, err = _interrupt(["evaluate", task, "--report", str(rep)], 1.0, env)
+    code, _, err = _interrupt(["evaluate", str(task), "--report", str(rep)], 1.5, env)
     _assert_interrupted(code, err)
     assert not rep.exists() and os.listdir(tmp_path) == []
 
