@@ -69,6 +69,14 @@ def cat():
     return load_catalog()
 
 
+def _brute(task, cat):
+    """The task's search problem and brute force's feasible assignments over it (every one
+    evaluated exactly), best first."""
+    obj, _, filters = search_settings(task)
+    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    return prob, brute_force(prob)
+
+
 @pytest.mark.parametrize("lowering", [True, False])
 def test_the_gearheads_output_torque_in_both_power_directions(tmp_path, cat, lowering):
     """Through the horizontal at constant speed (no acceleration) the joint torque is HOLD =
@@ -122,9 +130,7 @@ def test_the_search_rejects_a_gearhead_overloaded_while_braking(tmp_path, cat, m
     task = load_task(p, cat)
     r = search(task, cat, top=1)
     assert all(x.drives["j1"].drive != GP16A for x in r.ranking)
-    obj, _, filters = search_settings(task)
-    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
-    brute = brute_force(prob)
+    prob, brute = _brute(task, cat)
     assert [prob.cands[0][c[0]].id for _, c in brute if prob.cands[0][c[0]].id == GP16A] == []
     if brute:
         assert r.feasible and r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
@@ -311,9 +317,7 @@ def test_the_search_sizes_strain_wave_gears_by_the_cubic_mean(tmp_path, cat, mas
     r = search(task, cat, top=3)
     assert r.feasible and all(x.drives["j1"].drive != SHG_14_50 for x in r.ranking)
     assert r.rejected["j1"].get(CYCLE_REASON if masses else WAVE_AVERAGE_REASON) == 1
-    obj, _, filters = search_settings(task)
-    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
-    brute = brute_force(prob)
+    prob, brute = _brute(task, cat)
     assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
 
 
@@ -412,9 +416,7 @@ def test_the_search_sizes_for_the_emergency_stop(tmp_path, cat, masses):
     assert r.feasible and all(x.drives["j1"].drive != SHG17 for x in r.ranking)
     if not masses:
         assert r.rejected["j1"].get("fails load case 1 (an emergency stop)") == 1
-    obj, _, filters = search_settings(task)
-    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
-    brute = brute_force(prob)
+    prob, brute = _brute(task, cat)
     assert [x.objective for x in r.ranking] == pytest.approx([b[0] for b in brute[:2]])
 
 
@@ -519,9 +521,7 @@ def test_the_torque_margin_holds_along_the_motion(tmp_path, cat, masses):
     task = load_task(q, cat)
     r = search(task, cat, top=3)
     assert all(x.drives["j1"].drive != GP16A for x in r.ranking)
-    obj, _, filters = search_settings(task)
-    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
-    brute = brute_force(prob)
+    prob, brute = _brute(task, cat)
     assert brute and r.feasible
     assert [x.objective for x in r.ranking] == pytest.approx([b[0] for b in brute[:3]])
     no_margin = load_task(_task(tmp_path, masses=masses, drives=GP16A), cat)
@@ -642,9 +642,7 @@ def test_the_search_counts_drive_extras_and_says_so(tmp_path, cat, capsys):
         for d in x.drives.values():
             parts = sum(q["mass_kg"] for q in d.parts)
             assert d.mass_kg == pytest.approx(parts + 0.05, abs=1e-12)
-    obj, _, filters = search_settings(task)
-    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
-    brute = brute_force(prob)
+    prob, brute = _brute(task, cat)
     assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
     assert main(["search", str(p)]) == 0
     assert "includes 50 g of drive extras" in capsys.readouterr().out
@@ -747,9 +745,7 @@ def test_the_search_sizes_for_the_rated_payload(tmp_path, cat, masses):
     p.write_text(RATED.format(masses=str(masses).lower(), where="samples = 12") + search_text)
     task = load_task(p, cat)
     r = search(task, cat, top=2)
-    obj, _, filters = search_settings(task)
-    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
-    brute = brute_force(prob)
+    prob, brute = _brute(task, cat)
     assert brute and r.feasible
     assert [x.objective for x in r.ranking] == pytest.approx([b[0] for b in brute[:2]])
     plain = tmp_path / f"plain-{masses}.toml"
@@ -797,9 +793,7 @@ def test_a_load_case_with_drive_masses_is_not_screened_without_them(tmp_path, ca
     )
     task = load_task(p, cat)
     r = search(task, cat, top=1)
-    obj, _, filters = search_settings(task)
-    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
-    brute = brute_force(prob)
+    prob, brute = _brute(task, cat)
     assert brute and r.feasible and r.ranking[0].objective == pytest.approx(brute[0][0])
 
 
