@@ -87,3 +87,20 @@ def verdict(statuses) -> str:
     if NOT_CHECKED in statuses:
         return NOT_CHECKED
     return MET
+
+
+def summary(checks: list[Check]) -> dict:
+    """A joint's checks as JSON-ready data: every check, the failed and the unchecked ones in
+    one line each, and the verdict over them."""
+    return {
+        "checks": [c.to_dict() for c in checks],
+        "failed": [c.describe() for c in checks if c.status == FAILED],
+        "not_checked": [c.describe() for c in checks if c.status == NOT_CHECKED],
+        "status": verdict(c.status for c in checks),
+    }
+
+
+def margin_terms(torque_margin: float) -> tuple[float, str]:
+    """(1 - margin: what the peak checks keep of a limit, the words their names take)."""
+    words = f" (with the {100 * torque_margin:g} % torque margin)" if torque_margin else ""
+    return 1.0 - torque_margin, words

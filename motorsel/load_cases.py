@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .checks import FAILED, MET, Check, verdict
+from .checks import FAILED, MET, Check, margin_terms, summary, verdict
 
 # Harmonic Drive's allowed number of momentary peak torques: the wave generator may turn at
 # most 1e4 / 2 times under them, N = 1e4 / (2 (n_in / 60) t) with n_in the input speed [rpm]
@@ -98,10 +98,7 @@ def stop_checks(task, drives, case) -> dict:
     masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
     q, qd, qdd, tau = stop_torques(task, case, masses)
     rated = case.kind == "rated_payload"
-    keep = 1.0 - task.torque_margin  # the torque margin holds for these peaks too
-    with_margin = (
-        f" (with the {100 * task.torque_margin:g} % torque margin)" if task.torque_margin else ""
-    )
+    keep, with_margin = margin_terms(task.torque_margin)  # the margin holds for these too
     joints = {}
     for i, (j, d) in enumerate(zip(task.robot.joints, drives, strict=True)):
         t, w, a = tau[:, i], qd[:, i], qdd[:, i]
@@ -109,10 +106,7 @@ def stop_checks(task, drives, case) -> dict:
         checks = []
         eq = t
         if drive is not None and drive.motor is not None:
-            g, m = drive.gear, drive.motor
-            i_, eta = (g.reduction, g.efficiency) if g is not None else (1.0, 1.0)
-            J = (m.si("rotor_inertia_gcm2") or 0.0) + ((g.si("inertia_gcm2") or 0.0) if g else 0.0)
-            eq = drive_torque(t, w, a, i_, eta, J)
+            eq = drive_torque(t, w, a, *drive.transmission)
         lim = drive_limits(d)
         inside = inside_envelope(lim["envelope"], eq / keep, w)
         outside = int((~inside).sum())
@@ -140,10 +134,7 @@ def stop_checks(task, drives, case) -> dict:
         joints[j] = {
             "peak_torque_Nm": peak,
             "peak_motor_side_torque_Nm": float(np.abs(eq).max()) if len(eq) else 0.0,
-            "checks": [c.to_dict() for c in checks],
-            "failed": [c.describe() for c in checks if c.status == FAILED],
-            "not_checked": [c.describe() for c in checks if c.status == "not checked"],
-            "status": verdict(c.status for c in checks),
+            **summary(checks),
         }
     return {
         "name": case.name,

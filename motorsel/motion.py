@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .checks import FAILED, MET, NOT_CHECKED, Check, verdict
+from .checks import FAILED, MET, NOT_CHECKED, Check, margin_terms, summary, verdict
 from .envelope import Envelope
 from .errors import EnvelopeError
 from .task import Task
@@ -70,8 +70,7 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia) -
     if m is None:
         return None
     g = drive.gear
-    i, eta = (g.reduction, g.efficiency) if g is not None else (1.0, 1.0)
-    J = (m.si("rotor_inertia_gcm2") or 0.0) + ((g.si("inertia_gcm2") or 0.0) if g else 0.0)
+    i, eta, J = drive.transmission
     tau_eq = drive_torque(tau, qd, qdd, i, eta, J)
     tau_m = tau_eq / (i * eta)
     hold_m = hold / (i * eta)
@@ -522,10 +521,7 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
             tau_eq[:, i] = side.pop("torque_Nm")
     rms_eq = rms(mo.times, tau_eq, mo.dwell_s, hold)
     rms_out = rms(mo.times, tau, mo.dwell_s, hold)
-    keep = 1.0 - task.torque_margin  # the torque margin holds for the peaks too
-    with_margin = (
-        f" (with the {100 * task.torque_margin:g} % torque margin)" if task.torque_margin else ""
-    )
+    keep, with_margin = margin_terms(task.torque_margin)  # the margin holds for the peaks too
     joints = {}
     for i, (j, d) in enumerate(zip(robot.joints, drives, strict=True)):
         lim = drive_limits(d)
@@ -587,8 +583,8 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
         side = sides[i]
         if side is not None:
             checks += _side_checks(side)
-        status = verdict(c.status for c in checks)
         envelope_status = verdict(c.status for c in checks[:search_checks])
+        listed = summary(checks)
         joints[j] = {
             # the joint torque: what the gearhead's output carries, in both power directions
             "peak_torque_Nm": peak_out,
@@ -612,14 +608,11 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
                 if env.max_speed > 0
                 else None,
             },
-            "checks": [c.to_dict() for c in checks],
-            "failed": [c.describe() for c in checks if c.status == FAILED],
-            "not_checked": [c.describe() for c in checks if c.status == NOT_CHECKED],
+            **listed,
             # what the search requires: met, failed or not checked
             "envelope_status": envelope_status,
             "envelope_ok": envelope_status == MET,
-            "status": status,
-            "ok": status == MET,
+            "ok": listed["status"] == MET,
         }
         if lim["gear"]:
             u = joints[j]["utilisation"]

@@ -705,13 +705,10 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
         ratio, eta, J, T, Tg = [], [], [], [], []
         for k in range(len(cs)):
             d = cs[k].drive
-            g, m = d.gear, d.motor
-            ratio.append(g.reduction if g is not None else 1.0)
-            eta.append(g.efficiency if g is not None else 1.0)
-            J.append(
-                ((m.si("rotor_inertia_gcm2") or 0.0) if m is not None else 0.0)
-                + ((g.si("inertia_gcm2") or 0.0) if g is not None else 0.0)
-            )
+            i, e, inertia = d.transmission
+            ratio.append(i)
+            eta.append(e)
+            J.append(inertia)
             try:
                 bd = d.bounds("continuous", voltage_V=f.voltage_V)
                 T.append(bd.motor_side().max_torque)
