@@ -683,7 +683,7 @@ def _extras_lines(task, joint: str, parts) -> list[str]:
     without them, that its housing, bearings, encoder and brake are not counted."""
     from .catalog.identity import is_frameless
 
-    kg, what = (getattr(task, "drive_extras", {}) or {}).get(joint, (0.0, ""))
+    kg, what = task.drive_extras.get(joint, (0.0, ""))
     if kg:
         return [f"includes {kg * 1e3:.4g} g of drive extras ({what}; [drive_extras])"]
     if any(is_frameless(p) for p in parts):

@@ -232,7 +232,7 @@ def evaluate(task: Task) -> Evaluation:
 
         motion = motion_checks(task)
     cases = ()
-    if getattr(task, "load_cases", ()):
+    if task.load_cases:
         from .load_cases import stop_checks
 
         order = [task.drives[j] for j in task.robot.joints]

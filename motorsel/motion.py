@@ -573,7 +573,7 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
                 base, rated, n_rated, missing = wave_basis(d.drive.gear)
                 if not missing:
                     wave_life = float(wave_life_h(base, rated, n_rated, t_av, n_av))
-                need = getattr(mo, "life_h", None)
+                need = mo.life_h
                 if need is not None:
                     checks.append(
                         Check.at_least("gearhead life L10", wave_life, need, "h", missing)

@@ -33,7 +33,7 @@ def assess(p: Problem, choice: list[int]) -> dict:
             by = r.shortfall(pt)
             if by > 0:
                 violations.append((k, r.name, by))
-    if p.task.motion is not None or getattr(p.task, "load_cases", ()):
+    if p.task.motion is not None or p.task.load_cases:
         for j, by in motion_shortfalls(p, cands):
             violations.append((-1, f"motion at {j}", by))
     return {
@@ -69,7 +69,7 @@ def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
         for j, m in res["joints"].items():
             if m["envelope_status"] == FAILED:
                 failing.setdefault(j, []).extend(m["checks"])
-    for case in getattr(p.task, "load_cases", ()):  # an emergency stop, ...: every check counts
+    for case in p.task.load_cases:  # an emergency stop, ...: every check counts
         from ..load_cases import stop_checks
 
         for j, m in stop_checks(p.task, drives, case)["joints"].items():

@@ -193,7 +193,7 @@ def cool(t: JointTerms, g_abs: np.ndarray, tau_abs: np.ndarray, mo, speed: np.nd
     t_av = average_torque(mo.times, tau_abs[:, :samples], speed[:samples])
     n_out = mean_over_cycle(mo.times, np.abs(speed[:samples]), mo.dwell_s) * RPM_PER
     for fails in procedure_fails(t.proc, t.ratio, t.T_cont_gear, t_av, n_out,
-                                 getattr(mo, "life_h", None), tol):  # fmt: skip
+                                 mo.life_h, tol):  # fmt: skip
         ok &= ~fails
     return ok
 
@@ -329,7 +329,7 @@ def no_good(p, choice: list[int], i: int) -> list[list[int]]:
     """A cut for joint i's drive failing the motion: not this drive at joint i together with
     drives of the same masses at every joint that loads it (the failure depends on nothing
     else); other joints free (empty lists)."""
-    if getattr(p.task, "load_cases", ()):  # a load case may be loaded by masses the motion
+    if p.task.load_cases:  # a load case may be loaded by masses the motion
         return [[c] for c in choice]  # never feels: cut this very set, nothing more
     cut: list[list[int]] = [[] for _ in range(p.n)]
     cut[i] = [choice[i]]

@@ -18,7 +18,7 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
     bound [kg] (None: no bound)."""
     n = p.n
     bound = None
-    cases = getattr(p.task, "load_cases", ())
+    cases = p.task.load_cases
     if p.task.motion is not None or cases:
         unchecked_screen(p, rejected)
     if cases and not p.task.drive_masses:  # (with the masses counted: the exact check alone)
@@ -77,7 +77,7 @@ def unchecked_found(p: Problem, i: int, cs: CandidateSet) -> dict[str, np.ndarra
     from .candidates import NO_GEAR_PEAK, unchecked_ratings
 
     mo = p.task.motion
-    life = getattr(mo, "life_h", None) if mo is not None else None
+    life = mo.life_h if mo is not None else None
     found = unchecked_ratings(cs, p.catalog, p.filters[i], p.objective, life_h=life)
     if mo is None:  # load cases only
         found = {k: v for k, v in found.items() if k == NO_GEAR_PEAK}
@@ -131,7 +131,7 @@ def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
                                keep * cs.T_motor, cs.W, cs.alpha / keep, cs.beta, inf, keep * cap,
                                inf)  # fmt: skip
             ok = inside
-            if getattr(case, "count", None) is not None:
+            if case.count is not None:
                 n_in = np.abs(qd[:, i]).max() * ratio * 60 / (2 * np.pi)
                 allowed = allowed_peaks(n_in, case.stop_time_s)
                 ok &= ~(proc["wave"] > 0) | (allowed >= case.count * (1 - 1e-7))
@@ -178,7 +178,7 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
         t_av = float(average_torque(mo.times, tau[:, i], w))
         n_out = mean_over_cycle(mo.times, np.abs(w), mo.dwell_s) * 60 / (2 * np.pi)
         avg_bad, speed_bad, life_bad = procedure_fails(
-            proc, ratio, T_cont_gear, t_av, n_out, getattr(mo, "life_h", None), 1e-7
+            proc, ratio, T_cont_gear, t_av, n_out, mo.life_h, 1e-7
         )
         for mask, why in ((avg_bad, WAVE_AVERAGE_REASON), (speed_bad, MEAN_SPEED_REASON),
                           (life_bad, LIFE_REASON)):  # fmt: skip

@@ -267,7 +267,7 @@ def _entry(
         c = p.cands[i][ci]
         d = c.drive
         unchecked = ()
-        checked = p.task.motion is not None or getattr(p.task, "load_cases", ())
+        checked = p.task.motion is not None or p.task.load_cases
         if checked and p.filters[i].unchecked == "allow":
             found = unchecked_found(p, i, p.cands[i].take([ci]))
             unchecked = tuple(why for why, mask in found.items() if mask[0])

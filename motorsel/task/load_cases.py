@@ -75,6 +75,7 @@ class RatedPayload:
     accel_rad_s2: np.ndarray  # (n,)
     kind = "rated_payload"
     what = "the rated payload"
+    count = None  # (no allowed number: a duty, not a rare peak)
     poses: np.ndarray  # (P, n) [rad]
 
     def describe(self) -> str:
