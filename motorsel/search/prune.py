@@ -45,21 +45,22 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
     #    motion's torques depending on the masses: only a drive that passes the motion at every
     #    mass in range may take another's place, and only one of the same mass, unless this
     #    joint's mass loads no joint.
-    joints = [i for i in range(n) if len(p.cands[i]) > 1 and mass_never_helps(p, i)]
-    if p.coupled:
-        joints = [i for i in range(n) if len(p.cands[i]) > 1]
+    #    Statics with the drives' masses counted: where more mass at a joint may lower another
+    #    joint's torque, only a drive of the same mass may take its place (it loads every other
+    #    joint exactly as the one it replaces).
+    joints = [i for i in range(n) if len(p.cands[i]) > 1]
     if cases and p.task.drive_masses:  # no screen made the survivors pass the load cases
         joints = []
     prepared = {i: _dominance_arrays(p.cands[i]) for i in joints}
-    if p.coupled:
-        kept = {}
-        for i in joints:
-            order, _, arrays = prepared[i]
+    kept = {}
+    for i in joints:
+        order, _, arrays = prepared[i]
+        if p.coupled:
             lighter = coupled.mass_is_inert(p, i) and mass_never_helps(p, i)
             can = coupled.safe(p, i)[order]
             kept[i] = undominated_indices(*arrays, can_dominate=can, same_mass=not lighter)
-    else:
-        kept = {i: undominated_indices(*prepared[i][2]) for i in joints}
+        else:
+            kept[i] = undominated_indices(*arrays, same_mass=not mass_never_helps(p, i))
     for i in joints:
         order, other, _ = prepared[i]
         p.cands[i] = p.cands[i].take(np.concatenate([order[kept[i]], other]))
