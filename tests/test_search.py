@@ -515,8 +515,9 @@ def test_vectorised_dominance_equals_the_per_candidate_filter(seed):
 
 
 def test_ranked_alternatives_differ_by_more_than_a_variant(capsys):
-    """Rank 1's DCX 12 L winding 535 has a twin (604: same mass, envelope within 2 %): it is
-    named as a variant of rank 1, not ranked again; every variant meets the targets too."""
+    """Rank 1's DCX 12 L winding (535 or 604, a tie the solver breaks) has a twin (same mass,
+    envelope within 2 %): it is named as a variant of rank 1, not ranked again; every variant
+    meets the targets too."""
     import importlib
 
     run = importlib.import_module("motorsel.search.run")
@@ -524,7 +525,9 @@ def test_ranked_alternatives_differ_by_more_than_a_variant(capsys):
     task = load_task(REPO / "examples" / "search-planar2" / "task.toml", cat)
     r = search(task, cat, top=3)
     ids = [[d.drive for d in e.drives.values()] for e in r.ranking]
-    assert r.ranking[0].variants["j1"] == ("maxon-DCX12L01EBSL604+maxon-GPX14HPKLSL0243CPLW",)
+    twins = {f"maxon-DCX12L01EBSL{w}+maxon-GPX14HPKLSL0243CPLW" for w in (535, 604)}
+    (twin,) = r.ranking[0].variants["j1"]
+    assert {ids[0][0], twin} == twins
     for a in range(len(ids)):
         for b in range(a + 1, len(ids)):
             same = [

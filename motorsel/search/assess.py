@@ -66,7 +66,8 @@ def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
     ]
     failing: dict[str, list[dict]] = {}
     if p.task.motion is not None:
-        res = motion_checks(p.task, drives, p.motion_loads())
+        masses = np.array([d.mass_kg for d in drives])
+        res = motion_checks(p.task, drives, p.motion_loads_for(masses))
         for j, m in res["joints"].items():
             if m["envelope_status"] == FAILED:
                 failing.setdefault(j, []).extend(m["checks"])

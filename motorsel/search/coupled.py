@@ -123,6 +123,12 @@ class JointTerms:
     ratio: np.ndarray  # (K,)
     proc: dict  # `candidates.gear_procedure`'s arrays (strain-wave average torque, n_av, life)
 
+    def take(self, which: np.ndarray) -> JointTerms:
+        """The terms of the candidates at positions `which` (indices or a boolean mask)."""
+        return JointTerms(self.lo[which], self.hi[which], self.r[which], self.eta2[which],
+                          self.T_cont[which], self.T_cont_gear[which], self.ratio[which],
+                          {key: v[which] for key, v in self.proc.items()})  # fmt: skip
+
 
 def joint_terms(
     cs: CandidateSet, arrays, loads: MassLoads, i: int, pts=None, margin: float = 0.0
@@ -230,11 +236,15 @@ def screen(p, rejected: list[Counter], chunk: int = 2048) -> None:
 
     loads = p.coupled_loads()
     mo = p.task.motion
+    boxes: dict[int, tuple] = {}
     for _ in range(3):
         for i, cs in enumerate(p.cands):
             if not len(cs):
                 continue
             a, b = loads.box(p.mass_lo, p.mass_hi, i)
+            if i in boxes and np.array_equal(boxes[i][0], a) and np.array_equal(boxes[i][1], b):
+                continue  # the same torque range as in the last pass: the same survivors
+            boxes[i] = (a, b)
             hard = hard_points(loads, i, a, b)
             keep, hot = np.zeros(len(cs), bool), np.zeros(len(cs), bool)
             fast = np.abs(loads.speed[:, i]).max() <= cs.W * (1 + TOL) + TOL
@@ -251,8 +261,8 @@ def screen(p, rejected: list[Counter], chunk: int = 2048) -> None:
                 if not len(k):
                     continue
                 t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, margin=p.margin)
-                k = k[_meets(t, a, b)]
-                t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, margin=p.margin)
+                meets = _meets(t, a, b)
+                k, t = k[meets], t.take(meets)
                 least, _ = g_range(t, loads, i, a, b)
                 least_tau, _ = tau_range(a, b)
                 ok = cool(t, least, least_tau, mo, loads.speed[:, i], loads.samples, loose=True,

@@ -71,6 +71,10 @@ class Milp:
         for i, cs in enumerate(p.cands):
             e = [(self.offsets[i] + ci, *edge) for ci in range(len(cs)) for edge in cs[ci].edges]
             self.edges.append(np.array(e, float).reshape(-1, 4))
+        # the drives' masses as n continuous columns after the binaries (each the mass of its
+        # joint's chosen drive): a row that depends on the masses takes one coefficient per
+        # joint, not one per candidate of every joint that loads it (the same program, sparse)
+        self.m0 = self.nx
         self.terms = None  # the motion's torque intervals per candidate, where they depend on x
         if p.coupled:
             from .coupled import terms_of
@@ -89,11 +93,12 @@ class Milp:
         that joint is not in the cut), with the motion's torque at each of `points` (joint,
         point) inside the chosen drive's interval (`coupled`)."""
         p, n, nx, off = self.p, self.p.n, self.nx, self.offsets
-        nv = nx + 2 * n * len(active)
+        nv = self.m0 + n + 2 * n * len(active)
         rows = Rows()
+        t0 = self.m0 + n
         for a, k in enumerate(active):
             cfg = p.cfgs[k]
-            slot = _Slot(self, rows, cfg, t0=nx + 2 * n * a, u0=nx + 2 * n * a + n)
+            slot = _Slot(self, rows, cfg, t0=t0 + 2 * n * a, u0=t0 + 2 * n * a + n)
             _, t_hi = torque_bounds(p, cfg)
             for i in range(n):
                 xi, t, u = slot.x(i), slot.t[i], slot.u[i]
@@ -131,6 +136,9 @@ class Milp:
         eq = Rows()
         for i in range(n):
             eq.add(np.arange(off[i], off[i + 1]), 1.0, 1.0)
+        for i in range(n):  # m_i = sum_c mass_c x_c: joint i's drive mass [kg], one column
+            eq.add(np.r_[self.m0 + i, np.arange(off[i], off[i + 1])],
+                   np.r_[1.0, -self.mass[off[i] : off[i + 1]]], 0.0)  # fmt: skip
         A_eq, b_eq = eq.matrix(nv)
         cost = np.zeros(nv)
         cost[:nx] = self.cost
@@ -178,13 +186,13 @@ class Milp:
             return
         from .coupled import TOL
 
-        loads, off, mass = self.p.coupled_loads(), self.offsets, self.mass
+        loads, off = self.p.coupled_loads(), self.offsets
         for i, s in points:
             t = self.terms[i]
             d = loads.D[s, i, :]
             ks = [k for k in range(self.p.n) if d[k] != 0]
-            cols = [np.arange(off[k], off[k + 1]) for k in ks]
-            vals = [d[k] * mass[off[k] : off[k + 1]] for k in ks]
+            cols = [np.array([self.m0 + k]) for k in ks]
+            vals = [np.array([d[k]]) for k in ks]
             own = np.arange(off[i], off[i + 1])
             if not (np.isfinite(t.hi[:, s]).all() and np.isfinite(t.lo[:, s]).all()):
                 raise ValueError("a candidate without a torque interval reached the MILP")
@@ -211,12 +219,12 @@ class _Slot:
         return np.arange(off[i], off[i + 1])
 
     def holding(self, i: int) -> tuple[np.ndarray, np.ndarray, float]:
-        """b_i(x) = base_i + sum_l G[i, l] mass_l x_l: columns, coefficients, constant."""
-        G, off, mass = self.cfg.per_kg, self.milp.offsets, self.milp.mass
+        """b_i(x) = base_i + sum_l G[i, l] m_l, m_l the mass column of joint l: columns,
+        coefficients, constant."""
+        G, m0 = self.cfg.per_kg, self.milp.m0
         ms = [m for m in range(len(self.u)) if G[i, m] != 0]
-        cols = np.concatenate([np.arange(off[m], off[m + 1]) for m in ms] or [np.zeros(0, int)])
-        vals = np.concatenate([G[i, m] * mass[off[m] : off[m + 1]] for m in ms] or [np.zeros(0)])
-        return cols, vals, float(self.cfg.base_torque[i])
+        cols = np.array([m0 + m for m in ms], dtype=np.int64)
+        return cols, G[i, ms].astype(float), float(self.cfg.base_torque[i])
 
     def torques_at(self, i: int, speed: float) -> np.ndarray:
         return torques_at_speed(self.milp.p.cands[i], speed)

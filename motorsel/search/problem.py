@@ -34,6 +34,7 @@ class Problem:
     objective: str = "mass"
     _motion_loads: tuple | None = None
     _coupled: object | None = None
+    _loads_by_masses: dict = field(default_factory=dict)
 
     @property
     def coupled(self) -> bool:
@@ -60,6 +61,21 @@ class Problem:
 
             self._motion_loads = motion_loads(self.task, None)
         return self._motion_loads
+
+    def motion_loads_for(self, masses: np.ndarray) -> tuple:
+        """`motion.motion_loads` with these drive masses [kg] (the task's own where they do not
+        count), computed once per set of masses: the ranks' variants and the cuts' neighbours
+        carry the masses of a set already checked."""
+        if not self.task.drive_masses:
+            return self.motion_loads()
+        from ..motion import motion_loads
+
+        key = tuple(float(m) for m in masses)
+        if key not in self._loads_by_masses:
+            if len(self._loads_by_masses) >= 256:  # (bounded: a long search checks many sets)
+                self._loads_by_masses.pop(next(iter(self._loads_by_masses)))
+            self._loads_by_masses[key] = motion_loads(self.task, np.asarray(key))
+        return self._loads_by_masses[key]
 
     @property
     def n(self) -> int:
