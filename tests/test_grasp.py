@@ -427,7 +427,7 @@ def test_grasp_reports_evaluate_and_search(tmp_path, capsys):
     data = json.loads(capsys.readouterr().out)
     rec = json.loads((out / "result.json").read_text())
     html = (out / "report.html").read_text()
-    assert rec["kind"] == "grasp-evaluation" and "data:image/png;base64," in html
+    assert rec["kind"] == "grasp-evaluation" and "data:image/svg+xml;base64," in html
     alphas = [c["grasp"]["tvmmp"] for c in data["configurations"]]
     assert [c["grasp"]["tvmmp"] for c in rec["configurations"]] == alphas
     assert f"{alphas[-1]:.4g}" in html

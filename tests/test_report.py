@@ -4,13 +4,12 @@ the workbook reads back equal to the JSON; writes are atomic; re-rendering is re
 from __future__ import annotations
 
 import base64
-import io
 import json
 import re
 from html.parser import HTMLParser
 from pathlib import Path
+from xml.etree import ElementTree
 
-import matplotlib.image
 import openpyxl
 import pytest
 from conftest import INFEASIBLE_TASK, REPO
@@ -87,12 +86,14 @@ def test_html_images_tables_and_no_external_urls(report):
     rec = json.loads((report / "result.json").read_text())
     c = _parse(report / "report.html")
     assert c.imgs, "no images"
-    for src in c.imgs:
-        assert src.startswith("data:image/png;base64,")
-        png = base64.b64decode(src.split(",", 1)[1])
-        assert png[:8] == b"\x89PNG\r\n\x1a\n"
-        img = matplotlib.image.imread(io.BytesIO(png), format="png")
-        assert img.shape[0] > 100 and img.std() > 0.01
+    for src in c.imgs:  # compact SVG: drawn paths, its texts as text
+        assert src.startswith("data:image/svg+xml;base64,")
+        svg = ElementTree.fromstring(base64.b64decode(src.split(",", 1)[1]))
+        assert svg.tag == "{http://www.w3.org/2000/svg}svg"
+        assert float(svg.get("height").removesuffix("pt")) > 100
+        assert len(svg.findall(".//{http://www.w3.org/2000/svg}path")) > 10
+        texts = "".join(svg.itertext())
+        assert re.search(r"\[(N·m|rad/s|m/s|%)\]|configuration", texts), texts[:200]
     assert all(u.startswith(("data:", "#")) for u in c.urls)  # images inline, links in-page
     text = (report / "report.html").read_text()
     assert "http://" not in text and "https://" not in text

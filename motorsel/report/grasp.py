@@ -45,7 +45,7 @@ def tvmmp_figure(record: dict):
         fig,
         ax,
         "lift [mm]",
-        "TVMMP α (largest scale of the RVDS the drives generate)",
+        "TVMMP α\n(largest scale of the RVDS\nthe drives generate)",
         "TVMMP along the lift",
     )
 

@@ -14,8 +14,8 @@ from . import plots
 
 
 def image_uri(fig) -> str:
-    """A figure as an inline PNG data URI (the reports hold their images)."""
-    return "data:image/png;base64," + base64.b64encode(plots.figure_png(fig)).decode("ascii")
+    """A figure as an inline SVG data URI (the reports hold their images)."""
+    return "data:image/svg+xml;base64," + base64.b64encode(plots.figure_svg(fig)).decode("ascii")
 
 
 def _kg(x) -> str:

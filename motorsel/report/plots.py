@@ -14,16 +14,35 @@ from ..fileio import PLOT_FORMATS, atomic_write_bytes, check_output_file
 from ..units import RPM
 
 
-def _figure():
+class _Figures:
+    """Figures without pyplot's global state (nothing to close, nothing kept between plots):
+    `subplots` as pyplot's, on a `matplotlib.figure.Figure` of its own."""
+
+    @staticmethod
+    def subplots(nrows: int = 1, ncols: int = 1, *, figsize, dpi, **kw):
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=figsize, dpi=dpi)
+        return fig, fig.subplots(nrows, ncols, **kw)
+
+
+def _figure() -> _Figures:
     import matplotlib
 
-    matplotlib.use("Agg")
     # every text in our plots is plain: names of robots, parts and tasks come from user data,
     # and a '$' in one must print as '$', not start mathtext (which can fail to parse)
     matplotlib.rcParams["text.parse_math"] = False
-    import matplotlib.pyplot as plt
+    return _Figures()
 
-    return plt
+
+def _margins(fig, left: float = 0.85, right: float = 0.2, bottom: float = 0.6, top: float = 0.45,
+             hspace: float | None = None, wspace: float | None = None):  # fmt: skip
+    """A fixed layout: margins in inches for the axis labels, tick labels and title (what
+    `tight_layout` would measure by drawing the figure once more)."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h,
+                        hspace=hspace, wspace=wspace)  # fmt: skip
+    return fig
 
 
 def envelope_figure(
@@ -179,8 +198,7 @@ def envelope_data_figure(
             color="#555555",
             wrap=True,
         )
-    fig.tight_layout()
-    return fig
+    return _margins(fig, left=0.8, right=0.85, bottom=0.55, top=0.4)
 
 
 def _format(path: str | Path) -> tuple[str, dict]:
@@ -201,16 +219,25 @@ def check_plot_path(path: str | Path, *, force: bool) -> None:
 
 def figure_bytes(fig, fmt: str = "png", metadata: dict | None = None) -> bytes:
     """A figure as bytes of a file format (no time stamp in it: same figure, same bytes)."""
-    plt = _figure()
+    _figure()
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, metadata=metadata if metadata is not None else {"Software": None})
-    plt.close(fig)
     return buf.getvalue()
 
 
 def figure_png(fig) -> bytes:
     """A figure as PNG bytes."""
     return figure_bytes(fig)
+
+
+def figure_svg(fig) -> bytes:
+    """A figure as compact SVG bytes for a report: its texts as text (drawn in the reader's
+    sans-serif, not as glyph outlines: half the time of a PNG and smaller), the same bytes for
+    the same figure (no date, fixed ids)."""
+    import matplotlib
+
+    with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "motorsel"}):
+        return figure_bytes(fig, "svg", {"Date": None})
 
 
 def save_figure(fig, path: str | Path, *, force: bool = False) -> None:
@@ -269,8 +296,8 @@ def measures_figure(
             break
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    return fig
+    return _margins(fig, left=0.6, right=0.15, bottom=0.55, top=0.75 if title else 0.4,
+                    wspace=0.35)
 
 
 def polygons_figure(
@@ -328,8 +355,7 @@ def polygons_figure(
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="best")
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    return fig
+    return _margins(fig, left=0.8, right=0.2, bottom=0.55, top=0.4)
 
 
 def motion_figure(motion: dict, joints: list[str], limits: dict[str, float],
@@ -412,17 +438,17 @@ def motion_figure(motion: dict, joints: list[str], limits: dict[str, float],
         axt.set_xlabel("time [s]")
     else:
         axs.set_xlabel("time [s]")
-    fig.tight_layout()
-    return fig
+    return _margins(fig, left=0.8, right=0.2, bottom=0.55, top=0.4, hspace=0.12)
 
 
 def finish_axes(fig, ax, xlabel: str, ylabel: str, title: str, legend_size: int = 8):
-    """Labels, a floor at 0, grid, legend and title: the common end of a line plot."""
+    """Labels, a floor at 0, grid, legend and title: the common end of a line plot (room at
+    the left for a y label of up to three lines)."""
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=legend_size, loc="best")
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    return fig
+    return _margins(fig, left=0.6 + 0.2 * (ylabel.count("\n") + 1), right=0.2, bottom=0.55,
+                    top=0.4)  # fmt: skip
