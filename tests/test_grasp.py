@@ -540,6 +540,33 @@ def test_search_with_one_drive_per_finger_equals_brute_force():
     )
 
 
+def test_covered_sets_as_the_pairwise_rule():
+    """`_Covered` (failed sets as one array, finger by finger, pairs decided once) answers as
+    the rule it replaces: some failed set has, at every finger, an envelope holding this set's
+    drive's (`_inside`), on seeded sets of real candidates with nested and crossing envelopes."""
+    from motorsel.catalog import load_catalog
+    from motorsel.grasp.search import _Covered, _inside
+
+    cat = load_catalog()
+    cands, _ = candidates_for(_finger_task(cat, FINGER_SET), cat)
+    kept = list(cands)
+    rng = np.random.default_rng(3)
+    covered = _Covered(kept, 4)
+    failed = []
+    hits = 0
+    for _ in range(300):
+        combo = tuple(int(k) for k in rng.integers(0, len(kept), size=4))
+        naive = any(
+            all(_inside(kept[a], kept[b]) for a, b in zip(combo, g, strict=True)) for g in failed
+        )
+        assert covered(combo) == naive, combo
+        hits += naive
+        if not naive and rng.random() < 0.5:
+            failed.append(combo)
+            covered.add(combo)
+    assert 0 < hits < 300 and covered.count == len(failed)
+
+
 def test_one_drive_per_finger_is_lighter_than_one_for_all():
     """On the whole catalogue (maxon, up to 0.3 kg, as the example): per finger never heavier
     than one drive for every joint, here markedly lighter."""

@@ -91,16 +91,18 @@ class GraspLP:
             raise ValueError(f"{len(tvs)} TVS for {M} joints")
         L = Layout(mats.n_force, M, len(wrenches), mats.n_slide)
         self.layout, self.mats = L, mats
-        ub, ub_rhs, eq, eq_rhs = [], [], [], []
+        ub, ub_rhs, eq, eq_rhs = [], [], [], []  # (row, column, value) triplets; right sides
+        every = np.arange(L.n)
 
         def put(rows_list, rhs_list, blocks: list[tuple[object, np.ndarray]], rhs):
-            """Rows whose coefficients are (column index array or slice, matrix) pairs."""
-            nrow = len(rhs)
-            m = sp.lil_matrix((nrow, L.n))
+            """Rows whose coefficients are (column index array or slice, matrix) pairs, as
+            triplets (one sparse matrix is made of them at the end)."""
+            first = sum(len(r) for r in rhs_list)
             for cols, mat in blocks:
-                idx = np.arange(L.n)[cols] if isinstance(cols, slice) else np.asarray(cols)
-                m[:, idx] = mat
-            rows_list.append(m.tocsr())
+                idx = every[cols] if isinstance(cols, slice) else np.asarray(cols)
+                mat = np.asarray(mat, float)
+                r, c = np.nonzero(mat)
+                rows_list.append((first + r, idx[c], mat[r, c]))
             rhs_list.append(np.asarray(rhs, float))
 
         self._balance_rows = []
@@ -146,10 +148,17 @@ class GraspLP:
             lower[f[mats.nonneg]] = 0.0
         lower[L.rho] = 0.0
         lower[L.alpha] = 0.0
-        self.A_ub = sp.vstack(ub).tocsr() if ub else sp.csr_matrix((0, L.n))
         self.b_ub = np.concatenate(ub_rhs) if ub_rhs else np.zeros(0)
-        self.A_eq = sp.vstack(eq).tocsr()
         self.b_eq = np.concatenate(eq_rhs)
+        self.A_ub, self.A_eq = (
+            sp.csr_matrix(
+                (np.concatenate([v for *_, v in t] or [np.zeros(0)]),
+                 (np.concatenate([r for r, *_ in t] or [np.zeros(0, int)]),
+                  np.concatenate([c for _, c, _ in t] or [np.zeros(0, int)]))),
+                shape=(len(rhs), L.n),
+            )
+            for t, rhs in ((ub, self.b_ub), (eq, self.b_eq))
+        )  # fmt: skip
         self.lower, self.upper = lower, upper
         self.lp = ReusableLP(
             np.zeros(L.n),

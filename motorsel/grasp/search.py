@@ -177,6 +177,49 @@ def _inside(a, b) -> bool:
     return bool(eb.contains(ea.vertices[:, 0], ea.vertices[:, 1]).all())
 
 
+class _Covered:
+    """Whether a drive set is covered by a failed one: at every finger its drive's envelope
+    inside the failed set's (then it fails too: the TVMMP only grows with the envelopes). The
+    failed sets as one array, tested finger by finger on the rows still covering, each pair of
+    drives decided once (the sets an enumeration takes share their drives)."""
+
+    def __init__(self, kept: list[Candidate], fingers: int):
+        self.kept = kept
+        self.T = np.array([c.envelope.max_torque for c in kept])
+        self.W = np.array([c.envelope.max_speed for c in kept])
+        self.failed = np.zeros((0, fingers), dtype=np.int64)
+        self.count = 0
+        self.pairs: dict[tuple[int, int], bool] = {}
+
+    def add(self, combo: tuple[int, ...]) -> None:
+        if self.count == len(self.failed):
+            grown = np.zeros((max(64, 2 * len(self.failed)), self.failed.shape[1]), np.int64)
+            grown[: self.count] = self.failed
+            self.failed = grown
+        self.failed[self.count] = combo
+        self.count += 1
+
+    def inside(self, a: int, bs: np.ndarray) -> np.ndarray:
+        """Per b in `bs`: drive a's envelope inside drive b's (`_inside`)."""
+        out = (self.T[a] <= self.T[bs] * (1 + 1e-12)) & (self.W[a] <= self.W[bs] * (1 + 1e-12))
+        out[bs == a] = True
+        for k in np.flatnonzero(out & (bs != a)):
+            key = (a, int(bs[k]))
+            if key not in self.pairs:
+                self.pairs[key] = _inside(self.kept[a], self.kept[key[1]])
+            out[k] = self.pairs[key]
+        return out
+
+    def __call__(self, combo: tuple[int, ...]) -> bool:
+        rows = self.failed[: self.count]
+        for f, a in enumerate(combo):
+            if not len(rows):
+                return False
+            drives, back = np.unique(rows[:, f], return_inverse=True)
+            rows = rows[self.inside(a, drives)[back]]
+        return bool(len(rows))
+
+
 VARIANT_TOLERANCE = 0.02  # as the arm search's: same mass and objective, T and W within 2 %
 
 
@@ -247,7 +290,7 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
     start = tuple(first)
     heap = [(cost(start), start)]
     seen = {start}
-    failed: list[tuple] = []
+    covered = _Covered(kept, len(groups))
     ranked, ranked_combos, taken, skipped = [], [], 0, 0
     complete = True
     while heap and len(ranked) < top:
@@ -261,9 +304,7 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
             if nxt[f] < len(kept) and nxt not in seen:
                 seen.add(nxt)
                 heapq.heappush(heap, (cost(nxt), nxt))
-        if any(
-            all(_inside(kept[a], kept[b]) for a, b in zip(combo, g, strict=True)) for g in failed
-        ):
+        if covered(combo):
             skipped += 1
             continue
         checked += 1
@@ -271,7 +312,7 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
             tvs_of({f: tv[k] for f, k in enumerate(combo)}), stop_below=task.tvmmp_target
         )
         if alphas is None:
-            failed.append(combo)
+            covered.add(combo)
             continue
         by = {name: (kept[k].id, kept[k].mass_kg, len(idx))
               for (name, idx), k in zip(groups, combo, strict=True)}  # fmt: skip
@@ -294,8 +335,10 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
                 {kept[k].id: kept[k].envelope.vertices for k in combo},
             )
         )
-    if failed:
-        rejected["drive set with the TVMMP below the target at some configuration"] += len(failed)
+    if covered.count:
+        rejected["drive set with the TVMMP below the target at some configuration"] += (
+            covered.count
+        )
     r = GraspSearchResult(
         task.tvmmp_target, ranked, n_cands, len(kept), checked, check.lps, rejected, complete
     )
