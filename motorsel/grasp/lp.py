@@ -106,6 +106,8 @@ class GraspLP:
             rhs_list.append(np.asarray(rhs, float))
 
         self._balance_rows = []
+        self._tvs_rows: list[list[np.ndarray]] = [[] for _ in wrenches]  # per block, per joint
+        self.tvs = list(tvs)
         for b, w in enumerate(wrenches):
             # balance (G-19): W f_b + w_b = 0
             self._balance_rows.append(sum(len(r) for r in eq_rhs) + np.arange(6))
@@ -117,6 +119,7 @@ class GraspLP:
             # TVS (G-2) of every joint
             for j, t in enumerate(tvs):
                 cols = L.tvs(b).start + 6 * j + np.arange(6)
+                self._tvs_rows[b].append(sum(len(r) for r in ub_rhs) + np.arange(len(t.b)))
                 put(ub, ub_rhs, [(cols, t.A)], t.b)
             if len(mats.friction):
                 put(ub, ub_rhs, [(L.force(b), mats.friction)], np.zeros(len(mats.friction)))
@@ -174,6 +177,32 @@ class GraspLP:
 
     # ------------------------------------------------------------------ changes
 
+    def set_tvs(self, tvs: list[FourQuadrantTVS]) -> bool:
+        """The joints' (G-2) constraints changed in place where a joint's new TVS has as many
+        rows as its old one and no coefficient outside the torque and speed bound columns
+        (every `four_quadrant` TVS); False, nothing changed, where not (build a new LP)."""
+        changed = [j for j, t in enumerate(tvs) if t is not self.tvs[j]]
+        for j in changed:
+            old, new = self.tvs[j], tvs[j]
+            if new.A.shape != old.A.shape or not np.array_equal(new.A[:4], old.A[:4]):
+                return False
+            if np.any(new.A[4:, [0, 3]]):
+                return False
+        for j in changed:
+            new = tvs[j]
+            for b, per_joint in enumerate(self._tvs_rows):
+                rows, start = per_joint[j], self.layout.tvs(b).start + 6 * j
+                for r in range(4, len(new.b)):
+                    for c in (1, 2, 4, 5):
+                        if new.A[r, c] != self.tvs[j].A[r, c]:
+                            self.lp.set_coefficient(rows[r], start + c, new.A[r, c])
+                self.lp.set_row_bounds(rows, -np.inf, new.b)
+                self.b_ub[rows] = new.b
+            self.tvs[j] = new
+        if changed:
+            self.A_ub = None  # (stale: `arrays` needs an LP built with these TVS)
+        return True
+
     def set_wrench(self, b: int, w) -> None:
         w = np.asarray(w, float)
         self.lp.set_row_bounds(self._balance_rows[b], -w, -w)
@@ -218,6 +247,8 @@ class GraspLP:
         lower, upper = self.lower.copy(), self.upper.copy()
         b_eq = self.b_eq.copy()
         A_ub, b_ub = self.A_ub, self.b_ub
+        if A_ub is None:
+            raise ValueError("arrays() of an LP whose TVS were changed in place: build it anew")
         if r_hat is None:
             keep = np.setdiff1d(np.arange(A_eq.shape[0]), rows)
             A_eq, b_eq = A_eq[keep], b_eq[keep]

@@ -36,18 +36,26 @@ def tvmmp(
     tvs: list[FourQuadrantTVS],
     wrenches: np.ndarray,
     directions: np.ndarray,
+    lp: GraspLP | None = None,
+    stop_below: float | None = None,
 ) -> TVMMP:
     """(G-29): `wrenches` (K, 6) the REFS vertices, `directions` (L, 6) the RVDS vertices
     (zero rows skipped: remark 3 of the paper). One LP, re-solved with new bounds for each
     wrench and new coefficients for each direction. A velocity cone (G-4) has no part in it:
     it restricts the TVMP only, as the paper's (G-28) has no cone term (an RVDS vertex outside
-    the cone would otherwise get alpha 0). Every alpha is >= 0, never -0."""
+    the cone would otherwise get alpha 0). Every alpha is >= 0, never -0. `lp`: this
+    configuration's LP of one wrench block, built before with other TVS: re-used where its rows
+    can take these (`GraspLP.set_tvs`), and its solves counted from here. `stop_below`: stop at
+    the first alpha below it (a search's target: the TVMMP is then below it too; `alpha` is
+    that alpha, the others not computed are NaN)."""
     wrenches = np.atleast_2d(np.asarray(wrenches, float))
     directions = np.atleast_2d(np.asarray(directions, float))
     keep = np.linalg.norm(directions, axis=1) > 0
     if not keep.any():
         raise MotorselError("the RVDS has no vertex other than the origin")
-    lp = GraspLP(mats, tvs, wrenches[:1])
+    if lp is None or not lp.set_tvs(tvs):
+        lp = GraspLP(mats, tvs, wrenches[:1])
+    before = lp.lp.solves
     alphas = np.full((len(wrenches), len(directions)), np.nan)
     unbalanced = []
     for k, w in enumerate(wrenches):
@@ -59,6 +67,9 @@ def tvmmp(
             res = lp.max_alpha()
             if res.ok:  # alpha >= 0 is a bound: HiGHS may return it as -0.0 (+ 0.0 is +0.0)
                 alphas[k, ell] = max(0.0, float(res.x[lp.layout.alpha])) + 0.0
+                if stop_below is not None and alphas[k, ell] < stop_below:
+                    return TVMMP(float(alphas[k, ell]), alphas, True, (), (k, ell),
+                                 lp.lp.solves - before)  # fmt: skip
             elif res.status == "unbounded":
                 alphas[k, ell] = np.inf
             elif res.status == "infeasible":
@@ -69,11 +80,11 @@ def tvmmp(
                 raise MotorselError(f"the TVMMP LP ended {res.status}")
     used = alphas[:, keep]
     if unbalanced:
-        return TVMMP(0.0, alphas, False, tuple(unbalanced), None, lp.lp.solves)
+        return TVMMP(0.0, alphas, False, tuple(unbalanced), None, lp.lp.solves - before)
     flat = int(np.argmin(used))
     k, ell_kept = np.unravel_index(flat, used.shape)
     ell = int(np.flatnonzero(keep)[ell_kept])
-    return TVMMP(float(used.min()), alphas, True, (), (int(k), ell), lp.lp.solves)
+    return TVMMP(float(used.min()), alphas, True, (), (int(k), ell), lp.lp.solves - before)
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ import numpy as np
 from ..envelope import four_quadrant
 from ..search.candidates import Candidate, build_candidates
 from ..search.prune import _dominance_arrays, undominated_indices
+from .lp import GraspLP
 from .measures import tvmmp
 from .model import grasp_matrices
 
@@ -108,13 +109,18 @@ class _Checker:
         ]
         self.order = list(range(len(self.mats)))
         self.lps = 0
+        self.built: dict[int, GraspLP] = {}  # per configuration: its LP, its TVS changed in place
 
     def alphas(self, cand, *, stop_below: float | None) -> list[float] | None:
         """`cand`: one candidate for every joint, or a list of four-quadrant TVS per joint."""
         tvs = cand if isinstance(cand, list) else [four_quadrant(cand.envelope)] * self.task.hand.n
         out = [np.nan] * len(self.mats)
         for i in list(self.order):
-            r = tvmmp(self.mats[i], tvs, self.task.refs, self.task.rvds)
+            lp = self.built.get(i)
+            if lp is None or not lp.set_tvs(tvs):
+                lp = self.built[i] = GraspLP(self.mats[i], tvs, self.task.refs[:1])
+            r = tvmmp(self.mats[i], tvs, self.task.refs, self.task.rvds, lp=lp,
+                      stop_below=stop_below)  # fmt: skip
             self.lps += r.lps
             out[i] = r.alpha
             if stop_below is not None and r.alpha < stop_below:
