@@ -1,0 +1,179 @@
+"""Where users leave the shipped examples: the drives' masses on seven axes, a motion with the
+drives' masses, reports, hands. Each case against the path it replaced, rebuilt in this run
+from the pieces that remain (so a ratio is measured, never remembered), same answers required.
+
+    .venv/bin/python benchmarks/bench_speed.py [--quick]
+
+1. Panda (7 axes) static search, whole catalogue, 200 configurations (--quick: 40), with the
+   drives' masses counted: against no dominance at the joints where more mass may help (the
+   path before same-mass dominance).
+2. The UR5 motion example (examples/search-ur5) with drive_masses = true: its time against the
+   same search with drive_masses = false (the decoupled path, which the coupled one aims at).
+3. The UR5 demo's report (`motorsel report` of its record, in-process): figures as SVG with a
+   fixed layout, against PNG with tight_layout (the path before); and the report's time as a
+   share of the search's.
+4. The grasp search with one drive per finger (examples/search-grasp/task-per-finger.toml),
+   top 10: against every failed set tested pair by pair and a new LP per check (the path
+   before, but for the LP's faster build, which stays: the ratio understates).
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+import tempfile
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from motorsel import load_catalog
+from motorsel.search import search
+from motorsel.task import load_task
+
+REPO = Path(__file__).resolve().parents[1]
+QUICK = "--quick" in sys.argv
+
+PANDA = """
+[robot]
+example_robot_data = "panda_description/urdf/panda.urdf"
+tip = "panda_hand"
+joints = ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5",
+          "panda_joint6", "panda_joint7"]
+drive_masses = true
+[task]
+space = "translation"
+payload_kg = 1.0
+configurations = {q}
+[targets]
+velocity_isotropic = 0.2
+[search]
+mode = "continuous"
+top = 1
+"""
+
+
+@contextmanager
+def patched(owner, name: str, value):
+    saved = getattr(owner, name)
+    setattr(owner, name, value)
+    try:
+        yield
+    finally:
+        setattr(owner, name, saved)
+
+
+def timed(f):
+    t = time.perf_counter()
+    out = f()
+    return time.perf_counter() - t, out
+
+
+def ranking(r) -> list:
+    return [round(e.objective, 9) for e in r.ranking]
+
+
+def panda_static(tmp: Path, cat) -> None:
+    import importlib
+
+    prune = importlib.import_module("motorsel.search.prune")  # (the package exports a function)
+
+    n = 40 if QUICK else 200
+    base = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
+    q = (base + np.random.default_rng(0).uniform(-0.4, 0.4, size=(n, 7))).round(4).tolist()
+    path = tmp / "panda.toml"
+    path.write_text(PANDA.format(q=q))
+    task = load_task(path, cat)
+    t_new, new = timed(lambda: search(task, cat, top=1))
+    inner = prune.undominated_indices
+
+    def before(*arrays, same_mass=False, can_dominate=None, **kw):  # no dominance there
+        if same_mass and can_dominate is None:
+            return list(range(len(arrays[0])))
+        return inner(*arrays, same_mass=same_mass, can_dominate=can_dominate, **kw)
+
+    with patched(prune, "undominated_indices", before):
+        t_old, old = timed(lambda: search(load_task(path, cat), cat, top=1))
+    assert ranking(new) == ranking(old), (ranking(new), ranking(old))
+    print(f"1. Panda static, drive masses, {n} configurations: {t_new:.1f} s "
+          f"(after pruning {new.stats['after_pruning']}); without same-mass dominance "
+          f"{t_old:.1f} s (after pruning {old.stats['after_pruning']}): "
+          f"{t_old / t_new:.1f}x; same optimum {new.ranking[0].objective:.4f} kg")  # fmt: skip
+
+
+def ur5_motion(tmp: Path, cat) -> None:
+    text = (REPO / "examples" / "search-ur5" / "task.toml").read_text()
+    coupled = tmp / "ur5-dm.toml"
+    coupled.write_text(re.sub(r"(?m)^drive_masses = false.*$", "drive_masses = true", text))
+    t_dec, dec = timed(lambda: search(load_task(REPO / "examples/search-ur5/task.toml", cat), cat,
+                                      top=3))  # fmt: skip
+    t_cou, cou = timed(lambda: search(load_task(coupled, cat), cat, top=3))
+    print(f"2. UR5 motion example, top 3: drive_masses = false {t_dec:.1f} s "
+          f"({dec.ranking[0].total_mass_kg:.4f} kg); true {t_cou:.1f} s "
+          f"({cou.ranking[0].total_mass_kg:.4f} kg, after pruning {cou.stats['after_pruning']}): "
+          f"{t_cou / t_dec:.1f}x the decoupled search")  # fmt: skip
+
+
+def report(tmp: Path, cat) -> None:
+    import base64
+
+    from motorsel.report import html, plots
+    from motorsel.report.writer import write_report
+    from motorsel.results import search_record
+
+    task = load_task(REPO / "examples" / "search-ur5" / "task.toml", cat)
+    t_search, r = timed(lambda: search(task, cat, top=3))
+    record = search_record(task, cat, r)
+    write_report(record, tmp / "warm", force=True)  # (fonts and templates loaded once)
+    t_new, _ = timed(lambda: write_report(record, tmp / "new", force=True))
+
+    def tight(fig, **kw):
+        fig.tight_layout()
+        return fig
+
+    def png_uri(fig):
+        return "data:image/png;base64," + base64.b64encode(plots.figure_png(fig)).decode()
+
+    with patched(plots, "_margins", tight), patched(html, "image_uri", png_uri):
+        t_old, _ = timed(lambda: write_report(record, tmp / "old", force=True))
+    print(f"3. UR5 demo report (record given): {t_new:.2f} s; PNG with tight_layout "
+          f"{t_old:.2f} s: {t_old / t_new:.1f}x; the report is {100 * t_new / t_search:.0f} % "
+          f"of its search's {t_search:.1f} s")  # fmt: skip
+
+
+def grasp(cat) -> None:
+    from motorsel.grasp import lp as grasp_lp
+    from motorsel.grasp import search as gs
+    from motorsel.task.grasp import load_grasp_task
+
+    task = load_grasp_task(REPO / "examples" / "search-grasp" / "task-per-finger.toml", cat)
+    top = 3 if QUICK else 10
+    t_new, new = timed(lambda: gs.search_grasp(task, cat, top=top))
+
+    def pairwise(self, combo):  # every failed set, every finger, one polygon test each
+        rows = self.failed[: self.count]
+        return any(all(gs._inside(self.kept[a], self.kept[b]) for a, b in zip(combo, g,
+                                                                                strict=True))
+                   for g in rows)  # fmt: skip
+
+    with (patched(gs._Covered, "__call__", pairwise),
+          patched(grasp_lp.GraspLP, "set_tvs", lambda self, tvs: False)):  # fmt: skip
+        t_old, old = timed(lambda: gs.search_grasp(task, cat, top=top))
+    assert [c.objective for c in new.ranked] == [c.objective for c in old.ranked]
+    print(f"4. grasp search per finger, top {top}: {t_new:.1f} s; pairwise tests and an LP "
+          f"per check {t_old:.1f} s: {t_old / t_new:.1f}x; same {len(new.ranked)} sets")
+
+
+def main() -> None:
+    cat = load_catalog()
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        panda_static(tmp, cat)
+        ur5_motion(tmp, cat)
+        report(tmp, cat)
+        grasp(cat)
+
+
+if __name__ == "__main__":
+    main()
