@@ -43,3 +43,4 @@ bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_search.py
 	$(BIN)/python benchmarks/bench_motion.py
 	$(BIN)/python benchmarks/bench_grasp.py
+	$(BIN)/python benchmarks/bench_speed.py
