@@ -18,6 +18,7 @@ whose masses load it, which no other choice affects)."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections import Counter
 from dataclasses import dataclass
 
@@ -278,14 +279,23 @@ def screen(p, rejected: list[Counter], chunk: int = 2048) -> None:
         update_mass_range(p)
 
 
-def safe(p, i: int) -> np.ndarray:
+def safe(p, i: int, which: np.ndarray | None = None, chunk: int = 4096) -> np.ndarray:
     """Which of joint i's candidates pass the motion for every mass the other joints'
     candidates can give (their interval holds the joint's whole torque range at every point,
     their RMS at the least favourable masses is within their continuous torque): only these
-    may take another's place in the dominance filter."""
+    may take another's place in the dominance filter. `which`: decide only for these positions
+    (the others read False); in blocks of `chunk` candidates (memory: candidates x points)."""
     from .candidates import motion_arrays
 
     loads, mo, cs = p.coupled_loads(), p.task.motion, p.cands[i]
+    if which is not None or len(cs) > chunk:
+        which = np.arange(len(cs)) if which is None else np.asarray(which)
+        out = np.zeros(len(cs), bool)
+        for s in range(0, len(which), chunk):
+            k = which[s : s + chunk]
+            sub = dataclasses.replace(p, cands=[*p.cands[:i], cs.take(k), *p.cands[i + 1 :]])
+            out[k] = safe(sub, i, chunk=chunk)
+        return out
     a, b = loads.box(p.mass_lo, p.mass_hi, i)
     arrays = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
     hard = hard_points(loads, i, a, b)
@@ -430,8 +440,6 @@ def incumbent(p, time_limit_s: float | None = 20.0) -> list[int] | None:
     quick = greedy(p)
     if quick is not None:
         return quick
-    import dataclasses
-
     from .milp import Milp
     from .problem import update_mass_range
     from .run import Lazy

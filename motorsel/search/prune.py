@@ -57,7 +57,12 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
         order, _, arrays = prepared[i]
         if p.coupled:
             lighter = coupled.mass_is_inert(p, i) and mass_never_helps(p, i)
-            can = coupled.safe(p, i)[order]
+            mass = p.cands[i].mass
+            # of the same mass only: a drive whose mass no other has dominates none, and
+            # whether it is safe need not be known
+            _, back, count = np.unique(mass, return_inverse=True, return_counts=True)
+            which = None if lighter else np.flatnonzero(count[back] > 1)
+            can = coupled.safe(p, i, which)[order]
             kept[i] = undominated_indices(*arrays, can_dominate=can, same_mass=not lighter)
         else:
             kept[i] = undominated_indices(*arrays, same_mass=not mass_never_helps(p, i))
