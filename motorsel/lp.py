@@ -45,16 +45,21 @@ def solve(
     time_limit_s: float | None = None,
     mip_gap: float | None = None,
     threads: int | None = None,
+    presolve: bool = True,
 ) -> LPResult:
     """min (or max) c @ x  s.t.  A_ub x <= b_ub, A_eq x = b_eq, lower <= x <= upper.
 
     `lower`/`upper` default to -inf/+inf; `integer` is a boolean mask of integer variables.
     A_ub and A_eq may be dense arrays or scipy.sparse matrices. `mip_gap` = 0 asks HiGHS to prove
-    optimality (relative and absolute gap 0, up to its feasibility tolerance).
+    optimality (relative and absolute gap 0, up to its feasibility tolerance). `presolve`:
+    False skips HiGHS's presolve (the same answer; faster where presolving takes longer than
+    the solve).
     """
     c = np.asarray(c, float).ravel()
     A, rlo, rup, lo, up = _stack(c.size, A_ub, b_ub, A_eq, b_eq, lower, upper)
     h = _highs(time_limit_s=time_limit_s, mip_gap=mip_gap, threads=threads)
+    if not presolve:
+        h.setOptionValue("presolve", "off")
     _pass_model(h, -c if maximize else c, A, rlo, rup, lo, up, integer)
     return _result(h, c)
 

@@ -154,3 +154,32 @@ def test_the_seeded_cases_exercise_same_mass_dominance(tmp_path):
         r = search(task, cat, top=1)
         hits += sum(r.rejected[j].get(DOMINATED, 0) > 0 for j in helps)
     assert hits >= 2
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_without_presolve_the_same_optimum(tmp_path, seed, monkeypatch):
+    """Large MILPs are solved without HiGHS's presolve (`milp.PRESOLVE_ROWS`): forced on these
+    seeded cases, the optimum is still brute force's."""
+    import importlib
+
+    milp = importlib.import_module("motorsel.search.milp")
+    monkeypatch.setattr(milp, "PRESOLVE_ROWS", 0)
+    calls = []
+    inner = importlib.import_module("motorsel.lp").solve
+
+    def solve(*a, **k):
+        calls.append(k["presolve"])
+        return inner(*a, **k)
+
+    monkeypatch.setattr(milp, "solve", solve)
+    rng = np.random.default_rng(600 + seed)
+    cat = load_catalog([family_catalog(tmp_path / "cat", rng, n_motors=2, n_gears=2)])
+    task = load_task(random_task(tmp_path / "task.toml", rng, 2, force=seed % 2 == 0), cat)
+    objective, _, filters = search_settings(task)
+    p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
+    brute = brute_force(p)
+    r = search(task, cat, top=1)
+    assert r.optimal and r.feasible == bool(brute)
+    if brute:
+        assert calls and not any(calls)
+        assert r.ranking[0].objective == pytest.approx(brute[0][0], rel=1e-12)

@@ -50,6 +50,9 @@ class Rows:
         )
 
 
+PRESOLVE_ROWS = 20_000  # inequality rows from which the MILP is solved without presolve
+
+
 class Milp:
     """The MILP over an active set of configurations (rebuilt as the set grows)."""
 
@@ -158,6 +161,10 @@ class Milp:
             time_limit_s=time_limit,
             mip_gap=0.0,
             threads=self.threads,
+            # many rows (the big-M speed rows of drives whose holding torque depends on the
+            # masses): HiGHS's presolve then takes most of the time and removes little (UR5
+            # motion with drive masses: 47,255 rows, presolve 1.8 s of a 2.6 s solve, one node)
+            presolve=len(b_ub) < PRESOLVE_ROWS,
         )
         if not res.ok:
             return res.status, None
