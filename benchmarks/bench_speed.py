@@ -5,9 +5,9 @@ from the pieces that remain (so a ratio is measured, never remembered), same ans
     .venv/bin/python benchmarks/bench_speed.py [--quick]
 
 1. Panda (7 axes) static search, whole catalogue, 200 configurations (--quick: 40), with the
-   drives' masses counted: against no dominance at the joints where more mass may help, then
-   also with the masses' rows over every candidate's binary instead of one column per joint
-   (together: the path before).
+   drives' masses counted: against no dominance at the joints where more mass may help and
+   HiGHS's presolve on at any size, then also with the masses' rows over every candidate's
+   binary instead of one column per joint (together: the path before).
 2. The UR5 motion example (examples/search-ur5) with drive_masses = true: its time against the
    same search with drive_masses = false (the decoupled path, which the coupled one aims at).
 3. The UR5 demo's report (`motorsel report` of its record, in-process): figures as SVG with a
@@ -103,7 +103,7 @@ def panda_static(tmp: Path, cat) -> None:
         vals = np.concatenate([G[i, m] * mass[off[m] : off[m + 1]] for m in ms] or [np.zeros(0)])
         return cols, vals, float(self.cfg.base_torque[i])
 
-    with patched(prune, "undominated_indices", before):
+    with patched(prune, "undominated_indices", before), patched(milp, "PRESOLVE_ROWS", 10**12):
         t_mid, mid = timed(lambda: search(load_task(path, cat), cat, top=1))
         with patched(milp._Slot, "holding", dense_holding):
             t_old, old = timed(lambda: search(load_task(path, cat), cat, top=1))
@@ -111,8 +111,9 @@ def panda_static(tmp: Path, cat) -> None:
     assert ranking(new) == ranking(old), (ranking(new), ranking(old))
     print(f"1. Panda static, drive masses, {n} configurations: {t_new:.1f} s "
           f"(after pruning {new.stats['after_pruning']}); without same-mass dominance "
-          f"{t_mid:.1f} s (after pruning {old.stats['after_pruning']}), and with the masses "
-          f"over every candidate's binary (the path before) {t_old:.1f} s: {t_old / t_new:.1f}x; "
+          f"and presolve {t_mid:.1f} s (after pruning {old.stats['after_pruning']}), and with the "
+          f"masses over every candidate's binary (the path before) {t_old:.1f} s: "
+          f"{t_old / t_new:.1f}x; "
           f"same optimum {new.ranking[0].objective:.4f} kg")  # fmt: skip
 
 

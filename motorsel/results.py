@@ -9,6 +9,7 @@ from __future__ import annotations
 import datetime as _dt
 import importlib.metadata
 import itertools
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -287,6 +288,68 @@ def _order_list(drives: dict[str, JointDrive], joints) -> dict:
     return {"parts": list(parts.values()), "supply": supply}
 
 
+def _closest_limits(alt: dict) -> dict[str, dict]:
+    """Per joint of an evaluated alternative, the check its drive comes closest to (or fails
+    by most): the largest value / limit of the checks made, from the torque held at the
+    configurations, the motion's checks and the load cases'. {joint: {check, value, limit,
+    unit, used}}; `used` = value / limit (above 1: failed)."""
+    out: dict[str, dict] = {}
+
+    def offer(j: str, check: str, value, limit, unit: str) -> None:
+        number = (int, float)
+        if not (isinstance(value, number) and isinstance(limit, number)):
+            return  # (a record read back may hold anything here: not a check made)
+        if isinstance(value, bool) or not limit > 0 or not math.isfinite(value):
+            return
+        used = abs(value) / limit
+        if j not in out or used > out[j]["used"]:
+            out[j] = {"check": check, "value": float(value), "limit": float(limit),
+                      "unit": unit, "used": float(used)}  # fmt: skip
+
+    for d in alt.get("drives", []):
+        offer(d["joint"], f"torque held at the configurations, against the {d['mode']} maximum",
+              d.get("torque_required_max_Nm"), d.get("max_torque_Nm"), "N*m")  # fmt: skip
+    sources = [("along the motion", (alt.get("motion") or {}).get("joints", {}))]
+    sources += [(c.get("description", "load case"), c.get("joints", {}))
+                for c in alt.get("load_cases") or []]  # fmt: skip
+    for where, joints in sources:
+        for j, m in joints.items():
+            for c in m.get("checks") or []:
+                if c.get("status") in ("met", "failed") and c.get("unit") != "points":
+                    offer(j, f"{c['check']}, {where}", c.get("value"), c.get("limit"),
+                          c.get("unit", ""))  # fmt: skip
+    return out
+
+
+def answer(record: dict) -> dict | None:
+    """The answer of a search record, first in every output: rank 1's total mass and parts to
+    order, and what decided it: per joint the limit its drive comes closest to
+    (`_closest_limits`), and each target's margin (the least value over the task against
+    the target). None where nothing was found."""
+    if record.get("kind") != "search" or not record.get("ranking"):
+        return None
+    first = record["ranking"][0]
+    alts = record.get("alternatives") or []
+    targets = (record.get("task") or {}).get("targets") or {}
+    margins = []
+    for key, least, unit in (("velocity_isotropic", "min_velocity_isotropic",
+                              (record.get("task") or {}).get("speed_unit", "m/s")),
+                             ("force_isotropic", "min_force_isotropic", "N")):  # fmt: skip
+        need, got = targets.get(key), first.get(least)
+        if isinstance(need, (int, float)) and need and isinstance(got, (int, float)):
+            margins.append({"target": key, "required": float(targets[key]),
+                            "least": float(first[least]), "unit": unit,
+                            "ratio": float(first[least]) / float(targets[key])})  # fmt: skip
+    return {
+        "rank": 1,
+        "total_mass_kg": first["total_mass_kg"],
+        "optimal": bool(record.get("optimal")),
+        "drives": {j: d["drive"] for j, d in first["drives"].items()},
+        "closest_limits": _closest_limits(alts[0]) if alts else {},
+        "targets": margins,
+    }
+
+
 def _finish(record: dict, alternatives: list[dict], task: Task) -> dict:
     if alternatives:
         first = alternatives[0]
@@ -302,6 +365,8 @@ def _finish(record: dict, alternatives: list[dict], task: Task) -> dict:
     record["versions"] = _versions()
     record["generated_at"] = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
     record["record_version"] = RECORD_VERSION
+    if record.get("kind") == "search":
+        record["answer"] = answer(record)
     return record
 
 

@@ -352,3 +352,74 @@ def test_reports_of_6_and_7_joint_arms_fit_the_page(tmp_path, robot, joints):
     assert "example-robot-data " in html and "site-packages" not in html.split("<h2")[1]
     assert "Bill of materials" in openpyxl.load_workbook(out / "report.xlsx").sheetnames
     assert rec["views"] and 'id="order-table"' in html
+
+
+def test_the_answer_comes_first(report):
+    """The search record's answer (JSON `answer`) and the report's first block: rank 1's mass,
+    its parts to order, per joint the limit its drive comes closest to (value / limit of a check
+    the record holds, the largest there is), each target's margin; all before the task."""
+    rec = json.loads((report / "result.json").read_text())
+    ans = rec["answer"]
+    first = rec["ranking"][0]
+    assert ans["total_mass_kg"] == first["total_mass_kg"] and ans["optimal"] is rec["optimal"]
+    assert ans["drives"] == {j: d["drive"] for j, d in first["drives"].items()}
+    alt = rec["alternatives"][0]
+    for d in alt["drives"]:  # the largest of what the record says this drive uses
+        c = ans["closest_limits"][d["joint"]]
+        assert c["used"] == pytest.approx(c["value"] / c["limit"])
+        held = d["torque_required_max_Nm"] / d["max_torque_Nm"]
+        assert c["used"] >= held * (1 - 1e-12)
+        if c["check"].startswith("torque held"):
+            assert c["used"] == pytest.approx(held)
+    assert [t["target"] for t in ans["targets"]] == ["velocity_isotropic", "force_isotropic"]
+    for t in ans["targets"]:  # the least over the task against the target
+        kind = t["target"].split("_")[0]
+        assert t["least"] == first[f"min_{kind}_isotropic"]
+        assert t["ratio"] == pytest.approx(t["least"] / rec["task"]["targets"][t["target"]])
+    html = (report / "report.html").read_text()
+    assert html.index('id="answer-table"') < html.index('id="order-table"') < html.index(
+        'id="task-table"'
+    )
+    c = _parse(report / "report.html")
+    assert c.tables["answer-table"] == 1 + len(rec["task"]["joints"])
+    for j, lim in ans["closest_limits"].items():
+        assert f"{100 * lim['used']:.0f}</td>" in html, j
+
+
+def test_long_tables_are_folded(tmp_path, capsys):
+    """A task of many configurations: its configuration and measures tables are folded
+    (`<details>` closed), a short one's open."""
+    d = tmp_path / "t"
+    d.mkdir()
+    path = [[0.06 + 0.12 * k / 19, 0.0] for k in range(20)]
+    (d / "task.toml").write_text(re.sub(r"tip_path = .*", f"tip_path = {path}", TASK))
+    assert main(["search", str(d / "task.toml"), "--report", str(d / "out"), "--quiet"]) == 0
+    html = (d / "out" / "report.html").read_text()
+    assert re.search(r"<details><summary><b>Configurations</b> \(20, shown folded", html)
+    assert re.search(r"<details><summary><b>Measures at every configuration</b>", html)
+    capsys.readouterr()
+
+
+def test_closest_limit_is_the_largest_share_of_the_checks_made():
+    """By hand: of the torque held (0.3 of 1 N*m), a motion check at 0.8 / 1.0 and one at
+    0.45 / 0.5 (90 %), a not-checked one and a count of points, the 90 % check is the closest;
+    a failed one above its limit (1.2 / 1.0) wins over all."""
+    from motorsel.results import _closest_limits
+
+    checks = [
+        {"check": "a", "value": 0.8, "limit": 1.0, "unit": "N*m", "status": "met"},
+        {"check": "b", "value": 0.45, "limit": 0.5, "unit": "N*m", "status": "met"},
+        {"check": "c", "value": 5.0, "limit": 1.0, "unit": "N*m", "status": "not checked"},
+        {"check": "d", "value": 9.0, "limit": 1.0, "unit": "points", "status": "failed"},
+    ]
+    alt = {
+        "drives": [{"joint": "j1", "mode": "continuous", "torque_required_max_Nm": 0.3,
+                    "max_torque_Nm": 1.0}],
+        "motion": {"joints": {"j1": {"checks": checks}}},
+    }  # fmt: skip
+    got = _closest_limits(alt)["j1"]
+    assert got["check"] == "b, along the motion" and got["used"] == pytest.approx(0.9)
+    failed = {"check": "e", "value": 1.2, "limit": 1.0, "unit": "N*m", "status": "failed"}
+    alt["load_cases"] = [{"description": "stop", "joints": {"j1": {"checks": [failed]}}}]
+    got = _closest_limits(alt)["j1"]
+    assert got["check"] == "e, stop" and got["used"] == pytest.approx(1.2)

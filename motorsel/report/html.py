@@ -159,5 +159,8 @@ def environment():
 
 def render(record: dict) -> str:
     """The report's HTML text."""
+    from ..results import answer
+
     tpl = environment().get_template("report.html.j2")
-    return tpl.render(r=record, fig=figures(record))
+    # computed from the record (a record read back is validated, its `answer` is not used)
+    return tpl.render(r=record, fig=figures(record), answer=answer(record))
