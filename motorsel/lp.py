@@ -46,6 +46,7 @@ def solve(
     mip_gap: float | None = None,
     threads: int | None = None,
     presolve: bool = True,
+    start: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> LPResult:
     """min (or max) c @ x  s.t.  A_ub x <= b_ub, A_eq x = b_eq, lower <= x <= upper.
 
@@ -53,7 +54,8 @@ def solve(
     A_ub and A_eq may be dense arrays or scipy.sparse matrices. `mip_gap` = 0 asks HiGHS to prove
     optimality (relative and absolute gap 0, up to its feasibility tolerance). `presolve`:
     False skips HiGHS's presolve (the same answer; faster where presolving takes longer than
-    the solve).
+    the solve). `start`: (columns, values) of a feasible point, or of its integer part (HiGHS
+    completes it), to start a MILP from (HiGHS checks it and ignores it where infeasible).
     """
     c = np.asarray(c, float).ravel()
     A, rlo, rup, lo, up = _stack(c.size, A_ub, b_ub, A_eq, b_eq, lower, upper)
@@ -61,6 +63,9 @@ def solve(
     if not presolve:
         h.setOptionValue("presolve", "off")
     _pass_model(h, -c if maximize else c, A, rlo, rup, lo, up, integer)
+    if start is not None:
+        cols, vals = (np.asarray(a).ravel() for a in start)
+        h.setSolution(len(cols), cols.astype(np.int32), vals.astype(float))
     return _result(h, c)
 
 

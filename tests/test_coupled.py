@@ -189,3 +189,31 @@ def test_search_on_one_bus_equals_brute_force(tmp_path, cat, seed, masses):
         best = [] if not brute else [prob.cands[i][c].id for i, c in enumerate(brute[0][1])]
         answers.append((brute[0][0] if brute else None, best))
     assert answers[0] != answers[1]  # the bus decides something here
+
+
+def test_coupled_solves_start_from_checked_sets(tmp_path, cat, monkeypatch):
+    """Each MILP of a coupled search starts from a set that passes every exact check (the quick
+    one for rank 1, a neighbour of the last rank for the next): the starts are given, each is
+    feasible, and the ranking is the one found without them."""
+    import importlib
+
+    milp = importlib.import_module("motorsel.search.milp")
+    run = importlib.import_module("motorsel.search.run")
+    task = load_task(_task(tmp_path, _pairs(cat, 24, 5), seed=5), cat)
+    starts = []
+    inner = milp.Milp.solve
+
+    def solve(self, active, cuts, time_limit, points=(), start=None):
+        starts.append((self.p, start))
+        return inner(self, active, cuts, time_limit, points, start)
+
+    monkeypatch.setattr(milp.Milp, "solve", solve)
+    r = search(task, cat, top=3)
+    given = [(p, s) for p, s in starts if s is not None]
+    assert given and starts[0][1] is not None
+    for p, s in given:
+        assert run.assess(p, s)["feasible"]
+    monkeypatch.setattr(milp.Milp, "solve", lambda self, a, c, t, pts=(), start=None: inner(
+        self, a, c, t, pts, None))  # fmt: skip
+    plain = search(task, cat, top=3)
+    assert [x.objective for x in r.ranking] == [x.objective for x in plain.ranking]

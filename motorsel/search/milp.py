@@ -90,11 +90,13 @@ class Milp:
         cuts: list[list[list[int]]],
         time_limit: float | None,
         points: list[tuple[int, int]] = (),
+        start: list[int] | None = None,
     ):
         """The best assignment for the active configurations, other than the cut ones (a cut:
         per joint the candidate indices of which not all may be chosen together; an empty list:
         that joint is not in the cut), with the motion's torque at each of `points` (joint,
-        point) inside the chosen drive's interval (`coupled`)."""
+        point) inside the chosen drive's interval (`coupled`). `start`: an assignment (candidate
+        index per joint) believed feasible, for HiGHS to start from (it checks it)."""
         p, n, nx, off = self.p, self.p.n, self.nx, self.offsets
         nv = self.m0 + n + 2 * n * len(active)
         rows = Rows()
@@ -165,10 +167,19 @@ class Milp:
             # masses): HiGHS's presolve then takes most of the time and removes little (UR5
             # motion with drive masses: 47,255 rows, presolve 1.8 s of a 2.6 s solve, one node)
             presolve=len(b_ub) < PRESOLVE_ROWS,
+            start=None if start is None else self._start(start),
         )
         if not res.ok:
             return res.status, None
         return "optimal", [int(np.argmax(res.x[off[i] : off[i + 1]])) for i in range(n)]
+
+    def _start(self, choice: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        """The binaries and mass columns of an assignment (HiGHS completes the rest)."""
+        x = np.zeros(self.nx)
+        x[self.offsets[:-1] + np.asarray(choice)] = 1.0
+        m = np.array([self.mass[self.offsets[i] + c] for i, c in enumerate(choice)])
+        cols = np.r_[np.arange(self.nx), self.m0 + np.arange(self.p.n)]
+        return cols, np.r_[x, m]
 
     def _fixed_holding(self, rows: Rows, i: int, u: int, t: float) -> None:
         """Joint i's rows where its holding torque b_i is a constant: the required torque is then

@@ -35,6 +35,8 @@ class Problem:
     _motion_loads: tuple | None = None
     _coupled: object | None = None
     _loads_by_masses: dict = field(default_factory=dict)
+    # a feasible set found quickly, if any: per joint (drive id, mass, max torque, max speed)
+    incumbent: list[tuple[str, float, float, float]] | None = None
 
     @property
     def coupled(self) -> bool:

@@ -31,6 +31,8 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
             quick = coupled.incumbent(p)
             if quick is not None:
                 bound = cap * float(sum(p.cands[i].mass[c] for i, c in enumerate(quick)))
+                p.incumbent = [(p.cands[i][c].id, float(p.cands[i].mass[c]), float(p.cands[i].T[c]),
+                                float(p.cands[i].W[c])) for i, c in enumerate(quick)]  # fmt: skip
                 coupled.mass_cap(p, bound, rejected)
         if all(len(c) for c in p.cands):
             coupled.screen(p, rejected)

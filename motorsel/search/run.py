@@ -86,6 +86,9 @@ def search(
     st = Lazy(p, milp)
     ranking = []
     status = "optimal"
+    # where the drives' masses couple a motion (large MILPs): each solve starts from a set that
+    # passes every check (the quick one for rank 1, a neighbour of the last rank for the next)
+    start = _incumbent_positions(p) if p.coupled else None
     while len(ranking) < top:
         status, choice, a = st.best(
             time_limit_s,
@@ -94,12 +97,15 @@ def search(
                 f"{len(ranking)} of {top} found",
                 None,
             ),
+            start,
         )
         if choice is None:
             break
         groups = _variants(p, choice, distinct_of(task))
         ranking.append(_entry(p, choice, a, len(ranking) + 1, [ok for ok, _ in groups]))
         st.cuts.append([[ci, *cut] for (_, cut), ci in zip(groups, choice, strict=True)])
+        if p.coupled and len(ranking) < top:
+            start = _neighbour(p, choice, st.cuts)
     if bound is not None and (
         len(ranking) < top or ranking[-1].objective > bound * (1 + 1e-12)
     ):  # an answer might lie above the bound: search again without it
@@ -138,13 +144,14 @@ class Lazy:
         self.cuts: list = []
         self.rounds = self.motion_cuts = self.tolerance_cuts = 0
 
-    def best(self, time_limit_s, round_done=lambda r: None):
+    def best(self, time_limit_s, round_done=lambda r: None, start: list[int] | None = None):
         """(solver status, the best assignment not cut that passes every exact check or None,
-        its exact assessment)."""
+        its exact assessment). `start`: an assignment that passes every exact check and no cut
+        excludes, for the solver to start from (it stays feasible as rows are added)."""
         p, milp = self.p, self.milp
         while True:
             self.rounds += 1
-            status, choice = milp.solve(self.active, self.cuts, time_limit_s, self.points)
+            status, choice = milp.solve(self.active, self.cuts, time_limit_s, self.points, start)
             round_done(self.rounds)
             if choice is None:
                 return status, None, None
@@ -180,6 +187,39 @@ class Lazy:
                 self.tolerance_cuts += 1
                 continue
             return status, choice, a
+
+
+def _cut(choice: list[int], cuts: list) -> bool:
+    """Some no-good cut excludes this assignment (every joint it names in its list)."""
+    return any(all(not cis or c in cis for c, cis in zip(choice, cut, strict=True))
+               for cut in cuts)  # fmt: skip
+
+
+def _neighbour(p: Problem, choice: list[int], cuts: list, per_joint: int = 3) -> list[int] | None:
+    """A start for the next rank: the lightest of the sets that differ from `choice` at one
+    joint, by one of the next `per_joint` candidates there in order of the objective that no cut
+    excludes, and pass every exact check; None if none does."""
+    best, best_cost = None, np.inf
+    base = sum(float(p.cands[i].objective[c]) for i, c in enumerate(choice))
+    for i, ci in enumerate(choice):
+        cs = p.cands[i]
+        order = np.argsort(cs.objective, kind="stable")
+        order = order[cs.objective[order] >= cs.objective[ci]]
+        tried = 0
+        for c in order:
+            if c == ci:
+                continue
+            trial = [*choice[:i], int(c), *choice[i + 1 :]]
+            cost = base - float(cs.objective[ci]) + float(cs.objective[c])
+            if cost >= best_cost or tried >= per_joint:
+                break
+            if _cut(trial, cuts):
+                continue
+            tried += 1
+            if assess(p, trial)["feasible"]:
+                best, best_cost = trial, cost
+                break
+    return best
 
 
 def _initial_active(p: Problem) -> list[int]:
@@ -304,6 +344,26 @@ def _entry(
             if ks
         },
     )
+
+
+def _incumbent_positions(p: Problem) -> list[int] | None:
+    """The quick feasible set the pruning found (`Problem.incumbent`) as positions in the pruned
+    candidates: each drive, or where dominance took it out, one of the same mass whose envelope
+    holds its own; None where there is none, or where that set fails the exact check."""
+    if p.incumbent is None:
+        return None
+    out = []
+    for cs, (drive, mass, T, W) in zip(p.cands, p.incumbent, strict=True):
+        ids = cs.ids
+        if drive in ids:
+            out.append(ids.index(drive))
+            continue
+        near = np.flatnonzero((cs.mass == mass) & (cs.T >= T * (1 - 1e-12))
+                              & (cs.W >= W * (1 - 1e-12)))  # fmt: skip
+        if not len(near):
+            return None
+        out.append(int(near[0]))
+    return out if assess(p, out)["feasible"] else None
 
 
 def brute_force(p: Problem) -> list[tuple[float, list[int]]]:
