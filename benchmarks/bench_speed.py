@@ -8,8 +8,9 @@ from the pieces that remain (so a ratio is measured, never remembered), same ans
    drives' masses counted: against no dominance at the joints where more mass may help and
    HiGHS's presolve on at any size, then also with the masses' rows over every candidate's
    binary instead of one column per joint (together: the path before).
-2. The UR5 motion example (examples/search-ur5) with drive_masses = true: its time against the
-   same search with drive_masses = false (the decoupled path, which the coupled one aims at).
+2. The UR5 and Panda motion examples (examples/search-ur5, search-panda-motion) with
+   drive_masses = true: each against the same search with drive_masses = false (the decoupled
+   path, which the coupled one aims at).
 3. The UR5 demo's report (`motorsel report` of its record, in-process): figures as SVG with a
    fixed layout, against PNG with tight_layout (the path before); and the report's time as a
    share of the search's.
@@ -117,17 +118,18 @@ def panda_static(tmp: Path, cat) -> None:
           f"same optimum {new.ranking[0].objective:.4f} kg")  # fmt: skip
 
 
-def ur5_motion(tmp: Path, cat) -> None:
-    text = (REPO / "examples" / "search-ur5" / "task.toml").read_text()
-    coupled = tmp / "ur5-dm.toml"
-    coupled.write_text(re.sub(r"(?m)^drive_masses = false.*$", "drive_masses = true", text))
-    t_dec, dec = timed(lambda: search(load_task(REPO / "examples/search-ur5/task.toml", cat), cat,
-                                      top=3))  # fmt: skip
-    t_cou, cou = timed(lambda: search(load_task(coupled, cat), cat, top=3))
-    print(f"2. UR5 motion example, top 3: drive_masses = false {t_dec:.1f} s "
-          f"({dec.ranking[0].total_mass_kg:.4f} kg); true {t_cou:.1f} s "
-          f"({cou.ranking[0].total_mass_kg:.4f} kg, after pruning {cou.stats['after_pruning']}): "
-          f"{t_cou / t_dec:.1f}x the decoupled search")  # fmt: skip
+def motion_examples(tmp: Path, cat) -> None:
+    for name in ("search-ur5", "search-panda-motion"):
+        given = REPO / "examples" / name / "task.toml"
+        coupled = tmp / f"{name}-dm.toml"
+        coupled.write_text(re.sub(r"(?m)^drive_masses = false.*$", "drive_masses = true",
+                                  given.read_text()))  # fmt: skip
+        t_dec, dec = timed(lambda p=given: search(load_task(p, cat), cat, top=3))
+        t_cou, cou = timed(lambda p=coupled: search(load_task(p, cat), cat, top=3))
+        print(f"2. {name}, top 3: drive_masses = false {t_dec:.1f} s "
+              f"({dec.ranking[0].total_mass_kg:.4f} kg); true {t_cou:.1f} s "
+              f"({cou.ranking[0].total_mass_kg:.4f} kg, after pruning "
+              f"{cou.stats['after_pruning']}): {t_cou / t_dec:.1f}x the decoupled search")
 
 
 def report(tmp: Path, cat) -> None:
@@ -185,7 +187,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         panda_static(tmp, cat)
-        ur5_motion(tmp, cat)
+        motion_examples(tmp, cat)
         report(tmp, cat)
         grasp(cat)
 
