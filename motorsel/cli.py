@@ -647,7 +647,9 @@ def cmd_search(args) -> int:
             file=sys.stderr,
         )
     if not r.feasible:
-        raise InfeasibleError(f"no drive set meets the targets: {'; '.join(r.diagnosis)}")
+        first, *rest = r.diagnosis or ["(no finding)"]  # the cause first, one line each
+        raise InfeasibleError(f"no drive set meets the targets: {first}"
+                              + "".join(f"\n  {line}" for line in rest))  # fmt: skip
     return 0
 
 

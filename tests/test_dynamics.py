@@ -1073,9 +1073,10 @@ max_mass_kg = 0.02
 
 
 def test_diagnosis_of_a_motion_no_candidate_survives(tmp_path, capsys):
-    """A motion too hard for every light maxon drive: the one-line error names, per joint, the
-    motion's peak torque at its speed and its RMS (recomputed by inverse dynamics here), and the
-    largest continuous torque of the candidates fast enough (recomputed drive by drive)."""
+    """A motion too hard for every light maxon drive: the error names, a line per finding and
+    joint, the motion's peak torque at its speed and its RMS (recomputed by inverse dynamics
+    here), and the largest continuous torque of the candidates fast enough (recomputed drive by
+    drive)."""
     import re as _re
 
     from motorsel import load_catalog
@@ -1096,7 +1097,7 @@ def test_diagnosis_of_a_motion_no_candidate_survives(tmp_path, capsys):
     k = int(np.argmax(np.abs(t)))
     t_rms = rms(mo.times, t[:, None], mo.dwell_s, np.array([hold[0]]))[0]
     assert f"joint j1: the motion asks {abs(t[k]):.4g} N*m at {abs(mo.velocities[k, 0]):.4g}" in err
-    assert f"and {t_rms:.4g} N*m RMS" in err
+    assert f"(its peak), {t_rms:.4g} N*m RMS" in err
     cat = load_catalog()
     obj, _, filters = search_settings(task)
     pp, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
@@ -1110,7 +1111,10 @@ def test_diagnosis_of_a_motion_no_candidate_survives(tmp_path, capsys):
                 pass
     m = _re.search(r"joint j1: .*?the largest continuous torque is ([0-9.e+-]+) N\*m", err)
     assert m and float(m.group(1)) == pytest.approx(best, rel=1e-3)
-    assert err.count("\n") == 1 and "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert lines[0].startswith("motorsel: error: no drive set meets the targets: joint j1: no ")
+    assert all(line.startswith("  joint ") and len(line) < 200 for line in lines[1:])
+    assert "Traceback" not in err
 
 
 LEGS = """

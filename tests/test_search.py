@@ -280,7 +280,40 @@ def test_infeasible_task_says_why(tmp_path, capsys):
     out, err = capsys.readouterr()
     data = json.loads(out)
     assert data["feasible"] is False and data["ranking"] == []
-    assert "joint j1: needs at least" in err and len(err.strip().splitlines()) == 1
+    assert "joint j1: needs at least" in err
+    first, *rest = err.strip().splitlines()  # the cause first, then one line per finding
+    assert first.startswith("motorsel: error: no drive set meets the targets: configuration 0 is "
+                            "singular")  # (stretched, and 50 kg: the pose first)  # fmt: skip
+    assert all(line.startswith("  ") for line in rest)
+    assert [first.split("targets: ", 1)[1], *[x.strip() for x in rest]] == data["diagnosis"]
+    assert all(len(d) < 200 for d in data["diagnosis"])
+
+
+def test_a_singular_pose_is_named_as_the_cause_first(tmp_path, capsys):
+    """A stretched arm (q2 = 0: the Jacobian loses rank) in a speed-targeted search: the first
+    line of the diagnosis names that configuration as singular; the target's failures there
+    follow, marked as at the singular one; every line under 200 characters."""
+    text = """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[task]
+space = "translation"
+payload_kg = 0.2
+configurations = [[0.8, -1.6], [0.3, 0.0]]
+[targets]
+velocity_isotropic = 0.10
+[search]
+mode = "continuous"
+"""
+    task = tmp_path / "task.toml"
+    task.write_text(text)
+    assert main(["search", str(task), "--quiet", "--top", "1"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert re.match(r"motorsel: error: no drive set meets the targets: configuration 1 is "
+                    r"singular or nearly", lines[0]), lines[0]  # fmt: skip
+    assert any("at configuration 1 (the singular one)" in line for line in lines[1:])
+    assert all(len(line.split("targets: ")[-1].strip()) < 200 for line in lines)
 
 
 def test_search_cli_json_and_report(tmp_path, capsys):

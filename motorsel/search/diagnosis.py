@@ -10,24 +10,29 @@ from .problem import Problem, torque_bounds
 
 
 def diagnose(p: Problem) -> list[str]:
-    """Why no drive set works: per joint and target, the best the candidates can do."""
+    """Why no drive set works, one line per finding (each under 200 characters), the causes
+    first: configurations where the arm is singular (the tip cannot move in some direction
+    whatever the drives), joints no candidate is left for; then what follows from them, per
+    joint and target the best the candidates can do."""
     joints = p.task.robot.joints
     out = []
-    for i, cs in enumerate(p.cands):
-        if not cs:
-            out.append(f"joint {joints[i]}: no candidate is left (see the rejection counts)")
-    if out:
+    singular = []
+    for k, cfg in enumerate(p.cfgs):
+        smallest, largest, near = conditioning(cfg)
+        if near:
+            singular.append(k)
+            out.append(
+                f"configuration {k} is singular or nearly (the task Jacobian's singular values "
+                f"{smallest:.3g} to {largest:.3g}): the tip can hardly move in some direction "
+                "there, whatever the drives"
+            )
+    empty = [i for i, cs in enumerate(p.cands) if not cs]
+    for i in empty:
+        out.append(f"joint {joints[i]}: no candidate is left (see the rejection counts)")
+    if empty:
         # how far the strongest candidate misses the torque, with the lightest drives elsewhere;
         # what the motion asks of an empty joint against the best its candidates offer
         return out + torque_misses(p) + motion_misses(p)
-    for k, cfg in enumerate(p.cfgs):
-        smallest, largest, singular = conditioning(cfg)
-        if singular:
-            out.append(
-                f"configuration {k} is singular or nearly (smallest singular value of the task "
-                f"Jacobian {smallest:.3g}, largest {largest:.3g}): the tip can hardly move in "
-                "some direction there, whatever the drives"
-            )
     best = [int(np.argmax(cs.W)) for cs in p.cands]
     strongest = [int(np.argmax(cs.T)) for cs in p.cands]
     for name, choice in (("the fastest", best), ("the strongest", strongest)):
@@ -39,8 +44,9 @@ def diagnose(p: Problem) -> list[str]:
                     f"{100 * by:.3g} % above the drive's rating, or a speed out of reach)"
                 )
                 continue
+            why = " (the singular one)" if k in singular else ""
             out.append(
-                f"{what} fails at configuration {k} with {name} candidates at every joint "
+                f"{what} fails at configuration {k}{why} with {name} candidates at every joint "
                 f"(misses by {by:.4g} {_unit(p, what)})"
             )
     if not out:
@@ -103,21 +109,23 @@ def motion_misses(p: Problem) -> list[str]:
         best_cont = float(np.nanmax(rated)) if (~np.isnan(rated)).any() else None
         at_speed = available_torque(all_cs, np.array([w[k]]))[:, 0]
         best_short = float(at_speed.max()) if np.isfinite(at_speed).any() else None
-        what = (
-            f"joint {j}: the motion asks {abs(t[k]):.4g} N*m at {w[k]:.4g} rad/s (its peak) and "
-            f"{t_rms:.4g} N*m RMS over the cycle, up to {w.max():.4g} rad/s (links and payload "
-            "only; each drive's rotor inertia, losses and mass add to it); "
+        out.append(
+            f"joint {j}: the motion asks {abs(t[k]):.4g} N*m at {w[k]:.4g} rad/s (its peak), "
+            f"{t_rms:.4g} N*m RMS, up to {w.max():.4g} rad/s (links and payload only: the "
+            "drives' inertia, losses and masses add)"
         )
         if not fast.any():
-            what += f"none of its {len(all_cs)} candidates reaches {w.max():.4g} rad/s"
-        else:
-            what += (
-                f"of its {int(fast.sum())} candidates fast enough, the largest continuous torque "
-                f"is {best_cont:.4g} N*m"
-                if best_cont is not None and np.isfinite(best_cont)
-                else f"none of its {int(fast.sum())} candidates fast enough has a continuous rating"
-            )
-            if best_short is not None:
-                what += f", the largest short-term torque at {w[k]:.4g} rad/s {best_short:.4g} N*m"
+            out.append(f"joint {j}: none of its {len(all_cs)} candidates reaches {w.max():.4g} "
+                       "rad/s")  # fmt: skip
+            continue
+        what = (
+            f"joint {j}: of its {int(fast.sum())} candidates fast enough, the largest continuous "
+            f"torque is {best_cont:.4g} N*m"
+            if best_cont is not None and np.isfinite(best_cont)
+            else f"joint {j}: none of its {int(fast.sum())} candidates fast enough has a "
+            "continuous rating"
+        )
+        if best_short is not None:
+            what += f", the largest short-term one at {w[k]:.4g} rad/s {best_short:.4g} N*m"
         out.append(what)
     return out
