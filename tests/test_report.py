@@ -423,3 +423,22 @@ def test_closest_limit_is_the_largest_share_of_the_checks_made():
     alt["load_cases"] = [{"description": "stop", "joints": {"j1": {"checks": [failed]}}}]
     got = _closest_limits(alt)["j1"]
     assert got["check"] == "e, stop" and got["used"] == pytest.approx(1.2)
+
+
+def test_alternatives_say_how_they_differ(report):
+    """Ranks 2 and on: the mass against rank 1 and the joints where the drive differs in the
+    heading, those rows marked, the others marked as rank 1's."""
+    rec = json.loads((report / "result.json").read_text())
+    html = (report / "report.html").read_text()
+    first = rec["ranking"][0]
+    assert len(rec["ranking"]) > 1
+    for e in rec["ranking"][1:]:
+        differ = [j for j in rec["task"]["joints"]
+                  if e["drives"][j]["drive"] != first["drives"][j]["drive"]]  # fmt: skip
+        grams = 1000 * (e["total_mass_kg"] - first["total_mass_kg"])
+        head = (f"{grams:+.1f} g against rank 1; differs at "
+                f"{', '.join(differ) if differ else 'no joint'})")  # fmt: skip
+        assert head in html, head
+        block = html.split(f'id="rank-{e["rank"]}"')[1].split("</table>")[0]
+        assert block.count('class="differs"') == len(differ)
+        assert block.count('class="same"') == len(rec["task"]["joints"]) - len(differ)
