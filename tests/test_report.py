@@ -122,9 +122,9 @@ def test_html_images_tables_and_no_external_urls(report):
 def test_workbook_reads_back_equal_to_json(report):
     rec = json.loads((report / "result.json").read_text())
     wb = openpyxl.load_workbook(report / "report.xlsx")
-    assert wb.sheetnames == list(excel.SHEETS)
+    assert wb.sheetnames == list(excel.SEARCH_SHEETS)
     expected = excel.tables(rec)
-    for name in excel.SHEETS:
+    for name in excel.SEARCH_SHEETS:
         ws = wb[name]
         head, rows = expected[name]
         assert [c.value for c in ws[1]] == head
@@ -348,7 +348,7 @@ def test_reports_of_6_and_7_joint_arms_fit_the_page(tmp_path, robot, joints):
         assert cells <= 11, cells  # the widest fixed table (measures): readable at 1400 px
     blocks = re.findall(r'<table class="rank-block">.*?</table>', html, flags=re.S)
     assert len(blocks) == len(rec["ranking"])
-    assert all(b.count("<tr>") == 1 + n for b in blocks)
+    assert all(b.count("<tr") == 1 + n for b in blocks)
     assert "example-robot-data " in html and "site-packages" not in html.split("<h2")[1]
     assert "Bill of materials" in openpyxl.load_workbook(out / "report.xlsx").sheetnames
     assert rec["views"] and 'id="order-table"' in html
@@ -382,6 +382,13 @@ def test_the_answer_comes_first(report):
     )
     c = _parse(report / "report.html")
     assert c.tables["answer-table"] == 1 + len(rec["task"]["joints"])
+    wb = openpyxl.load_workbook(report / "report.xlsx")
+    assert wb.sheetnames[0] == "Answer"
+    rows = list(wb["Answer"].iter_rows(min_row=2, values_only=True))
+    for row, j in zip(rows, rec["task"]["joints"], strict=False):
+        lim = ans["closest_limits"][j]
+        assert row[0] == j and row[3] == lim["check"]
+        assert row[7] == pytest.approx(100 * lim["used"])
     for j, lim in ans["closest_limits"].items():
         assert f"{100 * lim['used']:.0f}</td>" in html, j
 
