@@ -454,14 +454,11 @@ def cmd_evaluate(args) -> int:
     evaluation = evaluate(task)
     result = evaluation.to_dict()
     if args.report:
-        from .report.writer import write_report
+        from .report.writer import write_report, written_line
         from .results import evaluation_record
 
         write_report(evaluation_record(task, evaluation), args.report, force=args.force)
-        print(
-            f"report written: {args.report}/report.html (and report.xlsx, result.json)",
-            file=sys.stderr,
-        )
+        print(written_line(args.report), file=sys.stderr)
     if args.json:
         print_json(result)
         return 0
@@ -583,14 +580,12 @@ def cmd_evaluate(args) -> int:
 
 def cmd_report(args) -> int:
     from .record import load_record
-    from .report.writer import check_report_dir, write_report
+    from .report.writer import check_report_dir, write_report, written_line
 
     check_report_dir(args.output, force=args.force)
     record = load_record(args.result)
     write_report(record, args.output, force=args.force)
-    print(
-        f"report written: {args.output}/report.html (and report.xlsx, result.json)", file=sys.stderr
-    )
+    print(written_line(args.output), file=sys.stderr)
     return 0
 
 
@@ -633,7 +628,7 @@ def cmd_search(args) -> int:
                 file=sys.stderr,
             )
     if args.report:
-        from .report.writer import write_report
+        from .report.writer import write_report, written_line
         from .results import search_record
 
         write_report(search_record(task, cat, r), args.report, force=args.force)
@@ -642,10 +637,7 @@ def cmd_search(args) -> int:
     else:
         _print_ranking(task, r)
     if args.report:
-        print(
-            f"report written: {args.report}/report.html (and report.xlsx, result.json)",
-            file=sys.stderr,
-        )
+        print(written_line(args.report), file=sys.stderr)
     if not r.feasible:
         first, *rest = r.diagnosis or ["(no finding)"]  # the cause first, one line each
         raise InfeasibleError(f"no drive set meets the targets: {first}"

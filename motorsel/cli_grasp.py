@@ -29,6 +29,7 @@ def _write_report(args, record: dict, envelopes: dict) -> None:
 
     from . import __version__
     from .report.grasp import write_grasp_report
+    from .report.writer import written_line
 
     record = {
         **record,
@@ -37,10 +38,7 @@ def _write_report(args, record: dict, envelopes: dict) -> None:
         "version": __version__,
     }
     write_grasp_report(record, args.report, force=args.force)
-    print(
-        f"report written: {args.report}/report.html (and report.xlsx, result.json)",
-        file=sys.stderr,
-    )
+    print(written_line(args.report), file=sys.stderr)
 
 
 def evaluate_command(args, catalog, print_json) -> int:

@@ -312,22 +312,38 @@ class Robot:
         Redundancy is resolved by minimum-norm steps from q0 (the closest solution to the
         starting configuration along the path). Returns (q, residual in m)."""
         free = np.array([i for i in range(self.n) if i not in set(hold)])
-        q = np.asarray(q0, float).copy()
-        lam = 1e-6
-        err = np.inf
-        for _ in range(max_iter):
+        rows = list(rows)
+
+        def residual(q):
             k = self.kinematics(q)
-            e = target - k.tip_position[list(rows)]
-            err = float(np.linalg.norm(e))
-            if err < tol:
-                break
-            Js = k.J[list(rows)][:, free]
-            step = Js.T @ np.linalg.solve(Js @ Js.T + lam * np.eye(len(rows)), e)
-            nrm = np.linalg.norm(step)
-            if nrm > 0.2:
-                step *= 0.2 / nrm
-            q[free] += step
-        return q, err
+            return target - k.tip_position[rows], k.J[rows][:, free]
+
+        return damped_least_squares(residual, q0, free, ARM_DAMPING, tol, max_iter, np.linalg.norm)
+
+
+ARM_DAMPING = 1e-6  # of the arm's inverse kinematics (tip components, in m)
+HAND_DAMPING = 1e-8  # of a hand's contact points (m)
+
+
+def damped_least_squares(residual, q0, free, damping: float, tol: float, max_iter: int,
+                         size) -> tuple[np.ndarray, float]:  # fmt: skip
+    """Joint positions that zero `residual(q)` -> (e, J) (J: de/dq over the joints `free`, the
+    others kept at q0), by minimum-norm damped least-squares steps from q0 (the solution
+    closest to it), each at most 0.2 rad long, until `size(e)` < tol or `max_iter` steps.
+    Returns (q, size(e))."""
+    q = np.asarray(q0, float).copy()
+    err = np.inf
+    for _ in range(max_iter):
+        e, J = residual(q)
+        err = float(size(e))
+        if err < tol:
+            break
+        step = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(len(e)), e)
+        nrm = np.linalg.norm(step)
+        if nrm > 0.2:
+            step *= 0.2 / nrm
+        q[free] += step
+    return q, err
 
 
 def _set(model, qf: np.ndarray, jid: int, value: float) -> None:
@@ -614,23 +630,15 @@ class Hand:
         """Joint angles putting points fixed to links at targets: each target is (link, point
         in the link frame [m], target in the hand frame [m]). Damped least squares from q0,
         minimum-norm steps (the solution closest to q0). Returns (q, largest miss in m)."""
-        q = np.asarray(q0, float).copy()
-        err = np.inf
-        for _ in range(max_iter):
+        def residual(q):
             rows, misses = [], []
             for link, local, target in targets:
                 R, t = self.link_pose(q, link)
                 p = t + R @ np.asarray(local, float)
                 misses.append(np.asarray(target, float) - p)
                 rows.append(self.point_jacobian(q, link, p))
-            e = np.concatenate(misses)
-            err = float(np.abs(e).max())
-            if err < tol:
-                break
-            J = np.vstack(rows)
-            step = J.T @ np.linalg.solve(J @ J.T + 1e-8 * np.eye(len(e)), e)
-            nrm = np.linalg.norm(step)
-            if nrm > 0.2:
-                step *= 0.2 / nrm
-            q += step
-        return q, err
+            return np.concatenate(misses), np.vstack(rows)
+
+        every = np.arange(len(np.atleast_1d(q0)))
+        return damped_least_squares(residual, q0, every, HAND_DAMPING, tol, max_iter,
+                                    lambda e: np.abs(e).max())  # fmt: skip

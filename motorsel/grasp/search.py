@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..envelope import four_quadrant
-from ..search.candidates import Candidate, build_candidates
+from ..search.candidates import VARIANT_TOLERANCE, Candidate, build_candidates
 from ..search.prune import _dominance_arrays, undominated_indices
 from .lp import GraspLP
 from .measures import tvmmp
@@ -226,7 +226,6 @@ class _Covered:
         return bool(len(rows))
 
 
-VARIANT_TOLERANCE = 0.02  # as the arm search's: same mass and objective, T and W within 2 %
 
 
 def _variant(a, b) -> bool:

@@ -28,6 +28,11 @@ def write_report(record: dict, out_dir: str | Path, *, force: bool = False) -> P
     return write_directory(out_dir, files, force=force, what="report")
 
 
+def written_line(out_dir: str | Path) -> str:
+    """What the CLI says on stderr once a report is written."""
+    return f"report written: {out_dir}/report.html (and report.xlsx, result.json)"
+
+
 def check_report_dir(out_dir: str | Path, *, force: bool = False) -> None:
     """Raise `OutputError` now, before any computing, where `write_report` would refuse."""
     check_directory(out_dir, REPORT_FILES, force=force, what="report")

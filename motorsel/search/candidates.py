@@ -27,6 +27,11 @@ from ..task import JointFilter
 
 EDGE_TOL = 1e-15  # a bound's coefficient counts as zero below this (as in `milp_shape`)
 
+# a variant of a drive (another winding, bearing or brush option of one size): the same mass
+# and objective, max torque and max speed within this (relative); both searches list such
+# drives beside the ranked one instead of ranking them again
+VARIANT_TOLERANCE = 0.02
+
 
 class Candidate:
     """A drive for one joint, its envelope as the MILP sees it: tau <= T, qdot <= W, and the

@@ -12,6 +12,7 @@ from ..catalog import Catalog
 from ..task import Task, search_settings
 from ..task.search_settings import distinct_of
 from .assess import assess
+from .candidates import VARIANT_TOLERANCE
 from .diagnosis import diagnose
 from .milp import Milp
 from .problem import Problem, make_problem, torque_bounds
@@ -248,7 +249,6 @@ def _worst_violations(violations, active, limit: int = 4) -> list[int]:
 
 MASS_CAP = 1.2  # the mass bound of a coupled motion search, times a quick feasible set's mass
 
-VARIANT_TOLERANCE = 0.02  # relative, on a drive's max torque and max speed
 VARIANTS_CHECKED = 12  # per joint, at most (the closest)
 
 
