@@ -191,7 +191,10 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--json", action="store_true", help="print one JSON object")
     se.add_argument("--report", metavar="DIR", help="write report.html, report.xlsx, result.json")
     _force_option(se)
-    se.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    se.add_argument(
+        "--quiet", action="store_true",
+        help="no progress on stderr (a bar on a terminal, else a line every 10 s)",
+    )  # fmt: skip
     se.add_argument(
         "--workers", type=int, default=1, metavar="N", help="threads for HiGHS (default 1)"
     )
@@ -609,7 +612,7 @@ def cmd_search(args) -> int:
         return search_command(args, cat, print_json)
     task = load_task(args.task, cat, need_drives=False)
     task.check_for("search")
-    bar = _ProgressBar() if not args.quiet and sys.stderr.isatty() else None
+    bar = None if args.quiet else _ProgressBar() if sys.stderr.isatty() else _ProgressLines()
     r = search(
         task,
         cat,
@@ -661,6 +664,28 @@ class _ProgressBar:
             fill = int(round(self.width * fraction))
             line = f"{what:32s} [{'#' * fill}{'.' * (self.width - fill)}] {100 * fraction:3.0f} %"
         print(f"\r{line:72s}", end="", file=sys.stderr, flush=True)
+
+
+class _ProgressLines:
+    """A search's progress where stderr is no terminal (a log, a pipe): a line at most every
+    `every` seconds, the first after `every` seconds (a short run prints none), each saying
+    what runs and for how long."""
+
+    def __init__(self, every: float = 10.0, clock=None):
+        import time
+
+        self.clock = clock or time.monotonic
+        self.every = every
+        self.start = self.last = self.clock()
+
+    def __call__(self, what: str, fraction: float | None) -> None:
+        now = self.clock()
+        if what == "done" or now - self.last < self.every:
+            return
+        self.last = now
+        share = "" if fraction is None else f", {100 * fraction:.0f} %"
+        print(f"motorsel: {what} ({now - self.start:.0f} s so far{share})", file=sys.stderr,
+              flush=True)  # fmt: skip
 
 
 VARIANTS_SAY = {  # how the ranked sets' variants are named, by `search.distinct`

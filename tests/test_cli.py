@@ -158,3 +158,19 @@ def test_help_states_defaults(capsys):
     assert main(["search", "--help"]) == 0
     out = capsys.readouterr().out
     assert "(default 1)" in out and "(default: [search] top, 5)" in out
+
+
+def test_progress_without_a_terminal_is_a_line_now_and_then(capsys):
+    """Without a terminal the search's progress is a line every 10 s (by a clock the test
+    drives), none before, none at the end."""
+    from motorsel.cli import _ProgressLines
+
+    t = [0.0]
+    lines = _ProgressLines(clock=lambda: t[0])
+    for now, what, share in ((1.0, "building candidates", 0.1), (10.5, "pruning", None),
+                             (12.0, "MILP round 1", None), (21.0, "MILP round 2", 0.5),
+                             (40.0, "done", 1.0)):  # fmt: skip
+        t[0] = now
+        lines(what, share)
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["motorsel: pruning (10 s so far)", "motorsel: MILP round 2 (21 s so far, 50 %)"]
