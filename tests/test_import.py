@@ -356,3 +356,24 @@ def test_shipped_maps_rebuild_the_shipped_catalogue(tmp_path):
     for name in ("curated", "harmonicdrive"):
         r = convert(REPO / "catalogs" / "sources" / f"compatibility-{name}.csv", "compatibility")
         assert to_csv(r) == (REPO / "catalogs" / f"{name}-compatibility.csv").read_text()
+
+
+def test_vendor_headers_and_type_names_without_a_map(tmp_path, capsys):
+    """'Order No.' and 'Producer' headers are the part number and maker; 'BLDC' and
+    'Brushless' read as bldc, 'DC' as brushed_dc; a type name of the vendor's own is refused
+    with the --map line that maps it."""
+    head = ["Producer", "Order No.", "Type", "Nominal voltage [V]", "No load speed [rpm]",
+            "Stall torque [mNm]", "Weight [g]"]  # fmt: skip
+    rows = [["maxon", "110064", "DC", 9, 11500, 4.84, 21],
+            ["maxon", "999001", "BLDC", 24, 8000, 50, 80],
+            ["maxon", "999002", "Brushless", 24, 8000, 50, 80]]  # fmt: skip
+    r = convert(write_csv(tmp_path / "v.csv", head, rows), "motor")
+    assert [x["id"] for x in r.rows] == ["maxon-110064", "maxon-999001", "maxon-999002"]
+    assert [x["type"] for x in r.rows] == ["brushed_dc", "bldc", "bldc"]
+    bad = write_csv(tmp_path / "b.csv", head, [["maxon", "999003", "Stepper", 24, 8000, 50, 80]])
+    out = tmp_path / "out.csv"
+    assert main(["catalog", "import", str(bad), "--kind", "motor", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and ":2:Type: 'Stepper', expected one of brushed_dc, bldc" in err
+    assert 'map it in a --map file, e.g. [values.type] "Stepper" = "brushed_dc"' in err
+    assert not out.exists()

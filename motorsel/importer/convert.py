@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..catalog import SCHEMA, Column, Value, check_row, columns
+from ..catalog.schema import PART_TYPES
 from ..errors import CatalogError, MotorselError
 from ..fileio import atomic_write_text, check_output_file
 from ..units import QUANTITY_UNITS, column_unit, factor, normalise_unit, split_header
@@ -63,6 +65,27 @@ def _alias_without_symbol(name: str, aliases: Mapping[str, tuple[str, str | None
     if len(words) > 1:
         return aliases.get(" ".join(words[:-1]))
     return None
+
+
+# the part types as vendors write them (lower case, words joined by "_") -> the catalogue's
+_TYPE_NAMES = {
+    "motor": {"bldc": "bldc", "brushless": "bldc", "brushless_dc": "bldc", "bl_dc": "bldc",
+              "ec": "bldc", "brushed_dc": "brushed_dc", "brushed": "brushed_dc",
+              "dc": "brushed_dc", "dc_brushed": "brushed_dc"},
+    "gear": {"planetary": "planetary", "planetary_gearhead": "planetary",
+             "planetary_gear": "planetary", "spur": "spur", "spur_gearhead": "spur",
+             "koaxdrive": "koaxdrive", "strain_wave": "strain_wave", "harmonic": "strain_wave",
+             "harmonic_drive": "strain_wave", "cycloidal": "cycloidal", "cycloid": "cycloidal"},
+    "actuator": {"integrated_servo": "integrated_servo", "servo": "integrated_servo"},
+}  # fmt: skip
+
+
+def part_type(kind: str, text: str) -> str:
+    """A part type as a vendor writes it ('BLDC', 'Brushless', 'Planetary gearhead') as the
+    catalogue's (`schema.PART_TYPES`); the text as given where it names none of them (the row's
+    check then says which are expected)."""
+    key = re.sub(r"[\s\-]+", "_", text.strip().lower())
+    return _TYPE_NAMES.get(kind, {}).get(key, text)
 
 
 def _convert(col: Column, src: SourceColumn, text: str) -> tuple[Value, str | None]:
@@ -226,6 +249,8 @@ def convert(
             text = srow[sc.header]
             if sc.column in m.values and text in m.values[sc.column]:
                 text = m.values[sc.column][text]
+            elif sc.column == "type":
+                text = part_type(kind, text)
             v, p = _convert(cols[sc.column], sc, text)
             if p:
                 problems.append(f"{shown}:{r}:{sc.header}: {p}, expected {_expect(sc.column)}")
@@ -261,6 +286,9 @@ def convert(
             continue
         for c, msg in check_row(kind, values):
             where = next((sc.header for sc in mapping if sc.column == c), c)
+            if c == "type":  # a name of the vendor's own: say how to map it
+                given, first = json.dumps(str(values.get("type"))), json.dumps(PART_TYPES[kind][0])
+                msg += f"; map it in a --map file, e.g. [values.type] {given} = {first}"
             problems.append(f"{shown}:{r}:{where}: {msg}")
             bad = True
         if kind != "compatibility" and pid:
