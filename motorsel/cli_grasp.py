@@ -3,6 +3,8 @@ call the library, print. Kept apart from cli.py, which serves the arm tasks."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from .errors import InfeasibleError, MotorselError
 
 
@@ -21,7 +23,22 @@ def _check_report(args) -> None:
         check_report_dir(args.report, force=args.force)
 
 
-def _write_report(args, record: dict, envelopes: dict) -> None:
+def grasp_summary(task) -> dict:
+    """The grasp task as a report states it: the contacts at the first configuration (state,
+    link, point in the hand frame, friction), the REFS and the RVDS vertices."""
+    from .grasp.model import STATE_NAMES
+
+    first = task.configurations[0]
+    return {
+        "contacts": [{"name": c.name, "state": c.state, "state_name": STATE_NAMES[c.state],
+                      "link": c.link, "point_m": [float(x) for x in c.point_m], "mu": c.mu}
+                     for c in first.contacts],  # fmt: skip
+        "refs_N": np.asarray(task.refs, float).tolist(),
+        "rvds": None if task.rvds is None else np.asarray(task.rvds, float).tolist(),
+    }
+
+
+def _write_report(args, record: dict, envelopes: dict, task) -> None:
     if not getattr(args, "report", None):
         return
     import datetime as _dt
@@ -33,6 +50,7 @@ def _write_report(args, record: dict, envelopes: dict) -> None:
 
     record = {
         **record,
+        **grasp_summary(task),
         "envelopes": envelopes,
         "generated_at": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC"),
         "version": __version__,
@@ -74,7 +92,7 @@ def evaluate_command(args, catalog, print_json) -> int:
     for d in task.drives.values():
         name = f"{d.drive_id or 'given envelope'} ({d.mode})"
         envelopes.setdefault(name, d.envelope.vertices.tolist())
-    _write_report(args, out, envelopes)
+    _write_report(args, out, envelopes, task)
     if args.json:
         print_json(out)
         return 0
@@ -103,6 +121,12 @@ def evaluate_command(args, catalog, print_json) -> int:
                 else f" {p.dimension:8d} {p.hull_volume():12.4g}"
             )
         print(line)
+    if task.rvds is not None:
+        print(
+            "  TVMMP: the largest scale of the RVDS (the object twists asked for) the fingers "
+            "can give the object while balancing the REFS; binding (k, l): the REFS vertex k "
+            "and RVDS vertex l that set it (from 0)"
+        )
     if task.with_tvmp:
         print(
             f"  TVMP: the object velocities in {'/'.join(task.space)} [m/s, rad/s]; its volume "
@@ -136,6 +160,7 @@ def search_command(args, catalog, print_json) -> int:
         }  # fmt: skip
         if task.assign == "same"
         else {d: v.tolist() for c in r.ranked for d, v in c.envelopes.items()},
+        task,
     )
     if args.json:
         print_json(out)

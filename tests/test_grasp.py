@@ -428,6 +428,15 @@ def test_grasp_reports_evaluate_and_search(tmp_path, capsys):
     rec = json.loads((out / "result.json").read_text())
     html = (out / "report.html").read_text()
     assert rec["kind"] == "grasp-evaluation" and "data:image/svg+xml;base64," in html
+    # the task section states the contacts (state, link, point), the REFS and the RVDS
+    task_obj = load_grasp_task(task)
+    first = task_obj.configurations[0].contacts
+    assert [(c["name"], c["state"], c["link"]) for c in rec["contacts"]] == [
+        (c.name, c.state, c.link) for c in first
+    ]
+    assert rec["refs_N"] == task_obj.refs.tolist() and rec["rvds"] == task_obj.rvds.tolist()
+    assert html.count("<tr><td>", html.index('id="contacts-table"')) >= len(first)
+    assert "REFS: wrenches to balance" in html and "RVDS: object twists asked for" in html
     alphas = [c["grasp"]["tvmmp"] for c in data["configurations"]]
     assert [c["grasp"]["tvmmp"] for c in rec["configurations"]] == alphas
     assert f"{alphas[-1]:.4g}" in html
@@ -695,3 +704,12 @@ def test_no_negative_zero_is_printed_or_stored(tmp_path, capsys):
     assert math.copysign(1.0, g["alphas"][0][0]) == 1.0
     for c in d["configurations"]:
         assert all(math.copysign(1.0, x) == 1.0 for x in c["q"] if x == 0.0)
+
+
+def test_grasp_text_output_says_what_tvmmp_and_binding_mean(capsys):
+    """Case 2's table has TVMMP and binding columns: a line below says what they are."""
+    assert main(["evaluate", str(CASE2 / "task.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "binding (REFS, RVDS)" in out
+    assert "TVMMP: the largest scale of the RVDS" in out
+    assert "binding (k, l): the REFS vertex k" in out
