@@ -512,6 +512,8 @@ def cmd_evaluate(args) -> int:
                 f"Jacobian {c['smallest_singular_value']:.3g}): the tip can hardly move in some "
                 "direction here"
             )
+        for note in (c.get("force") or {}).get("notes", []):
+            print(f"        note: {note}")
         for bad in c["infeasible_joints"]:
             print(
                 f"        {bad['joint']} cannot hold {bad['torque_required_Nm']:.4g} N*m "

@@ -259,9 +259,9 @@ class ForcePolytope:
         centre, r = res.x[:D], res.x[D]
         scale = max(1.0, float(np.abs(h).max()))
         if r <= 1e-9 * scale:
-            dim, vol, verts = _flat_force_set(G, h, centre)
+            dim, (vol, note), verts = _flat_force_set(G, h, centre)
             peak = float(np.linalg.norm(verts, axis=1).max()) if len(verts) else 0.0
-            return {
+            out = {
                 "volume": 0.0,
                 "isotropic": 0.0,
                 "peak": peak,
@@ -269,15 +269,19 @@ class ForcePolytope:
                 "volume_in_hull": vol,
                 "vertices": verts.tolist(),
             }
-        verts = _vertices(G, h, centre, D)
-        vol = _hull_volume(verts)
-        return {
-            "volume": vol,
-            "isotropic": iso,
-            "peak": float(np.linalg.norm(verts, axis=1).max()),
-            "dimension": D,
-            "vertices": verts.tolist(),
-        }
+        else:
+            verts = _vertices(G, h, centre, D)
+            vol, note = _hull_volume(verts)
+            out = {
+                "volume": vol,
+                "isotropic": iso,
+                "peak": float(np.linalg.norm(verts, axis=1).max()),
+                "dimension": D,
+                "vertices": verts.tolist(),
+            }
+        if note:  # where qhull needed help to build the hull (`projection.convex_hull`)
+            out["notes"] = [note]
+        return out
 
 
 def _chebyshev(G: np.ndarray, h: np.ndarray):
@@ -304,18 +308,21 @@ def _vertices(G: np.ndarray, h: np.ndarray, interior: np.ndarray, D: int) -> np.
     return np.unique(np.round(pts, 12), axis=0)
 
 
-def _hull_volume(pts: np.ndarray) -> float:
+def _hull_volume(pts: np.ndarray) -> tuple[float, str | None]:
     """The volume of the convex hull of full-dimensional points (a length in 1-D), by
-    `projection.convex_hull`: a qhull precision error is retried on joggled input."""
+    `projection.convex_hull` (a qhull precision error is retried on joggled input), and the
+    hull's note where qhull needed that help (else None)."""
     if pts.shape[1] == 1:
-        return float(pts.max() - pts.min())
+        return float(pts.max() - pts.min()), None
     from .projection import convex_hull
 
-    return convex_hull(pts, "the force polytope").volume
+    h = convex_hull(pts, "the force polytope")
+    return h.volume, h.note
 
 
 def _flat_force_set(G, h, point):
-    """A force set with empty interior: its dimension, volume in its affine hull, vertices."""
+    """A force set with empty interior: its dimension, (volume in its affine hull, the hull's
+    note or None), vertices."""
     tight = np.abs(G @ point - h) <= 1e-9 * max(1.0, np.abs(h).max())
     n = len(G) // 2
     pinned = np.tile(tight[:n] & tight[n:], 2)  # zero-width slabs: implicit equalities
@@ -328,10 +335,10 @@ def _flat_force_set(G, h, point):
     N = Vt[r:].T  # basis of the directions left free
     d = N.shape[1]
     if d == 0:
-        return 0, 0.0, point[None, :]
+        return 0, (0.0, None), point[None, :]
     Gz, hz = G[~tight] @ N, h[~tight] - G[~tight] @ point
     res = _chebyshev(Gz, hz)
     if not res.ok or res.x[d] <= 1e-12:
-        return 0, 0.0, point[None, :]
+        return 0, (0.0, None), point[None, :]
     z = _vertices(Gz, hz, res.x[:d], d)
     return d, _hull_volume(z), point[None, :] + z @ N.T

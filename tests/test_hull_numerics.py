@@ -142,8 +142,54 @@ def test_the_force_polytope_volume_and_drawn_polygons_survive_a_wide_merge(capfd
     from motorsel.results import _hull2
 
     base, pts = _near_duplicates()
-    assert _hull_volume(pts) == pytest.approx(ConvexHull(base).volume, rel=1e-6)
+    vol, note = _hull_volume(pts)
+    assert vol == pytest.approx(ConvexHull(base).volume, rel=1e-6)
+    assert note.startswith("qhull stopped on a precision error (QH6271)")
     flat = np.c_[np.linspace(0, 1, 5), 2 * np.linspace(0, 1, 5)]
     drawn = _hull2(flat)
     assert len(drawn) == 2 and {tuple(p) for p in drawn} == {(0.0, 0.0), (1.0, 2.0)}
     assert capfd.readouterr().err == ""
+
+
+def test_an_arm_evaluation_says_where_qhull_needed_help(tmp_path, capsys, monkeypatch):
+    """Where the force polytope's hull needed joggled input, the arm's evaluation says so: a
+    note under that configuration in the text, `force.notes` in the JSON (qhull's refusal made
+    to happen here by a hull that reports it, at one configuration)."""
+    import json
+
+    from motorsel import projection
+
+    (tmp_path / "t.toml").write_text("""
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[task]
+space = "translation"
+payload_kg = 0.1
+configurations = [[0.3, 0.5], [0.4, 0.9]]
+required_velocities = [[0.05, 0.0], [0.0, 0.05]]
+[drives.j1]
+envelope = [[0, 0], [1.0, 0], [0, 3.0]]
+mass_kg = 0.05
+[drives.j2]
+envelope = [[0, 0], [1.0, 0], [0, 3.0]]
+mass_kg = 0.05
+""")
+    inner, calls = projection.convex_hull, []
+
+    def helped(points, what="a polytope"):
+        h = inner(points, what)
+        calls.append(what)
+        if what == "the force polytope" and calls.count(what) == 2:
+            return projection.Hull(h.vertices, h.equations, h.volume, "qhull stopped (test)")
+        return h
+
+    monkeypatch.setattr(projection, "convex_hull", helped)
+    assert main(["evaluate", str(tmp_path / "t.toml")]) == 0
+    out = capsys.readouterr().out
+    assert out.count("note: qhull stopped (test)") == 1
+    calls.clear()
+    assert main(["evaluate", str(tmp_path / "t.toml"), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [c["force"].get("notes") for c in data["configurations"]] == [
+        None, ["qhull stopped (test)"]]  # fmt: skip
