@@ -119,18 +119,24 @@ def family_catalog(d, rng, n_motors: int, n_gears: int):
     return d
 
 
-@pytest.mark.parametrize("seed", range(10))
-def test_same_mass_dominance_keeps_the_optimum(tmp_path, seed):
-    """Seeded planar arms with the drives' masses counted, over configurations on both sides of
-    the axes (so more mass helps somewhere), on catalogues with ties of mass: the search's
-    optimum is brute force's."""
-    rng = np.random.default_rng(500 + seed)
+def seeded_search(tmp_path, seed: int):
+    """A seeded planar 2-link task with the drives' masses counted, on a catalogue with ties of
+    mass: (the search's result at top 1, brute force's feasible sets by objective)."""
+    rng = np.random.default_rng(seed)
     cat = load_catalog([family_catalog(tmp_path / "cat", rng, n_motors=2, n_gears=2)])
     task = load_task(random_task(tmp_path / "task.toml", rng, 2, force=seed % 2 == 0), cat)
     objective, _, filters = search_settings(task)
     p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
     brute = brute_force(p)
-    r = search(task, cat, top=1)
+    return search(task, cat, top=1), brute
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_same_mass_dominance_keeps_the_optimum(tmp_path, seed):
+    """Seeded planar arms with the drives' masses counted, over configurations on both sides of
+    the axes (so more mass helps somewhere), on catalogues with ties of mass: the search's
+    optimum is brute force's."""
+    r, brute = seeded_search(tmp_path, 500 + seed)
     assert r.optimal and r.feasible == bool(brute), (r.diagnosis, brute[:1])
     if brute:
         assert r.ranking[0].objective == pytest.approx(brute[0][0], rel=1e-12)
@@ -172,13 +178,7 @@ def test_without_presolve_the_same_optimum(tmp_path, seed, monkeypatch):
         return inner(*a, **k)
 
     monkeypatch.setattr(milp, "solve", solve)
-    rng = np.random.default_rng(600 + seed)
-    cat = load_catalog([family_catalog(tmp_path / "cat", rng, n_motors=2, n_gears=2)])
-    task = load_task(random_task(tmp_path / "task.toml", rng, 2, force=seed % 2 == 0), cat)
-    objective, _, filters = search_settings(task)
-    p, _, _ = make_problem(task, cat, objective=objective, filters=filters, targets=task.targets)
-    brute = brute_force(p)
-    r = search(task, cat, top=1)
+    r, brute = seeded_search(tmp_path, 600 + seed)
     assert r.optimal and r.feasible == bool(brute)
     if brute:
         assert calls and not any(calls)
