@@ -288,11 +288,15 @@ def _order_list(drives: dict[str, JointDrive], joints) -> dict:
     return {"parts": list(parts.values()), "supply": supply}
 
 
-def _closest_limits(alt: dict) -> dict[str, dict]:
+def _closest_limits(alt: dict, margin: float = 0.0) -> dict[str, dict]:
     """Per joint of an evaluated alternative, the check its drive comes closest to (or fails
-    by most): the largest value / limit of the checks made, from the torque held at the
-    configurations, the motion's checks and the load cases'. {joint: {check, value, limit,
-    unit, used}}; `used` = value / limit (above 1: failed)."""
+    by most): the largest share of its limit among the checks made, from the torque held at
+    the configurations (against the maximum less the torque `margin`, as searched), the
+    motion's checks and the load cases'. {joint: {check, value, limit, unit, used}}; `used` =
+    value / limit, for a value that must reach its limit (a life: `checks.AT_LEAST`) limit /
+    value (above 1: failed)."""
+    from .checks import AT_LEAST
+
     out: dict[str, dict] = {}
 
     def offer(j: str, check: str, value, limit, unit: str) -> None:
@@ -301,14 +305,22 @@ def _closest_limits(alt: dict) -> dict[str, dict]:
             return  # (a record read back may hold anything here: not a check made)
         if isinstance(value, bool) or not limit > 0 or not math.isfinite(value):
             return
-        used = abs(value) / limit
+        if check.split(",")[0].endswith(AT_LEAST):  # (the name before ", along ...")
+            used = limit / value if value > 0 else math.inf
+        else:
+            used = abs(value) / limit
         if j not in out or used > out[j]["used"]:
             out[j] = {"check": check, "value": float(value), "limit": float(limit),
                       "unit": unit, "used": float(used)}  # fmt: skip
 
+    keep = 1.0 - margin if isinstance(margin, (int, float)) and 0 <= margin < 1 else 1.0
     for d in alt.get("drives", []):
-        offer(d["joint"], f"torque held at the configurations, against the {d['mode']} maximum",
-              d.get("torque_required_max_Nm"), d.get("max_torque_Nm"), "N*m")  # fmt: skip
+        top = d.get("max_torque_Nm")
+        what = f"torque held at the configurations, against the {d['mode']} maximum"
+        if keep < 1:
+            what += f" less the {100 * (1 - keep):.0f} % torque margin"
+        offer(d["joint"], what, d.get("torque_required_max_Nm"),
+              keep * top if isinstance(top, (int, float)) else None, "N*m")  # fmt: skip
     sources = [("along the motion", (alt.get("motion") or {}).get("joints", {}))]
     sources += [(c.get("description", "load case"), c.get("joints", {}))
                 for c in alt.get("load_cases") or []]  # fmt: skip
@@ -345,7 +357,11 @@ def answer(record: dict) -> dict | None:
         "total_mass_kg": first["total_mass_kg"],
         "optimal": bool(record.get("optimal")),
         "drives": {j: d["drive"] for j, d in first["drives"].items()},
-        "closest_limits": _closest_limits(alts[0]) if alts else {},
+        "closest_limits": _closest_limits(
+            alts[0], (record.get("task") or {}).get("torque_margin") or 0.0
+        )
+        if alts
+        else {},
         "targets": margins,
     }
 

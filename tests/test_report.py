@@ -367,7 +367,8 @@ def test_the_answer_comes_first(report):
     for d in alt["drives"]:  # the largest of what the record says this drive uses
         c = ans["closest_limits"][d["joint"]]
         assert c["used"] == pytest.approx(c["value"] / c["limit"])
-        held = d["torque_required_max_Nm"] / d["max_torque_Nm"]
+        keep = 1 - rec["task"]["torque_margin"]  # the limit searched: the maximum less the margin
+        held = d["torque_required_max_Nm"] / (keep * d["max_torque_Nm"])
         assert c["used"] >= held * (1 - 1e-12)
         if c["check"].startswith("torque held"):
             assert c["used"] == pytest.approx(held)
@@ -430,6 +431,17 @@ def test_closest_limit_is_the_largest_share_of_the_checks_made():
     alt["load_cases"] = [{"description": "stop", "joints": {"j1": {"checks": [failed]}}}]
     got = _closest_limits(alt)["j1"]
     assert got["check"] == "e, stop" and got["used"] == pytest.approx(1.2)
+    # a value that must reach its limit: a life of 100,000 h against 20,000 h uses 20 %, not
+    # 500 %; the torque held against the maximum less a 20 % margin: 0.3 / 0.8
+    life = {"check": "gearhead life L10", "value": 1e5, "limit": 2e4, "unit": "h",
+            "status": "met"}  # fmt: skip
+    alt = {"drives": alt["drives"], "motion": {"joints": {"j1": {"checks": [life]}}}}
+    got = _closest_limits(alt, margin=0.2)["j1"]
+    assert got["check"].startswith("torque held") and "20 % torque margin" in got["check"]
+    assert got["used"] == pytest.approx(0.375) and got["limit"] == pytest.approx(0.8)
+    life["value"] = 1e4  # 10,000 h: short of 20,000, used 200 %
+    got = _closest_limits(alt, margin=0.2)["j1"]
+    assert got["check"] == "gearhead life L10, along the motion" and got["used"] == 2.0
 
 
 def test_alternatives_say_how_they_differ(report):

@@ -186,8 +186,8 @@ class GraspLP:
             old, new = self.tvs[j], tvs[j]
             if new.A.shape != old.A.shape or not np.array_equal(new.A[:4], old.A[:4]):
                 return False
-            if np.any(new.A[4:, [0, 3]]):
-                return False
+            if np.any(new.A[4:, [0, 3]]) or np.any(old.A[4:, [0, 3]]):
+                return False  # (only the torque and speed bound columns are changed below)
         for j in changed:
             new = tvs[j]
             for b, per_joint in enumerate(self._tvs_rows):
