@@ -632,15 +632,20 @@ def cmd_search(args) -> int:
                 "them out)",
                 file=sys.stderr,
             )
+    record = None
     if args.report:
         from .report.writer import write_report, written_line
         from .results import search_record
 
-        write_report(search_record(task, cat, r), args.report, force=args.force)
+        record = search_record(task, cat, r)
+        write_report(record, args.report, force=args.force)
     if args.json:
         print_json(result)
     else:
-        _print_ranking(task, r)
+        from .results import search_answer
+
+        ans = record["answer"] if record is not None else search_answer(task, cat, r)
+        _print_ranking(task, r, ans)
     if args.report:
         print(written_line(args.report), file=sys.stderr)
     if not r.feasible:
@@ -770,13 +775,35 @@ def _supply_line(r) -> str | None:
     )
 
 
-def _print_ranking(task, r) -> None:
+def _print_answer(ans: dict) -> None:
+    """The answer first: rank 1's mass, each target's margin, per joint the limit its drive
+    comes closest to."""
+    opt = "proven optimal" if ans["optimal"] else "optimality not proven"
+    names = {"velocity_isotropic": "isotropic tip speed", "force_isotropic": "isotropic tip force"}
+    margins = "; ".join(
+        f"{names.get(t['target'], t['target'])} at least {t['least']:.4g} {t['unit']} against "
+        f"{t['required']:.4g} {t['unit']} ({t['ratio']:.2f}x)"
+        for t in ans["targets"]
+    )  # fmt: skip
+    print(f"  answer: {ans['total_mass_kg']:.4g} kg of drives (rank 1, {opt})"
+          + (f"; {margins}" if margins else ""))  # fmt: skip
+    if ans["closest_limits"]:
+        width = max(len(j) for j in ans["closest_limits"])
+        print("  closest limit per joint (the check its drive comes nearest to):")
+        for j, c in ans["closest_limits"].items():
+            print(f"    {j:{width}s}  {100 * c['used']:.0f} %  {c['check']} "
+                  f"({c['value']:.4g} / {c['limit']:.4g} {c['unit']})")  # fmt: skip
+
+
+def _print_ranking(task, r, ans: dict | None = None) -> None:
     st = r.stats
     print(
         f"{task.path}: {len(task.robot.joints)} joints, {len(task.configurations)} "
         f"configurations; candidates per joint {st['candidates']} -> {st['after_pruning']} "
         f"after pruning; {st.get('rounds', 0)} MILP rounds, {st['time_s']:.1f} s"
     )
+    if ans is not None:
+        _print_answer(ans)
     unit = task.speed_unit
     for e in r.ranking:
         v, f = e.min_velocity_isotropic, e.min_force_isotropic

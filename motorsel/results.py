@@ -404,25 +404,39 @@ def evaluation_record(task: Task, result: Evaluation | None = None) -> dict:
     return _finish(record, [alt], task)
 
 
+def _ranked_alternative(task: Task, catalog: Catalog, result: SearchResult, entry) -> dict:
+    """A ranked set evaluated in full, its drives as the search judged them (mode, voltage,
+    current limits, [drive_extras]); `catalog` with the task's gear settings applied."""
+    filters = result.settings["joints"]
+    drives = {}
+    for j in task.robot.joints:
+        f = filters[j]
+        d = drive_from_id(catalog, entry.drives[j].drive)
+        env = d.envelope(f["mode"], voltage_V=f["voltage_V"], current_limit_A=f["current_limit_A"])
+        extra = (task.drive_extras.get(j) or (0.0, ""))[0]  # [drive_extras], as searched
+        drives[j] = JointDrive(
+            j, env, d.mass_kg + extra, d.id, f["mode"], f["voltage_V"], d,
+            f["current_limit_A"], f.get("continuous_current_A"),
+        )  # fmt: skip
+    return _alternative(task, drives, entry.rank, f"rank {entry.rank}")
+
+
 def search_record(task: Task, catalog: Catalog, result: SearchResult) -> dict:
     """The record of `motorsel search`: the ranking, and the best few evaluated in full."""
     record = {**result.to_dict(), "kind": "search", "task": task_summary(task)}
     catalog = catalog_for(task, catalog)  # with the task's [gear_efficiency] and [gear_mass]
-    joints = task.robot.joints
-    filters = result.settings["joints"]
-    alts = []
-    for entry in result.ranking[:ALTERNATIVES_SHOWN]:
-        drives = {}
-        for j in joints:
-            f = filters[j]
-            d = drive_from_id(catalog, entry.drives[j].drive)
-            env = d.envelope(
-                f["mode"], voltage_V=f["voltage_V"], current_limit_A=f["current_limit_A"]
-            )
-            extra = (task.drive_extras.get(j) or (0.0, ""))[0]  # [drive_extras], as searched
-            drives[j] = JointDrive(
-                j, env, d.mass_kg + extra, d.id, f["mode"], f["voltage_V"], d,
-                f["current_limit_A"], f.get("continuous_current_A"),
-            )  # fmt: skip
-        alts.append(_alternative(task, drives, entry.rank, f"rank {entry.rank}"))
+    alts = [_ranked_alternative(task, catalog, result, entry)
+            for entry in result.ranking[:ALTERNATIVES_SHOWN]]  # fmt: skip
     return _finish(record, alts, task)
+
+
+def search_answer(task: Task, catalog: Catalog, result: SearchResult) -> dict | None:
+    """`answer` of a search result, rank 1 alone evaluated (for the CLI's text)."""
+    if not result.ranking:
+        return None
+    alt = _ranked_alternative(task, catalog_for(task, catalog), result, result.ranking[0])
+    alt.pop("_task")
+    alt.pop("_result")
+    record = {**result.to_dict(), "kind": "search", "task": task_summary(task),
+              "alternatives": [alt]}  # fmt: skip
+    return answer(record)

@@ -608,3 +608,19 @@ def test_distinct_family_ranks_differ_in_a_family_at_some_joint(tmp_path):
     for a in range(3):
         for b in range(a + 1, 3):
             assert fs[a] != fs[b], (a, b)
+
+
+def test_the_search_text_gives_the_answer_first(tmp_path, capsys):
+    """The text output's second line is the answer (rank 1's mass, the speed target's margin),
+    then per joint the limit its drive comes closest to, as the report's record has it."""
+    task = REPO / "examples" / "search-planar2" / "task.toml"
+    out = tmp_path / "r"
+    assert main(["search", str(task), "--top", "1", "--quiet", "--report", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    ans = json.loads((out / "result.json").read_text())["answer"]
+    assert lines[1].startswith(f"  answer: {ans['total_mass_kg']:.4g} kg of drives (rank 1, "
+                               "proven optimal); isotropic tip speed at least")  # fmt: skip
+    assert lines[2].startswith("  closest limit per joint")
+    for line, (j, c) in zip(lines[3:], ans["closest_limits"].items(), strict=False):
+        assert line.split()[:2] == [j, f"{100 * c['used']:.0f}"], line
+    assert lines[3 + len(ans["closest_limits"])].startswith("  rank 1:")
