@@ -461,3 +461,22 @@ def test_alternatives_say_how_they_differ(report):
         block = html.split(f'id="rank-{e["rank"]}"')[1].split("</table>")[0]
         assert block.count('class="differs"') == len(differ)
         assert block.count('class="same"') == len(rec["task"]["joints"]) - len(differ)
+
+
+def test_workbook_numbers_are_numbers_and_headers_carry_units(report):
+    """The bill of materials' supply voltage is a number (one per part where its joints agree),
+    a gearhead is called a gearhead; the Drives sheet's datasheet headers read as the datasheet
+    does, with units; the volumes have theirs."""
+    wb = openpyxl.load_workbook(report / "report.xlsx")
+    bom = wb["Bill of materials"]
+    head = [c.value for c in bom[1]]
+    rows = list(bom.iter_rows(min_row=2, values_only=True))
+    volts = [r[head.index("supply voltage [V]")] for r in rows]
+    assert all(isinstance(v, (int, float)) for v in volts), volts
+    assert {r[1] for r in rows} <= {"motor", "gearhead", "actuator"} and "gearhead" in {
+        r[1] for r in rows
+    }
+    drives = [c.value for c in wb["Drives"][1]]
+    assert "nominal voltage [V]" in drives and "nominal_voltage_V" not in drives
+    measures = [c.value for c in wb["Measures"][1]]
+    assert "velocity volume [(m/s)^2]" in measures and "force volume [N^2]" in measures

@@ -1,11 +1,14 @@
-"""The Excel workbook: sheets Ranking, Drives, Measures, Operating points, Task, Bill of
-materials (of the first alternative), and Motion where the task has one (openpyxl); and
+"""The Excel workbook: sheets Answer (a search's), Ranking, Drives, Measures, Operating points,
+Task, Bill of materials (of the first alternative), and Motion and Supply where the task has a
+motion (openpyxl); and
 `write_workbook`, which writes the workbooks of every report kind (the grasp reports' too)."""
 
 from __future__ import annotations
 
 import datetime as _dt
 import io
+
+from ..units import column_label
 
 SHEETS = ("Ranking", "Drives", "Measures", "Operating points", "Task", "Bill of materials")
 SEARCH_SHEETS = ("Answer", *SHEETS)  # a search's workbook opens with its answer
@@ -86,7 +89,8 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
                 for k in p["datasheet"]:
                     if k not in keys and k not in ("id", "source", "notes"):
                         keys.append(k)
-    head = ["alternative", "joint", "drive", "part", "kind"] + keys + ["source", "notes"]
+    head = ["alternative", "joint", "drive", "part", "kind"] + [column_label(k) for k in keys]
+    head += ["source", "notes"]
     rows = []
     for a in alts:
         for d in a["drives"]:
@@ -98,6 +102,11 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
                     + [p["source"], ds.get("notes")]
                 )
     out["Drives"] = (head, rows)
+    speed_unit = record["task"].get("speed_unit", "m/s")
+    dims = len(record["task"].get("space") or [])
+    mixed = speed_unit not in ("m/s", "rad/s")
+    volume_unit = "mixed units" if mixed else f"({speed_unit})^{dims}"
+    force_unit = "mixed units" if mixed else f"{'N' if speed_unit == 'm/s' else 'N*m'}^{dims}"
 
     head = [
         "alternative",
@@ -106,12 +115,12 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
         "tip x [m]",
         "tip y [m]",
         "tip z [m]",
-        "velocity volume",
+        f"velocity volume [{volume_unit}]",
         "isotropic speed [m/s]",
         "peak speed [m/s]",
         "dimension",
         "Yoshikawa measure",
-        "force volume",
+        f"force volume [{force_unit}]",
         "isotropic force [N]",
         "peak force [N]",
     ]
@@ -199,17 +208,21 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
     if order:  # what to order for the first alternative
         supply = {x["joint"]: x for x in order["supply"]}
         head = ["quantity", "kind", "maker", "series", "part number", "id", "joints",
-                "supply voltage [V]", "current limit [A]"]  # fmt: skip
+                "supply voltage [V]", "current limit [A] (empty: none given)"]  # fmt: skip
         rows = []
         for p in order["parts"]:
             volts = sorted({supply[j]["voltage_V"] for j in p["joints"] if supply[j]["voltage_V"]})
             amps = sorted(
                 {supply[j]["current_limit_A"] for j in p["joints"] if supply[j]["current_limit_A"]}
             )
-            rows.append([p["quantity"], p["kind"], p["manufacturer"], p["series"],
+            def one(values):  # a number where the joints agree, else the values as text
+                return values[0] if len(values) == 1 else (", ".join(f"{v:g}" for v in values)
+                                                           or None)  # fmt: skip
+
+            kind = {"gear": "gearhead"}.get(p["kind"], p["kind"])  # one word, as the report's
+            rows.append([p["quantity"], kind, p["manufacturer"], p["series"],
                          p["part_number"], p["id"], ", ".join(p["joints"]),
-                         ", ".join(f"{v:g}" for v in volts) or None,
-                         ", ".join(f"{a:g}" for a in amps) or "none given"])  # fmt: skip
+                         one(volts), one(amps)])  # fmt: skip
         out["Bill of materials"] = (head, rows)
     mo = alts[0].get("motion") if alts else None
     if mo:  # the first alternative along the motion, per joint (docs/method.md section 7)
