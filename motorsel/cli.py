@@ -779,9 +779,8 @@ def _print_answer(ans: dict) -> None:
     """The answer first: rank 1's mass, each target's margin, per joint the limit its drive
     comes closest to."""
     opt = "proven optimal" if ans["optimal"] else "optimality not proven"
-    names = {"velocity_isotropic": "isotropic tip speed", "force_isotropic": "isotropic tip force"}
     margins = "; ".join(
-        f"{names.get(t['target'], t['target'])} at least {t['least']:.4g} {t['unit']} against "
+        f"{t['label']} at least {t['least']:.4g} {t['unit']} against "
         f"{t['required']:.4g} {t['unit']} ({t['ratio']:.2f}x)"
         for t in ans["targets"]
     )  # fmt: skip

@@ -344,14 +344,16 @@ def answer(record: dict) -> dict | None:
     alts = record.get("alternatives") or []
     targets = (record.get("task") or {}).get("targets") or {}
     margins = []
-    for key, least, unit in (("velocity_isotropic", "min_velocity_isotropic",
-                              (record.get("task") or {}).get("speed_unit", "m/s")),
-                             ("force_isotropic", "min_force_isotropic", "N")):  # fmt: skip
+    speed_unit = (record.get("task") or {}).get("speed_unit", "m/s")
+    for key, least, unit, label in (
+        ("velocity_isotropic", "min_velocity_isotropic", speed_unit, "isotropic tip speed"),
+        ("force_isotropic", "min_force_isotropic", "N", "isotropic tip force"),
+    ):
         need, got = targets.get(key), first.get(least)
         if isinstance(need, (int, float)) and need and isinstance(got, (int, float)):
-            margins.append({"target": key, "required": float(targets[key]),
-                            "least": float(first[least]), "unit": unit,
-                            "ratio": float(first[least]) / float(targets[key])})  # fmt: skip
+            margins.append({"target": key, "label": label, "required": float(need),
+                            "least": float(got), "unit": unit,
+                            "ratio": float(got) / float(need)})  # fmt: skip
     return {
         "rank": 1,
         "total_mass_kg": first["total_mass_kg"],

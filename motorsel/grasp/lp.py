@@ -175,6 +175,15 @@ class GraspLP:
         self._direction = None
         self.free_direction()
 
+    @classmethod
+    def reuse(cls, lp: GraspLP | None, mats: GraspMatrices, tvs: list[FourQuadrantTVS],
+              wrenches: np.ndarray) -> GraspLP:  # fmt: skip
+        """`lp` (built for these `mats` and wrenches) with these TVS where its rows can take
+        them (`set_tvs`), else a new LP."""
+        if lp is not None and lp.set_tvs(tvs):
+            return lp
+        return cls(mats, tvs, wrenches)
+
     # ------------------------------------------------------------------ changes
 
     def set_tvs(self, tvs: list[FourQuadrantTVS]) -> bool:

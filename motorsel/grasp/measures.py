@@ -53,8 +53,7 @@ def tvmmp(
     keep = np.linalg.norm(directions, axis=1) > 0
     if not keep.any():
         raise MotorselError("the RVDS has no vertex other than the origin")
-    if lp is None or not lp.set_tvs(tvs):
-        lp = GraspLP(mats, tvs, wrenches[:1])
+    lp = GraspLP.reuse(lp, mats, tvs, wrenches[:1])
     before = lp.lp.solves
     alphas = np.full((len(wrenches), len(directions)), np.nan)
     unbalanced = []

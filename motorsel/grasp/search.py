@@ -116,9 +116,8 @@ class _Checker:
         tvs = cand if isinstance(cand, list) else [four_quadrant(cand.envelope)] * self.task.hand.n
         out = [np.nan] * len(self.mats)
         for i in list(self.order):
-            lp = self.built.get(i)
-            if lp is None or not lp.set_tvs(tvs):
-                lp = self.built[i] = GraspLP(self.mats[i], tvs, self.task.refs[:1])
+            lp = self.built[i] = GraspLP.reuse(self.built.get(i), self.mats[i], tvs,
+                                               self.task.refs[:1])  # fmt: skip
             r = tvmmp(self.mats[i], tvs, self.task.refs, self.task.rvds, lp=lp,
                       stop_below=stop_below)  # fmt: skip
             self.lps += r.lps
@@ -224,8 +223,6 @@ class _Covered:
             drives, back = np.unique(rows[:, f], return_inverse=True)
             rows = rows[self.inside(a, drives)[back]]
         return bool(len(rows))
-
-
 
 
 def _variant(a, b) -> bool:

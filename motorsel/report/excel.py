@@ -210,15 +210,16 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
         head = ["quantity", "kind", "maker", "series", "part number", "id", "joints",
                 "supply voltage [V]", "current limit [A] (empty: none given)"]  # fmt: skip
         rows = []
+
+        def one(values):  # a number where the joints agree, else the values as text
+            return values[0] if len(values) == 1 else (", ".join(f"{v:g}" for v in values)
+                                                       or None)  # fmt: skip
+
         for p in order["parts"]:
             volts = sorted({supply[j]["voltage_V"] for j in p["joints"] if supply[j]["voltage_V"]})
             amps = sorted(
                 {supply[j]["current_limit_A"] for j in p["joints"] if supply[j]["current_limit_A"]}
             )
-            def one(values):  # a number where the joints agree, else the values as text
-                return values[0] if len(values) == 1 else (", ".join(f"{v:g}" for v in values)
-                                                           or None)  # fmt: skip
-
             kind = {"gear": "gearhead"}.get(p["kind"], p["kind"])  # one word, as the report's
             rows.append([p["quantity"], kind, p["manufacturer"], p["series"],
                          p["part_number"], p["id"], ", ".join(p["joints"]),
