@@ -648,10 +648,11 @@ def cmd_search(args) -> int:
         _print_ranking(task, r, ans)
     if args.report:
         print(written_line(args.report), file=sys.stderr)
-    if not r.feasible:
-        first, *rest = r.diagnosis or ["(no finding)"]  # the cause first, one line each
-        raise InfeasibleError(f"no drive set meets the targets: {first}"
-                              + "".join(f"\n  {line}" for line in rest))  # fmt: skip
+    if not r.feasible:  # one line: the first cause; the findings a line each above / in JSON
+        first, *rest = r.diagnosis or ["(no finding)"]
+        where = "'diagnosis' in the JSON" if args.json else "listed above"
+        more = f" (and {len(rest)} more finding{'s' * (len(rest) > 1)}, {where})" if rest else ""
+        raise InfeasibleError(f"no drive set meets the targets: {first}{more}")
     return 0
 
 
@@ -829,7 +830,11 @@ def _print_ranking(task, r, ans: dict | None = None) -> None:
     line = _supply_line(r)
     if line:
         print(line)
-    if not r.ranking:  # why: the candidates left out per joint, by reason
+    if not r.ranking:  # why: the findings, causes first; the candidates left out per joint
+        if r.diagnosis:
+            print("  why (the causes first):")
+            for line in r.diagnosis:
+                print(f"    {line}")
         for j, reasons in r.rejected.items():
             left = st["after_pruning"][list(r.rejected).index(j)] if "after_pruning" in st else "?"
             counts = "; ".join(f"{n} {why}" for why, n in reasons.items()) or "none left out"

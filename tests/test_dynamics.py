@@ -1089,15 +1089,15 @@ def test_diagnosis_of_a_motion_no_candidate_survives(tmp_path, capsys):
     p = tmp_path / "hard.toml"
     p.write_text(HARD_MOTION)
     assert main(["search", str(p), "--quiet"]) == 2  # an infeasible task
-    err = capsys.readouterr().err
+    out, err = capsys.readouterr()
     task = load_task(p)
     mo = task.motion
     tau, hold, _ = motion_loads(task, None)
     t = tau[:, 0]
     k = int(np.argmax(np.abs(t)))
     t_rms = rms(mo.times, t[:, None], mo.dwell_s, np.array([hold[0]]))[0]
-    assert f"joint j1: the motion asks {abs(t[k]):.4g} N*m at {abs(mo.velocities[k, 0]):.4g}" in err
-    assert f"(its peak), {t_rms:.4g} N*m RMS" in err
+    assert f"joint j1: the motion asks {abs(t[k]):.4g} N*m at {abs(mo.velocities[k, 0]):.4g}" in out
+    assert f"(its peak), {t_rms:.4g} N*m RMS" in out
     cat = load_catalog()
     obj, _, filters = search_settings(task)
     pp, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
@@ -1109,12 +1109,12 @@ def test_diagnosis_of_a_motion_no_candidate_survives(tmp_path, capsys):
                 best = max(best, drive_from_id(cat, did).bounds("continuous").max_torque)
             except Exception:  # no continuous envelope
                 pass
-    m = _re.search(r"joint j1: .*?the largest continuous torque is ([0-9.e+-]+) N\*m", err)
+    m = _re.search(r"joint j1: .*?the largest continuous torque is ([0-9.e+-]+) N\*m", out)
     assert m and float(m.group(1)) == pytest.approx(best, rel=1e-3)
-    lines = err.strip().splitlines()
-    assert lines[0].startswith("motorsel: error: no drive set meets the targets: joint j1: no ")
-    assert all(line.startswith("  joint ") and len(line) < 200 for line in lines[1:])
-    assert "Traceback" not in err
+    assert err.count("\n") == 1 and "Traceback" not in err  # one line: the first cause
+    assert err.startswith("motorsel: error: no drive set meets the targets: joint j1: no ")
+    why = out.split("  why (the causes first):\n")[1].splitlines()
+    assert all(len(x.strip()) < 200 for x in why if x.startswith("    joint "))
 
 
 LEGS = """

@@ -510,9 +510,10 @@ mass_kg = 0.05
         + 'candidates = ["maxon-110064+maxon-110324"]\n'
     )
     assert main(["search", str(s), "--quiet"]) == 2
-    err = capsys.readouterr().err
-    assert "configuration 1 is singular or nearly" in err and "configuration 2 is singular" in err
-    assert "(misses by 0.05 m/s)" in err
+    out, err = capsys.readouterr()  # the first cause in the one-line error, every finding above
+    assert "configuration 1 is singular or nearly" in err and err.count("\n") == 1
+    assert "configuration 1 is singular or nearly" in out and "configuration 2 is singular" in out
+    assert "(misses by 0.05 m/s)" in out
 
 
 @pytest.mark.parametrize(

@@ -280,12 +280,12 @@ def test_infeasible_task_says_why(tmp_path, capsys):
     out, err = capsys.readouterr()
     data = json.loads(out)
     assert data["feasible"] is False and data["ranking"] == []
-    assert "joint j1: needs at least" in err
-    first, *rest = err.strip().splitlines()  # the cause first, then one line per finding
-    assert first.startswith("motorsel: error: no drive set meets the targets: configuration 0 is "
-                            "singular")  # (stretched, and 50 kg: the pose first)  # fmt: skip
-    assert all(line.startswith("  ") for line in rest)
-    assert [first.split("targets: ", 1)[1], *[x.strip() for x in rest]] == data["diagnosis"]
+    assert len(err.strip().splitlines()) == 1  # one line: the first cause, the rest in the JSON
+    assert err.startswith("motorsel: error: no drive set meets the targets: configuration 0 is "
+                          "singular")  # (stretched, and 50 kg: the pose first)  # fmt: skip
+    assert any(d.startswith("joint j1: needs at least") for d in data["diagnosis"])
+    n = len(data["diagnosis"]) - 1
+    assert err.strip().endswith(f"(and {n} more findings, 'diagnosis' in the JSON)")
     assert all(len(d) < 200 for d in data["diagnosis"])
 
 
@@ -309,11 +309,16 @@ mode = "continuous"
     task = tmp_path / "task.toml"
     task.write_text(text)
     assert main(["search", str(task), "--quiet", "--top", "1"]) == 2
-    lines = capsys.readouterr().err.strip().splitlines()
+    out, err = capsys.readouterr()
+    assert len(err.strip().splitlines()) == 1
     assert re.match(r"motorsel: error: no drive set meets the targets: configuration 1 is "
-                    r"singular or nearly", lines[0]), lines[0]  # fmt: skip
-    assert any("at configuration 1 (the singular one)" in line for line in lines[1:])
-    assert all(len(line.split("targets: ")[-1].strip()) < 200 for line in lines)
+                    r"singular or nearly", err), err  # fmt: skip
+    assert err.strip().endswith("more findings, listed above)")
+    why = out.split("  why (the causes first):\n")[1].splitlines()
+    findings = [x.strip() for x in why if x.startswith("    ")]
+    assert findings[0].startswith("configuration 1 is singular or nearly")
+    assert any("at configuration 1 (the singular one)" in x for x in findings[1:])
+    assert all(len(x) < 200 for x in findings)
 
 
 def test_search_cli_json_and_report(tmp_path, capsys):
