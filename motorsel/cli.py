@@ -791,8 +791,10 @@ def _print_answer(ans: dict) -> None:
         width = max(len(j) for j in ans["closest_limits"])
         print("  closest limit per joint (the check its drive comes nearest to):")
         for j, c in ans["closest_limits"].items():
+            missing = ans.get("not_checked", {}).get(j)
             print(f"    {j:{width}s}  {100 * c['used']:.0f} %  {c['check']} "
-                  f"({c['value']:.4g} / {c['limit']:.4g} {c['unit']})")  # fmt: skip
+                  f"({c['value']:.4g} / {c['limit']:.4g} {c['unit']})"
+                  + (f"; not checked: {', '.join(missing)}" if missing else ""))  # fmt: skip
 
 
 def _print_ranking(task, r, ans: dict | None = None) -> None:

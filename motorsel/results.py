@@ -333,10 +333,26 @@ def _closest_limits(alt: dict, margin: float = 0.0) -> dict[str, dict]:
     return out
 
 
+def _not_checked(alt: dict) -> dict[str, list[str]]:
+    """Per joint of an evaluated alternative, the checks that could not be made (a datum the
+    row or the task lacks), by name, along the motion and in the load cases: what the answer's
+    closest limit does not cover."""
+    out: dict[str, list[str]] = {}
+    sources = [(alt.get("motion") or {}).get("joints", {})]
+    sources += [c.get("joints", {}) for c in alt.get("load_cases") or []]
+    for joints in sources:
+        for j, m in joints.items():
+            for c in m.get("checks") or []:
+                if c.get("status") == "not checked" and c.get("check") not in out.get(j, []):
+                    out.setdefault(j, []).append(c.get("check"))
+    return out
+
+
 def answer(record: dict) -> dict | None:
     """The answer of a search record, first in every output: rank 1's total mass and parts to
     order, and what decided it: per joint the limit its drive comes closest to
-    (`_closest_limits`), and each target's margin (the least value over the task against
+    (`_closest_limits`) and the checks that could not be made (`_not_checked`), and each
+    target's margin (the least value over the task against
     the target). None where nothing was found."""
     if record.get("kind") != "search" or not record.get("ranking"):
         return None
@@ -364,6 +380,7 @@ def answer(record: dict) -> dict | None:
         )
         if alts
         else {},
+        "not_checked": _not_checked(alts[0]) if alts else {},
         "targets": margins,
     }
 

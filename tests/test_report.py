@@ -480,3 +480,21 @@ def test_workbook_numbers_are_numbers_and_headers_carry_units(report):
     assert "nominal voltage [V]" in drives and "nominal_voltage_V" not in drives
     measures = [c.value for c in wb["Measures"][1]]
     assert "velocity volume [(m/s)^2]" in measures and "force volume [N^2]" in measures
+
+
+def test_the_answer_names_the_checks_not_made():
+    """A check that could not be made (a datum missing) is never a closest limit and is named
+    beside it, per joint, from the motion and the load cases, once each."""
+    from motorsel.results import _closest_limits, _not_checked
+
+    speed = {"check": "gearhead mean input speed", "value": 350.0, "limit": None, "unit": "rpm",
+             "status": "not checked", "missing": "no max_continuous_input_speed_rpm"}  # fmt: skip
+    peak = {"check": "peak", "value": 0.5, "limit": 1.0, "unit": "N*m", "status": "met"}
+    alt = {
+        "drives": [{"joint": "j1", "mode": "continuous", "torque_required_max_Nm": 0.1,
+                    "max_torque_Nm": 1.0}],
+        "motion": {"joints": {"j1": {"checks": [speed, peak]}}},
+        "load_cases": [{"description": "stop", "joints": {"j1": {"checks": [speed]}}}],
+    }  # fmt: skip
+    assert _not_checked(alt) == {"j1": ["gearhead mean input speed"]}
+    assert _closest_limits(alt)["j1"]["check"] == "peak, along the motion"

@@ -24,20 +24,21 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
     ans = answer(record)
     if ans is not None:  # first: rank 1, and per joint the limit its drive comes closest to
         head = ["joint", "drive (rank 1)", "mass [kg]", "the limit it comes closest to",
-                "value", "limit", "unit", "used [%]"]  # fmt: skip
+                "value", "limit", "unit", "used [%]", "not checked (a datum missing)"]  # fmt: skip
         rows = []
         first = record["ranking"][0]["drives"]
         for j in joints:
             c = ans["closest_limits"].get(j) or {}
+            missing = ", ".join(ans["not_checked"].get(j, [])) or None
             rows.append([j, first[j]["drive"], first[j]["mass_kg"], c.get("check"), c.get("value"),
                          c.get("limit"), c.get("unit"),
-                         None if not c else 100 * c["used"]])  # fmt: skip
+                         None if not c else 100 * c["used"], missing])  # fmt: skip
         rows.append(["all", "total", ans["total_mass_kg"],
                      "proven optimal" if ans["optimal"] else "optimality not proven",
-                     None, None, None, None])  # fmt: skip
+                     None, None, None, None, None])  # fmt: skip
         for t in ans["targets"]:
             rows.append(["all", t["target"], None, "least over the task / required", t["least"],
-                         t["required"], t["unit"], 100 * t["ratio"]])  # fmt: skip
+                         t["required"], t["unit"], 100 * t["ratio"], None])  # fmt: skip
         out["Answer"] = (head, rows)
 
     head = [
