@@ -140,6 +140,15 @@ def all_columns(kind: str) -> list[str]:
 
 
 # a 2-link arm no catalogue drive can hold: 50 kg at 1 m
+# two given envelopes (1 N*m stall, 3 rad/s no-load) of 50 g, for the planar 2-link tasks
+GIVEN_DRIVES = """[drives.j1]
+envelope = [[0, 0], [1.0, 0], [0, 3.0]]
+mass_kg = 0.05
+[drives.j2]
+envelope = [[0, 0], [1.0, 0], [0, 3.0]]
+mass_kg = 0.05
+"""
+
 INFEASIBLE_TASK = """
 [robot.planar]
 lengths_m = [0.5, 0.5]

@@ -11,7 +11,7 @@ import json
 import re
 
 import pytest
-from conftest import REPO
+from conftest import GIVEN_DRIVES, REPO
 
 from motorsel.cli import main
 
@@ -27,13 +27,7 @@ drive_masses = true
 space = "translation"
 payload_kg = 0.1
 configurations = [[0.3, 0.5], [1.0, -1.2]]
-[drives.j1]
-envelope = [[0, 0], [1.0, 0], [0, 3.0]]
-mass_kg = 0.05
-[drives.j2]
-envelope = [[0, 0], [1.0, 0], [0, 3.0]]
-mass_kg = 0.05
-"""
+""" + GIVEN_DRIVES
 
 SEARCH = """
 [robot.planar]

@@ -13,7 +13,7 @@ import csv
 import json
 
 import pytest
-from conftest import REPO
+from conftest import GIVEN_DRIVES, REPO
 from test_bad_input import BASE, SEARCH, _add, _assert_one_line, _run, _set, _with, records
 from test_evaluate import PLANAR_URDF
 
@@ -182,13 +182,7 @@ urdf = "arm.urdf"
 tip = "tool"
 [task]
 configurations = [[0, 0]]
-[drives.j1]
-envelope = [[0, 0], [1.0, 0], [0, 3.0]]
-mass_kg = 0.05
-[drives.j2]
-envelope = [[0, 0], [1.0, 0], [0, 3.0]]
-mass_kg = 0.05
-"""
+""" + GIVEN_DRIVES
 
 LIMIT_CASES = [
     (

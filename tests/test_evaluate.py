@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import REPO
+from conftest import GIVEN_DRIVES, REPO
 
 from motorsel.cli import main
 from motorsel.configuration import prepare
@@ -486,13 +486,7 @@ masses_kg = [0.051, 0.051]
 [task]
 payload_kg = 0.1
 configurations = [[0.3, 0.5], [0.0, 0.0], [0.2, 1e-5]]
-[drives.j1]
-envelope = [[0, 0], [1.0, 0], [0, 3.0]]
-mass_kg = 0.05
-[drives.j2]
-envelope = [[0, 0], [1.0, 0], [0, 3.0]]
-mass_kg = 0.05
-"""
+""" + GIVEN_DRIVES
     p = _write(tmp_path, text)
     cfgs = evaluate(load_task(p)).to_dict()["configurations"]
     assert [c["singular"] for c in cfgs] == [False, True, True]

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import scipy.spatial
+from conftest import GIVEN_DRIVES
 from scipy.spatial import ConvexHull, QhullError
 
 from motorsel.cli import main
@@ -168,13 +169,7 @@ space = "translation"
 payload_kg = 0.1
 configurations = [[0.3, 0.5], [0.4, 0.9]]
 required_velocities = [[0.05, 0.0], [0.0, 0.05]]
-[drives.j1]
-envelope = [[0, 0], [1.0, 0], [0, 3.0]]
-mass_kg = 0.05
-[drives.j2]
-envelope = [[0, 0], [1.0, 0], [0, 3.0]]
-mass_kg = 0.05
-""")
+""" + GIVEN_DRIVES)
     inner, calls = projection.convex_hull, []
 
     def helped(points, what="a polytope"):
