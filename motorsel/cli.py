@@ -696,12 +696,6 @@ class _ProgressLines:
               flush=True)  # fmt: skip
 
 
-VARIANTS_SAY = {  # how the ranked sets' variants are named, by `search.distinct`
-    "variant": "or a variant (same mass, envelope within 2 %)",
-    "family": "or another of the same families that meets every target (ratio, winding)",
-}
-
-
 def _print_check_lines(m: dict) -> None:
     """A joint's failed checks, then those not made (with the missing datum), one a line."""
     for line in m["failed"]:
@@ -798,6 +792,8 @@ def _print_answer(ans: dict) -> None:
 
 
 def _print_ranking(task, r, ans: dict | None = None) -> None:
+    from .task.search_settings import VARIANTS_SAY
+
     st = r.stats
     print(
         f"{task.path}: {len(task.robot.joints)} joints, {len(task.configurations)} "

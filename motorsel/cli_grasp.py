@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InfeasibleError, MotorselError
+from .task.search_settings import VARIANTS_SAY
 
 
 def is_grasp_task(path: str) -> bool:
@@ -174,6 +175,7 @@ def search_command(args, catalog, print_json) -> int:
             f"  {r.candidates} catalogue drives, {r.pruned} after dominance pruning, "
             f"{r.checked} checked ({r.lps} LPs)"
         )
+        say = VARIANTS_SAY[task.distinct].replace("every target", "the target")
         for c in out["ranked"]:
             if "by_finger" in c:
                 print(
@@ -184,11 +186,15 @@ def search_command(args, catalog, print_json) -> int:
                     print(
                         f"      {f}: {d['drive']} ({d['mass_per_joint_kg'] * 1e3:.1f} g per joint)"
                     )
+                    if c["variants"].get(f):
+                        print(f"          {say}: " + ", ".join(c["variants"][f]))
                 continue
             print(
                 f"  #{c['rank']} {c['drive']}: {c['mass_per_joint_kg'] * 1e3:.1f} g per joint "
                 f"({c['mass_total_kg'] * 1e3:.0f} g for all), smallest TVMMP {c['min_tvmmp']:.4g}"
             )
+            if c["variants"]:
+                print(f"      {say}: " + ", ".join(c["variants"]))
         if not r.complete:
             print(
                 f"  not proven optimal: the enumeration stopped after {r.checked} drive sets "

@@ -298,7 +298,10 @@ def test_grasp_search_equals_brute_force_on_a_small_candidate_set():
     everything, _ = candidates_for(task, cat)
     rng = np.random.default_rng(0)
     pick = rng.choice(len(everything), size=40, replace=False)
-    ids = tuple(sorted(everything[i].id for i in pick))
+    # and two windings each of the example's two lightest answers (one family each)
+    twins = [f"maxon-ECXZ13L1KN50N1IL1D{w}A+maxon-GPX16HPKLSL0243CPLW" for w in (419, 488)]
+    twins += [f"maxon-ECXZ13M2KN48N1IL1D{w}B+maxon-GPX16HPKLSL0231CPLW" for w in (468, 497)]
+    ids = tuple(sorted({everything[i].id for i in pick} | set(twins)))
     small = dataclasses.replace(
         task, joint_filter=dataclasses.replace(task.joint_filter, candidates=ids), top=3
     )
@@ -306,19 +309,47 @@ def test_grasp_search_equals_brute_force_on_a_small_candidate_set():
     brute = brute_force_grasp(small, cands)
     ok = sorted((obj, i) for i, obj, a in brute if a >= small.tvmmp_target)
     assert ok, "the seeded set should hold a feasible drive"
-    got = search_grasp(small, cat)
     # the optimum is brute force's; the next ones are brute force's in order, without the
-    # drives another no heavier one dominates (a larger envelope: never a worse TVMMP)
+    # drives another no heavier one dominates (a larger envelope: never a worse TVMMP) and
+    # without those of a ranked one's families (distinct = "family", the default), which are
+    # listed under it, each meeting the target
     import importlib
+
+    from motorsel.search.candidates import family_of
 
     prune = importlib.import_module("motorsel.search.prune")
     order, other, arrays = prune._dominance_arrays(cands)
     kept = {cands[int(k)].id for k in [*order[prune.undominated_indices(*arrays)], *other]}
-    assert got.ranked[0].drive_id == ok[0][1]
-    assert [c.drive_id for c in got.ranked] == [i for _, i in ok if i in kept][:3]
     by_id = {i: a for i, _, a in brute}
-    assert all(by_id[c.drive_id] >= small.tvmmp_target for c in got.ranked)
-    assert got.checked <= len(cands)
+    of = {c.id: c for c in cands}
+
+    def family(a, b):
+        return family_of(of[a]) == family_of(of[b])
+
+    def variant(a, b):  # one size: the same mass, the envelope within 2 %
+        ea, eb = of[a].envelope, of[b].envelope
+        return of[a].mass_kg == of[b].mass_kg and (
+            abs(ea.max_torque / eb.max_torque - 1) <= 0.02
+            and abs(ea.max_speed / eb.max_speed - 1) <= 0.02
+        )
+
+    twins = {}
+    for distinct, same in (("family", family), ("variant", variant)):
+        expected = []
+        for _, i in ok:
+            if i in kept and not any(same(i, e) for e in expected):
+                expected.append(i)
+        twins[distinct] = len([i for _, i in ok if i in kept]) - len(expected)
+        got = search_grasp(dataclasses.replace(small, distinct=distinct), cat)
+        assert got.ranked[0].drive_id == ok[0][1]
+        assert [c.drive_id for c in got.ranked] == expected[:3], distinct
+        for c in got.ranked:
+            assert all(same(v, c.drive_id) and by_id[v] >= small.tvmmp_target
+                       for v in c.variants)  # fmt: skip
+        assert all(by_id[c.drive_id] >= small.tvmmp_target for c in got.ranked)
+        assert got.checked <= len(cands)
+    # the seeded set holds feasible drives of one family, and of one size
+    assert twins["family"] >= 2 and twins["variant"] >= 1, twins
 
 
 # ---------------------------------------------------------------- CLI and bad input

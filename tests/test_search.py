@@ -552,15 +552,19 @@ def test_vectorised_dominance_equals_the_per_candidate_filter(seed):
     assert 0 < len(expected) < n
 
 
-def test_ranked_alternatives_differ_by_more_than_a_variant(capsys):
-    """Rank 1's DCX 12 L winding (535 or 604, a tie the solver breaks) has a twin (same mass,
-    envelope within 2 %): it is named as a variant of rank 1, not ranked again; every variant
-    meets the targets too."""
+def test_ranked_alternatives_differ_by_more_than_a_variant(capsys, tmp_path):
+    """distinct = "variant": rank 1's DCX 12 L winding (535 or 604, a tie the solver breaks)
+    has a twin (same mass, envelope within 2 %): it is named as a variant of rank 1, not ranked
+    again; every variant meets the targets too."""
     import importlib
 
     run = importlib.import_module("motorsel.search.run")
     cat = load_catalog()
-    task = load_task(REPO / "examples" / "search-planar2" / "task.toml", cat)
+    text = (REPO / "examples" / "search-planar2" / "task.toml").read_text()
+    path = tmp_path / "variant.toml"
+    path.write_text(text.replace("top = 5", 'top = 5\ndistinct = "variant"'))
+    task = load_task(path, cat)
+    assert task.search.distinct == "variant"
     r = search(task, cat, top=3)
     ids = [[d.drive for d in e.drives.values()] for e in r.ranking]
     twins = {f"maxon-DCX12L01EBSL{w}+maxon-GPX14HPKLSL0243CPLW" for w in (535, 604)}
@@ -582,30 +586,32 @@ def test_ranked_alternatives_differ_by_more_than_a_variant(capsys):
     base = [p.cands[i].ids.index(d) for i, d in enumerate(ids[0])]
     trial = [pos[r.ranking[0].variants["j1"][0]], base[1]]
     assert run.assess(p, trial)["feasible"]
-    assert main(["search", str(REPO / "examples" / "search-planar2" / "task.toml"), "--top", "1",
-                 "--quiet"]) == 0  # fmt: skip
+    assert main(["search", str(path), "--top", "1", "--quiet"]) == 0
     assert "or a variant (same mass, envelope within 2 %)" in capsys.readouterr().out
 
 
 def test_distinct_family_ranks_differ_in_a_family_at_some_joint(tmp_path):
-    """distinct = "family": every two ranked sets differ, at some joint, in the maker and series
-    of a part (the part number where the series is unknown); the optimum is the same as with
-    the default."""
-    import importlib
+    """distinct = "family" (the default): every two ranked sets differ, at some joint, in the
+    maker and series of a part (the part number where the series is unknown); the optimum is
+    the same as with distinct = "variant"."""
+    from motorsel.search.candidates import family_of
 
-    run = importlib.import_module("motorsel.search.run")
     cat = load_catalog()
     text = (REPO / "examples" / "search-planar2" / "task.toml").read_text()
+    assert "distinct" not in text
     p = tmp_path / "fam.toml"
-    p.write_text(text.replace("top = 5", 'top = 3\ndistinct = "family"'))
-    assert 'distinct = "family"' in p.read_text()
-    fam = search(load_task(p, cat), cat)
-    plain = search(load_task(REPO / "examples" / "search-planar2" / "task.toml", cat), cat, top=1)
+    p.write_text(text.replace("top = 5", "top = 3"))
+    task = load_task(p, cat)
+    assert task.search.distinct == "family"
+    fam = search(task, cat)
+    v = tmp_path / "variant.toml"
+    v.write_text(text.replace("top = 5", 'top = 1\ndistinct = "variant"'))
+    plain = search(load_task(v, cat), cat)
     assert fam.ranking[0].objective == pytest.approx(plain.ranking[0].objective)
     from motorsel.envelope import drive_from_id
 
     def families(e):
-        return [run._family(type("C", (), {"drive": drive_from_id(cat, d.drive)})())
+        return [family_of(type("C", (), {"drive": drive_from_id(cat, d.drive)})())
                 for d in e.drives.values()]  # fmt: skip
 
     fs = [families(e) for e in fam.ranking]

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..envelope import four_quadrant
-from ..search.candidates import VARIANT_TOLERANCE, Candidate, build_candidates
+from ..search.candidates import VARIANT_TOLERANCE, Candidate, build_candidates, family_of
 from ..search.prune import _dominance_arrays, undominated_indices
 from .lp import GraspLP
 from .measures import tvmmp
@@ -37,7 +37,10 @@ class GraspChoice:
     by_finger: dict | None = None  # finger -> (drive id, mass per joint, its joints' count)
     mass_total_kg: float | None = None
     envelopes: dict | None = None  # drive id -> envelope vertices, per finger's drive
-    variants: list = field(default_factory=list)  # sets that differ only by variants
+    # what also meets the target but differs only by a variant (search.distinct = "variant") or
+    # within the same families (= "family", the default): drive ids (one drive for all), or
+    # {finger: drive ids}, each in the ranked set's place (one drive per finger)
+    variants: list = field(default_factory=list)
 
 
 @dataclass
@@ -51,6 +54,7 @@ class GraspSearchResult:
     rejected: Counter = field(default_factory=Counter)
     complete: bool = True  # False: the enumeration stopped at its limit (not proven)
     skipped: int = 0  # drive sets left out without an LP (inside one that failed)
+    twins: int = 0  # drive sets left out as a ranked one's variants (or of its families)
 
     @property
     def feasible(self) -> bool:
@@ -61,6 +65,7 @@ class GraspSearchResult:
             "kind": "grasp-search",
             "task": str(task.path),
             "assign": task.assign,
+            "distinct": task.distinct,
             "target_tvmmp": self.target,
             "lift_m": [c.lift_m for c in task.configurations],
             "candidates": self.candidates,
@@ -70,6 +75,7 @@ class GraspSearchResult:
             "rejected": dict(self.rejected),
             "complete": self.complete,
             "skipped_inside_failed": self.skipped,
+            "skipped_as_variants": self.twins,
             "ranked": [
                 {
                     "rank": k + 1,
@@ -87,11 +93,11 @@ class GraspSearchResult:
                                 f: {"drive": d, "mass_per_joint_kg": m, "joints": n}
                                 for f, (d, m, n) in c.by_finger.items()
                             },
-                            "variants": c.variants,
                         }
                         if c.by_finger
                         else {}
                     ),  # fmt: skip
+                    "variants": c.variants,
                 }
                 for k, c in enumerate(self.ranked)
             ],
@@ -150,13 +156,21 @@ def search_grasp(task, catalog, *, top: int | None = None, prune: bool = True):
     if task.assign == "finger":
         return _by_finger(task, kept, top, len(cands), rejected)
     check = _Checker(task)
-    ranked, checked = [], 0
+    same = _twins(task.distinct)
+    ranked, ranked_cands, checked = [], [], 0
     for cand in kept:
+        twin = next((r for r, c in zip(ranked, ranked_cands, strict=True) if same(cand, c)), None)
+        if twin is not None and len(twin.variants) >= VARIANTS_LISTED:
+            continue  # a lighter one of its families (or variants) is ranked, enough listed
         checked += 1
         alphas = check.alphas(cand, stop_below=task.tvmmp_target)
         if alphas is None:
             rejected["TVMMP below the target at some configuration"] += 1
             continue
+        if twin is not None:  # one of its families (or a variant) is ranked already
+            twin.variants.append(cand.id)
+            continue
+        ranked_cands.append(cand)
         ranked.append(
             GraspChoice(
                 cand.id, cand.mass_kg, cand.objective, tuple(alphas), cand.envelope.vertices
@@ -169,6 +183,8 @@ def search_grasp(task, catalog, *, top: int | None = None, prune: bool = True):
     )
 
 
+VARIANTS_LISTED = 12  # per ranked drive, at most (one drive for all)
+VARIANTS_CHECKED = 6  # per finger of a ranked set, the closest checked (one drive per finger)
 MAX_SETS = 20000  # drive sets taken from the enumeration at most (then: not proven)
 
 
@@ -225,17 +241,27 @@ class _Covered:
         return bool(len(rows))
 
 
-def _variant(a, b) -> bool:
-    """Candidates a and b are variants (winding, brush, bearing) of one size, or the same."""
-    if a is b:
-        return True
-    ea, eb = a.envelope, b.envelope
-    return (
-        a.mass_kg == b.mass_kg
-        and a.objective == b.objective
-        and abs(ea.max_torque - eb.max_torque) <= VARIANT_TOLERANCE * eb.max_torque
-        and abs(ea.max_speed - eb.max_speed) <= VARIANT_TOLERANCE * eb.max_speed
-    )
+def _twins(distinct: str):
+    """Whether candidates a and b count as one for the ranking: of the same families (maker
+    and series of motor and gearhead, distinct = "family") or variants of one size (another
+    winding, brush or bearing option: the same mass and objective, max torque and speed
+    within VARIANT_TOLERANCE, distinct = "variant")."""
+
+    def variant(a, b) -> bool:
+        if a is b:
+            return True
+        ea, eb = a.envelope, b.envelope
+        return (
+            a.mass_kg == b.mass_kg
+            and a.objective == b.objective
+            and abs(ea.max_torque - eb.max_torque) <= VARIANT_TOLERANCE * eb.max_torque
+            and abs(ea.max_speed - eb.max_speed) <= VARIANT_TOLERANCE * eb.max_speed
+        )
+
+    def family(a, b) -> bool:
+        return a is b or family_of(a) == family_of(b)
+
+    return family if distinct == "family" else variant
 
 
 def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Counter):
@@ -293,7 +319,8 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
     heap = [(cost(start), start)]
     seen = {start}
     covered = _Covered(kept, len(groups))
-    ranked, ranked_combos, taken, skipped = [], [], 0, 0
+    same = _twins(task.distinct)
+    ranked, ranked_combos, taken, skipped, twins = [], [], 0, 0, 0
     complete = True
     while heap and len(ranked) < top:
         if taken >= MAX_SETS:
@@ -306,6 +333,12 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
             if nxt[f] < len(kept) and nxt not in seen:
                 seen.add(nxt)
                 heapq.heappush(heap, (cost(nxt), nxt))
+        twin = next((r for r, c in zip(ranked, ranked_combos, strict=True)
+                     if all(same(kept[a], kept[b]) for a, b in zip(combo, c, strict=True))),
+                    None)  # fmt: skip
+        if twin is not None:  # a ranked set but for variants (or within its families)
+            twins += 1
+            continue
         if covered(combo):
             skipped += 1
             continue
@@ -318,25 +351,35 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
             continue
         by = {name: (kept[k].id, kept[k].mass_kg, len(idx))
               for (name, idx), k in zip(groups, combo, strict=True)}  # fmt: skip
-        twin = next((r for r, c in zip(ranked, ranked_combos, strict=True)
-                     if all(_variant(kept[a], kept[b]) for a, b in zip(combo, c, strict=True))),
-                    None)  # fmt: skip
-        if twin is not None:  # the same set but for a winding or brush variant: not ranked
-            twin.variants.append({name: d for name, (d, _, _) in by.items()})
-            continue
         ranked_combos.append(combo)
-        ranked.append(
-            GraspChoice(
-                "; ".join(f"{name}: {d}" for name, (d, _, _) in by.items()),
-                None,
-                cost(combo),
-                tuple(alphas),
-                kept[combo[0]].envelope.vertices,
-                by,
-                float(sum(m * c for _, m, c in by.values())),
-                {kept[k].id: kept[k].envelope.vertices for k in combo},
-            )
+        # per finger: the closest of its families (or variants) that meet the target in its
+        # place, the other fingers as ranked
+        variants = {}
+        for f, (name, _) in enumerate(groups):
+            k0 = kept[combo[f]]
+            near = [k for k in range(len(kept)) if k != combo[f] and same(kept[k], k0)]
+            near.sort(key=lambda k: abs(kept[k].envelope.max_torque / k0.envelope.max_torque - 1)
+                      + abs(kept[k].envelope.max_speed / k0.envelope.max_speed - 1))  # fmt: skip
+            ok = []
+            for k in near[:VARIANTS_CHECKED]:
+                checked += 1
+                trial = {g: tv[c] for g, c in enumerate(combo)} | {f: tv[k]}
+                if check.alphas(tvs_of(trial), stop_below=task.tvmmp_target) is not None:
+                    ok.append(kept[k].id)
+            if ok:
+                variants[name] = ok
+        choice = GraspChoice(
+            "; ".join(f"{name}: {d}" for name, (d, _, _) in by.items()),
+            None,
+            cost(combo),
+            tuple(alphas),
+            kept[combo[0]].envelope.vertices,
+            by,
+            float(sum(m * c for _, m, c in by.values())),
+            {kept[k].id: kept[k].envelope.vertices for k in combo},
+            variants,
         )
+        ranked.append(choice)
     if covered.count:
         rejected["drive set with the TVMMP below the target at some configuration"] += (
             covered.count
@@ -345,6 +388,7 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
         task.tvmmp_target, ranked, n_cands, len(kept), checked, check.lps, rejected, complete
     )
     r.skipped = skipped
+    r.twins = twins
     return r
 
 

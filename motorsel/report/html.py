@@ -9,6 +9,7 @@ import numpy as np
 
 from ..catalog.parts import drive_name
 from ..electrical import short_source
+from ..task.search_settings import VARIANTS_SAY
 from ..units import column_label
 from . import plots
 
@@ -149,6 +150,7 @@ def environment():
         keep_trailing_newline=True,
     )
     env.filters["fmt"] = _fmt
+    env.globals["variants_say"] = VARIANTS_SAY  # how a ranked set's variants are named
     env.filters["short_source"] = short_source
     env.filters["kg"] = _kg
     env.filters["drive_name"] = lambda parts: drive_name(list(parts))

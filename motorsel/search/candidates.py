@@ -472,6 +472,13 @@ def drive_columns(
     )  # fmt: skip
 
 
+def family_of(c: Candidate) -> tuple:
+    """A drive's motor and gearhead families: (maker, series) per part, the part number where
+    the series is not given. Ranked sets differ in a family at some joint (search.distinct =
+    "family", the default); the other ratios and windings of a family are its variants."""
+    return tuple((q.manufacturer, _series_of(q) or q.id.strip().lower()) for q in c.drive.parts)
+
+
 def _series_of(p) -> str | None:
     v = p.values.get("series")
     return str(v).strip().lower() if v not in (None, "") and str(v).strip() else None

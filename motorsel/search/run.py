@@ -12,7 +12,7 @@ from ..catalog import Catalog
 from ..task import Task, search_settings
 from ..task.search_settings import distinct_of
 from .assess import assess
-from .candidates import VARIANT_TOLERANCE
+from .candidates import VARIANT_TOLERANCE, family_of
 from .diagnosis import diagnose
 from .milp import Milp
 from .problem import Problem, make_problem, torque_bounds
@@ -252,7 +252,7 @@ MASS_CAP = 1.2  # the mass bound of a coupled motion search, times a quick feasi
 VARIANTS_CHECKED = 12  # per joint, at most (the closest)
 
 
-def _variants(p: Problem, choice: list[int], distinct: str = "variant") -> list[list[int]]:
+def _variants(p: Problem, choice: list[int], distinct: str = "family") -> list[list[int]]:
     """Per joint, the candidates that are variants of the chosen one and meet every target when
     put in its place (the other joints as chosen); the next ranks then differ by more than a
     variant. distinct = "variant": another winding, bearing or brush option of the same size
@@ -263,7 +263,7 @@ def _variants(p: Problem, choice: list[int], distinct: str = "variant") -> list[
     for i, ci in enumerate(choice):
         cs = p.cands[i]
         if distinct == "family":
-            keys = [_family(cs[k]) for k in range(len(cs))]
+            keys = [family_of(cs[k]) for k in range(len(cs))]
             same = np.array([k == keys[ci] for k in keys])
         else:
             same = (
@@ -289,15 +289,6 @@ def _variants(p: Problem, choice: list[int], distinct: str = "variant") -> list[
         else:
             out.append((ok, ok))
     return out
-
-
-def _family(c) -> tuple:
-    """A drive's motor and gearhead families: (maker, series) per part, the part number where
-    the series is not given."""
-    d = c.drive
-    return tuple(
-        (q.manufacturer, str(q.values.get("series") or q.id).strip().lower()) for q in d.parts
-    )
 
 
 def _entry(

@@ -60,7 +60,7 @@ _CONTACT_KEYS = {"name", "link", "point_m", "along_m", "normal", "mu", "state", 
 _LIFT_KEYS = {"direction", "distance_m", "steps"}
 _SEARCH_KEYS = {"assign", "top", "objective", "mode", "voltage_V", "current_limit_A"}
 _SEARCH_KEYS |= {"makers", "series", "max_mass_kg", "max_diameter_mm", "candidates"}
-_SEARCH_KEYS |= {"actuators", "direct_drive"}
+_SEARCH_KEYS |= {"actuators", "direct_drive", "distinct"}
 GRASP_SPACES = {"full": (0, 1, 2, 3, 4, 5), "translation": (0, 1, 2), "rotation": (3, 4, 5)}
 COMPONENT_NAMES = ("x", "y", "z", "rx", "ry", "rz")
 
@@ -107,6 +107,7 @@ class GraspTask:
     assign: str = "same"
     top: int = 5
     objective: str = "mass"
+    distinct: str = "family"  # how ranked drives (sets) must differ, as an arm search's
     joint_filter: JointFilter = field(default_factory=JointFilter)
     sections: frozenset[str] = frozenset()
     gear_efficiency: dict[str, float] = field(default_factory=dict)  # [gear_efficiency]
@@ -349,6 +350,7 @@ def _load(path: Path, data: dict, catalog: Catalog | None) -> GraspTask:
     assign = string(s.get("assign", "same"), "search.assign", ("same", "finger"))
     top = integer(s.get("top", 5), "search.top", minimum=1)
     objective = read_objective(s.get("objective", "mass"), "search.objective")
+    distinct = string(s.get("distinct", "family"), "search.distinct", ("variant", "family"))
     jf = joint_filter(s, JointFilter(), "search")
     return GraspTask(
         path=path,
@@ -365,6 +367,7 @@ def _load(path: Path, data: dict, catalog: Catalog | None) -> GraspTask:
         assign=assign,
         top=top,
         objective=objective,
+        distinct=distinct,
         joint_filter=jf,
         sections=frozenset(data),
         gear_efficiency=gear_eff,

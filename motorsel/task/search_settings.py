@@ -88,13 +88,13 @@ class SearchSettings:
     objective: str = "mass"
     top: int = 5
     filters: dict[str, JointFilter] = field(default_factory=dict)  # per joint
-    distinct: str = "variant"  # how ranked sets must differ (docs/task-files.md)
+    distinct: str = "family"  # how ranked sets must differ (docs/task-files.md)
 
     def given(self) -> dict:
         """The settings as the task file gave them: objective, top, and per joint what differs
         from the defaults."""
         out: dict = {"objective": self.objective, "top": self.top}
-        if self.distinct != "variant":
+        if self.distinct != "family":
             out["distinct"] = self.distinct
         joints = {j: f.changes() for j, f in self.filters.items() if f.changes()}
         if joints:
@@ -176,13 +176,19 @@ def read_search(data: dict | None, joints: list[str]) -> SearchSettings | None:
             )
         check_keys(table(spec, f"search.joints.{j}"), FILTER_KEYS, f"search.joints.{j}")
     filters = {j: joint_filter(per_joint.get(j, {}), base, f"search.joints.{j}") for j in joints}
-    distinct = string(s.get("distinct", "variant"), "search.distinct", ("variant", "family"))
+    distinct = string(s.get("distinct", "family"), "search.distinct", ("variant", "family"))
     return SearchSettings(objective, top, filters, distinct)
 
 
+VARIANTS_SAY = {  # how the ranked sets' variants are named, by `search.distinct`
+    "variant": "or a variant (same mass, envelope within 2 %)",
+    "family": "or another of the same families that meets every target (ratio, winding)",
+}
+
+
 def distinct_of(task) -> str:
-    """How the task's ranked sets must differ: "variant" (default) or "family"."""
-    return task.search.distinct if task.search is not None else "variant"
+    """How the task's ranked sets must differ: "family" (default) or "variant"."""
+    return task.search.distinct if task.search is not None else "family"
 
 
 def search_settings(task) -> tuple[str, int, dict[str, JointFilter]]:
