@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    := out/demo
 
-.PHONY: demo test catalogs lint bench clean
+.PHONY: demo test catalogs lint bench clean docs-img
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,12 @@ demo: $(VENV)/.installed
 
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest -n auto
+
+# the README's envelope plot, as `motorsel envelope --plot` draws it today (tests/test_docs.py
+# checks that the committed image is this one)
+docs-img: $(VENV)/.installed
+	$(BIN)/motorsel envelope maxon-110064+maxon-110324 --mode line \
+		--plot docs/img/amax16-gp16a-envelope.png --force
 
 catalogs: $(VENV)/.installed
 	PATH="$(abspath $(BIN)):$$PATH" bash catalogs/build.sh

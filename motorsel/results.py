@@ -288,6 +288,9 @@ def _order_list(drives: dict[str, JointDrive], joints) -> dict:
     return {"parts": list(parts.values()), "supply": supply}
 
 
+ROUND_OFF = 1e-12  # relative to its limit, a value this small is shown and stored as 0
+
+
 def _closest_limits(alt: dict, margin: float = 0.0) -> dict[str, dict]:
     """Per joint of an evaluated alternative, the check its drive comes closest to (or fails
     by most): the largest share of its limit among the checks made, from the torque held at
@@ -305,6 +308,8 @@ def _closest_limits(alt: dict, margin: float = 0.0) -> dict[str, dict]:
             return  # (a record read back may hold anything here: not a check made)
         if isinstance(value, bool) or not limit > 0 or not math.isfinite(value):
             return
+        if abs(value) <= ROUND_OFF * limit:
+            value = 0.0  # a torque of round-off size is none (held by an axis gravity misses)
         if check.split(",")[0].endswith(AT_LEAST):  # (the name before ", along ...")
             used = limit / value if value > 0 else math.inf
         else:
@@ -328,7 +333,11 @@ def _closest_limits(alt: dict, margin: float = 0.0) -> dict[str, dict]:
         for j, m in joints.items():
             for c in m.get("checks") or []:
                 if c.get("status") in ("met", "failed") and c.get("unit") != "points":
-                    offer(j, f"{c['check']}, {where}", c.get("value"), c.get("limit"),
+                    check = str(c["check"])
+                    head, _, rest = check.partition(": ")
+                    if rest and where.startswith(head):  # a load case's name said once
+                        check = rest
+                    offer(j, f"{check}, {where}", c.get("value"), c.get("limit"),
                           c.get("unit", ""))  # fmt: skip
     return out
 

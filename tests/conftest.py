@@ -179,3 +179,23 @@ def ranked_drives(task, cat, rank):
                               d.mass_kg, d.id, "intermittent", U, d, amps,
                               bus.continuous_current_A[j]))  # fmt: skip
     return out
+
+
+def family_ranking(prob, brute: list, top: int) -> list:
+    """Brute force's feasible sets (best first) as the search ranks them by default
+    (search.distinct = "family"): each next set differs from every one taken in the motor or
+    gearhead family (maker and series, else the part number) at some joint."""
+    from motorsel.search.candidates import family_of
+
+    def families(choice):
+        return tuple(family_of(prob.cands[i][c]) for i, c in enumerate(choice))
+
+    out, seen = [], set()
+    for b in brute:
+        f = families(b[1])
+        if f not in seen:
+            seen.add(f)
+            out.append(b)
+        if len(out) == top:
+            break
+    return out

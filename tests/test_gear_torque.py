@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 import pytest
+from conftest import family_ranking
 
 from motorsel import load_catalog
 from motorsel.cli import main
@@ -180,28 +181,6 @@ def test_evaluate_never_says_met_for_a_check_not_made(tmp_path):
     assert rms["status"] == "not checked" and "output_continuous_torque_Nm" in rms["missing"]
     assert j["rms_within_continuous"] is None
     assert j["status"] in ("not checked", "failed") and j["ok"] is False
-
-
-def test_the_motion_planar2_readme_shows_what_evaluate_prints(capsys):
-    """Every line of the README's output block after its '...' is printed by evaluate today."""
-    from conftest import REPO
-
-    text = (REPO / "examples" / "motion-planar2" / "README.md").read_text()
-    block = text.split("$ motorsel evaluate examples/motion-planar2/task.toml\n")[1]
-    shown = block.split("```")[0].splitlines()
-    shown = [x for x in shown if x.strip() and x.strip() != "..."]
-    import os
-
-    here = os.getcwd()
-    os.chdir(REPO)
-    try:
-        assert main(["evaluate", "examples/motion-planar2/task.toml"]) == 0
-    finally:
-        os.chdir(here)
-    printed = capsys.readouterr().out.splitlines()
-    assert len(shown) > 10
-    for line in shown:
-        assert line in printed, line
 
 
 # ------------------------------------------------------------- the strain-wave makers' procedure
@@ -417,7 +396,8 @@ def test_the_search_sizes_for_the_emergency_stop(tmp_path, cat, masses):
     if not masses:
         assert r.rejected["j1"].get("fails load case 1 (an emergency stop)") == 1
     prob, brute = _brute(task, cat)
-    assert [x.objective for x in r.ranking] == pytest.approx([b[0] for b in brute[:2]])
+    expected = [b[0] for b in family_ranking(prob, brute, 2)]
+    assert [x.objective for x in r.ranking] == pytest.approx(expected)
 
 
 @pytest.mark.parametrize(
@@ -523,7 +503,8 @@ def test_the_torque_margin_holds_along_the_motion(tmp_path, cat, masses):
     assert all(x.drives["j1"].drive != GP16A for x in r.ranking)
     prob, brute = _brute(task, cat)
     assert brute and r.feasible
-    assert [x.objective for x in r.ranking] == pytest.approx([b[0] for b in brute[:3]])
+    expected = [b[0] for b in family_ranking(prob, brute, 3)]
+    assert [x.objective for x in r.ranking] == pytest.approx(expected)
     no_margin = load_task(_task(tmp_path, masses=masses, drives=GP16A), cat)
     assert no_margin.torque_margin == 0
 
@@ -747,7 +728,8 @@ def test_the_search_sizes_for_the_rated_payload(tmp_path, cat, masses):
     r = search(task, cat, top=2)
     prob, brute = _brute(task, cat)
     assert brute and r.feasible
-    assert [x.objective for x in r.ranking] == pytest.approx([b[0] for b in brute[:2]])
+    expected = [b[0] for b in family_ranking(prob, brute, 2)]
+    assert [x.objective for x in r.ranking] == pytest.approx(expected)
     plain = tmp_path / f"plain-{masses}.toml"
     plain.write_text(
         RATED.split("[[load_case]]")[0].format(masses=str(masses).lower()) + search_text

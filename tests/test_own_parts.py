@@ -16,7 +16,7 @@ EXAMPLE = REPO / "examples" / "own-parts"
 
 def _commands() -> list[list[str]]:
     text = (EXAMPLE / "README.md").read_text()
-    block = text.split("```sh\n", 1)[1].split("```", 1)[0]
+    block = text.split("```console\n", 1)[1].split("```", 1)[0]
     return [shlex.split(line[2:])[1:] for line in block.splitlines() if line.startswith("$ ")]
 
 

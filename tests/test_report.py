@@ -408,6 +408,46 @@ def test_long_tables_are_folded(tmp_path, capsys):
     capsys.readouterr()
 
 
+def test_closest_limit_says_a_load_case_once_and_a_round_off_torque_as_zero():
+    """A load case's check named 'rated payload: ...' in the case 'rated payload: 5 kg at ...'
+    reads 'gearhead peak, rated payload: 5 kg at ...' (the name once); a torque held of 7e-16
+    N*m (a vertical axis: round-off) against 18 N*m is 0, not 4e-17 of it."""
+    from motorsel.results import _closest_limits
+
+    case = {"check": "rated payload: gearhead peak", "value": 0.9, "limit": 1.0, "unit": "N*m",
+            "status": "met"}  # fmt: skip
+    alt = {
+        "drives": [{"joint": "j1", "mode": "continuous", "torque_required_max_Nm": 7e-16,
+                    "max_torque_Nm": 18.0}],
+        "load_cases": [{"description": "rated payload: 5 kg at 3 poses",
+                        "joints": {"j1": {"checks": [case]}}}],
+    }  # fmt: skip
+    got = _closest_limits(alt)["j1"]
+    assert got["check"] == "gearhead peak, rated payload: 5 kg at 3 poses"
+    del alt["load_cases"]
+    got = _closest_limits(alt)["j1"]
+    assert got["value"] == 0.0 and got["used"] == 0.0 and got["limit"] == 18.0
+
+
+def test_load_cases_name_their_kind_once():
+    import numpy as np
+
+    from motorsel.task.load_cases import EmergencyStop, RatedPayload
+
+    poses = np.zeros((2, 1))
+    rp = RatedPayload("rated payload", 5.0, np.array([1.4]), poses)
+    assert rp.describe() == (
+        "rated payload: 5 kg at 2 poses, from rest at the worst of +-[1.4] rad/s^2"
+    )
+    mine = RatedPayload("heavy", 5.0, np.array([1.4]), poses)
+    assert mine.describe().startswith("heavy: rated payload (5 kg) at 2 poses")
+    stop = EmergencyStop("emergency stop", 0.15)
+    assert stop.describe() == (
+        "emergency stop: in 0.15 s from every sample of the motion at 1 x its speed"
+    )
+    assert EmergencyStop("e1", 0.15).describe().startswith("e1: emergency stop in 0.15 s")
+
+
 def test_closest_limit_is_the_largest_share_of_the_checks_made():
     """By hand: of the torque held (0.3 of 1 N*m), a motion check at 0.8 / 1.0 and one at
     0.45 / 0.5 (90 %), a not-checked one and a count of points, the 90 % check is the closest;

@@ -62,7 +62,8 @@ class EmergencyStop:
             else f"every sample of the motion at {self.speed_scale:g} x its speed"
         )
         pay = "" if self.payload_kg is None else f", payload {self.payload_kg:g} kg"
-        return f"{self.name}: emergency stop in {self.stop_time_s:g} s from {start}{pay}"
+        what = "" if "stop" in self.name.lower() else "emergency stop "  # (said once)
+        return f"{self.name}: {what}in {self.stop_time_s:g} s from {start}{pay}"
 
 
 @dataclass(frozen=True)
@@ -80,8 +81,9 @@ class RatedPayload:
 
     def describe(self) -> str:
         pay = "the task's payload" if self.payload_kg is None else f"{self.payload_kg:g} kg"
+        what = pay if "payload" in self.name.lower() else f"rated payload ({pay})"  # said once
         return (
-            f"{self.name}: rated payload ({pay}) at {len(self.poses)} poses, from rest at the "
+            f"{self.name}: {what} at {len(self.poses)} poses, from rest at the "
             f"worst of +-{np.round(self.accel_rad_s2, 4).tolist()} rad/s^2"
         )
 
