@@ -538,3 +538,30 @@ def test_the_answer_names_the_checks_not_made():
     }  # fmt: skip
     assert _not_checked(alt) == {"j1": ["gearhead mean input speed"]}
     assert _closest_limits(alt)["j1"]["check"] == "peak, along the motion"
+
+
+def test_plots_keep_their_legends_off_the_data():
+    """The envelope, polytope and measures plots put their legend outside the axes (a figure
+    legend below them); measures that coincide with an earlier series say so in the legend."""
+    import numpy as np
+
+    from motorsel.report import plots
+
+    env = plots.envelope_data_figure(
+        {"continuous": [[0, 0], [1, 0], [1, 2], [0, 2]]},
+        {"no_load_speed_rad_s": 3.0, "stall_torque_Nm": 2.0, "voltage_V": 9.0},
+        np.array([[0.5, 1.0]]),
+        "t",
+    )
+    ax = env.axes[0]
+    assert ax.get_legend() is None and len(env.legends) == 1
+    poly = plots.polygons_figure({"TVMP": np.array([[1, 0], [0, 1], [-1, 0], [0, -1]])},
+                                 target_radius=0.5)  # fmt: skip
+    assert poly.axes[0].get_legend() is None and len(poly.legends) == 1
+    one = {"volume": [1.0, 2.0], "isotropic": [0.5, 0.6]}
+    other = {"volume": [1.0, 2.5], "isotropic": [0.5, 0.6]}
+    fig = plots.measures_figure({"rank 1": one, "rank 2": dict(one), "rank 3": other}, [0, 1],
+                                volume_unit="(m/s)^2")  # fmt: skip
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == ["rank 1", "rank 2 (= rank 1)", "rank 3"]
+    assert fig.axes[0].get_title() == "TVMP volume α_v [(m/s)^2]"

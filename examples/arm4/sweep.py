@@ -53,6 +53,7 @@ def main(out: Path) -> None:
             thetas,
             xlabel="θ [rad]",
             title="TVMP measures on the sphere (tangent plane, REFS 1 N, μ = 0.3)",
+            volume_unit="(m/s)^2",
         ),
         out / "velocity-measures.png",
         force=True,  # this script's own output, written again on every run
@@ -64,6 +65,7 @@ def main(out: Path) -> None:
             xlabel="θ [rad]",
             title="Force polytope measures (RVS: 0.15 m/s in the tangent plane)",
             kind="force",
+            volume_unit="N^2",
         ),
         out / "force-measures.png",
         force=True,

@@ -51,7 +51,8 @@ def main(out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     save_figure(
         measures_figure(
-            series, x, title="2-link arm, A-max 16 110064 + GP 16 A 369.59:1, line mode"
+            series, x, title="2-link arm, A-max 16 110064 + GP 16 A 369.59:1, line mode",
+            volume_unit="(m/s)^2",
         ),
         out / "measures.png",
         force=True,  # this script's own output, written again on every run

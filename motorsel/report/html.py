@@ -82,6 +82,9 @@ def figures(record: dict) -> dict:
                     k: [c["force"].get(k) for c in cf] for k in ("volume", "isotropic", "peak")
                 }
         targets = record["task"].get("targets", {})
+        dim = len(record["task"].get("space") or [])
+        unit = record["task"].get("speed_unit", "m/s")
+        power = f"^{dim}" if dim > 1 else ""
         out["measures"] = image_uri(
             plots.measures_figure(
                 series,
@@ -90,6 +93,7 @@ def figures(record: dict) -> dict:
                 kind="velocity",
                 title="velocity measures along the task",
                 hline={"isotropic": targets.get("velocity_isotropic")},
+                volume_unit=f"({unit}){power}" if power else unit,
             )
         )
         if fseries:
@@ -101,6 +105,7 @@ def figures(record: dict) -> dict:
                     kind="force",
                     title="force measures along the task",
                     hline={"isotropic": targets.get("force_isotropic")},
+                    volume_unit=f"N{power}",
                 )
             )
     targets = record.get("task", {}).get("targets") or {}

@@ -186,7 +186,13 @@ def envelope_data_figure(
     sec.set_ylabel("[rpm]")
     ax.grid(True, alpha=0.3)
     ax.set_title(title, fontsize=10)
-    ax.legend(loc="upper right", fontsize=8, framealpha=0.9)
+    # the legend below the axes, never over the range, the line or the task's points
+    handles, labels = ax.get_legend_handles_labels()
+    rows = -(-len(handles) // 2)
+    extra = 0.2 * rows + 0.15  # [in] for the legend's rows under the axis label
+    fig.set_size_inches(7.0, 4.8 + extra)
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))  # fmt: skip
     if missing:
         ax.text(
             0.01,
@@ -198,7 +204,7 @@ def envelope_data_figure(
             color="#555555",
             wrap=True,
         )
-    return _margins(fig, left=0.8, right=0.85, bottom=0.55, top=0.4)
+    return _margins(fig, left=0.8, right=0.85, bottom=0.55 + extra, top=0.4)
 
 
 def _format(path: str | Path) -> tuple[str, dict]:
@@ -270,33 +276,64 @@ def measures_figure(
     title: str = "",
     kind: str = "velocity",
     hline: dict[str, float | None] | None = None,
+    volume_unit: str = "",
 ):
     """Measures along a task (the paper's Fig. 3, 6, 8): one panel per measure present in the
-    series, one line per series. `series`: label -> {"volume": [...], "isotropic": [...], ...}."""
+    series, one line per series. `series`: label -> {"volume": [...], "isotropic": [...], ...}.
+    A series equal to an earlier one in every panel is named with it ("rank 2 (= rank 1)") and
+    drawn thinner on top, so that lines which coincide all stay visible; the legend sits below
+    the panels."""
     plt = _figure()
     panels = [(k, lab) for k, lab in _PANELS[kind] if any(k in s for s in series.values())]
+
+    def values(s, key):
+        return np.array([np.nan if y is None else y for y in s.get(key, [])], float)
+
+    names = list(series)
+    label = {}
+    for k, name in enumerate(names):
+        same = [
+            b for b in names[:k]
+            if all(np.allclose(values(series[name], key), values(series[b], key),
+                               rtol=1e-9, atol=1e-12, equal_nan=True)
+                   and len(values(series[name], key)) == len(values(series[b], key))
+                   for key, _ in panels)
+        ]  # fmt: skip
+        label[name] = f"{name} (= {same[0]})" if same else name
+    twins = {name for name in names if label[name] != name}
+    entries = len(names) + any(v is not None for v in (hline or {}).values())
+    ncol = min(max(entries, 1), 4)
+    extra = 0.22 * -(-entries // ncol)  # [in] for the legend's rows below the panels
     fig, axes = plt.subplots(
-        1, len(panels), figsize=(3.5 * len(panels), 3.6), dpi=100, squeeze=False
+        1, len(panels), figsize=(3.5 * len(panels), 3.6 + extra), dpi=100, squeeze=False
     )
-    for ax, (key, label) in zip(axes[0], panels, strict=True):
-        for name, s in series.items():
-            if key in s:
-                ys = [np.nan if y is None else y for y in s[key]]
-                ax.plot(x, ys, marker=".", ms=3, lw=1.2, label=name)
+    for ax, (key, text) in zip(axes[0], panels, strict=True):
+        for k, name in enumerate(names):
+            if key in series[name]:  # a twin dashed over the line it equals, which stays seen
+                ax.plot(x, values(series[name], key), marker=".", ms=3, lw=1.4,
+                        ls=(0, (4, 3)) if name in twins else "-", label=label[name],
+                        zorder=2 + k)  # fmt: skip
         target = (hline or {}).get(key)
         if target is not None:
             ax.axhline(target, color="#d62728", ls="--", lw=1, label="target")
         ax.set_xlabel(xlabel)
-        ax.set_title(label, fontsize=9)
+        if key == "volume" and volume_unit:
+            text = f"{text} [{volume_unit}]"
+        ax.set_title(text, fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.set_ylim(bottom=0)
+    handles, labels = {}, []
     for ax in axes[0]:
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7)
-            break
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            if lab not in handles:
+                handles[lab] = h
+                labels.append(lab)
+    if labels:
+        fig.legend([handles[lab] for lab in labels], labels, loc="lower center",
+                   ncol=ncol, fontsize=8, frameon=False)  # fmt: skip
     if title:
         fig.suptitle(title, fontsize=10)
-    return _margins(fig, left=0.6, right=0.15, bottom=0.55, top=0.75 if title else 0.4,
+    return _margins(fig, left=0.6, right=0.15, bottom=0.65 + extra, top=0.75 if title else 0.4,
                     wspace=0.35)
 
 
@@ -353,9 +390,12 @@ def polygons_figure(
     if one_dimensional:
         ax.set_yticks([])
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
+    handles, names = ax.get_legend_handles_labels()  # below the axes, never over the polygon
+    extra = 0.22 * len(handles) + 0.1
+    fig.set_size_inches(5.2, 5.0 + extra)
+    fig.legend(handles, names, loc="lower center", fontsize=9, frameon=False)
     ax.set_title(title, fontsize=10)
-    return _margins(fig, left=0.8, right=0.2, bottom=0.55, top=0.4)
+    return _margins(fig, left=0.8, right=0.2, bottom=0.55 + extra, top=0.4)
 
 
 def motion_figure(motion: dict, joints: list[str], limits: dict[str, float],
@@ -377,8 +417,12 @@ def motion_figure(motion: dict, joints: list[str], limits: dict[str, float],
     sides = {j: (per_joint.get(j) or {}).get("drive_side") or {} for j in joints}
     hot = any("winding_temperature_C" in s for s in sides.values())
     rows = 3 if hot else 2
-    fig, axes = plt.subplots(rows, 1, figsize=(7.6, 2.6 * rows + 0.6), dpi=110, sharex=True)
+    # the legends to the right of the panels, never over the curves
+    side = 2.4  # [in]
+    fig, axes = plt.subplots(rows, 1, figsize=(7.6 + side, 2.6 * rows + 0.6), dpi=110,
+                             sharex=True)  # fmt: skip
     ax, axs = axes[0], axes[1]
+    outside = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     end = t[-1] + dwell
     for i, j in enumerate(joints):
         top = limits.get(j)
@@ -414,7 +458,7 @@ def motion_figure(motion: dict, joints: list[str], limits: dict[str, float],
     ax.set_ylabel("|torque| / its limit [%]")
     ax.set_title("along the motion: torque (dashed: its RMS; dotted: the dwell), speed"
                  + (", winding temperature" if hot else ""), fontsize=10)  # fmt: skip
-    ax.legend(fontsize=7, loc="best")
+    ax.legend(fontsize=8, **outside)
     axs.set_ylabel("|speed| / max [%]")
     if hot:
         axt = axes[2]
@@ -434,11 +478,14 @@ def motion_figure(motion: dict, joints: list[str], limits: dict[str, float],
                 axt.axhline(sd["max_winding_temperature_C"], color=color, lw=0.9, ls=":")
         axt.set_ylabel("winding [°C]")
         axt.grid(True, alpha=0.3)
-        axt.legend(fontsize=6, loc="best")
+        handles, names = axt.get_legend_handles_labels()
+        names = [n.replace(" (steady, at the RMS current)", "\n(steady, at the RMS current)")
+                 for n in names]  # fmt: skip
+        axt.legend(handles, names, fontsize=7, **outside)
         axt.set_xlabel("time [s]")
     else:
         axs.set_xlabel("time [s]")
-    return _margins(fig, left=0.8, right=0.2, bottom=0.55, top=0.4, hspace=0.12)
+    return _margins(fig, left=0.8, right=0.2 + side, bottom=0.55, top=0.4, hspace=0.12)
 
 
 def finish_axes(fig, ax, xlabel: str, ylabel: str, title: str, legend_size: int = 8):
