@@ -43,16 +43,20 @@ def _matrix_list(a):
     return None if a is None else np.asarray(a).tolist()
 
 
-def robot_name(source: str) -> str:
+def robot_name(source: str, task_file: str | Path | None = None) -> str:
     """A robot's source as a reader recognises it: example-robot-data's package path instead of
-    the installed location, a URDF path relative to the working directory where it lies below."""
+    the installed location, a URDF path relative to the task file's directory (as the task
+    names it) or else to the working directory, where it lies below."""
     marker = "example-robot-data/robots/"
     if marker in source:
         return "example-robot-data " + source.split(marker, 1)[1]
-    try:
-        return str(Path(source).resolve().relative_to(Path.cwd().resolve()))
-    except (ValueError, OSError):
-        return source
+    bases = ([Path(task_file).parent] if task_file else []) + [Path.cwd()]
+    for base in bases:
+        try:
+            return Path(source).resolve().relative_to(base.resolve()).as_posix()
+        except (ValueError, OSError):
+            continue
+    return source
 
 
 def task_summary(task: Task) -> dict:
@@ -60,7 +64,7 @@ def task_summary(task: Task) -> dict:
     r = task.robot
     n_cfg = len(task.configurations)
     words = (
-        f"{r.n}-joint robot ({robot_name(r.source)}), tip frame '{r.tip}', judged in "
+        f"{r.n}-joint robot ({robot_name(r.source, task.path)}), tip frame '{r.tip}', judged in "
         f"{'/'.join(task.space)} at {n_cfg} configurations"
         + (" given as tip positions" if task.tip_path is not None else "")
         + f", payload {task.payload_kg:g} kg"
@@ -77,7 +81,7 @@ def task_summary(task: Task) -> dict:
         "file": str(task.path),
         "description": words,
         "robot": r.source,
-        "robot_name": robot_name(r.source),
+        "robot_name": robot_name(r.source, task.path),
         "speed_unit": task.speed_unit,
         "tip": r.tip,
         "joints": list(r.joints),

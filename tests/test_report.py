@@ -264,6 +264,9 @@ def test_workbook_task_sheet_states_the_run_as_it_was(tmp_path, capsys):
     assert rows["search joints.j1 mode"] == "line"
     assert rows["search joints.j1 candidates"].startswith("maxon-110064+maxon-110324, ")
     assert not any(isinstance(v, str) and v.startswith(("{", "[")) for v in rows.values())
+    rec = json.loads((tmp_path / "r" / "result.json").read_text())
+    assert rows["robot"] == rec["task"]["robot_name"]
+    assert rows["robot file (as read)"] == rec["task"]["robot"]
 
 
 def test_masses_print_to_the_gram(report):
@@ -565,3 +568,21 @@ def test_plots_keep_their_legends_off_the_data():
     (legend,) = fig.legends
     assert [t.get_text() for t in legend.get_texts()] == ["rank 1", "rank 2 (= rank 1)", "rank 3"]
     assert fig.axes[0].get_title() == "TVMP volume α_v [(m/s)^2]"
+
+
+def test_robot_paths_are_shown_as_the_task_names_them(tmp_path, monkeypatch):
+    """A URDF beside the task file reads by its name there (not its absolute path), wherever
+    motorsel runs; example-robot-data's by its package path; the workbook shows that name and
+    the file as read."""
+    from motorsel.results import robot_name
+
+    urdf = tmp_path / "robots" / "arm.urdf"
+    urdf.parent.mkdir()
+    urdf.write_text("<robot/>")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    assert robot_name(str(urdf), tmp_path / "task.toml") == "robots/arm.urdf"
+    assert robot_name(str(urdf), None) == str(urdf)  # below neither: as read
+    erd = "/x/site-packages/../../../share/example-robot-data/robots/ur_description/urdf/ur5.urdf"
+    assert robot_name(erd, tmp_path / "t.toml") == "example-robot-data ur_description/urdf/ur5.urdf"

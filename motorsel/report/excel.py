@@ -179,7 +179,8 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
     rows = [
         ["task file", t["file"]],
         ["description", t["description"]],
-        ["robot", t["robot"]],
+        ["robot", t.get("robot_name") or t["robot"]],
+        ["robot file (as read)", t["robot"]],
         ["tip frame", t["tip"]],
         ["joints", ", ".join(joints)],
         ["task space", ", ".join(t["space"])],
