@@ -792,7 +792,7 @@ def _print_answer(ans: dict) -> None:
 
 
 def _print_ranking(task, r, ans: dict | None = None) -> None:
-    from .task.search_settings import VARIANTS_SAY
+    from .task.search_settings import VARIANTS_SAY, listed
 
     st = r.stats
     print(
@@ -824,7 +824,7 @@ def _print_ranking(task, r, ans: dict | None = None) -> None:
                 print(f"    {'':{width}s}  {line}")
             if e.variants.get(j):
                 print(f"    {'':{width}s}  {VARIANTS_SAY[r.settings.get('distinct', 'variant')]}: "
-                      + ", ".join(e.variants[j]))  # fmt: skip
+                      + listed(e.variants[j]))  # fmt: skip
     line = _supply_line(r)
     if line:
         print(line)

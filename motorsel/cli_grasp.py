@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InfeasibleError, MotorselError
-from .task.search_settings import VARIANTS_SAY
+from .task.search_settings import VARIANTS_SAY, listed
 
 
 def is_grasp_task(path: str) -> bool:
@@ -187,14 +187,14 @@ def search_command(args, catalog, print_json) -> int:
                         f"      {f}: {d['drive']} ({d['mass_per_joint_kg'] * 1e3:.1f} g per joint)"
                     )
                     if c["variants"].get(f):
-                        print(f"          {say}: " + ", ".join(c["variants"][f]))
+                        print(f"          {say}: " + listed(c["variants"][f]))
                 continue
             print(
                 f"  #{c['rank']} {c['drive']}: {c['mass_per_joint_kg'] * 1e3:.1f} g per joint "
                 f"({c['mass_total_kg'] * 1e3:.0f} g for all), smallest TVMMP {c['min_tvmmp']:.4g}"
             )
             if c["variants"]:
-                print(f"      {say}: " + ", ".join(c["variants"]))
+                print(f"      {say}: " + listed(c["variants"]))
         if not r.complete:
             print(
                 f"  not proven optimal: the enumeration stopped after {r.checked} drive sets "

@@ -1203,3 +1203,14 @@ def test_bad_legs(tmp_path, capsys, old, new, words):
     assert main(["evaluate", str(p)]) == 2
     err = capsys.readouterr().err
     assert words in err and err.count("\n") == 1, err
+
+
+def test_the_motion_names_its_payload_per_segment():
+    """The UR5 cycle's law says its pauses and each segment's payload (the task summary and
+    the report's task table show it)."""
+    from motorsel.task import load_task
+
+    pytest.importorskip("example_robot_data")
+    task = load_task(REPO / "examples" / "search-ur5" / "task.toml", need_drives=False)
+    assert "pauses at way-points" in task.motion.law
+    assert "payload per segment 0, 1, 1, 1, 0, 0 kg" in task.motion.law

@@ -295,6 +295,11 @@ def test_motion_section_and_sheet(tmp_path, capsys):
     assert c.tables["motion-table"] == 1 + len(data["motion"]["joints"])
     html = (out / "report.html").read_text()
     assert 'alt="torque along the motion"' in html
+    # the task table names the motion; the parts' datasheets fold (one per part, closed)
+    mo = data["motion"]
+    assert f"<th>motion</th><td>{mo['samples']} samples over " in html and mo["derivatives"] in html
+    parts = html.count('<table class="datasheet"')
+    assert parts == 4 and html.count('<details class="datasheet-fold"><summary>') == parts
     wb = openpyxl.load_workbook(out / "report.xlsx")
     rows = list(wb["Motion"].iter_rows(min_row=2, values_only=True))
     assert [r[1] for r in rows] == list(data["motion"]["joints"])

@@ -635,3 +635,10 @@ def test_the_search_text_gives_the_answer_first(tmp_path, capsys):
     for line, (j, c) in zip(lines[3:], ans["closest_limits"].items(), strict=False):
         assert line.split()[:2] == [j, f"{100 * c['used']:.0f}"], line
     assert lines[3 + len(ans["closest_limits"])].startswith("  rank 1:")
+
+
+def test_variants_listed_are_the_first_three_and_a_count():
+    from motorsel.task.search_settings import listed
+
+    assert listed(["a", "b"]) == "a, b"
+    assert listed(["a", "b", "c", "d", "e"]) == "a, b, c and 2 more (the JSON's variants)"

@@ -386,6 +386,8 @@ def _sample_segments(
         note = f"; pauses at {noun}s " + ", ".join(
             f"{k} ({pauses[k]:g} s)" for k in np.flatnonzero(pauses)
         )
+    if loads is not None:
+        note += "; payload per segment " + ", ".join(f"{m:g}" for m in loads) + " kg"
     return (np.concatenate(times), np.vstack(q), np.vstack(qd), np.vstack(qdd),
             None if loads is None else np.concatenate(payload), note, dt)  # fmt: skip
 

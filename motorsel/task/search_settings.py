@@ -186,6 +186,16 @@ VARIANTS_SAY = {  # how the ranked sets' variants are named, by `search.distinct
 }
 
 
+VARIANTS_SHOWN = 3  # per joint in the text and the report (every one in the JSON)
+
+
+def listed(ids: list[str]) -> str:
+    """The first few of a ranked drive's variants, and how many more the JSON has."""
+    more = len(ids) - VARIANTS_SHOWN
+    tail = f" and {more} more (the JSON's variants)" if more > 0 else ""
+    return ", ".join(ids[:VARIANTS_SHOWN]) + tail
+
+
 def distinct_of(task) -> str:
     """How the task's ranked sets must differ: "family" (default) or "variant"."""
     return task.search.distinct if task.search is not None else "family"
