@@ -27,6 +27,7 @@ from .evaluation import ConfigurationResult, EvaluatedDrive, Evaluation
 from .measures import EMPTY_FORCE_POLYTOPE, ForcePolytope, yoshikawa
 from .requirements import Point, requirements_of
 from .task import Task
+from .units import round_off_to_zero
 
 RVS_POLYGON = 64  # sides of the polygon circumscribing a flat RVS ellipsoid
 
@@ -149,6 +150,8 @@ def evaluate(task: Task) -> Evaluation:
         cfg = cfgs[i]
         op = operating_point(cfg, envelopes, masses, margin)
         b, tau_r, tau_max, holds, qdot = op.holding, op.required, op.available, op.holds, op.speed
+        scale = float(np.max(np.abs(tau_max), initial=0.0))  # torques of round-off size: 0
+        tau_r, b = round_off_to_zero(tau_r, scale), round_off_to_zero(b, scale)
         s = task.sample_index(i)
         entry: dict = {
             "q": q.tolist(),

@@ -25,6 +25,7 @@ from .evaluation import Evaluation
 from .record import RECORD_VERSION
 from .search.result import SearchResult
 from .task import JointDrive, Task, catalog_for
+from .units import ROUND_OFF
 
 ALTERNATIVES_SHOWN = 3
 
@@ -290,9 +291,6 @@ def _order_list(drives: dict[str, JointDrive], joints) -> dict:
             }
         )
     return {"parts": list(parts.values()), "supply": supply}
-
-
-ROUND_OFF = 1e-12  # relative to its limit, a value this small is shown and stored as 0
 
 
 def _closest_limits(alt: dict, margin: float = 0.0) -> dict[str, dict]:

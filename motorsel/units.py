@@ -14,6 +14,18 @@ import re
 MODES = ("continuous", "intermittent", "line")
 
 RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
+# relative to its scale (a drive's maximum torque, a limit), a value this small is round-off
+# (a vertical axis's gravity torque of 1e-16 N*m): stored and shown as 0
+ROUND_OFF = 1e-12
+
+
+def round_off_to_zero(values, scale: float):
+    """`values` (an array) with the entries of round-off size against `scale` set to 0."""
+    import numpy as np
+
+    v = np.array(values, dtype=float)
+    v[np.abs(v) <= ROUND_OFF * abs(scale)] = 0.0
+    return v
 
 # quantity -> {unit spelling (normalised) -> factor to SI}
 QUANTITY_UNITS: dict[str, dict[str, float]] = {

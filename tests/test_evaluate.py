@@ -543,3 +543,29 @@ def test_a_projection_failure_is_an_error_not_an_empty_polytope(monkeypatch, err
         assert out["unbounded"] is True
     else:
         assert out["volume"] == 0 or out["dimension"] == 0
+
+
+def test_torques_of_round_off_size_are_stored_as_zero(tmp_path):
+    """The UR5's vertical pan axis holds no gravity torque; Pinocchio's gravity there is of
+    order 1e-16 N*m: stored (and shown) as 0, the other joints' torques untouched."""
+    import pytest
+
+    from motorsel.units import round_off_to_zero
+
+    assert round_off_to_zero([1e-16, 2.5, -3e-14], 10.0).tolist() == [0.0, 2.5, 0.0]
+    assert round_off_to_zero([1e-16], 0.0).tolist() == [1e-16]  # no scale: untouched
+    pytest.importorskip("example_robot_data")
+    drives = "\n".join(
+        f'[drives.{j}]\nenvelope = [[0, 0], [200, 0], [200, 3], [0, 3]]\nmass_kg = 1.0'
+        for j in ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+                  "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")
+    )  # fmt: skip
+    p = tmp_path / "ur5.toml"
+    p.write_text(
+        '[robot]\nexample_robot_data = "ur_description/urdf/ur5_robot.urdf"\ntip = "tool0"\n'
+        "drive_masses = false\n[task]\npayload_kg = 1.0\n"
+        "configurations = [[0.3, -1.2, 1.4, -2.0, -1.57, 0.0]]\n" + drives
+    )
+    (c,) = evaluate(load_task(p)).to_dict()["configurations"]
+    assert c["torque_required_Nm"][0] == 0.0
+    assert abs(c["torque_required_Nm"][1]) > 1.0
