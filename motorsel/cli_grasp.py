@@ -129,8 +129,11 @@ def evaluate_command(args, catalog, print_json) -> int:
             "and RVDS vertex l that set it (from 0)"
         )
     if task.with_tvmp:
+        turns = [c for c in task.space if c.startswith("r")]
+        units = ", ".join(u for u, some in (("m/s", len(turns) < len(task.space)),
+                                            ("rad/s", turns)) if some)  # fmt: skip
         print(
-            f"  TVMP: the object velocities in {'/'.join(task.space)} [m/s, rad/s]; its volume "
+            f"  TVMP: the object velocities in {'/'.join(task.space)} [{units}]; its volume "
             "in its own affine hull (of dimension 'dim')"
         )
     if task.tvmmp_target is not None:
