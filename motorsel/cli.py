@@ -614,6 +614,13 @@ def cmd_search(args) -> int:
         return search_command(args, cat, print_json)
     task = load_task(args.task, cat, need_drives=False)
     task.check_for("search")
+    if args.report:  # the report evaluates the first ranked sets in full: refused before the search
+        from .evaluate import check_force_work
+        from .results import ALTERNATIVES_SHOWN
+        from .task import search_settings
+
+        top = args.top or search_settings(task)[1]
+        check_force_work(task, min(top, ALTERNATIVES_SHOWN), "the report evaluates ")
     bar = None if args.quiet else _ProgressBar() if sys.stderr.isatty() else _ProgressLines()
     r = search(
         task,

@@ -134,8 +134,33 @@ def null_space_force(
     return out
 
 
-def evaluate(task: Task) -> Evaluation:
-    """The result of `motorsel evaluate` (`Evaluation.to_dict()` is its JSON form)."""
+def exact_force_projections(task: Task) -> int:
+    """The configurations at which the force polytope is projected exactly by LPs: those with an
+    RVS, where the arm has more joints than the task components (its null space lowers the
+    required joint speeds, M-27)."""
+    if not task.has_rvs or task.robot.n <= len(task.space):
+        return 0
+    return sum(rvs_points(task, i) is not None for i in range(len(task.configurations)))
+
+
+def check_force_work(task: Task, sets: int = 1, what: str = "") -> None:
+    """Refuse, before any of it starts, more exact force projections than [limits] allows."""
+    count = exact_force_projections(task) * sets
+    if count:
+        many = f"{sets} drive sets x " if sets > 1 else ""
+        task.limits.check(
+            "force_projections", count, str(task.path),
+            f"{what}{many}{count // sets:,} configurations of a redundant arm with an RVS, "
+            "each projected by LPs",
+        )  # fmt: skip
+
+
+def evaluate(task: Task, *, force: bool = True) -> Evaluation:
+    """The result of `motorsel evaluate` (`Evaluation.to_dict()` is its JSON form). `force =
+    False`: without the force polytope (and the RVS's required speeds), for what needs the
+    drives' checks only (the search's answer)."""
+    if force:
+        check_force_work(task)
     joints = task.robot.joints
     drives = [task.drives[j] for j in joints]
     envelopes = [d.envelope for d in drives]
@@ -184,7 +209,7 @@ def evaluate(task: Task) -> Evaluation:
             else {"volume": 0.0, "isotropic": 0.0, "peak": 0.0, "dimension": 0}
         )
         entry["velocity"] = vel
-        if cfg.rvs_speed is not None:
+        if cfg.rvs_speed is not None and force:
             entry["speed_required_rad_s"] = cfg.rvs_speed.tolist()
             tau_u, fast_enough = usable_torques(envelopes, cfg.rvs_speed, margin)
             entry["torque_usable_Nm"] = tau_u.tolist()

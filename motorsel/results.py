@@ -216,10 +216,12 @@ def _alternative(
     rank: int | None,
     label: str,
     result: Evaluation | None = None,
+    force: bool = True,
 ) -> dict:
-    """One set of drives evaluated along the task (`result`: its evaluation, where done already)."""
+    """One set of drives evaluated along the task (`result`: its evaluation, where done already;
+    `force = False`: without the force polytope)."""
     t = replace(task, drives=drives)
-    res = (result if result is not None else evaluate(t)).to_dict()
+    res = (result if result is not None else evaluate(t, force=force)).to_dict()
     joints = task.robot.joints
     ops = {
         j: [(c["torque_required_Nm"][i], c["speed_usable_rad_s"][i]) for c in res["configurations"]]
@@ -434,7 +436,8 @@ def evaluation_record(task: Task, result: Evaluation | None = None) -> dict:
     return _finish(record, [alt], task)
 
 
-def _ranked_alternative(task: Task, catalog: Catalog, result: SearchResult, entry) -> dict:
+def _ranked_alternative(task: Task, catalog: Catalog, result: SearchResult, entry,
+                        force: bool = True) -> dict:  # fmt: skip
     """A ranked set evaluated in full, its drives as the search judged them (mode, voltage,
     current limits, [drive_extras]); `catalog` with the task's gear settings applied."""
     filters = result.settings["joints"]
@@ -448,7 +451,7 @@ def _ranked_alternative(task: Task, catalog: Catalog, result: SearchResult, entr
             j, env, d.mass_kg + extra, d.id, f["mode"], f["voltage_V"], d,
             f["current_limit_A"], f.get("continuous_current_A"),
         )  # fmt: skip
-    return _alternative(task, drives, entry.rank, f"rank {entry.rank}")
+    return _alternative(task, drives, entry.rank, f"rank {entry.rank}", force=force)
 
 
 def search_record(task: Task, catalog: Catalog, result: SearchResult) -> dict:
@@ -464,7 +467,8 @@ def search_answer(task: Task, catalog: Catalog, result: SearchResult) -> dict | 
     """`answer` of a search result, rank 1 alone evaluated (for the CLI's text)."""
     if not result.ranking:
         return None
-    alt = _ranked_alternative(task, catalog_for(task, catalog), result, result.ranking[0])
+    alt = _ranked_alternative(task, catalog_for(task, catalog), result, result.ranking[0],
+                              force=False)  # (the answer needs the drives' checks alone)
     alt.pop("_task")
     alt.pop("_result")
     record = {**result.to_dict(), "kind": "search", "task": task_summary(task),

@@ -569,3 +569,64 @@ def test_torques_of_round_off_size_are_stored_as_zero(tmp_path):
     (c,) = evaluate(load_task(p)).to_dict()["configurations"]
     assert c["torque_required_Nm"][0] == 0.0
     assert abs(c["torque_required_Nm"][1]) > 1.0
+
+
+REDUNDANT_RVS = """
+[robot.planar]
+lengths_m = [0.2, 0.15, 0.1]
+masses_kg = [0.1, 0.1, 0.05]
+[task]
+payload_kg = 0.1
+configurations = [[0.2, 0.6, 0.4], [0.3, 0.5, 0.4], [0.4, 0.4, 0.4], [0.5, 0.3, 0.4]]
+required_velocities = [[0.05, 0.0], [-0.05, 0.0], [0.0, 0.05], [0.0, -0.05]]
+{limits}
+[drives.j1]
+envelope = [[0, 0], [5, 0], [5, 3], [0, 4]]
+mass_kg = 0.1
+[drives.j2]
+envelope = [[0, 0], [3, 0], [3, 3], [0, 4]]
+mass_kg = 0.1
+[drives.j3]
+envelope = [[0, 0], [1, 0], [1, 3], [0, 4]]
+mass_kg = 0.05
+[targets]
+velocity_isotropic = 0.01
+[search]
+mode = "continuous"
+top = 2
+candidates = ["maxon-110064+maxon-110324", "maxon-118752+maxon-166167"]
+"""
+
+
+def test_exact_force_projections_are_limited_before_the_work(tmp_path, capsys):
+    """A redundant arm (3 joints, 2-D task) with an RVS projects its force polytope by LPs at
+    each configuration: 4 of them against [limits] force_projections = 3 is refused in one line
+    before any work, naming the count, the limit and how to raise it; 4 is allowed; a search's
+    report (2 ranked sets x 4) is refused before the search, the search alone is not (its
+    answer needs no force polytope)."""
+    from motorsel.cli import main
+
+    base, drives = REDUNDANT_RVS.split("[targets]")[0].split("[drives.j1]")
+    search_part = "[targets]" + REDUNDANT_RVS.split("[targets]")[1]
+
+    def evaluate_task(limit):
+        return base.format(limits=f"[limits]\nforce_projections = {limit}") + "[drives.j1]" + drives
+
+    p = tmp_path / "t.toml"
+    p.write_text(evaluate_task(3))
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "4 exact force-polytope projections" in err
+    assert "more than the limit of 3; raise it with [limits] force_projections = 4" in err
+    p.write_text(evaluate_task(4))
+    assert main(["evaluate", str(p), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert all(c["force"]["method"] for c in data["configurations"])
+    s = tmp_path / "s.toml"
+    s.write_text(base.format(limits="[limits]\nforce_projections = 5") + search_part)
+    assert main(["search", str(s), "--quiet", "--report", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert "8 exact force-polytope projections (the report evaluates 2 drive sets x 4" in err
+    assert not (tmp_path / "r").exists()
+    assert main(["search", str(s), "--quiet"]) in (0, 2)  # runs: feasible or not, no refusal
+    assert "force_projections" not in capsys.readouterr().err

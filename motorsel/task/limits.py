@@ -23,6 +23,10 @@ TASK_LIMITS: dict[str, tuple[int, str]] = {
     "motion_samples": (200_000, "samples per motion"),  # a cycle's legs together
     "configurations": (100_000, "configurations"),  # or tip-path points, lift steps
     "refs_vertices": (10_000, "vertices"),  # of a REFS, an RVS, an RVDS
+    # a redundant arm's force polytope with an RVS, projected exactly by LPs at each
+    # configuration (a UR5's 3-D about 0.02 s, a Panda's 6-D 0.3 to 0.6 s): per run, all the
+    # drive sets evaluated (a search report's three) together
+    "force_projections": (1_000, "exact force-polytope projections"),
 }
 
 PAIRS_VARIABLE = "MOTORSEL_MAX_PAIRS"
@@ -47,6 +51,7 @@ class Limits:
     motion_samples: int = TASK_LIMITS["motion_samples"][0]
     configurations: int = TASK_LIMITS["configurations"][0]
     refs_vertices: int = TASK_LIMITS["refs_vertices"][0]
+    force_projections: int = TASK_LIMITS["force_projections"][0]
 
     def check(self, name: str, count: float, where: str, why: str = "") -> None:
         """Refuse `count` where it is above the limit `name`; `where` starts the message, `why`

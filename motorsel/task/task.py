@@ -19,6 +19,7 @@ from .drives import (
     with_gear_settings,
 )
 from .extras import read_drive_extras
+from .limits import DEFAULT as DEFAULT_LIMITS
 from .limits import Limits, read_limits
 from .load_cases import read_load_cases
 from .motion import Motion, read_motion
@@ -106,6 +107,7 @@ class Task:
     # [drive_extras]: per joint, (extra mass [kg], what it is), counted in the drive's mass
     drive_extras: dict = field(default_factory=dict)
     supply: Supply | None = None  # [supply]: the bus and the controllers (task/supply.py)
+    limits: Limits = DEFAULT_LIMITS  # [limits]: the work one run may take (task/limits.py)
     sections: frozenset[str] = frozenset()
     # [gear_efficiency]: gear id or pattern -> efficiency, for gearheads whose rows leave it to
     # the task (`catalog_for` applies it)
@@ -399,6 +401,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
         motion=motion,
         drive_extras=extras,
         supply=supply,
+        limits=limits,
         load_cases=read_load_cases(data.get("load_case"), robot.n, motion is not None, robot),
         sections=frozenset(data),
         gear_efficiency=gear_eff,
