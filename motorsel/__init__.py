@@ -19,6 +19,7 @@ from .errors import (
     MotorselError,
     UnknownPart,
 )
+from .version import __version__
 
 # imported when first asked for: a command that only reads the catalogue (validate, list,
 # show) then starts without numpy and the envelope code
@@ -43,8 +44,6 @@ def __getattr__(name: str):
         return value
     raise AttributeError(f"module 'motorsel' has no attribute {name!r}")
 
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Actuator",

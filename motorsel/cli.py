@@ -18,7 +18,6 @@ import math
 import sys
 from collections.abc import Sequence
 
-from . import __version__
 from .catalog import load_catalog
 from .catalog.parts import drive_name, mass_text
 from .catalog.schema import FROM_TASK
@@ -26,6 +25,7 @@ from .checks import VERDICT_WORDS
 from .errors import CatalogError, InfeasibleError, MotorselError
 from .fileio import PLOT_FORMATS, to_json
 from .units import MODES, RPM
+from .version import __version__
 
 
 class _Formatter(argparse.HelpFormatter):

@@ -45,9 +45,9 @@ def _write_report(args, record: dict, envelopes: dict, task) -> None:
     import datetime as _dt
     import sys
 
-    from . import __version__
     from .report.grasp import write_grasp_report
     from .report.writer import written_line
+    from .version import __version__
 
     record = {
         **record,

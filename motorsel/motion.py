@@ -11,6 +11,9 @@ current (the row's Coulomb and viscous values where given, else the no-load curr
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .checks import FAILED, MET, NOT_CHECKED, Check, margin_terms, summary, verdict
@@ -28,7 +31,9 @@ from .electrical import (
 )
 from .envelope import Envelope
 from .errors import EnvelopeError
-from .task import Task
+
+if TYPE_CHECKING:  # (the task package runs this module's dynamics: no import at run time)
+    from .task import Task
 
 
 def rms(
@@ -855,6 +860,57 @@ def bus_sums(task: Task, sides: list, mo) -> dict:
     return out
 
 
+@dataclass
+class MassLoads:
+    """The motion's joint torques as affine functions of the drives' masses, at its points
+    (the samples, then the holding point at the last pose where the cycle has a dwell):
+    tau(m) = tau0 + D @ m."""
+
+    tau0: np.ndarray  # (P, n) [N*m] without drive masses
+    D: np.ndarray  # (P, n, n) [N*m/kg] per kg of drive k, at joint i
+    speed: np.ndarray  # (P, n) [rad/s] joint speed at each point
+    accel: np.ndarray  # (P, n) [rad/s^2]
+    samples: int  # N: the first N points are samples; a point N is the holding point
+
+    def torques(self, masses: np.ndarray) -> np.ndarray:
+        return self.tau0 + self.D @ np.asarray(masses, float)
+
+    def box(self, lo: np.ndarray, hi: np.ndarray, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """The range of joint i's torque at every point over masses in [lo, hi]."""
+        D = self.D[:, i, :]
+        mid = self.tau0[:, i] + D @ ((lo + hi) / 2)
+        rad = np.abs(D) @ ((hi - lo) / 2)
+        return mid - rad, mid + rad
+
+    def loaded_by(self, i: int) -> np.ndarray:
+        """The joints whose drives' masses change joint i's torque somewhere."""
+        return np.flatnonzero(np.abs(self.D[:, i, :]).max(axis=0) > 0)
+
+
+def mass_loads(task) -> MassLoads:
+    """`MassLoads` of the task's motion, by inverse dynamics with no drive mass and with 1 kg at
+    each drive in turn (exact: the dynamics is linear in a point mass)."""
+    mo, n = task.motion, task.robot.n
+    tau0, hold0, _ = motion_loads(task, np.zeros(n), with_inertia=False)
+    cols, hcols = [], []
+    for k in range(n):
+        e = np.zeros(n)
+        e[k] = 1.0
+        t, h, _ = motion_loads(task, e, with_inertia=False)
+        cols.append(t - tau0)
+        hcols.append(h - hold0)
+    D = np.stack(cols, axis=2)  # (N, n, n)
+    Dh = np.stack(hcols, axis=1)  # (n, n)
+    speed, accel = mo.velocities, mo.accelerations
+    N = len(tau0)
+    if mo.dwell_s > 0:
+        tau0 = np.r_[tau0, hold0[None, :]]
+        D = np.concatenate([D, Dh[None]], axis=0)
+        speed = np.r_[speed, np.zeros((1, n))]
+        accel = np.r_[accel, np.zeros((1, n))]
+    return MassLoads(tau0, D, np.asarray(speed, float), np.asarray(accel, float), N)
+
+
 def with_motion_samples(task: Task) -> Task:
     """The task with the motion's samples (every `along_motion_every`-th, and the last) added
     as configurations after its own, each with the joint torque the motion needs there by
@@ -865,7 +921,6 @@ def with_motion_samples(task: Task) -> Task:
     import dataclasses
 
     from .errors import TaskError
-    from .search.coupled import mass_loads
 
     mo = task.motion
     idx = np.arange(0, len(mo.times), task.targets.along_motion_every)

@@ -265,7 +265,7 @@ def project_support(
             notes.append(hull.note)
         return hull
 
-    from .task.limits import hull_lps_problem
+    from .limits import hull_lps_problem
 
     done = np.zeros((0, dim))  # unit normals (hull coordinates) known to be facets
     for _ in range(max_rounds):

@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
 from .catalog import Catalog
 from .configuration import prepare
 from .envelope import MODES, Drive, drive_from_id
@@ -26,6 +25,7 @@ from .record import RECORD_VERSION
 from .search.result import SearchResult
 from .task import JointDrive, Task, catalog_for
 from .units import ROUND_OFF
+from .version import __version__
 
 ALTERNATIVES_SHOWN = 3
 

@@ -185,6 +185,21 @@ class Robot:
     def frames(self) -> list[str]:
         return [f.name for f in self.model.frames]
 
+    def position_limits(self) -> list[tuple[float, float] | None]:
+        """Per actuated joint, the model's finite position limits (lower, upper), or None where
+        it gives none (a continuous joint, a planar chain, limits of +-inf or lower >= upper)."""
+        m = self.model
+        out: list[tuple[float, float] | None] = []
+        for name in self.joints:
+            j = m.joints[m.getJointId(name)]
+            if j.nq != 1:
+                out.append(None)
+                continue
+            lo, hi = float(m.lowerPositionLimit[j.idx_q]), float(m.upperPositionLimit[j.idx_q])
+            finite = abs(lo) < 1e30 and abs(hi) < 1e30 and lo < hi
+            out.append((lo, hi) if finite else None)
+        return out
+
     def full_q(self, q: Sequence[float]) -> np.ndarray:
         pin, m = self._pin, self.model
         q = np.asarray(q, float)

@@ -153,7 +153,8 @@ TASK_CASES = [
     (
         "limits-key",
         BASE + "[limits]\nsamples = 10\n",
-        "limits.samples: unknown key, expected one of configurations, motion_samples",
+        "limits.samples: unknown key, expected one of configurations, force_projections, "
+        "motion_samples",
     ),
     ("limits-scalar", "limits = 3\n" + BASE, "limits: got 3, expected a table ([limits])"),
 ]

@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 
 from motorsel import load_catalog
-from motorsel.motion import motion_checks, motion_loads
+from motorsel.motion import mass_loads, motion_checks, motion_loads
 from motorsel.search import brute_force, make_problem, search, search_settings
-from motorsel.search.coupled import mass_loads
 from motorsel.task import JointDrive, load_task
 
 
@@ -148,14 +147,17 @@ def test_the_incumbent_without_the_greedy_set(tmp_path, cat, monkeypatch):
     """Where the quick set fails (here forced), the incumbent comes from the MILP over a few
     candidates per joint (the lightest and those stronger or faster than every lighter one): a
     feasible set, and the bounded search still equals brute force."""
+    import importlib
+
     from motorsel.search import coupled
     from motorsel.search.assess import assess
 
+    run = importlib.import_module("motorsel.search.run")
     task = load_task(_task(tmp_path, _pairs(cat, 24, 6), seed=6), cat)
     obj, _, filters = search_settings(task)
     p, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
     monkeypatch.setattr(coupled, "greedy", lambda p: None)
-    choice = coupled.incumbent(p)
+    choice = run.incumbent(p)
     assert choice is not None and assess(p, choice)["feasible"]
     r = search(task, cat)
     assert isinstance(r.stats["mass_bound_kg"], float)

@@ -19,6 +19,9 @@ import pickle
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from ..limits import max_pairs
+from ..version import __version__
+
 FORMAT = 4  # bump when the cached objects change shape
 KEEP = 8  # entries kept; older ones are removed
 
@@ -33,8 +36,6 @@ def cache_dir() -> Path | None:
 
 def key_of(files: Sequence[Path]) -> str | None:
     """The cache key of a set of catalogue files (None where one cannot be read)."""
-    from .. import __version__
-    from ..task.limits import max_pairs
 
     # the limit on compatible pairs decides which rows are refused: part of the key
     h = hashlib.sha256(f"motorsel {__version__} cache {FORMAT} {max_pairs()}\n".encode())

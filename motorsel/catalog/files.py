@@ -348,7 +348,7 @@ def validate_summary(paths=None, *, shipped: bool | None = None) -> dict:
 
 
 def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[str], Catalog]:
-    from ..task.limits import pairs_problem  # here: the task package imports the catalogue
+    from ..limits import pairs_problem
 
     problems: list[str] = []
     shipped_shown = {_display(f) for f in shipped}

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..motion import MassLoads
 from .candidates import PROCEDURE, CandidateSet, side_arrays
 
 # a drive that fails a check over the whole cycle whatever the masses in range
@@ -33,59 +34,6 @@ CYCLE_REASON = (
 )
 RPM_PER = 60 / (2 * np.pi)  # rpm per rad/s
 TOL = 1e-7  # relative: the screens and rows are this much looser than the exact check (1e-9)
-
-
-@dataclass
-class MassLoads:
-    """The motion's joint torques as affine functions of the drives' masses, at its points
-    (the samples, then the holding point at the last pose where the cycle has a dwell):
-    tau(m) = tau0 + D @ m."""
-
-    tau0: np.ndarray  # (P, n) [N*m] without drive masses
-    D: np.ndarray  # (P, n, n) [N*m/kg] per kg of drive k, at joint i
-    speed: np.ndarray  # (P, n) [rad/s] joint speed at each point
-    accel: np.ndarray  # (P, n) [rad/s^2]
-    samples: int  # N: the first N points are samples; a point N is the holding point
-
-    def torques(self, masses: np.ndarray) -> np.ndarray:
-        return self.tau0 + self.D @ np.asarray(masses, float)
-
-    def box(self, lo: np.ndarray, hi: np.ndarray, i: int) -> tuple[np.ndarray, np.ndarray]:
-        """The range of joint i's torque at every point over masses in [lo, hi]."""
-        D = self.D[:, i, :]
-        mid = self.tau0[:, i] + D @ ((lo + hi) / 2)
-        rad = np.abs(D) @ ((hi - lo) / 2)
-        return mid - rad, mid + rad
-
-    def loaded_by(self, i: int) -> np.ndarray:
-        """The joints whose drives' masses change joint i's torque somewhere."""
-        return np.flatnonzero(np.abs(self.D[:, i, :]).max(axis=0) > 0)
-
-
-def mass_loads(task) -> MassLoads:
-    """`MassLoads` of the task's motion, by inverse dynamics with no drive mass and with 1 kg at
-    each drive in turn (exact: the dynamics is linear in a point mass)."""
-    from ..motion import motion_loads
-
-    mo, n = task.motion, task.robot.n
-    tau0, hold0, _ = motion_loads(task, np.zeros(n), with_inertia=False)
-    cols, hcols = [], []
-    for k in range(n):
-        e = np.zeros(n)
-        e[k] = 1.0
-        t, h, _ = motion_loads(task, e, with_inertia=False)
-        cols.append(t - tau0)
-        hcols.append(h - hold0)
-    D = np.stack(cols, axis=2)  # (N, n, n)
-    Dh = np.stack(hcols, axis=1)  # (n, n)
-    speed, accel = mo.velocities, mo.accelerations
-    N = len(tau0)
-    if mo.dwell_s > 0:
-        tau0 = np.r_[tau0, hold0[None, :]]
-        D = np.concatenate([D, Dh[None]], axis=0)
-        speed = np.r_[speed, np.zeros((1, n))]
-        accel = np.r_[accel, np.zeros((1, n))]
-    return MassLoads(tau0, D, np.asarray(speed, float), np.asarray(accel, float), N)
 
 
 def available_torque(cs: CandidateSet, speeds: np.ndarray, motor_side: bool = False) -> np.ndarray:
@@ -431,29 +379,3 @@ def ladder(cs: CandidateSet, lightest: int = 32) -> np.ndarray:
     keep = more_t | more_w
     keep[:lightest] = True
     return np.sort(order[keep])
-
-
-def incumbent(p, time_limit_s: float | None = 20.0) -> list[int] | None:
-    """A feasible assignment to bound the search by: `greedy`'s, else the best one over a
-    few candidates per joint (`ladder`: the MILP with every exact check, on a copy of the
-    problem), mapped back to the full candidate sets; None if neither finds one."""
-    quick = greedy(p)
-    if quick is not None:
-        return quick
-    from .milp import Milp
-    from .problem import update_mass_range
-    from .run import Lazy
-
-    picks = [ladder(cs) for cs in p.cands]
-    sub = dataclasses.replace(p, cands=[cs.take(k) for cs, k in zip(p.cands, picks, strict=True)])
-    update_mass_range(sub)
-    screen(sub, [Counter() for _ in sub.cands])  # over these candidates' masses
-    if not all(len(cs) for cs in sub.cands):
-        return None
-    status, choice, _ = Lazy(sub, Milp(sub)).best(time_limit_s)
-    if choice is None:
-        return None
-    out = []
-    for cs, full, c in zip(sub.cands, p.cands, choice, strict=True):
-        out.append(full.ids.index(cs.ids[c]))  # the same drive in the full set
-    return out

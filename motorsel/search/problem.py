@@ -45,9 +45,9 @@ class Problem:
         return self.task.motion is not None and bool(self.task.drive_masses)
 
     def coupled_loads(self):
-        """`coupled.MassLoads` of the task's motion (computed once)."""
+        """`motion.MassLoads` of the task's motion (computed once)."""
         if self._coupled is None:
-            from .coupled import mass_loads
+            from ..motion import mass_loads
 
             self._coupled = mass_loads(self.task)
         return self._coupled

@@ -7,15 +7,18 @@ from collections import Counter
 
 import numpy as np
 
+from . import coupled
 from .candidates import CandidateSet
 from .problem import Problem, torque_bounds, update_mass_range
 
 
-def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> float | None:
+def prune(p: Problem, rejected: list[Counter], cap: float | None = None,
+          incumbent=None) -> float | None:  # fmt: skip
     """Remove candidates that cannot be in any feasible or optimal assignment. `cap`: where
     the motion's torques depend on the drives' masses, keep only the candidates of sets below
-    `cap` times the mass of a feasible set found quickly (`coupled.greedy`), and return that
-    bound [kg] (None: no bound)."""
+    `cap` times the mass of a feasible set found quickly (`incumbent(p)`: a list of candidate
+    positions or None; `run.incumbent`, which searches, hence given, not imported), and return
+    that bound [kg] (None: no bound)."""
     n = p.n
     bound = None
     cases = p.task.load_cases
@@ -24,11 +27,9 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None) -> floa
     if cases and not p.task.drive_masses:  # (with the masses counted: the exact check alone)
         load_case_screen(p, rejected)
     if p.coupled:  # the motion's torques depend on the drives' masses: after the static
-        from . import coupled  # screens, which narrow the masses' ranges at little cost
-
-        _static_screens(p, rejected)
-        if cap is not None and all(len(c) for c in p.cands):
-            quick = coupled.incumbent(p)
+        _static_screens(p, rejected)  # (first: they narrow the masses' ranges at little cost)
+        if cap is not None and incumbent is not None and all(len(c) for c in p.cands):
+            quick = incumbent(p)
             if quick is not None:
                 bound = cap * float(sum(p.cands[i].mass[c] for i, c in enumerate(quick)))
                 p.incumbent = [(p.cands[i][c].id, float(p.cands[i].mass[c]), float(p.cands[i].T[c]),

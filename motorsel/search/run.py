@@ -3,19 +3,22 @@ every answer exactly, rank the top-K by no-good cuts; and brute force, for tests
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import time
+from collections import Counter
 
 import numpy as np
 
 from ..catalog import Catalog
 from ..task import Task, search_settings
 from ..task.search_settings import distinct_of
+from . import coupled
 from .assess import assess
 from .candidates import VARIANT_TOLERANCE, family_of
 from .diagnosis import diagnose
 from .milp import Milp
-from .problem import Problem, make_problem, torque_bounds
+from .problem import Problem, make_problem, torque_bounds, update_mass_range
 from .progress import Progress, quiet
 from .prune import prune, unchecked_found
 from .result import ChosenDrive, RankedSet, SearchResult
@@ -46,7 +49,8 @@ def search(
         task, catalog, objective=objective, filters=filters, targets=targets, progress=progress
     )
     progress("pruning candidates", None)
-    bound = prune(p, rejected, cap=MASS_CAP if mass_cap and objective == "mass" else None)
+    bound = prune(p, rejected, cap=MASS_CAP if mass_cap and objective == "mass" else None,
+                  incumbent=incumbent)
     counts["after_pruning"] = [len(cs) for cs in p.cands]
     if bound is not None:
         counts["mass_bound_kg"] = bound
@@ -139,8 +143,6 @@ class Lazy:
         self.active = _initial_active(p)
         self.points = []  # (joint, point of the motion)
         if p.coupled:
-            from . import coupled
-
             self.points = coupled.initial_points(p, milp.terms)
         self.cuts: list = []
         self.rounds = self.motion_cuts = self.tolerance_cuts = 0
@@ -164,8 +166,6 @@ class Lazy:
             failing = [p.task.robot.joints.index(w[len("motion at ") :])
                        for k, w, _ in a["violations"] if k < 0]  # fmt: skip
             if failing and p.coupled:  # a point's row where it is missing, else a no-good
-                from . import coupled
-
                 new = []
                 for i in failing:
                     s, by = coupled.worst_point(p, milp.terms, choice, i)
@@ -365,3 +365,26 @@ def brute_force(p: Problem) -> list[tuple[float, list[int]]]:
         if a["feasible"]:
             out.append((a["objective"], list(choice)))
     return sorted(out)
+
+
+def incumbent(p: Problem, time_limit_s: float | None = 20.0) -> list[int] | None:
+    """A feasible assignment to bound a coupled search by (the mass cap of `prune`):
+    `coupled.greedy`'s, else the best one over a few candidates per joint (`coupled.ladder`:
+    the MILP with every exact check, on a copy of the problem), mapped back to the full
+    candidate sets; None if neither finds one."""
+    quick = coupled.greedy(p)
+    if quick is not None:
+        return quick
+    picks = [coupled.ladder(cs) for cs in p.cands]
+    sub = dataclasses.replace(p, cands=[cs.take(k) for cs, k in zip(p.cands, picks, strict=True)])
+    update_mass_range(sub)
+    coupled.screen(sub, [Counter() for _ in sub.cands])  # over these candidates' masses
+    if not all(len(cs) for cs in sub.cands):
+        return None
+    status, choice, _ = Lazy(sub, Milp(sub)).best(time_limit_s)
+    if choice is None:
+        return None
+    out = []
+    for cs, full, c in zip(sub.cands, p.cands, choice, strict=True):
+        out.append(full.ids.index(cs.ids[c]))  # the same drive in the full set
+    return out

@@ -91,10 +91,8 @@ class RatedPayload:
 def rated_poses(robot, samples: int, seed: int) -> np.ndarray:
     """`samples` poses drawn uniformly within the model's joint limits (+-pi where it gives
     none), seeded."""
-    from .task import position_limits
-
     rng = np.random.default_rng(seed)
-    lims = [lim if lim is not None else (-np.pi, np.pi) for lim in position_limits(robot)]
+    lims = [lim if lim is not None else (-np.pi, np.pi) for lim in robot.position_limits()]
     lo, hi = np.array([a for a, _ in lims]), np.array([b for _, b in lims])
     return lo + rng.random((samples, len(lims))) * (hi - lo)
 

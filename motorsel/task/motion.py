@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import TaskError
-from .limits import DEFAULT, MIN_STEP_S, MIN_STEP_SHARE, Limits
+from ..limits import DEFAULT, MIN_STEP_S, MIN_STEP_SHARE, Limits
 from .schema import check_keys, matrix, number, table, vector
 
 MOTION_KEYS = frozenset(

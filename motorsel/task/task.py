@@ -10,6 +10,8 @@ import numpy as np
 
 from ..catalog import Catalog
 from ..errors import TaskError
+from ..limits import DEFAULT as DEFAULT_LIMITS
+from ..limits import Limits, read_limits
 from ..robot import COMPONENTS, Robot
 from .drives import (
     JointDrive,
@@ -19,8 +21,6 @@ from .drives import (
     with_gear_settings,
 )
 from .extras import read_drive_extras
-from .limits import DEFAULT as DEFAULT_LIMITS
-from .limits import Limits, read_limits
 from .load_cases import read_load_cases
 from .motion import Motion, read_motion
 from .robot_section import load_robot
@@ -107,7 +107,7 @@ class Task:
     # [drive_extras]: per joint, (extra mass [kg], what it is), counted in the drive's mass
     drive_extras: dict = field(default_factory=dict)
     supply: Supply | None = None  # [supply]: the bus and the controllers (task/supply.py)
-    limits: Limits = DEFAULT_LIMITS  # [limits]: the work one run may take (task/limits.py)
+    limits: Limits = DEFAULT_LIMITS  # [limits]: the work one run may take (limits.py)
     sections: frozenset[str] = frozenset()
     # [gear_efficiency]: gear id or pattern -> efficiency, for gearheads whose rows leave it to
     # the task (`catalog_for` applies it)
@@ -500,26 +500,10 @@ def _motion_key(m: dict) -> str:
     return "motion"
 
 
-def position_limits(robot: Robot) -> list[tuple[float, float] | None]:
-    """Per actuated joint, the model's finite position limits (lower, upper), or None where it
-    gives none (a continuous joint, a planar chain, limits of +-inf or lower >= upper)."""
-    m = robot.model
-    out: list[tuple[float, float] | None] = []
-    for name in robot.joints:
-        j = m.joints[m.getJointId(name)]
-        if j.nq != 1:
-            out.append(None)
-            continue
-        lo, hi = float(m.lowerPositionLimit[j.idx_q]), float(m.upperPositionLimit[j.idx_q])
-        finite = abs(lo) < 1e30 and abs(hi) < 1e30 and lo < hi
-        out.append((lo, hi) if finite else None)
-    return out
-
-
 def check_joint_limits(robot: Robot, q: np.ndarray, key: str, times=None) -> None:
     """Refuse positions (rows of q) outside the model's finite joint limits, naming the first
     joint, value and limit (a tolerance of 1e-9 rad for rounding)."""
-    for i, lim in enumerate(position_limits(robot)):
+    for i, lim in enumerate(robot.position_limits()):
         if lim is None:
             continue
         lo, hi = lim

@@ -16,7 +16,7 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from ..errors import MotorselError, TaskError, shown
+from .errors import MotorselError, TaskError, shown
 
 # name in [limits] -> (default, what is counted: the noun of the message)
 TASK_LIMITS: dict[str, tuple[int, str]] = {
