@@ -33,9 +33,11 @@ def assess(p: Problem, choice: list[int]) -> dict:
             by = r.shortfall(pt)
             if by > 0:
                 violations.append((k, r.name, by))
+    failing = []  # the joints (indices) whose drive fails the motion or a load case
     if p.task.motion is not None or p.task.load_cases:
         for j, by in motion_shortfalls(p, cands):
             violations.append((-1, f"motion at {j}", by))
+            failing.append(p.task.robot.joints.index(j))
     return {
         "objective": float(sum(c.objective for c in cands)),
         "mass_kg": float(masses.sum()),
@@ -44,6 +46,7 @@ def assess(p: Problem, choice: list[int]) -> dict:
         "velocity_isotropic": v_iso,
         "force_isotropic": f_iso,
         "violations": violations,
+        "motion_failing": failing,
         "feasible": not violations,
     }
 

@@ -163,8 +163,7 @@ class Lazy:
             if worst:
                 self.active = sorted(set(self.active) | set(worst))
                 continue
-            failing = [p.task.robot.joints.index(w[len("motion at ") :])
-                       for k, w, _ in a["violations"] if k < 0]  # fmt: skip
+            failing = a["motion_failing"]
             if failing and p.coupled:  # a point's row where it is missing, else a no-good
                 new = []
                 for i in failing:
