@@ -318,8 +318,9 @@ def test_grasp_search_equals_brute_force_on_a_small_candidate_set():
     from motorsel.search.candidates import family_of
 
     prune = importlib.import_module("motorsel.search.prune")
-    order, other, arrays = prune._dominance_arrays(cands)
+    order, other, arrays = prune.dominance_arrays(cands)
     kept = {cands[int(k)].id for k in [*order[prune.undominated_indices(*arrays)], *other]}
+    assert kept == {c.id for c in prune.undominated(cands)}
     by_id = {i: a for i, _, a in brute}
     of = {c.id: c for c in cands}
 

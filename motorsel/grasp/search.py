@@ -19,7 +19,7 @@ import numpy as np
 
 from ..envelope import four_quadrant
 from ..search.candidates import VARIANT_TOLERANCE, Candidate, build_candidates, family_of
-from ..search.prune import _dominance_arrays, undominated_indices
+from ..search.prune import undominated
 from .lp import GraspLP
 from .measures import tvmmp
 from .model import grasp_matrices
@@ -148,8 +148,7 @@ def search_grasp(task, catalog, *, top: int | None = None, prune: bool = True):
     top = task.top if top is None else top
     cands, rejected = candidates_for(task, catalog)
     if prune:
-        order, other, arrays = _dominance_arrays(cands)
-        kept = list(cands.take(np.concatenate([order[undominated_indices(*arrays)], other])))
+        kept = list(undominated(cands))
     else:
         kept = list(cands)
     kept.sort(key=lambda c: (c.objective, c.mass_kg, c.id))

@@ -54,7 +54,7 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None,
     joints = [i for i in range(n) if len(p.cands[i]) > 1]
     if cases and p.task.drive_masses:  # no screen made the survivors pass the load cases
         joints = []
-    prepared = {i: _dominance_arrays(p.cands[i]) for i in joints}
+    prepared = {i: dominance_arrays(p.cands[i]) for i in joints}
     kept = {}
     for i in joints:
         order, _, arrays = prepared[i]
@@ -247,7 +247,7 @@ def _static_screens(p: Problem, rejected: list[Counter]) -> None:
             return
 
 
-def _dominance_arrays(cs: CandidateSet):
+def dominance_arrays(cs: CandidateSet):
     """Positions of the candidates with at most one sloped edge, sorted by (objective, mass,
     -T, -W) (stable), of the others, and the arrays `undominated_indices` takes."""
     simple = np.flatnonzero(cs.n_edges <= 1)
@@ -257,6 +257,14 @@ def _dominance_arrays(cs: CandidateSet):
     ]
     arrays = tuple(a[order] for a in (cs.T, cs.W, cs.alpha, cs.beta, cs.mass, cs.objective))
     return order, other, arrays
+
+
+def undominated(cs: CandidateSet) -> CandidateSet:
+    """The candidates no other one dominates (no heavier, no costlier, an envelope holding
+    theirs): those of at most one sloped edge filtered, the others all kept; for a choice where
+    a drive's mass loads nothing (a hand's fingers, one drive at a time)."""
+    order, other, arrays = dominance_arrays(cs)
+    return cs.take(np.concatenate([order[undominated_indices(*arrays)], other]))
 
 
 def undominated_indices(
