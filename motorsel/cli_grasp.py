@@ -42,20 +42,13 @@ def grasp_summary(task) -> dict:
 def _write_report(args, record: dict, envelopes: dict, task) -> None:
     if not getattr(args, "report", None):
         return
-    import datetime as _dt
     import sys
 
     from .report.grasp import write_grasp_report
     from .report.writer import written_line
-    from .version import __version__
+    from .results import stamp
 
-    record = {
-        **record,
-        **grasp_summary(task),
-        "envelopes": envelopes,
-        "generated_at": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC"),
-        "version": __version__,
-    }
+    record = stamp({**record, **grasp_summary(task), "envelopes": envelopes})
     write_grasp_report(record, args.report, force=args.force)
     print(written_line(args.report), file=sys.stderr)
 

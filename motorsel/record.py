@@ -156,7 +156,11 @@ def _bad(where: str, value: Any, want: str) -> MotorselError:
 
 def migrate(record: dict) -> dict:
     """An older record in the current form. Version 1 is the first and the current one: nothing
-    to change yet; a newer version is refused."""
+    to change yet; a newer version is refused. A hand's record written before hands' records
+    carried the header (its motorsel version alone, as `version`) reads as version 1."""
+    if str(record.get("kind", "")).startswith("grasp") and "record_version" not in record:
+        if isinstance(record.get("version"), str):
+            record = {**record, "record_version": 1, "versions": {"motorsel": record["version"]}}
     v = record.get("record_version")
     if isinstance(v, bool) or not isinstance(v, int):
         raise MotorselError(f"record_version: got {v!r}, expected a whole number")
@@ -171,7 +175,7 @@ def migrate(record: dict) -> dict:
 
 
 _GRASP_COMMON = {"task": STR, "joints": _list_of(STR), "envelopes": {}, "generated_at": STR,
-                 "version": STR}  # fmt: skip
+                 "record_version": NUM, "versions": {"motorsel": STR}}  # fmt: skip
 GRASP_SCHEMA = {
     "grasp-evaluation": {
         **_GRASP_COMMON,
@@ -206,6 +210,7 @@ def validate_record(record: Any) -> dict:
     if not isinstance(record, dict):
         raise MotorselError("the record: expected a JSON object (the result.json of a report)")
     if record.get("kind") in GRASP_SCHEMA:
+        record = migrate(record)
         _check(record, GRASP_SCHEMA[record["kind"]], "")
         return record
     if record.get("kind") not in ("search", "evaluation"):

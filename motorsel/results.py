@@ -30,6 +30,15 @@ from .version import __version__
 ALTERNATIVES_SHOWN = 3
 
 
+def stamp(record: dict) -> dict:
+    """The header every record carries, arm or hand: the versions it was made with, when, and
+    the record format's version (which `record.migrate` reads)."""
+    record["versions"] = _versions()
+    record["generated_at"] = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
+    record["record_version"] = RECORD_VERSION
+    return record
+
+
 def _versions() -> dict:
     out = {"motorsel": __version__}
     for pkg in ("numpy", "scipy", "highspy", "pin", "matplotlib", "jinja2", "openpyxl"):
@@ -410,9 +419,7 @@ def _finish(record: dict, alternatives: list[dict], task: Task) -> dict:
         a.pop("_task")
         a.pop("_result")
     record["alternatives"] = alternatives
-    record["versions"] = _versions()
-    record["generated_at"] = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
-    record["record_version"] = RECORD_VERSION
+    stamp(record)
     if record.get("kind") == "search":
         record["answer"] = answer(record)
     return record

@@ -480,6 +480,18 @@ def test_grasp_reports_evaluate_and_search(tmp_path, capsys):
     again = tmp_path / "again"
     assert main(["report", str(out / "result.json"), "-o", str(again)]) == 0
     assert (again / "report.html").read_text().count("<tr>") == html.count("<tr>")
+    # the header of every record (the arm's too): the versions, when, the format's version;
+    # a record of an earlier motorsel (its version alone) still renders, a newer one does not
+    from motorsel.record import RECORD_VERSION
+
+    assert rec["record_version"] == RECORD_VERSION and rec["versions"]["motorsel"]
+    old = {k: v for k, v in rec.items() if k not in ("record_version", "versions")}
+    (tmp_path / "old.json").write_text(json.dumps({**old, "version": "0.1.0"}))
+    assert main(["report", str(tmp_path / "old.json"), "-o", str(tmp_path / "o")]) == 0
+    assert "motorsel 0.1.0" in (tmp_path / "o" / "report.html").read_text()
+    (tmp_path / "new.json").write_text(json.dumps({**rec, "record_version": 99}))
+    assert main(["report", str(tmp_path / "new.json"), "-o", str(tmp_path / "n")]) == 2
+    assert "record_version 99 is newer" in capsys.readouterr().err
 
     small = tmp_path / "s.toml"
     text = (ROOT / "examples" / "search-grasp" / "task.toml").read_text()
