@@ -26,6 +26,7 @@ import numpy as np
 
 from ..motion import MassLoads
 from .candidates import PROCEDURE, CandidateSet, side_arrays
+from .problem import available_torque
 
 # a drive that fails a check over the whole cycle whatever the masses in range
 CYCLE_REASON = (
@@ -34,21 +35,6 @@ CYCLE_REASON = (
 )
 RPM_PER = 60 / (2 * np.pi)  # rpm per rad/s
 TOL = 1e-7  # relative: the screens and rows are this much looser than the exact check (1e-9)
-
-
-def available_torque(cs: CandidateSet, speeds: np.ndarray, motor_side: bool = False) -> np.ndarray:
-    """(K, P): every candidate's largest |torque| at each |speed| (-inf beyond its reach);
-    `motor_side`: of its motor side alone (the output-equivalent i eta tau_m, without the
-    gearhead's torque limit, which holds the joint torque)."""
-    w = np.abs(np.asarray(speeds, float))[None, :]
-    T, W = (cs.T_motor if motor_side else cs.T)[:, None], cs.W[:, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        line = np.where(cs.alpha[:, None] > 0, (cs.beta[:, None] - w) / cs.alpha[:, None], np.inf)
-    A = np.minimum(T, line)
-    for k in np.flatnonzero(cs.n_edges > 1):
-        t = np.asarray(cs[int(k)].bounds.torque_at(w[0]), float)
-        A[k] = np.where(np.isfinite(t), t, -np.inf)
-    return np.where(w <= W * (1 + 1e-9) + 1e-9, A, -np.inf)  # (the exact check's tolerance)
 
 
 def _finv(y: np.ndarray, speed: np.ndarray, eta2: np.ndarray) -> np.ndarray:

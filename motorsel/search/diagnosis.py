@@ -87,7 +87,7 @@ def motion_misses(p: Problem) -> list[str]:
         return []
     from ..motion import motion_loads, rms
     from .candidates import build_candidates, motion_arrays
-    from .coupled import available_torque
+    from .problem import available_torque
 
     mo = p.task.motion
     tau, hold, _ = motion_loads(p.task, None if not p.task.drive_masses else np.zeros(p.n))

@@ -100,14 +100,27 @@ def torque_bounds(p: Problem, cfg: Configuration) -> tuple[np.ndarray, np.ndarra
     return lo + cfg.refs_ellipsoid, hi + cfg.refs_ellipsoid
 
 
-def torques_at_speed(cs: CandidateSet, speed: float) -> np.ndarray:
-    """xi^-1 of every candidate at one joint speed (-inf where the speed is out of reach)."""
-    t = cs.T.copy()
-    one = cs.n_edges == 1
-    t[one] = np.minimum(cs.T[one], (cs.beta[one] - speed) / cs.alpha[one])
+def available_torque(cs: CandidateSet, speeds: np.ndarray, motor_side: bool = False,
+                     reach: tuple[float, float] = (1e-9, 1e-9)) -> np.ndarray:  # fmt: skip
+    """(K, P): every candidate's largest |torque| at each |speed| (-inf beyond its reach, with
+    `reach` = (relative, absolute) slack on the speed limit: the exact check's by default);
+    `motor_side`: of its motor side alone (the output-equivalent i eta tau_m, without the
+    gearhead's torque limit, which holds the joint torque)."""
+    w = np.abs(np.asarray(speeds, float))[None, :]
+    T, W = (cs.T_motor if motor_side else cs.T)[:, None], cs.W[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        line = np.where(cs.alpha[:, None] > 0, (cs.beta[:, None] - w) / cs.alpha[:, None], np.inf)
+    A = np.minimum(T, line)
     for k in np.flatnonzero(cs.n_edges > 1):
-        t[k] = cs[int(k)].torque_at(speed)
-    return np.where(speed <= cs.W * (1 + 1e-12), t, -np.inf)
+        t = np.asarray(cs[int(k)].bounds.torque_at(w[0]), float)
+        A[k] = np.where(np.isfinite(t), t, -np.inf)
+    return np.where(w <= W * (1 + reach[0]) + reach[1], A, -np.inf)
+
+
+def torques_at_speed(cs: CandidateSet, speed: float) -> np.ndarray:
+    """xi^-1 of every candidate at one joint speed (-inf where the speed is out of reach, the
+    MILP's slack on the limit)."""
+    return available_torque(cs, np.array([speed]), reach=(1e-12, 0.0))[:, 0]
 
 
 def update_mass_range(p: Problem) -> None:
