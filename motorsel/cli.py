@@ -206,6 +206,27 @@ def build_parser() -> argparse.ArgumentParser:
         "default: no limit)",
     )
     se.set_defaults(func=cmd_search)
+
+    pa = sub.add_parser(
+        "pareto", help="the exact front of drive mass against one target (what each unit costs)"
+    )
+    pa.add_argument("task", metavar="TASK.toml")
+    _catalog_option(pa)
+    pa.add_argument(
+        "--vary", required=True, metavar="TARGET=LO:HI[:N]",
+        help="the target to vary and its levels (N, default 5, evenly spaced): "
+        "velocity_isotropic, force_isotropic or torque_margin",
+    )  # fmt: skip
+    pa.add_argument(
+        "--tolerance", type=float, metavar="T",
+        help="locate each change of the optimum to within T (default (HI - LO) / 1000)",
+    )  # fmt: skip
+    pa.add_argument("--json", action="store_true", help="print one JSON object")
+    pa.add_argument("-o", "--output", metavar="DIR",
+                    help="write front.json, front.csv and front.png")  # fmt: skip
+    _force_option(pa)
+    pa.add_argument("--quiet", action="store_true", help="no line per level on stderr")
+    pa.set_defaults(func=cmd_pareto)
     return p
 
 
@@ -661,6 +682,65 @@ def cmd_search(args) -> int:
         more = f" (and {len(rest)} more finding{'s' * (len(rest) > 1)}, {where})" if rest else ""
         raise InfeasibleError(f"no drive set meets the targets: {first}{more}")
     return 0
+
+
+def cmd_pareto(args) -> int:
+    from .fileio import check_directory, write_directory
+    from .pareto import front, front_figure, parse_vary
+    from .task import load_task
+
+    name, lo, hi, n = parse_vary(args.vary)
+    if args.output:
+        check_directory(args.output, ("front.json", "front.csv", "front.png"), force=args.force,
+                        what="front")  # fmt: skip
+    cat = _load(args)
+    task = load_task(args.task, cat, need_drives=False)
+    task.check_for("search")
+
+    def say(p, k):
+        if not args.quiet:
+            mass = f"{p.mass_kg:.4g} kg" if p.feasible else "no drive set"
+            print(f"motorsel: search {k}: {name} = {p.level:.6g}: {mass} ({p.time_s:.1f} s)",
+                  file=sys.stderr, flush=True)  # fmt: skip
+
+    f = front(task, cat, name, lo, hi, n, tolerance=args.tolerance, progress=say)
+    data = f.to_dict()
+    if args.output:
+        from .report.plots import figure_png
+
+        write_directory(args.output, {
+            "front.json": to_json(data, indent=1).encode(),
+            "front.csv": f.csv().encode(),
+            "front.png": figure_png(front_figure(f)),
+        }, force=args.force, what="front")  # fmt: skip
+    if args.json:
+        print_json(data)
+    else:
+        _print_front(f)
+    if args.output:
+        print(f"motorsel: front written: {args.output}/front.csv (and front.json, front.png)",
+              file=sys.stderr)  # fmt: skip
+    return 0
+
+
+def _print_front(f) -> None:
+    print(f"{f.task}: drive mass against {f.variable} [{f.unit}], {len(f.points)} levels "
+          f"searched ({f.searches} searches, {f.time_s:.1f} s), each a proven optimum unless "
+          "said")  # fmt: skip
+    print(f"  {f.variable:>20s}  drive mass [kg]")
+    for p in f.points:
+        mass = f"{p.mass_kg:15.4g}" if p.feasible else f"{'none':>15s}"
+        proven = "" if p.optimal else "  (not proven optimal)"
+        print(f"  {p.level:20.6g}  {mass}{proven}")
+    if not f.breakpoints:
+        print("  the optimum does not change over the range")
+    for b in f.breakpoints:
+        after = f"{b.mass_after_kg:.4g} kg" if b.mass_after_kg is not None else "no drive set"
+        before = f"{b.mass_before_kg:.4g} kg" if b.mass_before_kg is not None else "none"
+        where = ", ".join(f"{j}: {x} -> {y}" for j, (x, y) in b.changes.items())
+        at = (f"at {b.below:.6g} (what the lighter set reaches)" if f.exact
+              else f"between {b.below:.6g} and {b.above:.6g}")  # fmt: skip
+        print(f"  breakpoint {at}: {before} -> {after}" + (f" ({where})" if where else ""))
 
 
 class _ProgressBar:

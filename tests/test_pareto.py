@@ -1,0 +1,138 @@
+"""`motorsel pareto`: the front of drive mass against one target. Every level's optimum is
+checked against brute force over a small candidate set (all assignments evaluated exactly), at
+levels the front did not search; breakpoints against searches just below and above them."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from conftest import REPO
+
+from motorsel import load_catalog
+from motorsel.cli import main
+from motorsel.pareto import front, parse_vary, with_level
+from motorsel.search import brute_force, make_problem, search, search_settings
+from motorsel.task import load_task
+
+PLANAR = REPO / "examples" / "search-planar2" / "task.toml"
+
+
+@pytest.fixture(scope="module")
+def cat():
+    return load_catalog()
+
+
+@pytest.fixture(scope="module")
+def small(cat, tmp_path_factory):
+    """The paper's arm with 9 candidate drives for both joints (drive masses counted)."""
+    pool = sorted(f"{m}+{g}" for m, g in cat.pairs() if m.startswith(("maxon-DCX1", "faulhaber-1")))
+    ids = [str(x) for x in np.random.default_rng(4).choice(pool, 9, replace=False)]
+    ids += ["maxon-DCX12L01EBSL604+maxon-GPX14HPKLSL0243CPLW",
+            "faulhaber-1524T003SR+faulhaber-15A_R249:1"]  # fmt: skip
+    text = PLANAR.read_text().replace("top = 5", f"top = 1\ncandidates = {json.dumps(ids)}")
+    p = tmp_path_factory.mktemp("pareto") / "task.toml"
+    p.write_text(text)
+    return load_task(p, cat, need_drives=False)
+
+
+def _brute_best(task, cat) -> float | None:
+    obj, _, filters = search_settings(task)
+    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    if any(not len(cs) for cs in prob.cands):
+        return None
+    ok = brute_force(prob)
+    return ok[0][0] if ok else None
+
+
+def _mass_at(f, level: float) -> float | None:
+    """The front's optimum at a level: that of the last point searched at or below it (each
+    point's set is the optimum from its level up to the next point's)."""
+    below = [p for p in f.points if p.level <= level * (1 + 1e-12)]
+    return below[-1].mass_kg if below and below[-1].feasible else None
+
+
+def test_the_speed_front_equals_brute_force_between_its_points(small, cat):
+    f = front(small, cat, "velocity_isotropic", 0.02, 0.4, 5)
+    assert f.exact and f.points and f.breakpoints
+    masses = [p.mass_kg for p in f.points if p.feasible]
+    assert masses == sorted(masses)  # the lightest mass only grows with the level
+    top = max(p.reach for p in f.points if p.feasible)
+    levels = sorted({*np.linspace(0.02, 0.4, 13), *(b.below for b in f.breakpoints),
+                     *(b.below * (1 + 1e-4) for b in f.breakpoints)})  # fmt: skip
+    for v in levels:
+        best = _brute_best(with_level(small, "velocity_isotropic", float(v)), cat)
+        if v > top * (1 + 1e-9):  # above what any set reaches: none, by brute force too
+            assert best is None, v
+            continue
+        assert best == pytest.approx(_mass_at(f, v), rel=1e-12), v
+    for b in f.breakpoints:  # exact: the set below reaches b.below, the next one is heavier
+        assert b.mass_after_kg is None or b.mass_after_kg > b.mass_before_kg
+        assert b.changes and all(x != y for x, y in b.changes.values())
+
+
+def test_the_torque_margin_front_bisects_to_its_tolerance(small, cat):
+    f = front(small, cat, "torque_margin", 0.0, 0.6, 3, tolerance=0.02)
+    assert not f.exact and f.breakpoints
+    for b in f.breakpoints:
+        assert 0 < b.above - b.below <= 0.02 * (1 + 1e-9)
+        for level, mass in ((b.below, b.mass_before_kg), (b.above, b.mass_after_kg)):
+            r = search(with_level(small, "torque_margin", level), cat, top=1)
+            got = r.ranking[0].total_mass_kg if r.ranking else None
+            assert got == pytest.approx(mass) if mass is not None else got is None
+
+
+@pytest.mark.parametrize(
+    ("spec", "words"),
+    [
+        ("speed=0.1:0.2", "TARGET one of velocity_isotropic, force_isotropic, torque_margin"),
+        ("velocity_isotropic=0.1", "expected LO:HI or LO:HI:N"),
+        ("velocity_isotropic=0.3:0.1", "expected 0 <= LO < HI"),
+        ("velocity_isotropic=a:b", "LO and HI must be numbers"),
+        ("velocity_isotropic=0.1:nan", "expected 0 <= LO < HI"),
+        ("torque_margin=0:1", "a torque margin is a fraction below 1"),
+        ("torque_margin=0:0.5:1", "N = 1, expected 2 to 1000"),
+    ],
+)
+def test_bad_vary(spec, words, capsys):
+    with pytest.raises(Exception, match=words.replace("(", r"\(")):
+        parse_vary(spec)
+    assert main(["pareto", str(PLANAR), "--vary", spec]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and words in err and "Traceback" not in err
+
+
+def test_the_cli_writes_the_front(small, tmp_path, capsys):
+    """Text, JSON and -o DIR (front.json, front.csv, front.png), refused over an existing one
+    without --force; the CSV's rows are the JSON's points."""
+    out = tmp_path / "f"
+    args = ["pareto", str(small.path), "--vary", "velocity_isotropic=0.05:0.2", "--quiet"]
+    assert main([*args, "-o", str(out), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["kind"] == "pareto" and data["exact_breakpoints"] is True
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == [
+        "front.csv", "front.json", "front.png"]  # fmt: skip
+    rows = (out / "front.csv").read_text().splitlines()
+    assert rows[0].startswith("velocity_isotropic [m/s],feasible,proven optimal,drive mass [kg]")
+    assert len(rows) == 1 + len(data["points"])
+    assert [float(r.split(",")[3]) for r in rows[1:]] == pytest.approx(
+        [p["mass_kg"] for p in data["points"]], rel=1e-5)  # fmt: skip
+    assert json.loads((out / "front.json").read_text())["points"] == data["points"]
+    assert main([*args, "-o", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert main([*args]) == 0
+    text = capsys.readouterr().out
+    assert "drive mass against velocity_isotropic [m/s]" in text
+    assert "breakpoint at " in text
+
+
+def test_a_front_along_the_motion_is_refused(tmp_path, capsys):
+    task = REPO / "examples" / "search-planar2-motion" / "task.toml"
+    text = task.read_text()
+    p = tmp_path / "t.toml"
+    p.write_text(text if "along_motion = true" in text else text.replace(
+        "[targets]", "[targets]\nalong_motion = true"))  # fmt: skip
+    assert main(["pareto", str(p), "--vary", "velocity_isotropic=0.05:0.2", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "along_motion" in err
