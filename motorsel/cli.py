@@ -227,6 +227,20 @@ def build_parser() -> argparse.ArgumentParser:
     _force_option(pa)
     pa.add_argument("--quiet", action="store_true", help="no line per level on stderr")
     pa.set_defaults(func=cmd_pareto)
+
+    sw = sub.add_parser("sweep", help="search every variant of a task (a design sweep)")
+    sw.add_argument("sweep", metavar="SWEEP.toml")
+    _catalog_option(sw)
+    sw.add_argument("-o", "--output", metavar="DIR",
+                    help="results.jsonl as they come (a run again resumes), then sweep.csv, "
+                    "sweep.json, sweep.png")  # fmt: skip
+    sw.add_argument("--workers", type=int, default=1, metavar="N",
+                    help="variants searched at once, in processes here (default 1)")  # fmt: skip
+    sw.add_argument("--dask", metavar="ADDRESS",
+                    help="run them on the Dask cluster at ADDRESS (motorsel[cluster])")  # fmt: skip
+    sw.add_argument("--json", action="store_true", help="print one JSON object")
+    sw.add_argument("--quiet", action="store_true", help="no line per variant on stderr")
+    sw.set_defaults(func=cmd_sweep)
     return p
 
 
@@ -721,6 +735,61 @@ def cmd_pareto(args) -> int:
         print(f"motorsel: front written: {args.output}/front.csv (and front.json, front.png)",
               file=sys.stderr)  # fmt: skip
     return 0
+
+
+def cmd_sweep(args) -> int:
+    from pathlib import Path
+
+    from .fileio import atomic_write_bytes, atomic_write_text
+    from .sweep import read_sweep, run_sweep, sweep_figure, table_csv
+
+    if args.workers < 1:
+        raise MotorselError(f"--workers {args.workers}: expected a whole number >= 1")
+    sweep = read_sweep(args.sweep)
+    out = Path(args.output) if args.output else None
+    cat = _load(args)
+
+    def say(r, done, total):
+        if not args.quiet:
+            what = f"{r['mass_kg']:.4g} kg" if r.get("mass_kg") is not None else r.get("error")
+            print(f"motorsel: variant {r['variant']} ({done} of {total}): "
+                  + ", ".join(f"{k} = {v}" for k, v in r["values"].items()) + f": {what}",
+                  file=sys.stderr, flush=True)  # fmt: skip
+
+    results = run_sweep(sweep, out=out, workers=args.workers, dask_address=args.dask,
+                        catalog=cat, catalog_dirs=args.catalog or (),
+                        shipped=not args.no_shipped, progress=say)  # fmt: skip
+    data = {"kind": "sweep", "sweep": str(sweep.path), "task": str(sweep.task_path),
+            "keys": list(sweep.keys), "results": results}  # fmt: skip
+    if out is not None:
+        from .report.plots import figure_png
+
+        atomic_write_text(out / "sweep.json", to_json(data, indent=1))
+        atomic_write_text(out / "sweep.csv", table_csv(sweep, results))
+        atomic_write_bytes(out / "sweep.png", figure_png(sweep_figure(sweep, results)))
+    if args.json:
+        print_json(data)
+    else:
+        print(f"{sweep.path}: {len(results)} variants of {sweep.task_path.name}, each the "
+              "lightest drive set (proven optimal unless said)")  # fmt: skip
+        for r in results:
+            values = ", ".join(f"{k} = {json_value(v)}" for k, v in r["values"].items())
+            if r.get("mass_kg") is not None:
+                proven = "" if r.get("optimal") else " (not proven optimal)"
+                print(f"  {r['variant']:3d}  {values}: {r['mass_kg']:.4g} kg{proven}")
+            else:
+                print(f"  {r['variant']:3d}  {values}: {r.get('error')}")
+    if out is not None:
+        print(f"motorsel: sweep written: {out}/sweep.csv (and sweep.json, sweep.png, "
+              "results.jsonl)", file=sys.stderr)  # fmt: skip
+    failed = [r for r in results if "error" in r and not str(r["error"]).startswith("no drive")]
+    return 2 if failed else 0
+
+
+def json_value(v) -> str:
+    import json
+
+    return json.dumps(v) if not isinstance(v, str) else v
 
 
 def _print_front(f) -> None:

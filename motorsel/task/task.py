@@ -180,14 +180,16 @@ class Task:
 
 
 def load_task(
-    path: str | Path, catalog: Catalog | None = None, *, need_drives: bool = True
-) -> Task:
+    path: str | Path, catalog: Catalog | None = None, *, need_drives: bool = True,
+    data: dict | None = None,
+) -> Task:  # fmt: skip
     """Read and check a task file. With `need_drives`, every actuated joint needs a
     [drives.JOINT] (what `evaluate` needs); a task with [search] but no [drives] is read without
-    them. Every error names the file."""
+    them. `data`: the file's tables as given (a sweep's variant of it), `path` then naming it
+    and the place its relative paths start from. Every error names the file."""
     path = Path(path)
     try:
-        return _load(path, catalog, need_drives)
+        return _load(path, catalog, need_drives, data)
     except TaskError as e:
         msg = str(e)
         if msg.startswith(str(path)):
@@ -195,8 +197,8 @@ def load_task(
         raise TaskError(f"{path}: {msg}") from None
 
 
-def _load(path: Path, catalog: Catalog | None, need_drives: bool) -> Task:
-    data = read_toml(path)
+def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | None) -> Task:
+    data = read_toml(path) if data is None else data
     check_keys(data, TOP_KEYS, "top level")
     limits = read_limits(data.get("limits"))
     robot = load_robot(data, path.parent)

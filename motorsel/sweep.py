@@ -1,0 +1,338 @@
+"""Design sweeps: one base task, the values its keys take in each variant, every variant
+searched (a proven optimum each), the results as one table (docs/task-files.md, "Sweeps").
+
+A sweep file names the base task and the keys to vary, each by its dotted path in the task
+file, with TOML's own key syntax (`task.payload_kg`, `'gear_efficiency."harmonicdrive-SHG-*"'`):
+
+    task = "../search-ur5/task.toml"
+    [vary]                      # every combination
+    "task.payload_kg" = [0.5, 1.0, 2.0]
+    "targets.velocity_isotropic" = [0.3, 0.5]
+
+or `[[variant]]` tables, one per variant, each giving its keys. The variants run in worker
+processes on this machine (`workers`), or on a Dask cluster (`dask_address`, the optional
+`distributed` package), each worker reading the catalogue once; a failed variant is reported
+with its error, never dropped. With an output directory each variant's result is appended to
+`results.jsonl` as soon as it is known (one line, flushed and synced), and a sweep run again
+into the same directory does only the variants it does not hold yet.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import hashlib
+import itertools
+import json
+import os
+import time
+import tomllib
+from pathlib import Path
+
+from .errors import MotorselError, TaskError, shown
+from .limits import DEFAULT as DEFAULT_LIMITS
+
+SWEEP_KEYS = {"task", "vary", "variant", "top"}
+STATE = "results.jsonl"
+
+
+@dataclasses.dataclass(frozen=True)
+class Sweep:
+    path: Path
+    task_path: Path
+    base: dict  # the base task's tables
+    keys: tuple[str, ...]  # the varied keys, dotted
+    variants: tuple[dict, ...]  # per variant: key -> value
+    digest: str  # of the sweep's definition: a directory's results belong to it
+
+    def variant_task(self, k: int) -> dict:
+        """The base task's tables with variant k's values in place."""
+        data = copy.deepcopy(self.base)
+        for key, value in self.variants[k].items():
+            _put(data, key, value)
+        return data
+
+
+def _key_path(key: str, where: str) -> list[str]:
+    """A dotted key as TOML reads it ('a.b', 'a."b.c"'): the list of table names."""
+    try:
+        nested = tomllib.loads(f"{key} = 0")
+    except tomllib.TOMLDecodeError:
+        raise MotorselError(f"{where}: {key!r} is not a TOML key (e.g. task.payload_kg)") from None
+    out = []
+    while isinstance(nested, dict):
+        (name, nested), = nested.items()
+        out.append(name)
+    return out
+
+
+def _put(data: dict, key: str, value) -> None:
+    *tables, last = _key_path(key, "vary")
+    node = data
+    for t in tables:
+        nxt = node.setdefault(t, {})
+        if not isinstance(nxt, dict):
+            raise MotorselError(f"vary: {key!r}: {t!r} is a value in the task, not a table")
+        node = nxt
+    node[last] = value
+
+
+def read_sweep(path: str | Path) -> Sweep:
+    """Read and check a sweep file; errors name the file and the key."""
+    from .task.schema import read_toml
+
+    path = Path(path)
+    try:
+        data = read_toml(path)
+    except TaskError as e:
+        raise MotorselError(str(e).replace("task file", "sweep file")) from None
+    bad = set(data) - SWEEP_KEYS
+    if bad:
+        known = ", ".join(sorted(SWEEP_KEYS))
+        raise MotorselError(f"{path}: {sorted(bad)[0]}: unknown key, expected one of {known}")
+    if not isinstance(data.get("task"), str):
+        raise MotorselError(f"{path}: task: expected the base task file's path (a string)")
+    task_path = (path.parent / data["task"]).resolve()
+    try:
+        base = read_toml(task_path)
+    except TaskError as e:
+        raise MotorselError(f"{path}: task: {e}") from None
+    if ("vary" in data) == ("variant" in data):
+        raise MotorselError(f"{path}: expected either [vary] (every combination) or [[variant]]")
+    if "vary" in data:
+        vary = data["vary"]
+        if not isinstance(vary, dict) or not vary:
+            raise MotorselError(f"{path}: vary: expected a table of keys and their value lists")
+        for key, values in vary.items():
+            _key_path(key, f"{path}: vary")
+            if not isinstance(values, list) or not values:
+                raise MotorselError(
+                    f"{path}: vary.{key}: got {shown(values)}, expected a list of values"
+                )
+        keys = tuple(vary)
+        variants = tuple(dict(zip(keys, combo, strict=True))
+                         for combo in itertools.product(*vary.values()))  # fmt: skip
+    else:
+        listed = data["variant"]
+        if not isinstance(listed, list) or not all(isinstance(v, dict) and v for v in listed):
+            raise MotorselError(f"{path}: variant: expected [[variant]] tables of keys")
+        for k, v in enumerate(listed):
+            for key in v:
+                _key_path(key, f"{path}: variant[{k}]")
+        keys = tuple(dict.fromkeys(key for v in listed for key in v))
+        variants = tuple(dict(v) for v in listed)
+    limit = DEFAULT_LIMITS.configurations  # (one search per variant: a typing slip's grid)
+    if len(variants) > limit:
+        raise MotorselError(f"{path}: {len(variants):,} variants, more than {limit:,}")
+    definition = json.dumps({"task": str(task_path), "base": base, "variants": variants},
+                            sort_keys=True, default=str)  # fmt: skip
+    digest = hashlib.sha256(definition.encode()).hexdigest()[:16]
+    return Sweep(path, task_path, base, keys, variants, digest)
+
+
+# ------------------------------------------------------------------ one variant, in a worker
+
+_CATALOG = None
+
+
+def _init_worker(catalog_dirs, shipped: bool) -> None:
+    """Read the catalogue once per worker process (from its cache)."""
+    global _CATALOG
+    from .catalog import load_catalog
+
+    _CATALOG = load_catalog(catalog_dirs, shipped=shipped)
+
+
+def run_variant(sweep: Sweep, k: int, top: int = 1, catalog=None) -> dict:
+    """Search variant k: its values, the optimum's mass and drives, what decided each joint
+    (the check its drive comes nearest to), or the error that stopped it."""
+    from .results import search_answer
+    from .search import search
+    from .task import load_task
+
+    cat = catalog if catalog is not None else _CATALOG
+    t0 = time.perf_counter()
+    out: dict = {"variant": k, "values": sweep.variants[k]}
+    try:
+        task = load_task(sweep.task_path, cat, need_drives=False, data=sweep.variant_task(k))
+        task.check_for("search")
+        r = search(task, cat, top=top)
+        best = r.ranking[0] if r.ranking else None
+        out["feasible"] = best is not None
+        out["optimal"] = bool(r.optimal)
+        if best is None:
+            out["error"] = f"no drive set meets the targets: {(r.diagnosis or ['(none)'])[0]}"
+        else:
+            out["mass_kg"] = best.total_mass_kg
+            out["objective"] = best.objective
+            out["drives"] = {j: d.drive for j, d in best.drives.items()}
+            ans = search_answer(task, cat, r) or {}
+            out["decided_by"] = {j: f"{c['check']} ({100 * c['used']:.0f} %)"
+                                 for j, c in (ans.get("closest_limits") or {}).items()}  # fmt: skip
+    except MotorselError as e:
+        out["feasible"] = False
+        out["error"] = str(e)
+    except Exception as e:  # a bug: reported with the variant, the others go on
+        out["feasible"] = False
+        out["error"] = f"internal error: {type(e).__name__}: {e}"
+    out["time_s"] = time.perf_counter() - t0
+    return out
+
+
+def _run_in_pool(sweep: Sweep, todo: list[int], top: int, workers: int, catalog_dirs,
+                 shipped: bool):  # fmt: skip
+    """Yield each variant's result as it is done, `workers` processes on this machine."""
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(workers, initializer=_init_worker,
+                             initargs=(catalog_dirs, shipped)) as pool:  # fmt: skip
+        futures = [pool.submit(run_variant, sweep, k, top) for k in todo]
+        for f in as_completed(futures):
+            yield f.result()
+
+
+def _run_on_dask(sweep: Sweep, todo: list[int], top: int, address: str, catalog_dirs,
+                 shipped: bool):  # fmt: skip
+    """Yield each variant's result as it is done, on the Dask cluster at `address`."""
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise MotorselError(
+            "--dask: the 'distributed' package is not installed (pip install 'motorsel[cluster]')"
+        ) from None
+    client = Client(address)
+    try:
+        client.run(_init_worker, catalog_dirs, shipped)  # the catalogue once per worker
+        futures = client.map(run_variant, [sweep] * len(todo), todo, [top] * len(todo), pure=False)
+        for f in as_completed(futures):
+            yield f.result()
+    finally:
+        client.close()
+
+
+# ------------------------------------------------------------------ the whole sweep
+
+
+def done_results(folder: Path, sweep: Sweep) -> list[dict]:
+    """The results a directory holds for this sweep (an interrupted one's), or [] for a new
+    directory; refuses a directory of another sweep or of other files."""
+    state = folder / STATE
+    if not folder.exists():
+        return []
+    if not folder.is_dir():
+        raise MotorselError(f"{folder}: exists and is not a directory")
+    if not state.exists():
+        if any(folder.iterdir()):
+            raise MotorselError(
+                f"{folder}: not empty and holds no sweep ({STATE}); give a new directory"
+            )
+        return []
+    lines = state.read_text(encoding="utf-8").splitlines()
+    try:
+        head = json.loads(lines[0]) if lines else {}
+    except json.JSONDecodeError:
+        head = {}
+    if head.get("sweep") != sweep.digest:
+        raise MotorselError(
+            f"{folder}: holds the results of another sweep (or of another version of this one); "
+            "give a new directory"
+        )
+    out = []
+    for line in lines[1:]:
+        try:
+            out.append(json.loads(line))
+        except json.JSONDecodeError:  # a line cut short by a killed run: that variant again
+            continue
+    return [r for r in out if isinstance(r, dict) and isinstance(r.get("variant"), int)]
+
+
+def _append(state: Path, record: dict) -> None:
+    with open(state, "a", encoding="utf-8") as f:
+        f.write(json.dumps(record, sort_keys=True) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def run_sweep(sweep: Sweep, *, out: Path | None = None, top: int = 1, workers: int = 1,
+              dask_address: str | None = None, catalog=None, catalog_dirs=(),
+              shipped: bool = True, progress=None) -> list[dict]:  # fmt: skip
+    """Every variant's result, in variant order; with `out`, appended as they come and the
+    ones already there reused."""
+    results = {}
+    state = None
+    if out is not None:
+        for r in done_results(out, sweep):
+            results[r["variant"]] = r
+        out.mkdir(parents=True, exist_ok=True)
+        state = out / STATE
+        if not state.exists():
+            _append(state, {"sweep": sweep.digest, "file": str(sweep.path)})
+    todo = [k for k in range(len(sweep.variants)) if k not in results]
+    if dask_address:
+        stream = _run_on_dask(sweep, todo, top, dask_address, catalog_dirs, shipped)
+    elif workers > 1 and len(todo) > 1:
+        stream = _run_in_pool(sweep, todo, top, workers, catalog_dirs, shipped)
+    else:
+        stream = (run_variant(sweep, k, top, catalog) for k in todo)
+    for r in stream:
+        results[r["variant"]] = r
+        if state is not None:
+            _append(state, r)
+        if progress:
+            progress(r, len(results), len(sweep.variants))
+    return [results[k] for k in range(len(sweep.variants))]
+
+
+def table_csv(sweep: Sweep, results: list[dict]) -> str:
+    """One row per variant: its values, the optimum's mass, the drive at every joint, the
+    error where it failed."""
+    from .pareto import _csv_cell
+
+    joints = list(dict.fromkeys(j for r in results for j in (r.get("drives") or {})))
+    head = ["variant", *sweep.keys, "feasible", "drive mass [kg]", *joints, "error"]
+    rows = [",".join(_csv_cell(h) for h in head)]
+    for r in results:
+        cells = [str(r["variant"]), *(json.dumps(r["values"].get(k)) for k in sweep.keys),
+                 str(r.get("feasible", False)).lower(),
+                 "" if r.get("mass_kg") is None else f"{r['mass_kg']:.6g}",
+                 *((r.get("drives") or {}).get(j, "") for j in joints),
+                 r.get("error", "")]  # fmt: skip
+        rows.append(",".join(_csv_cell(c) for c in cells))
+    return "\n".join(rows) + "\n"
+
+
+def sweep_figure(sweep: Sweep, results: list[dict]):
+    """The optimum's drive mass against each varied key (one panel each; the other keys' values
+    as the lines' labels), failed variants marked."""
+    import numpy as np
+
+    from .report.plots import _figure, _margins
+
+    plt = _figure()
+    keys = list(sweep.keys)
+    fig, axes = plt.subplots(1, len(keys), figsize=(4.6 * len(keys), 3.9), dpi=100, squeeze=False)
+    for ax, key in zip(axes[0], keys, strict=True):
+        others = [k for k in keys if k != key]
+        groups: dict[str, list] = {}
+        for r in results:
+            label = ", ".join(f"{k.split('.')[-1]} = {r['values'].get(k)}" for k in others)
+            groups.setdefault(label or "mass", []).append(r)
+        for label, rs in groups.items():
+            xs = [r["values"].get(key) for r in rs]
+            if not all(isinstance(x, int | float) and not isinstance(x, bool) for x in xs):
+                continue  # a key whose values are not numbers: the table has it
+            order = np.argsort(xs)
+            ys = [rs[i].get("mass_kg") for i in order]
+            ax.plot([xs[i] for i in order], [np.nan if y is None else y for y in ys], "o-",
+                    ms=4, lw=1.4, label=label)  # fmt: skip
+            bad = [xs[i] for i in order if rs[i].get("mass_kg") is None]
+            if bad:
+                ax.plot(bad, [0.0] * len(bad), "x", color="#d62728", ms=7, mew=2, clip_on=False)
+        ax.set_xlabel(key)
+        ax.set_ylabel("drive mass [kg]")
+        ax.set_ylim(bottom=0)
+        ax.grid(True, alpha=0.3)
+        if len(groups) > 1:
+            ax.legend(fontsize=7)
+    fig.suptitle(f"{sweep.path.name}: the lightest drive set per variant (x: none)", fontsize=10)
+    return _margins(fig, left=0.7, right=0.2, bottom=0.55, top=0.6, wspace=0.3)
