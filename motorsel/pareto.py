@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import MotorselError, TaskError
+from .errors import MotorselError
 
 # the targets a front may vary: name -> (what it is, its unit, where it lives in the task)
 VARIABLES = {
@@ -175,11 +175,6 @@ def front(task, catalog, name: str, lo: float, hi: float, n: int, *,
     change of the optimum located within `tolerance` (default (hi - lo) / 1000)."""
     from .search import search
 
-    if task.targets.along_motion:
-        raise TaskError(
-            f"{task.path}: targets.along_motion: a front over a target checked along the motion "
-            "is not supported yet; vary it without along_motion"
-        )
     tol = (hi - lo) / 1000 if tolerance is None else float(tolerance)
     if not (np.isfinite(tol) and tol > 0):
         raise MotorselError(f"--tolerance {tolerance}: expected a number > 0")

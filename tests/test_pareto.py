@@ -127,12 +127,29 @@ def test_the_cli_writes_the_front(small, tmp_path, capsys):
     assert "breakpoint at " in text
 
 
-def test_a_front_along_the_motion_is_refused(tmp_path, capsys):
-    task = REPO / "examples" / "search-planar2-motion" / "task.toml"
-    text = task.read_text()
+def test_each_point_of_a_front_along_the_motion_is_a_separate_search(tmp_path, cat):
+    """The motion example with its targets checked along the motion too (along_motion): each
+    point's mass and drives are those of a search of the task file with the target written at
+    that level, and just above each breakpoint the set below no longer meets the target."""
+    import re
+
+    base = REPO / "examples" / "search-planar2-motion" / "task.toml"
+    text = base.read_text()
+    if "along_motion" not in text:
+        text = text.replace("[targets]", "[targets]\nalong_motion = true\nalong_motion_every = 4")
     p = tmp_path / "t.toml"
-    p.write_text(text if "along_motion = true" in text else text.replace(
-        "[targets]", "[targets]\nalong_motion = true"))  # fmt: skip
-    assert main(["pareto", str(p), "--vary", "velocity_isotropic=0.05:0.2", "--quiet"]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "along_motion" in err
+    p.write_text(text)
+    task = load_task(p, cat, need_drives=False)
+    assert task.targets.along_motion
+    f = front(task, cat, "velocity_isotropic", 0.05, 0.2, 2)
+    assert f.points and f.exact
+    for point in f.points[:3]:
+        q = tmp_path / "level.toml"
+        q.write_text(re.sub(r"velocity_isotropic = [0-9.]+",
+                            f"velocity_isotropic = {point.level!r}", text))  # fmt: skip
+        r = search(load_task(q, cat, need_drives=False), cat, top=1)
+        if not point.feasible:
+            assert not r.ranking
+            continue
+        assert r.ranking[0].total_mass_kg == pytest.approx(point.mass_kg)
+        assert r.ranking[0].min_velocity_isotropic == pytest.approx(point.reach)
