@@ -699,14 +699,14 @@ def cmd_search(args) -> int:
 
 
 def cmd_pareto(args) -> int:
-    from .fileio import check_directory, write_directory
+    from .fileio import check_directory
     from .pareto import front, front_figure, parse_vary
     from .task import load_task
 
     name, lo, hi, n = parse_vary(args.vary)
+    files = ("result.json", "report.html", "report.xlsx", "front.csv", "front.png")
     if args.output:
-        check_directory(args.output, ("front.json", "front.csv", "front.png"), force=args.force,
-                        what="front")  # fmt: skip
+        check_directory(args.output, files, force=args.force, what="report")
     cat = _load(args)
     task = load_task(args.task, cat, need_drives=False)
     task.check_for("search")
@@ -718,29 +718,28 @@ def cmd_pareto(args) -> int:
                   file=sys.stderr, flush=True)  # fmt: skip
 
     f = front(task, cat, name, lo, hi, n, tolerance=args.tolerance, progress=say)
-    data = f.to_dict()
+    from .results import stamp
+
+    data = stamp(f.to_dict())
     if args.output:
+        from .report.explore import write_explore_report
         from .report.plots import figure_png
 
-        write_directory(args.output, {
-            "front.json": to_json(data, indent=1).encode(),
-            "front.csv": f.csv().encode(),
-            "front.png": figure_png(front_figure(f)),
-        }, force=args.force, what="front")  # fmt: skip
+        extra = {"front.csv": f.csv().encode(), "front.png": figure_png(front_figure(data))}
+        write_explore_report(data, args.output, force=args.force, extra=extra)
     if args.json:
         print_json(data)
     else:
         _print_front(f)
     if args.output:
-        print(f"motorsel: front written: {args.output}/front.csv (and front.json, front.png)",
-              file=sys.stderr)  # fmt: skip
+        print(f"motorsel: front written: {args.output}/report.html (and report.xlsx, "
+              "result.json, front.csv, front.png)", file=sys.stderr)  # fmt: skip
     return 0
 
 
 def cmd_sweep(args) -> int:
     from pathlib import Path
 
-    from .fileio import atomic_write_bytes, atomic_write_text
     from .sweep import read_sweep, run_sweep, sweep_figure, table_csv
 
     if args.workers < 1:
@@ -759,14 +758,17 @@ def cmd_sweep(args) -> int:
     results = run_sweep(sweep, out=out, workers=args.workers, dask_address=args.dask,
                         catalog=cat, catalog_dirs=args.catalog or (),
                         shipped=not args.no_shipped, progress=say)  # fmt: skip
-    data = {"kind": "sweep", "sweep": str(sweep.path), "task": str(sweep.task_path),
-            "keys": list(sweep.keys), "results": results}  # fmt: skip
-    if out is not None:
+    from .results import stamp
+
+    data = stamp({"kind": "sweep", "sweep": str(sweep.path), "task": str(sweep.task_path),
+                  "keys": list(sweep.keys), "results": results})  # fmt: skip
+    if out is not None:  # the report beside the results (motorsel's own files: replaced)
+        from .report.explore import write_explore_report
         from .report.plots import figure_png
 
-        atomic_write_text(out / "sweep.json", to_json(data, indent=1))
-        atomic_write_text(out / "sweep.csv", table_csv(sweep, results))
-        atomic_write_bytes(out / "sweep.png", figure_png(sweep_figure(sweep, results)))
+        write_explore_report(data, out / "report", force=True, extra={
+            "sweep.csv": table_csv(sweep, results).encode(),
+            "sweep.png": figure_png(sweep_figure(data))})  # fmt: skip
     if args.json:
         print_json(data)
     else:
@@ -780,8 +782,9 @@ def cmd_sweep(args) -> int:
             else:
                 print(f"  {r['variant']:3d}  {values}: {r.get('error')}")
     if out is not None:
-        print(f"motorsel: sweep written: {out}/sweep.csv (and sweep.json, sweep.png, "
-              "results.jsonl)", file=sys.stderr)  # fmt: skip
+        print(f"motorsel: sweep written: {out}/report/report.html (and report.xlsx, "
+              f"result.json, sweep.csv, sweep.png; each variant's result in {out}/results.jsonl)",
+              file=sys.stderr)  # fmt: skip
     failed = [r for r in results if "error" in r and not str(r["error"]).startswith("no drive")]
     return 2 if failed else 0
 

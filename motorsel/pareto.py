@@ -248,32 +248,35 @@ def _breakpoint(a: FrontPoint, b: FrontPoint, below: float, above: float) -> Bre
     return Breakpoint(float(below), float(above), a.mass_kg, b.mass_kg, changes)
 
 
-def front_figure(f: Front):
-    """Drive mass against the varied target: the optimum is constant between breakpoints
-    (steps), each level searched a dot, infeasible levels marked on the axis."""
+def front_figure(record: dict):
+    """Drive mass against the varied target (a front's record): the optimum is constant between
+    breakpoints (steps), each level searched a dot, infeasible levels marked on the axis."""
     from .report.plots import _figure, _margins
 
     plt = _figure()
     fig, ax = plt.subplots(figsize=(7.0, 4.4), dpi=110)
-    ok = [p for p in f.points if p.feasible]
+    points = record["points"]
+    hi = (record.get("range") or [None, None])[1]
+    ok = [p for p in points if p["feasible"]]
     if ok:
-        xs = [p.level for p in ok]
-        ys = [p.mass_kg for p in ok]
-        end = min(f.hi, ok[-1].reach) if f.hi is not None and ok[-1].reach else f.hi
+        xs = [p["level"] for p in ok]
+        ys = [p["mass_kg"] for p in ok]
+        last = ok[-1].get("reach")
+        end = min(hi, last) if hi is not None and last else hi
         sx, sy = (xs + [end], ys + [ys[-1]]) if end is not None and end > xs[-1] else (xs, ys)
         ax.step(sx, sy, where="post", color="#3182bd", lw=1.6, label="lightest drive set")
         ax.plot(xs, ys, "o", color="#3182bd", ms=4, label="levels searched (each a proven optimum)")
-    bad = [p.level for p in f.points if not p.feasible]
+    bad = [p["level"] for p in points if not p["feasible"]]
     if bad:
         ax.plot(bad, [0.0] * len(bad), "x", color="#d62728", ms=7, mew=2, clip_on=False,
                 label="no drive set meets the level")  # fmt: skip
-    for b in f.breakpoints:
-        ax.axvline((b.below + b.above) / 2, color="#999999", lw=0.8, ls=":")
-    ax.set_xlabel(f"{f.variable} [{f.unit}]")
+    for b in record["breakpoints"]:
+        ax.axvline((b["below"] + b["above"]) / 2, color="#999999", lw=0.8, ls=":")
+    ax.set_xlabel(f"{record['variable']} [{record['unit']}]")
     ax.set_ylabel("drive mass [kg]")
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
-    ax.set_title(f"what each level of {f.variable} costs ({len(f.breakpoints)} breakpoints, "
-                 "dotted)", fontsize=10)  # fmt: skip
-    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title(f"what each level of {record['variable']} costs "
+                 f"({len(record['breakpoints'])} breakpoints, dotted)", fontsize=10)  # fmt: skip
+    ax.legend(fontsize=8, loc="lower right")
     return _margins(fig, left=0.8, right=0.2, bottom=0.55, top=0.4)

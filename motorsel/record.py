@@ -204,6 +204,23 @@ GRASP_SCHEMA = {
 }
 
 
+_HEADER = {"generated_at": STR, "record_version": NUM, "versions": {"motorsel": STR}}
+EXPLORE_SCHEMA = {  # a trade-off front (motorsel pareto), a sweep (motorsel sweep)
+    "pareto": {
+        **_HEADER, "task": STR, "variable": STR, "unit": STR, "tolerance": NUM,
+        "searches": NUM, "time_s": NUM, "exact_breakpoints": BOOL,
+        "points": _list_of({"level": NUM, "feasible": BOOL, "optimal": BOOL,
+                            "mass_kg": OPT_NUM, "drives": {}}),
+        "breakpoints": _list_of({"below": NUM, "above": NUM, "mass_before_kg": OPT_NUM,
+                                 "mass_after_kg": OPT_NUM, "changes": {}}),
+    },
+    "sweep": {
+        **_HEADER, "sweep": STR, "task": STR, "keys": _list_of(STR),
+        "results": _list_of({"variant": NUM, "values": {}, "feasible": BOOL}),
+    },
+}  # fmt: skip
+
+
 def validate_record(record: Any) -> dict:
     """Raise `MotorselError` (without a file name) where `record` is not a result record the
     reports can render; return it, migrated to the current version."""
@@ -213,11 +230,15 @@ def validate_record(record: Any) -> dict:
         record = migrate(record)
         _check(record, GRASP_SCHEMA[record["kind"]], "")
         return record
+    if record.get("kind") in EXPLORE_SCHEMA:
+        record = migrate(record)
+        _check(record, EXPLORE_SCHEMA[record["kind"]], "")
+        return record
     if record.get("kind") not in ("search", "evaluation"):
         raise MotorselError(
             f"kind: got {record.get('kind')!r}, expected 'search', 'evaluation', "
-            "'grasp-search' or 'grasp-evaluation' (the result.json that 'motorsel "
-            "search/evaluate --report' writes)"
+            "'grasp-search', 'grasp-evaluation', 'pareto' or 'sweep' (the result.json that "
+            "'motorsel search/evaluate --report', 'pareto -o' or 'sweep -o' writes)"
         )
     record = migrate(record)
     _check(record, SCHEMA, "")

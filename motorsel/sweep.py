@@ -92,7 +92,7 @@ def read_sweep(path: str | Path) -> Sweep:
         raise MotorselError(f"{path}: {sorted(bad)[0]}: unknown key, expected one of {known}")
     if not isinstance(data.get("task"), str):
         raise MotorselError(f"{path}: task: expected the base task file's path (a string)")
-    task_path = (path.parent / data["task"]).resolve()
+    task_path = Path(os.path.normpath(path.parent / data["task"]))
     try:
         base = read_toml(task_path)
     except TaskError as e:
@@ -301,15 +301,15 @@ def table_csv(sweep: Sweep, results: list[dict]) -> str:
     return "\n".join(rows) + "\n"
 
 
-def sweep_figure(sweep: Sweep, results: list[dict]):
-    """The optimum's drive mass against each varied key (one panel each; the other keys' values
-    as the lines' labels), failed variants marked."""
+def sweep_figure(record: dict):
+    """The optimum's drive mass against each varied key (a sweep's record; one panel each, the
+    other keys' values as the lines' labels), failed variants marked."""
     import numpy as np
 
     from .report.plots import _figure, _margins
 
     plt = _figure()
-    keys = list(sweep.keys)
+    keys, results = list(record["keys"]), record["results"]
     fig, axes = plt.subplots(1, len(keys), figsize=(4.6 * len(keys), 3.9), dpi=100, squeeze=False)
     for ax, key in zip(axes[0], keys, strict=True):
         others = [k for k in keys if k != key]
@@ -334,5 +334,6 @@ def sweep_figure(sweep: Sweep, results: list[dict]):
         ax.grid(True, alpha=0.3)
         if len(groups) > 1:
             ax.legend(fontsize=7)
-    fig.suptitle(f"{sweep.path.name}: the lightest drive set per variant (x: none)", fontsize=10)
+    fig.suptitle(f"{Path(record['sweep']).name}: the lightest drive set per variant (x: none)",
+                 fontsize=10)  # fmt: skip
     return _margins(fig, left=0.7, right=0.2, bottom=0.55, top=0.6, wspace=0.3)

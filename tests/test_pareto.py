@@ -112,13 +112,31 @@ def test_the_cli_writes_the_front(small, tmp_path, capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["kind"] == "pareto" and data["exact_breakpoints"] is True
     assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == [
-        "front.csv", "front.json", "front.png"]  # fmt: skip
+        "front.csv", "front.png", "report.html", "report.xlsx", "result.json"]  # fmt: skip
     rows = (out / "front.csv").read_text().splitlines()
     assert rows[0].startswith("velocity_isotropic [m/s],feasible,proven optimal,drive mass [kg]")
     assert len(rows) == 1 + len(data["points"])
     assert [float(r.split(",")[3]) for r in rows[1:]] == pytest.approx(
         [p["mass_kg"] for p in data["points"]], rel=1e-5)  # fmt: skip
-    assert json.loads((out / "front.json").read_text())["points"] == data["points"]
+    rec = json.loads((out / "result.json").read_text())
+    assert rec["points"] == data["points"] and rec["record_version"] >= 1
+    html = (out / "report.html").read_text()
+    assert html.count("<tr>") >= len(data["points"]) + len(data["breakpoints"])
+    for b in data["breakpoints"]:
+        assert f"{1000 * (b['mass_after_kg'] - b['mass_before_kg']):.1f}" in html
+    import openpyxl
+
+    wb = openpyxl.load_workbook(out / "report.xlsx")
+    assert [r[3] for r in wb["Front"].iter_rows(min_row=2, values_only=True)] == pytest.approx(
+        [p["mass_kg"] for p in data["points"]])  # fmt: skip
+    # the record renders again; a damaged one is refused in one line
+    assert main(["report", str(out / "result.json"), "-o", str(tmp_path / "again")]) == 0
+    assert (tmp_path / "again" / "report.html").read_text().count("<tr>") == html.count("<tr>")
+    bad = {**rec}
+    del bad["points"]
+    (tmp_path / "bad.json").write_text(json.dumps(bad))
+    assert main(["report", str(tmp_path / "bad.json"), "-o", str(tmp_path / "b")]) == 2
+    assert "points: missing" in capsys.readouterr().err
     assert main([*args, "-o", str(out)]) == 2
     assert "--force" in capsys.readouterr().err
     assert main([*args]) == 0

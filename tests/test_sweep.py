@@ -70,12 +70,15 @@ def test_a_failed_variant_is_reported_and_the_others_go_on(tmp_path, capsys):
     assert main(["sweep", str(sw), "-o", str(out), "--quiet"]) == 2  # a variant failed
     text = capsys.readouterr().out
     assert "task.payload_kg = 0.1: 0.0" in text and "task.payload_kg = -1.0: " in text
-    data = json.loads((out / "sweep.json").read_text())
+    data = json.loads((out / "report" / "result.json").read_text())
     bad = data["results"][1]
     assert bad["feasible"] is False and "payload_kg" in bad["error"]
-    rows = (out / "sweep.csv").read_text().splitlines()
+    rows = (out / "report" / "sweep.csv").read_text().splitlines()
     assert rows[0].startswith("variant,task.payload_kg,feasible,drive mass [kg]")
     assert len(rows) == 3 and "payload_kg" in rows[2]
+    html = (out / "report" / "report.html").read_text()
+    assert bad["error"][:40] in html.replace("&#39;", "'")
+    assert main(["report", str(out / "report" / "result.json"), "-o", str(tmp_path / "r")]) == 0
 
 
 def test_an_interrupted_sweep_resumes_from_what_it_wrote(tmp_path, cat):

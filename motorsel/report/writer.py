@@ -20,6 +20,10 @@ def write_report(record: dict, out_dir: str | Path, *, force: bool = False) -> P
         from .grasp import write_grasp_report
 
         return write_grasp_report(record, out_dir, force=force)
+    if record.get("kind") in ("pareto", "sweep"):
+        from .explore import write_explore_report
+
+        return write_explore_report(record, out_dir, force=force)
     files = {
         "result.json": to_json(record, indent=1).encode("utf-8"),
         "report.html": html.render(record).encode("utf-8"),
