@@ -50,3 +50,4 @@ bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_motion.py
 	$(BIN)/python benchmarks/bench_grasp.py
 	$(BIN)/python benchmarks/bench_speed.py
+	$(BIN)/python benchmarks/bench_explore.py
