@@ -63,6 +63,8 @@ class Check:
             if self.value is None:
                 return f"{self.name} ({self.missing})"
             return f"{self.name} {v} {self.unit} ({self.missing})"
+        if self.value is None:  # failed without a value (e.g. no steady winding temperature)
+            return self.name
         at_least = self.name.endswith(AT_LEAST)
         rel = ("<=", ">") if not at_least else (">=", "<")
         rel = rel[0] if self.status == MET else rel[1]

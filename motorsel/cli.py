@@ -590,6 +590,8 @@ def cmd_evaluate(args) -> int:
             )
 
             def cell(v, width):
+                if v is not None and not math.isfinite(v):
+                    return f"{'runaway' if v > 0 else '-':>{width}s}"  # (no steady temperature)
                 return f"{'-' if v is None else format(v, '.3g'):>{width}s}"
 
             for j, sd in sides.items():
@@ -633,11 +635,18 @@ def cmd_search(args) -> int:
     from .cli_grasp import is_grasp_task, search_command
     from .search import search
     from .task import load_task
+    from .task.search_settings import MAX_TOP
 
-    if args.top is not None and args.top < 1:
-        raise MotorselError(f"--top {args.top}: expected a whole number >= 1")
-    if args.workers < 1:
-        raise MotorselError(f"--workers {args.workers}: expected a whole number >= 1")
+    if args.top is not None and not 1 <= args.top <= MAX_TOP:
+        raise MotorselError(f"--top {args.top}: expected a whole number from 1 to {MAX_TOP}")
+    import os
+
+    cores = os.cpu_count() or 1
+    if not 1 <= args.workers <= max(cores, 1):
+        raise MotorselError(
+            f"--workers {args.workers}: expected a whole number from 1 to {cores} (this "
+            "machine's cores)"
+        )
     if args.time_limit is not None and not (math.isfinite(args.time_limit) and args.time_limit > 0):
         raise MotorselError(f"--time-limit {args.time_limit}: expected a number of seconds > 0")
     if args.report:
@@ -738,12 +747,14 @@ def cmd_pareto(args) -> int:
 
 
 def cmd_sweep(args) -> int:
+    import os
     from pathlib import Path
 
     from .sweep import read_sweep, run_sweep, sweep_figure, table_csv
 
-    if args.workers < 1:
-        raise MotorselError(f"--workers {args.workers}: expected a whole number >= 1")
+    if not 1 <= args.workers <= 4 * (os.cpu_count() or 1):
+        raise MotorselError(f"--workers {args.workers}: expected a whole number from 1 to "
+                            f"{4 * (os.cpu_count() or 1)} (4x this machine's cores)")  # fmt: skip
     sweep = read_sweep(args.sweep)
     out = Path(args.output) if args.output else None
     cat = _load(args)

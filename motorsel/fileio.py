@@ -66,6 +66,10 @@ PLOT_FORMATS = {
 }
 
 MANIFEST = ".motorsel-manifest.json"
+# every name motorsel writes into a directory: a manifest (copied, edited) that lists another
+# file never makes that file motorsel's, so it is never replaced or removed
+OUTPUT_NAMES = frozenset({"report.html", "report.xlsx", "result.json", "front.csv", "front.png",
+                          "sweep.csv", "sweep.png"})  # fmt: skip
 _TMP = re.compile(r"^\.(?P<name>.*)\.motorsel-(?P<kind>tmp|old)-(?P<pid>\d+)-[0-9a-f]{8}$")
 
 
@@ -295,6 +299,8 @@ def _survey(folder: Path) -> tuple[_Manifest | None, dict[str, str]]:
             status[name] = "ours" if manifest is not None else "foreign"
         elif manifest is None or (name not in manifest.files and name not in manifest.pending):
             status[name] = "foreign"
+        elif name not in OUTPUT_NAMES:  # listed, but not a name motorsel writes: the user's
+            status[name] = "foreign"
         elif not manifest.entries(name):
             status[name] = "unproven"
         else:
@@ -513,6 +519,7 @@ def write_directory(
     """Write `files` (name -> content) into the directory `out` with a manifest, losing nothing
     (see the module docstring). Raises `OutputError` where that cannot be done, and where
     something went wrong after the new files were in place, says what is where."""
+    assert set(files) <= OUTPUT_NAMES, set(files) - OUTPUT_NAMES  # (a new output: name it there)
     plan = check_directory(out, tuple(files), force=force, what=what)
     entries = {name: _entry(data) for name, data in files.items()}
     try:

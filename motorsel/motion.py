@@ -170,6 +170,9 @@ def _electric_power(out: dict, ma: dict, current, qd, ratio, hold_A) -> None:
     out["_hold_power_W"] = R_hot * hold_A**2
 
 
+MAX_SUBSTEPS = 500  # implicit Euler steps of the thermal model within one interval, at most
+
+
 def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m, ambient_C,
                       trace: bool = False):  # fmt: skip
     """The winding temperature over the cycle repeated without end (its periodic state): the
@@ -197,9 +200,11 @@ def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m
     grid = [t[:1]]
     for k in range(len(t) - 1):
         d = t[k + 1] - t[k]
-        m = max(1, int(np.ceil(d / (tau_w / 50))))
+        # at most MAX_SUBSTEPS in one interval (a long pause or dwell: implicit Euler is stable
+        # in any step and ends at the steady state it tends to; a pause of 1e6 s stays cheap)
+        m = max(1, min(MAX_SUBSTEPS, int(np.ceil(d / (tau_w / 50)))))
         grid.append(t[k] + d * np.arange(1, m + 1) / m)
-    tg = np.concatenate(grid)
+    tg = np.unique(np.concatenate(grid))  # (times that round to one: no step of length 0)
     ig = np.interp(tg, t, i2)
     h = np.diff(tg)
     steps = []
@@ -221,6 +226,8 @@ def cycle_temperature(times, current, dwell_s, hold_A, R25, r1, r2, tau_w, tau_m
         x = B @ x + d
         peak = max(peak, float(x[0]))
         tw.append(float(x[0]))
+    if not np.isfinite(peak) or min(tw) < ambient_C - 1e-6:  # no periodic state: the losses
+        peak = np.inf  # outgrow the cooling somewhere (thermal runaway), not a temperature
     if not trace:
         return peak, (float(start[0]), float(start[1]))
     at = np.r_[np.asarray(times, float) - float(times[0]), t[-1]] if dwell_s > 0 else t
@@ -620,10 +627,14 @@ def _side_checks(side: dict) -> list[Check]:
     limit, the RMS current against its continuous current (where the task gives them), the
     winding temperature against its maximum (labelled with where that comes from)."""
     out = []
-    if "voltage_needed_hot_max_V" in side:  # with the winding's resistance when hot
-        hot = side.get("winding_temperature_peak_C", side.get("winding_temperature_C"))
+    hot = side.get("winding_temperature_peak_C", side.get("winding_temperature_C"))
+    runaway = hot is not None and not np.isfinite(hot)
+    if "voltage_needed_hot_max_V" in side and not runaway:  # the winding's resistance when hot
         out.append(Check.of(f"{VOLTAGE_CHECK} (winding at {hot:.0f} C)",
                             side["voltage_needed_hot_max_V"], side["supply_V"], "V"))  # fmt: skip
+    elif runaway and "voltage_needed_max_V" in side:
+        out.append(Check.of(f"{VOLTAGE_CHECK} (winding at 25 C: it has no steady temperature)",
+                            side["voltage_needed_max_V"], side["supply_V"], "V"))  # fmt: skip
     elif "voltage_needed_max_V" in side:
         out.append(Check.of(f"{VOLTAGE_CHECK} (winding at 25 C: its heat not known)",
                             side["voltage_needed_max_V"], side["supply_V"], "V"))  # fmt: skip
@@ -641,12 +652,15 @@ def _side_checks(side: dict) -> list[Check]:
             out.append(Check(name, None, side[key], "A", NOT_CHECKED,
                              "no torque constant in the motor's row"))  # fmt: skip
     if "winding_temperature_C" in side:
-        hot = side.get("winding_temperature_peak_C", side["winding_temperature_C"])
         limit = side.get("max_winding_temperature_C")
         source = side.get("max_winding_temperature_source", "")
         name = "winding temperature" + (f" (limit: {short_source(source)})" if limit is not None
                                         else "")  # fmt: skip
-        out.append(Check.of(name, hot, limit, "C", source))
+        if runaway:  # failed whatever the limit: no temperature the winding settles at
+            out.append(Check(f"{name}: none steady, the losses outgrow the cooling (thermal "
+                             "runaway)", None, limit, "C", FAILED, ""))  # fmt: skip
+        else:
+            out.append(Check.of(name, hot, limit, "C", source))
     else:
         out.append(Check("winding temperature", None, None, "C", NOT_CHECKED,
                          "no thermal resistances (or resistance, torque constant) in the motor's "

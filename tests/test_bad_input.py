@@ -523,17 +523,21 @@ def test_task_path_problems(tmp_path, capsys):
 # ----------------------------------------------------------------------------- CLI options
 
 OPTION_CASES = [
-    ("top-zero", ["search", "{search}", "--top", "0"], "--top 0: expected a whole number >= 1"),
+    ("top-zero", ["search", "{search}", "--top", "0"], "--top 0: expected a whole number from 1"),
+    ("top-huge", ["search", "{search}", "--top", "1000"], "--top 1000: expected a whole number "
+     "from 1 to 100"),
+    ("workers-huge", ["search", "{search}", "--workers", "100000"], "--workers 100000: expected "
+     "a whole number from 1 to"),
     ("top-str", ["search", "{search}", "--top", "x"], "argument --top: invalid int value: 'x'"),
     (
         "workers-zero",
         ["search", "{search}", "--workers", "0"],
-        "--workers 0: expected a whole number >= 1",
+        "--workers 0: expected a whole number from 1 to",
     ),
     (
         "workers-neg",
         ["search", "{search}", "--workers", "-3"],
-        "--workers -3: expected a whole number >= 1",
+        "--workers -3: expected a whole number from 1 to",
     ),
     (
         "time-neg",
@@ -641,7 +645,8 @@ RECORD_CASES = [
     (
         "no-kind",
         lambda r: _without(r, "kind"),
-        "kind: got None, expected 'search', 'evaluation', 'grasp-search' or 'grasp-evaluation'",
+        "kind: got None, expected 'search', 'evaluation', 'grasp-search', 'grasp-evaluation', "
+        "'pareto' or 'sweep'",
     ),
     ("kind-other", lambda r: _with(r, "grasp", "kind"), "kind: got 'grasp'"),
     (

@@ -59,7 +59,8 @@ TASK_CASES = [
     (
         "positions-huge",
         BASE + _set(SAMPLES, "positions", "[[0, 0], [1e307, 0], [-1e307, 0]]"),
-        "motion.positions: the speeds or accelerations from these positions",
+        "motion.positions: got [[0, 0], [1e+307, 0], [-1e+307, 0]], expected numbers within "
+        "+-1e+09 (SI units)",
     ),
     (
         "sample-longer-than-motion",
@@ -435,12 +436,12 @@ ITEM4_CASES = [
     (
         "lengths-1e308",
         _set(BASE, "lengths_m", "[1e308, 1e308]"),
-        "robot.planar.lengths_m: 1e+308 m, expected at most 1000 m",
+        "robot.planar.lengths_m: got [1e+308, 1e+308], expected numbers within +-1e+09",
     ),
     (
         "masses-1e300",
         _set(BASE, "masses_kg", "[1e300, 0.05]"),
-        "robot.planar.masses_kg: 1e+300 kg, expected at most 1e+06 kg",
+        "robot.planar.masses_kg: got [1e+300, 0.05], expected numbers within +-1e+09",
     ),
     (
         "actuator-with-gear",

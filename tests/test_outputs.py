@@ -117,11 +117,11 @@ def test_an_empty_or_own_directory(record, tmp_path, capsys):
 
 def test_a_previous_file_the_new_report_does_not_write_goes_away(tmp_path):
     out = tmp_path / "o"
-    write_directory(out, {"a.txt": b"1", "b.txt": b"2"}, force=False)
+    write_directory(out, {"front.csv": b"1", "front.png": b"2"}, force=False)
     (out / "user.txt").write_text("mine")
-    write_directory(out, {"a.txt": b"3"}, force=True)  # in place: user.txt is foreign
-    assert {p.name for p in out.iterdir()} == {"a.txt", "user.txt", MANIFEST}
-    assert (out / "a.txt").read_bytes() == b"3"
+    write_directory(out, {"front.csv": b"3"}, force=True)  # in place: user.txt is foreign
+    assert {p.name for p in out.iterdir()} == {"front.csv", "user.txt", MANIFEST}
+    assert (out / "front.csv").read_bytes() == b"3"
 
 
 @pytest.mark.parametrize("kind", ["file", "symlink-dir", "symlink-dangling"])
@@ -314,7 +314,7 @@ def test_a_stale_folder_of_another_owner_is_not_removed(tmp_path):
     stale = tmp_path / ".out.motorsel-tmp-999999999-deadbeef"
     stale.mkdir()
     (stale / "thesis.docx").write_text("not ours")
-    write_directory(out, {"a": b"1"}, force=False)
+    write_directory(out, {"front.csv": b"1"}, force=False)
     assert (stale / "thesis.docx").read_text() == "not ours"
 
 

@@ -200,7 +200,8 @@ def test_evaluate_report_and_bad_result_file(tmp_path, capsys):
     (tmp_path / "x.json").write_text('{"a": 1}')
     assert main(["report", str(tmp_path / "x.json"), "-o", str(tmp_path / "r")]) == 2
     assert (
-        "kind: got None, expected 'search', 'evaluation', 'grasp-search' or 'grasp-evaluation'"
+        "kind: got None, expected 'search', 'evaluation', 'grasp-search', 'grasp-evaluation', "
+        "'pareto' or 'sweep'"
         in capsys.readouterr().err
     )
     assert not (tmp_path / "r").exists()

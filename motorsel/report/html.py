@@ -34,10 +34,17 @@ def _fmt(x, digits: int = 4) -> str:
     if isinstance(x, float):
         if not math.isfinite(x):
             return "–"
-        return f"{x:.{digits}g}"
+        text = f"{x:.{digits}g}"
+        return text[1:] if text.startswith("-") and float(text) == 0 else text  # never "-0"
     if isinstance(x, list):
         return "[" + ", ".join(_fmt(v, digits) for v in x) + "]"
     return str(x)
+
+
+def _fixed(x, decimals: int = 4) -> str:
+    """A number to fixed decimals, never '-0.0000' for a value that rounds to zero."""
+    text = f"{x:.{decimals}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0 else text
 
 
 def figures(record: dict) -> dict:
@@ -160,7 +167,7 @@ def environment():
     env.filters["kg"] = _kg
     env.filters["drive_name"] = lambda parts: drive_name(list(parts))
     env.filters["label"] = column_label
-    env.filters["pos"] = lambda v: "[" + ", ".join(f"{x:.4f}" for x in v) + "]"
+    env.filters["pos"] = lambda v: "[" + ", ".join(_fixed(x) for x in v) + "]"
     return env
 
 

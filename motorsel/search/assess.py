@@ -88,8 +88,8 @@ def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
         for c in failing[j]:
             if c["status"] != FAILED:
                 continue
-            if c["unit"] == "points":
-                by = max(by, 1.0)
+            if c["unit"] == "points" or c.get("value") is None:  # (a count; no measure: a
+                by = max(by, 1.0)  # runaway winding)
             elif c["check"].endswith(AT_LEAST):  # a value that must reach its limit
                 by = max(by, c["limit"] / max(c["value"], 1e-300) - 1)
             else:

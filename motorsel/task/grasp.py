@@ -36,7 +36,7 @@ from .schema import (
     table,
     vector,
 )
-from .search_settings import JointFilter, joint_filter, read_objective
+from .search_settings import MAX_TOP, JointFilter, joint_filter, read_objective
 
 TOP_KEYS = frozenset(
     {"hand", "object", "grasp", "drives", "targets", "search", "gear_efficiency", "gear_mass"}
@@ -58,6 +58,11 @@ _GRASP_KEYS = {
 }
 _CONTACT_KEYS = {"name", "link", "point_m", "along_m", "normal", "mu", "state", "sliding"}
 _LIFT_KEYS = {"direction", "distance_m", "steps"}
+# the work of a grasp task, bounded before any of it: the friction cones' edges (16 is the
+# papers' choice; the LPs grow with them) and the lift's configurations (each some LPs: 6,000
+# steps took 50 s on Case 2)
+MAX_FRICTION_EDGES = 256
+MAX_LIFT_STEPS = 1_000
 _SEARCH_KEYS = {"assign", "top", "objective", "mode", "voltage_V", "current_limit_A"}
 _SEARCH_KEYS |= {"makers", "series", "max_mass_kg", "max_diameter_mm", "candidates"}
 _SEARCH_KEYS |= {"actuators", "direct_drive", "distinct"}
@@ -273,7 +278,7 @@ def _load(path: Path, data: dict, catalog: Catalog | None) -> GraspTask:
     specs = _contacts(g, hand, mu_default)
     q0 = vector(g.get("q", [0.0] * hand.n), "grasp.q", hand.n)
     solve_pose = boolean(g.get("solve_pose", False), "grasp.solve_pose")
-    n_fric = integer(g.get("n_fric", 16), "grasp.n_fric", minimum=3)
+    n_fric = integer(g.get("n_fric", 16), "grasp.n_fric", minimum=3, maximum=MAX_FRICTION_EDGES)
     refs = matrix(g.get("refs_N", [[0.0] * 6]), "grasp.refs_N", cols=6)
     rvds = matrix(g["rvds"], "grasp.rvds", cols=6) if "rvds" in g else None
     if rvds is not None and not np.any(np.linalg.norm(rvds, axis=1) > 0):
@@ -294,7 +299,7 @@ def _load(path: Path, data: dict, catalog: Catalog | None) -> GraspTask:
         if np.linalg.norm(direction) == 0:
             raise TaskError("grasp.lift.direction: zero, expected the direction of the lift")
         distance = number(lt.get("distance_m", 0.0), "grasp.lift.distance_m", minimum=0.0)
-        steps = integer(lt.get("steps", 11), "grasp.lift.steps", minimum=1)
+        steps = integer(lt.get("steps", 11), "grasp.lift.steps", minimum=1, maximum=MAX_LIFT_STEPS)
         lift = (direction / np.linalg.norm(direction), distance, steps)
     if any(isinstance(s["sliding"], str) for s in specs) and lift is None:
         raise TaskError("grasp.contacts: sliding = 'auto' needs [grasp.lift] (its direction)")
@@ -348,7 +353,7 @@ def _load(path: Path, data: dict, catalog: Catalog | None) -> GraspTask:
     s = table(data.get("search", {}), "search")
     check_keys(s, _SEARCH_KEYS, "search")
     assign = string(s.get("assign", "same"), "search.assign", ("same", "finger"))
-    top = integer(s.get("top", 5), "search.top", minimum=1)
+    top = integer(s.get("top", 5), "search.top", minimum=1, maximum=MAX_TOP)
     objective = read_objective(s.get("objective", "mass"), "search.objective")
     distinct = string(s.get("distinct", "family"), "search.distinct", ("variant", "family"))
     jf = joint_filter(s, JointFilter(), "search")

@@ -64,6 +64,16 @@ def table(value: Any, key: str) -> dict:
     return value
 
 
+# no physical value of a task is larger in SI units (kg, m, s, N, N*m, rad/s, V, A, C); a
+# larger one is a typing slip (1e308 kg, 1e300 m/s^2) that would end in inf or nan downstream
+MAGNITUDE = 1e9
+
+
+def _in_magnitude(a, key: str, value: Any) -> None:
+    if np.any(np.abs(a) > MAGNITUDE):
+        raise fail(key, value, f"numbers within +-{MAGNITUDE:.0e} (SI units)")
+
+
 def number(
     value: Any,
     key: str,
@@ -75,8 +85,11 @@ def number(
     """A finite number (integer or float, not a boolean) within the stated range."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise fail(key, value, "a number")
+    if isinstance(value, int) and abs(value) > MAGNITUDE:  # (an int too large for a float too)
+        raise fail(key, value, f"a number within +-{MAGNITUDE:.0e} (SI units)")
     if not math.isfinite(value):
         raise fail(key, value, "a finite number")
+    _in_magnitude(value, key, value)
     if positive and not value > 0:
         raise TaskError(f"{key}: {value} must be > 0")
     if minimum is not None and value < minimum:
@@ -86,12 +99,17 @@ def number(
     return float(value)
 
 
-def integer(value: Any, key: str, *, minimum: int | None = None) -> int:
-    """A whole number (not a boolean, not 2.5, not "five")."""
+def integer(value: Any, key: str, *, minimum: int | None = None,
+            maximum: int | None = None) -> int:  # fmt: skip
+    """A whole number (not a boolean, not 2.5, not "five"), at most `maximum` (default
+    MAGNITUDE: a count beyond it is a slip)."""
     if isinstance(value, bool) or not isinstance(value, int):
         raise fail(key, value, "a whole number" + (f" >= {minimum}" if minimum is not None else ""))
     if minimum is not None and value < minimum:
         raise fail(key, value, f"a whole number >= {minimum}")
+    top = MAGNITUDE if maximum is None else maximum
+    if value > top:
+        raise fail(key, value, f"a whole number <= {top:,.0f}")
     return int(value)
 
 
@@ -155,6 +173,7 @@ def matrix(value: Any, key: str, *, cols: int | None = None, rows: int | None = 
         raise TaskError(f"{key}: {a.shape[0]} rows, expected {rows}")
     if not np.all(np.isfinite(a)):
         raise fail(key, value, "finite numbers (no nan or inf)")
+    _in_magnitude(a, key, value)
     return a
 
 
@@ -166,4 +185,5 @@ def vector(value: Any, key: str, size: int | None = None) -> np.ndarray:
         raise fail(key, value, want)
     if not np.all(np.isfinite(a)):
         raise fail(key, value, "finite numbers (no nan or inf)")
+    _in_magnitude(a, key, value)
     return a

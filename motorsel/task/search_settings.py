@@ -27,6 +27,7 @@ FILTER_KEYS = frozenset(
         "unchecked",
     }
 )
+MAX_TOP = 100  # ranked sets at most (each further one a MILP with one more cut)
 SEARCH_KEYS = FILTER_KEYS | {"objective", "top", "joints", "distinct"}
 _NUMBERS = (
     "voltage_V",
@@ -166,7 +167,7 @@ def read_search(data: dict | None, joints: list[str]) -> SearchSettings | None:
     s = table(data, "search")
     check_keys(s, SEARCH_KEYS, "search")
     objective = read_objective(s.get("objective", "mass"), "search.objective")
-    top = integer(s.get("top", 5), "search.top", minimum=1)
+    top = integer(s.get("top", 5), "search.top", minimum=1, maximum=MAX_TOP)
     base = joint_filter(s, JointFilter(), "search")
     per_joint = table(s.get("joints", {}), "search.joints")
     for j, spec in per_joint.items():

@@ -1,0 +1,139 @@
+"""The third adversarial round's findings, each a bad input that must give one line and exit 2
+(or, where the input is fine, a finite answer): numbers beyond any physical size, counts that
+would run for minutes, a thermal runaway, a forged manifest, a negative zero."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import pytest
+from conftest import REPO
+
+from motorsel.cli import main
+
+ARM = """
+[robot.planar]
+lengths_m = [0.1, 0.1]
+masses_kg = [0.051, 0.051]
+[task]
+payload_kg = {payload}
+configurations = [[0.2, -2.4], [1.2, -0.8]]
+[drives.j1]
+drive = "maxon-110064+maxon-110324"
+mode = "intermittent"
+[drives.j2]
+drive = "maxon-110064+maxon-110324"
+mode = "intermittent"
+[motion]
+waypoints = [[1.3694, -2.7389], [0.451, -0.9021], [1.3694, -2.7389]]
+max_speed_rad_s = {speed}
+max_accel_rad_s2 = {accel}
+sample_s = 0.005
+dwell_s = {dwell}
+{extra}
+"""
+
+
+def _arm(payload="0.2", speed="3.0", accel="20.0", dwell="0.3", extra=""):
+    return ARM.format(payload=payload, speed=speed, accel=accel, dwell=dwell, extra=extra)
+
+
+CASES = [
+    ("payload-huge-int", _arm(payload="1" + "0" * 400), "task.payload_kg: got 1000"),
+    ("pause-1e308", _arm(extra="pause_s = [1e308]"), "expected numbers within +-1e+09"),
+    ("dwell-1e300", _arm(dwell="1e300"), "motion.dwell_s: got 1e+300, expected numbers within"),
+    ("accel-1e300", _arm(accel="1e300"), "motion.max_accel_rad_s2: got 1e+300, expected numbers"),
+    ("segment-payload-1e308", _arm(extra="segment_payload_kg = [1e308, 0.1]"),
+     "motion.segment_payload_kg: got [1e+308, 0.1], expected numbers within"),
+    ("along-every-1e30", _arm() + "[targets]\nalong_motion = true\nalong_motion_every = "
+     + "1" + "0" * 30 + "\n", "targets.along_motion_every: got 1000"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("text", "words"), [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_numbers_beyond_any_physical_size(tmp_path, capsys, text, words):
+    p = tmp_path / "t.toml"
+    p.write_text(text)
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and words in err and "Traceback" not in err
+
+
+GRASP = REPO / "examples" / "grasp-case2" / "task.toml"
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "words"),
+    [
+        ("[grasp]\n", "[grasp]\nn_fric = 1000000000\n", "grasp.n_fric: got 1000000000, "
+         "expected a whole number <= 256"),
+        ("steps = 10", "steps = 1000000000", "grasp.lift.steps: got 1000000000, expected a whole "
+         "number <= 1,000"),
+        ("steps = 10", "steps = 1" + "0" * 30, "grasp.lift.steps: got 1000"),
+    ],
+)  # fmt: skip
+def test_grasp_work_is_bounded_before_it_starts(tmp_path, capsys, old, new, words):
+    text = GRASP.read_text()
+    assert old in text
+    p = tmp_path / "grasp.toml"
+    p.write_text(text.replace(old, new, 1))
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and words in err
+
+
+def test_a_long_pause_is_cheap_and_finite(tmp_path, capsys):
+    """A pause of 1e9 s: the thermal model's steps within one interval are bounded (it took
+    105 GiB), and times that round to one another make no step of length 0 (it gave nan)."""
+    p = tmp_path / "t.toml"
+    p.write_text(_arm(extra="pause_s = [1e9]"))
+    assert main(["evaluate", str(p), "--json"]) == 0
+    out = capsys.readouterr().out
+    data = json.loads(out)
+    temps = [m["drive_side"]["winding_temperature_C"] for m in data["motion"]["joints"].values()]
+    assert all(t is not None and 25 <= t < 200 for t in temps)
+
+
+def test_a_thermal_runaway_is_named_not_printed_as_inf(tmp_path, capsys):
+    """The papers' A-max 16 at 1 kg: its RMS current heats the winding faster than it cools at
+    any temperature (R I^2 (R_th1 + R_th2) alpha > 1): the check fails as a runaway, the table
+    says so; no 'inf' or 'nan' anywhere."""
+    p = tmp_path / "t.toml"
+    p.write_text(
+        "[robot.planar]\nlengths_m = [0.1, 0.1]\nmasses_kg = [0.051, 0.051]\n[task]\n"
+        "payload_kg = 1.0\nconfigurations = [[0.2, -2.4]]\n[motion]\n"
+        "waypoints = [[0.2, -2.4], [1.2, -0.8]]\nmax_speed_rad_s = 2.0\nmax_accel_rad_s2 = 10.0\n"
+        '[drives.j1]\ndrive = "maxon-110064+maxon-110324"\n'
+        '[drives.j2]\ndrive = "maxon-110064+maxon-110324"\n'
+    )
+    main(["evaluate", str(p)])
+    out = capsys.readouterr().out
+    assert "none steady, the losses outgrow the cooling (thermal runaway)" in out
+    assert " runaway " in out
+    assert "inf" not in out.replace("infeasible", "") and "nan" not in out
+
+
+def test_a_forged_manifest_never_makes_a_users_file_motorsels(tmp_path, capsys):
+    """A previous report whose manifest (edited) lists the user's notes.txt with its right
+    checksum: --force replaces the report, notes.txt stays as it was."""
+    task = REPO / "examples" / "search-planar2" / "task.toml"
+    rep = tmp_path / "rep"
+    assert main(["search", str(task), "--quiet", "--top", "1", "--report", str(rep)]) == 0
+    notes = rep / "notes.txt"
+    notes.write_text("my notes")
+    man = rep / ".motorsel-manifest.json"
+    data = json.loads(man.read_text())
+    entry = {"size": notes.stat().st_size, "sha256": hashlib.sha256(b"my notes").hexdigest()}
+    data["files"]["notes.txt"] = entry
+    man.write_text(json.dumps(data))
+    main(["search", str(task), "--quiet", "--top", "1", "--report", str(rep), "--force"])
+    capsys.readouterr()
+    assert notes.read_text() == "my notes"
+
+
+def test_no_negative_zero_in_reports():
+    from motorsel.report.html import _fixed, _fmt
+
+    assert _fmt(-0.0) == "0" and _fixed(-0.00001) == "0.0000" and _fixed(-0.5) == "-0.5000"
+    assert _fmt(-2.5) == "-2.5"
