@@ -155,12 +155,18 @@ def test_each_point_of_a_front_along_the_motion_is_a_separate_search(tmp_path, c
     text = base.read_text()
     if "along_motion" not in text:
         text = text.replace("[targets]", "[targets]\nalong_motion = true\nalong_motion_every = 4")
+    pool = sorted(f"{m}+{g}" for m, g in cat.pairs() if m.startswith("maxon-DCX1"))
+    ids = [str(x) for x in np.random.default_rng(5).choice(pool, 12, replace=False)]
+    ids += ["maxon-DCX12L01EBSL535+maxon-GPX14CAKLSL0243CPLW",
+            "maxon-DCX10L01EBSL531+maxon-GPX10A4ST0256"]  # (the example's answer)
+    text = text.replace("[search]\n", f"[search]\ncandidates = {json.dumps(ids)}\n", 1)
+    assert "candidates = " in text
     p = tmp_path / "t.toml"
     p.write_text(text)
     task = load_task(p, cat, need_drives=False)
     assert task.targets.along_motion
     f = front(task, cat, "velocity_isotropic", 0.05, 0.2, 2)
-    assert f.points and f.exact
+    assert len(f.points) >= 2 and f.exact
     for point in f.points[:3]:
         q = tmp_path / "level.toml"
         q.write_text(re.sub(r"velocity_isotropic = [0-9.]+",
