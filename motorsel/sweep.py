@@ -182,9 +182,12 @@ def run_variant(sweep: Sweep, k: int, top: int = 1, catalog=None) -> dict:
 def _run_in_pool(sweep: Sweep, todo: list[int], top: int, workers: int, catalog_dirs,
                  shipped: bool):  # fmt: skip
     """Yield each variant's result as it is done, `workers` processes on this machine."""
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(workers, initializer=_init_worker,
+    # fresh interpreters ("spawn"): a fork of a process that has run HiGHS's threads can hang
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
                              initargs=(catalog_dirs, shipped)) as pool:  # fmt: skip
         futures = [pool.submit(run_variant, sweep, k, top) for k in todo]
         for f in as_completed(futures):
