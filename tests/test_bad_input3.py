@@ -137,3 +137,11 @@ def test_no_negative_zero_in_reports():
 
     assert _fmt(-0.0) == "0" and _fixed(-0.00001) == "0.0000" and _fixed(-0.5) == "-0.5000"
     assert _fmt(-2.5) == "-2.5"
+
+
+def test_a_grasp_gear_pattern_that_matches_nothing_is_refused(tmp_path, capsys):
+    p = tmp_path / "g.toml"
+    p.write_text(GRASP.read_text() + '\n[gear_efficiency]\n"zzz" = 0.5\n')
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "gear_efficiency.'zzz': matches no gearhead" in err

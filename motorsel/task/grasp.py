@@ -451,9 +451,13 @@ def _auto_sliding(hand, q, po, specs, s, point, direction) -> np.ndarray:
 def _drives(
     spec, hand: Hand, catalog, gear_eff: dict[str, float], gear_mass: dict[str, float]
 ) -> dict[str, JointDrive]:
+    if gear_eff or gear_mass:  # a pattern that matches nothing is refused now, as an arm's
+        if catalog is None:
+            from ..catalog import load_catalog
+
+            catalog = load_catalog()
+        with_gear_settings(catalog, gear_eff, gear_mass)
     if spec is None:
-        if (gear_eff or gear_mass) and catalog is not None:
-            with_gear_settings(catalog, gear_eff, gear_mass)  # checked now, not at the search
         return {}
     d = table(spec, "drives")
     for j in d:
