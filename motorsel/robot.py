@@ -9,6 +9,7 @@ at each actuated joint (the drives' own masses). SI units: m, kg, rad, N*m.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -380,10 +381,17 @@ def _read_urdf(p: Path, key: str):
     if not p.is_file():
         raise TaskError(f"{key}: no such file {str(p)!r}")
     _check_urdf_masses(p, key)
-    try:
-        model = pin.buildModelFromUrdf(str(p))
-    except (RuntimeError, ValueError) as e:
-        raise TaskError(f"{key}: {p}: cannot be read as URDF ({e})") from None
+    with _c_stderr() as said:  # the C++ parser's own messages: into ours, not onto the screen
+        try:
+            model = pin.buildModelFromUrdf(str(p))
+        except (RuntimeError, ValueError) as e:
+            error = e
+        else:
+            error = None
+    if error is not None:
+        first = next((ln.strip() for ln in said() if ln.strip()), "")
+        why = f"{error}" + (f"; the parser: {first[:160]}" if first else "")
+        raise TaskError(f"{key}: {p}: cannot be read as URDF ({why})") from None
     for name, inertia in zip(model.names, model.inertias, strict=True):
         if not (np.isfinite(inertia.mass) and inertia.mass >= 0):
             raise TaskError(
@@ -391,6 +399,38 @@ def _read_urdf(p: Path, key: str):
                 "expected a finite mass >= 0"
             )
     return model
+
+
+class _c_stderr:
+    """Catch what C++ code writes to the process's stderr (file descriptor 2) while it runs;
+    `said()` gives its lines afterwards. Python's own sys.stderr is left alone."""
+
+    def __enter__(self):
+        import sys
+        import tempfile
+
+        self._lines: list[str] = []
+        try:
+            sys.stderr.flush()
+            self._tmp = tempfile.TemporaryFile()
+            self._saved = os.dup(2)
+            os.dup2(self._tmp.fileno(), 2)
+        except (OSError, ValueError, AttributeError):  # no fd 2 (an embedding): nothing caught
+            self._saved = None
+        return self.said
+
+    def said(self) -> list[str]:
+        return self._lines
+
+    def __exit__(self, *exc):
+        if self._saved is None:
+            return False
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._tmp.seek(0)
+        self._lines = self._tmp.read().decode("utf-8", "replace").splitlines()
+        self._tmp.close()
+        return False
 
 
 def _check_urdf_masses(path: Path, key: str = "robot.urdf") -> None:

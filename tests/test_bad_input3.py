@@ -145,3 +145,21 @@ def test_a_grasp_gear_pattern_that_matches_nothing_is_refused(tmp_path, capsys):
     assert main(["evaluate", str(p)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "gear_efficiency.'zzz': matches no gearhead" in err
+
+
+def test_the_urdf_parsers_own_messages_become_our_one_line(tmp_path):
+    """A URDF with two links of one name: urdfdom prints its own lines to the process's
+    stderr; motorsel's one line says what it said, nothing else reaches the screen."""
+    import subprocess
+    import sys
+
+    urdf = (REPO / "examples" / "arm4" / "arm4.urdf").read_text()
+    dup = urdf.replace('<link name="tip_link"/>', '<link name="link1"/>')
+    (tmp_path / "arm4.urdf").write_text(dup)
+    task = tmp_path / "task.toml"
+    task.write_text((REPO / "examples" / "arm4" / "task-q2-0.toml").read_text())
+    r = subprocess.run([sys.executable, "-m", "motorsel.cli", "evaluate", str(task)],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 2
+    assert r.stderr.count("\n") == 1, r.stderr
+    assert "cannot be read as URDF" in r.stderr and "link 'link1' is not unique" in r.stderr
