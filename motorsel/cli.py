@@ -247,11 +247,32 @@ def build_parser() -> argparse.ArgumentParser:
 INTERRUPTED = 130  # the shell's code for a command ended by SIGINT (128 + 2)
 
 
+class _Sigint:
+    """Ctrl-C as Python raises it (KeyboardInterrupt), and remembered: one that lands in a
+    weakref callback or a __del__ is swallowed by Python ("Exception ignored in ..."), so the
+    run would go on to exit 0; the run then ends as interrupted all the same."""
+
+    seen = False
+
+    @classmethod
+    def handler(cls, signum, frame):
+        cls.seen = True
+        raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    if argv is None:  # the command (not a call from Python): Ctrl-C remembered
+        import signal
+
+        with contextlib.suppress(ValueError):  # not the main thread: no handler to change
+            signal.signal(signal.SIGINT, _Sigint.handler)
     try:
-        return _main(argv)
+        code = _main(argv)
     except KeyboardInterrupt:  # Ctrl-C: one line, no traceback; outputs are written atomically
         return _interrupted(command_line=argv is None)
+    if _Sigint.seen:  # a Ctrl-C that Python swallowed on the way: still interrupted
+        return _interrupted(command_line=argv is None)
+    return code
 
 
 def _interrupted(*, command_line: bool) -> int:

@@ -139,3 +139,22 @@ def test_ctrl_c_during_a_catalogue_import(tmp_path, env):
     _assert_interrupted(code, err)
     assert out.read_bytes() == before
     assert os.listdir(out.parent) == ["o-motors.csv"]
+
+
+def test_a_ctrl_c_python_swallowed_still_ends_as_interrupted(monkeypatch, capsys):
+    """A KeyboardInterrupt raised inside a weakref callback is printed by Python as 'Exception
+    ignored' and the run goes on; motorsel remembers the Ctrl-C and ends with 130 all the
+    same (the adversarial round hit it 2 times in 12 during report rendering)."""
+    from motorsel import cli
+
+    def swallowed(argv):
+        try:
+            cli._Sigint.handler(2, None)
+        except KeyboardInterrupt:
+            pass  # as Python does in a weakref callback
+        return 0
+
+    monkeypatch.setattr(cli, "_main", swallowed)
+    monkeypatch.setattr(cli._Sigint, "seen", False)
+    assert cli.main(["--version"]) == 130
+    assert "motorsel: interrupted" in capsys.readouterr().err
