@@ -99,7 +99,7 @@ class Front:
 
     def csv(self) -> str:
         """The front as a table: one row per level searched, the drive at every joint."""
-        joints = sorted({j for p in self.points for j in p.drives}, key=self._joint_order)
+        joints = joints_in(self.points)
         head = [f"{self.variable} [{self.unit}]", "feasible", "proven optimal", "drive mass [kg]",
                 "objective", *joints]  # fmt: skip
         rows = [",".join(head)]
@@ -111,9 +111,12 @@ class Front:
             rows.append(",".join(_csv_cell(c) for c in cells))
         return "\n".join(rows) + "\n"
 
-    def _joint_order(self, j: str) -> int:
-        first = next((p for p in self.points if p.drives), None)
-        return list(first.drives).index(j) if first and j in first.drives else 10**6
+
+def joints_in(rows) -> list[str]:
+    """The joints the rows' drive sets name (front points, sweep results: objects or their
+    dicts), in the order they first appear."""
+    drives = (r.get("drives") if isinstance(r, dict) else r.drives for r in rows)
+    return list(dict.fromkeys(j for d in drives for j in (d or {})))
 
 
 def _csv_cell(text: str) -> str:

@@ -145,7 +145,8 @@ def _init_worker(catalog_dirs, shipped: bool) -> None:
 
 def run_variant(sweep: Sweep, k: int, top: int = 1, catalog=None) -> dict:
     """Search variant k: its values, the optimum's mass and drives, what decided each joint
-    (the check its drive comes nearest to), or the error that stopped it."""
+    (the check its drive comes nearest to); where none meets the targets why (`error`); where
+    it could not be searched the error that stopped it (`failed`)."""
     from .results import search_answer
     from .search import search
     from .task import load_task
@@ -169,12 +170,10 @@ def run_variant(sweep: Sweep, k: int, top: int = 1, catalog=None) -> dict:
             ans = search_answer(task, cat, r) or {}
             out["decided_by"] = {j: f"{c['check']} ({100 * c['used']:.0f} %)"
                                  for j, c in (ans.get("closest_limits") or {}).items()}  # fmt: skip
-    except MotorselError as e:
-        out["feasible"] = False
-        out["error"] = str(e)
+    except MotorselError as e:  # the variant could not be searched (`failed`; an infeasible
+        out.update(feasible=False, failed=True, error=str(e))  # one was searched)
     except Exception as e:  # a bug: reported with the variant, the others go on
-        out["feasible"] = False
-        out["error"] = f"internal error: {type(e).__name__}: {e}"
+        out.update(feasible=False, failed=True, error=f"internal error: {type(e).__name__}: {e}")
     out["time_s"] = time.perf_counter() - t0
     return out
 
@@ -289,9 +288,9 @@ def run_sweep(sweep: Sweep, *, out: Path | None = None, top: int = 1, workers: i
 def table_csv(sweep: Sweep, results: list[dict]) -> str:
     """One row per variant: its values, the optimum's mass, the drive at every joint, the
     error where it failed."""
-    from .pareto import _csv_cell
+    from .pareto import _csv_cell, joints_in
 
-    joints = list(dict.fromkeys(j for r in results for j in (r.get("drives") or {})))
+    joints = joints_in(results)
     head = ["variant", *sweep.keys, "feasible", "drive mass [kg]", *joints, "error"]
     rows = [",".join(_csv_cell(h) for h in head)]
     for r in results:

@@ -14,8 +14,9 @@ EXPLORE_KINDS = ("pareto", "sweep")
 
 
 def _joints(record: dict) -> list[str]:
-    rows = record["points"] if record["kind"] == "pareto" else record["results"]
-    return list(dict.fromkeys(j for r in rows for j in (r.get("drives") or {})))
+    from ..pareto import joints_in
+
+    return joints_in(record["points"] if record["kind"] == "pareto" else record["results"])
 
 
 def figure(record: dict):
