@@ -817,8 +817,7 @@ def cmd_sweep(args) -> int:
         print(f"motorsel: sweep written: {out}/report/report.html (and report.xlsx, "
               f"result.json, sweep.csv, sweep.png; each variant's result in {out}/results.jsonl)",
               file=sys.stderr)  # fmt: skip
-    failed = [r for r in results if "error" in r and not str(r["error"]).startswith("no drive")]
-    return 2 if failed else 0
+    return 2 if any(r.get("failed") for r in results) else 0
 
 
 def json_value(v) -> str:
@@ -983,7 +982,7 @@ def _print_answer(ans: dict) -> None:
 
 
 def _print_ranking(task, r, ans: dict | None = None) -> None:
-    from .task.search_settings import VARIANTS_SAY, listed
+    from .task.search_settings import listed, variants_say
 
     st = r.stats
     print(
@@ -1014,7 +1013,7 @@ def _print_ranking(task, r, ans: dict | None = None) -> None:
             for line in _extras_lines(task, j, d.parts):
                 print(f"    {'':{width}s}  {line}")
             if e.variants.get(j):
-                print(f"    {'':{width}s}  {VARIANTS_SAY[r.settings.get('distinct', 'variant')]}: "
+                print(f"    {'':{width}s}  {variants_say(r.settings.get('distinct'))}: "
                       + listed(e.variants[j]))  # fmt: skip
     line = _supply_line(r)
     if line:

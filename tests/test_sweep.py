@@ -72,7 +72,8 @@ def test_a_failed_variant_is_reported_and_the_others_go_on(tmp_path, capsys):
     assert "task.payload_kg = 0.1: 0.0" in text and "task.payload_kg = -1.0: " in text
     data = json.loads((out / "report" / "result.json").read_text())
     bad = data["results"][1]
-    assert bad["feasible"] is False and "payload_kg" in bad["error"]
+    assert bad["feasible"] is False and "payload_kg" in bad["error"] and bad["failed"] is True
+    assert "failed" not in data["results"][0]
     rows = (out / "report" / "sweep.csv").read_text().splitlines()
     assert rows[0].startswith("variant,task.payload_kg,feasible,drive mass [kg]")
     assert len(rows) == 3 and "payload_kg" in rows[2]
