@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InfeasibleError, MotorselError
-from .task.search_settings import VARIANTS_SAY, listed
+from .task.search_settings import listed, variants_say
 
 
 def is_grasp_task(path: str) -> bool:
@@ -171,7 +171,7 @@ def search_command(args, catalog, print_json) -> int:
             f"  {r.candidates} catalogue drives, {r.pruned} after dominance pruning, "
             f"{r.checked} checked ({r.lps} LPs)"
         )
-        say = VARIANTS_SAY[task.distinct].replace("every target", "the target")
+        say = variants_say(task.distinct, hand=True)
         for c in out["ranked"]:
             if "by_finger" in c:
                 print(

@@ -642,3 +642,4 @@ def test_variants_listed_are_the_first_three_and_a_count():
 
     assert listed(["a", "b"]) == "a, b"
     assert listed(["a", "b", "c", "d", "e"]) == "a, b, c and 2 more (the JSON's variants)"
+    assert listed(["a", "b", "c", "d"], "result.json") == "a, b, c and 1 more (result.json)"

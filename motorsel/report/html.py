@@ -9,7 +9,7 @@ import numpy as np
 
 from ..catalog.parts import drive_name
 from ..electrical import short_source
-from ..task.search_settings import VARIANTS_SAY
+from ..task.search_settings import listed, variants_say
 from ..units import column_label
 from . import plots
 
@@ -162,7 +162,8 @@ def environment():
         keep_trailing_newline=True,
     )
     env.filters["fmt"] = _fmt
-    env.globals["variants_say"] = VARIANTS_SAY  # how a ranked set's variants are named
+    env.globals["variants_say"] = variants_say  # how a ranked set's variants are named
+    env.filters["listed"] = lambda ids: listed(list(ids), "result.json")
     env.filters["short_source"] = short_source
     env.filters["kg"] = _kg
     env.filters["drive_name"] = lambda parts: drive_name(list(parts))

@@ -185,15 +185,19 @@ VARIANTS_SAY = {  # how the ranked sets' variants are named, by `search.distinct
     "variant": "or a variant (same mass, envelope within 2 %)",
     "family": "or another of the same families that meets every target (ratio, winding)",
 }
-
-
 VARIANTS_SHOWN = 3  # per joint in the text and the report (every one in the JSON)
 
 
-def listed(ids: list[str]) -> str:
-    """The first few of a ranked drive's variants, and how many more the JSON has."""
+def variants_say(distinct: str | None, hand: bool = False) -> str:
+    """The words a ranked set's variants are listed under (a hand's search has one target)."""
+    say = VARIANTS_SAY[distinct or "variant"]
+    return say.replace("every target", "the target") if hand else say
+
+
+def listed(ids: list[str], where: str = "the JSON's variants") -> str:
+    """The first few of a ranked drive's variants, and how many more `where` has."""
     more = len(ids) - VARIANTS_SHOWN
-    tail = f" and {more} more (the JSON's variants)" if more > 0 else ""
+    tail = f" and {more} more ({where})" if more > 0 else ""
     return ", ".join(ids[:VARIANTS_SHOWN]) + tail
 
 
