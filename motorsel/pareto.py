@@ -177,6 +177,7 @@ def front(task, catalog, name: str, lo: float, hi: float, n: int, *,
     """The front of drive mass against target `name` over [lo, hi]: `n` levels, then every
     change of the optimum located within `tolerance` (default (hi - lo) / 1000)."""
     from .search import search
+    from .search.prune import Reuse
 
     tol = (hi - lo) / 1000 if tolerance is None else float(tolerance)
     if not (np.isfinite(tol) and tol > 0):
@@ -184,12 +185,14 @@ def front(task, catalog, name: str, lo: float, hi: float, n: int, *,
     out = Front(name, VARIABLES[name][1], str(task.path), tol)
     t0 = time.perf_counter()
     cache: dict[float, FrontPoint] = {}
+    reuse = Reuse()  # the screens that do not depend on the level, done once (speed, force)
 
     def at(level: float) -> FrontPoint:
         if level in cache:
             return cache[level]
         s0 = time.perf_counter()
-        r = search(with_level(task, name, level), catalog, top=1, time_limit_s=time_limit_s)
+        r = search(with_level(task, name, level), catalog, top=1, time_limit_s=time_limit_s,
+                   reuse=reuse)  # fmt: skip
         out.searches += 1
         best = r.ranking[0] if r.ranking else None
         p = FrontPoint(

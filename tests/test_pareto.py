@@ -73,14 +73,64 @@ def test_the_speed_front_equals_brute_force_between_its_points(small, cat):
 
 
 def test_the_torque_margin_front_bisects_to_its_tolerance(small, cat):
+    """Each bisected breakpoint lies within its tolerance of where brute force (every
+    assignment of the small catalogue evaluated exactly) changes its optimum: brute force gives
+    the front's masses at both ends of it, and they differ."""
     f = front(small, cat, "torque_margin", 0.0, 0.6, 3, tolerance=0.02)
     assert not f.exact and f.breakpoints
     for b in f.breakpoints:
         assert 0 < b.above - b.below <= 0.02 * (1 + 1e-9)
-        for level, mass in ((b.below, b.mass_before_kg), (b.above, b.mass_after_kg)):
-            r = search(with_level(small, "torque_margin", level), cat, top=1)
-            got = r.ranking[0].total_mass_kg if r.ranking else None
-            assert got == pytest.approx(mass) if mass is not None else got is None
+        ends = [_brute_best(with_level(small, "torque_margin", x), cat) for x in (b.below, b.above)]
+        assert ends[0] == pytest.approx(b.mass_before_kg, rel=1e-12)
+        if b.mass_after_kg is None:
+            assert ends[1] is None
+        else:
+            assert ends[1] == pytest.approx(b.mass_after_kg, rel=1e-12) and ends[1] > ends[0]
+    # away from the breakpoints brute force's optimum is the front's: at every level searched,
+    # and midway between two consecutive ones of one mass (no change between them)
+    pts = f.points
+    levels = [p.level for p in pts]
+    levels += [(a.level + b.level) / 2 for a, b in zip(pts, pts[1:], strict=False)
+               if a.feasible and b.feasible and a.mass_kg == b.mass_kg]  # fmt: skip
+    for x in levels:
+        best = _brute_best(with_level(small, "torque_margin", float(x)), cat)
+        want = _mass_at(f, x)
+        assert (best is None and want is None) or best == pytest.approx(want, rel=1e-12), x
+
+
+def test_a_fronts_levels_reuse_the_screens_that_do_not_depend_on_the_level(cat, tmp_path):
+    """The motion example's candidates are screened along the motion once for all levels of a
+    speed front (`prune.Reuse`): each level's answer, rejections and counts equal a search of
+    its own; a task that differs in more than its targets (the margin) is screened anew."""
+    import dataclasses
+
+    from motorsel.search.prune import Reuse
+
+    text = (REPO / "examples" / "search-planar2-motion" / "task.toml").read_text()
+    pool = sorted(f"{m}+{g}" for m, g in cat.pairs() if m.startswith(("maxon-DCX1", "faulhaber")))
+    ids = [str(x) for x in np.random.default_rng(6).choice(pool, 300, replace=False)]
+    ids += ["maxon-DCX12L01EBSL535+maxon-GPX14CAKLSL0243CPLW",
+            "maxon-DCX10L01EBSL531+maxon-GPX10A4ST0256"]  # (the example's answer)
+    (tmp_path / "t.toml").write_text(
+        text.replace("[search]\n", f"[search]\ncandidates = {json.dumps(ids)}\n", 1))
+    coupled = load_task(tmp_path / "t.toml", cat, need_drives=False)
+    assert coupled.motion is not None and coupled.drive_masses
+    task = dataclasses.replace(coupled, drive_masses=False)  # (joint by joint: motion_screen)
+    for base, levels in ((task, (0.05, 0.15, 0.25)), (coupled, (0.1, 0.2))):
+        reuse = Reuse()
+        for v in levels:
+            t = with_level(base, "velocity_isotropic", v)
+            a, b = search(t, cat, top=2, reuse=reuse), search(t, cat, top=2)
+            assert a.ranking and [r.to_dict() for r in a.ranking] == [
+                r.to_dict() for r in b.ranking]
+            assert a.rejected == b.rejected and any(
+                "fails the motion" in why for r in a.rejected.values() for why in r)
+            assert a.stats["after_pruning"] == b.stats["after_pruning"]
+        assert reuse.hits >= len(levels) - 1  # (a coupled search may search again: a hit too)
+    reuse = Reuse()
+    search(with_level(task, "velocity_isotropic", 0.1), cat, top=1, reuse=reuse)
+    search(with_level(task, "torque_margin", 0.2), cat, top=1, reuse=reuse)
+    assert reuse.hits == 0  # (not reused: the margin changes the motion's verdicts)
 
 
 @pytest.mark.parametrize(

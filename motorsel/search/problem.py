@@ -136,10 +136,16 @@ def make_problem(
     filters: dict[str, JointFilter],
     targets: Targets,
     progress: Progress = quiet,
+    given: tuple | None = None,
 ) -> tuple[Problem, list[Counter], dict]:
+    """The problem of `task`; `given`: its candidates, what was rejected and the counts, from
+    an earlier search of the same task (`prune.Reuse`), instead of building them."""
     catalog = catalog_for(task, catalog)  # with the task's [gear_efficiency]
-    cache: dict = {}
     cands, rejected = [], []
+    if given is not None:
+        cands, rejected, counts = given
+        return _problem(task, catalog, objective, filters, targets, cands), rejected, counts
+    cache: dict = {}
     for j in task.robot.joints:
 
         def bar(done: int, total: int, j=j) -> None:
@@ -153,6 +159,15 @@ def make_problem(
             ) from None
         cands.append(cs)
         rejected.append(rej)
+    counts: dict = {"candidates": [len(cs) for cs in cands]}
+    unknown = {j: cs.kept_unknown for j, cs in zip(task.robot.joints, cands, strict=True)}
+    unknown = {j: {k: n for k, n in u.items() if n} for j, u in unknown.items()}
+    if any(unknown.values()):
+        counts["kept_unknown"] = {j: u for j, u in unknown.items() if u}
+    return _problem(task, catalog, objective, filters, targets, cands), rejected, counts
+
+
+def _problem(task, catalog, objective, filters, targets, cands) -> Problem:
     cfgs = [prepare(task, k) for k in range(len(task.configurations))]
     reqs = requirements_of(targets)
     for r in reqs:
@@ -163,9 +178,4 @@ def make_problem(
         [filters[j] for j in task.robot.joints], catalog, objective,
     )  # fmt: skip
     update_mass_range(p)
-    counts: dict = {"candidates": [len(cs) for cs in cands]}
-    unknown = {j: cs.kept_unknown for j, cs in zip(task.robot.joints, cands, strict=True)}
-    unknown = {j: {k: n for k, n in u.items() if n} for j, u in unknown.items()}
-    if any(unknown.values()):
-        counts["kept_unknown"] = {j: u for j, u in unknown.items() if u}
-    return p, rejected, counts
+    return p

@@ -3,7 +3,10 @@ before the MILP (infeasible ones, and dominated ones where more mass never helps
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 from collections import Counter
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -13,19 +16,18 @@ from .problem import Problem, torque_bounds, update_mass_range
 
 
 def prune(p: Problem, rejected: list[Counter], cap: float | None = None,
-          incumbent=None) -> float | None:  # fmt: skip
+          incumbent=None, screened: bool = False) -> float | None:  # fmt: skip
     """Remove candidates that cannot be in any feasible or optimal assignment. `cap`: where
     the motion's torques depend on the drives' masses, keep only the candidates of sets below
     `cap` times the mass of a feasible set found quickly (`incumbent(p)`: a list of candidate
     positions or None; `run.incumbent`, which searches, hence given, not imported), and return
-    that bound [kg] (None: no bound)."""
+    that bound [kg] (None: no bound). `screened`: `target_free_screens` has been run (or its
+    candidates reused: `Reuse`)."""
     n = p.n
     bound = None
     cases = p.task.load_cases
-    if p.task.motion is not None or cases:
-        unchecked_screen(p, rejected)
-    if cases and not p.task.drive_masses:  # (with the masses counted: the exact check alone)
-        load_case_screen(p, rejected)
+    if not screened:
+        target_free_screens(p, rejected)
     if p.coupled:  # the motion's torques depend on the drives' masses: after the static
         _static_screens(p, rejected)  # (first: they narrow the masses' ranges at little cost)
         if cap is not None and incumbent is not None and all(len(c) for c in p.cands):
@@ -37,8 +39,6 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None,
                 coupled.mass_cap(p, bound, rejected)
         if all(len(c) for c in p.cands):
             coupled.screen(p, rejected)
-    elif p.task.motion is not None:  # joint by joint, the same torques whatever the drives
-        motion_screen(p, rejected)
     _static_screens(p, rejected)
     if any(not c for c in p.cands):
         return bound
@@ -77,6 +77,50 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None,
             rejected[i]["dominated (heavier and weaker than another)"] += dropped
     update_mass_range(p)
     return bound
+
+
+def target_free_screens(p: Problem, rejected: list[Counter]) -> None:
+    """The screens whose verdicts do not depend on the task's targets: the ratings a check of
+    the motion or a load case needs, the load cases and the motion where the drives' masses do
+    not count (joint by joint: the same torques whatever the drives)."""
+    cases = p.task.load_cases
+    if p.task.motion is not None or cases:
+        unchecked_screen(p, rejected)
+    if cases and not p.task.drive_masses:  # (with the masses counted: the exact check alone)
+        load_case_screen(p, rejected)
+    if p.task.motion is not None and not p.coupled:
+        motion_screen(p, rejected)
+
+
+@dataclass
+class Reuse:
+    """The candidates `target_free_screens` left, kept for the next search of the same task and
+    catalogue that differs from it in its targets only (a front's levels: `pareto.front`). A
+    task that differs in anything else (its margin, motion, drives' masses, ...) is screened
+    anew, and kept in place of the old one."""
+
+    task: object = None
+    catalog: object = None
+    kept: tuple | None = None  # (candidates per joint, rejected per joint, counts)
+    hits: int = 0
+
+    def _same(self, task, catalog) -> bool:
+        if self.kept is None or catalog is not self.catalog or type(task) is not type(self.task):
+            return False
+        return all(getattr(task, f.name) is getattr(self.task, f.name)
+                   for f in dataclasses.fields(task) if f.name != "targets")  # fmt: skip
+
+    def get(self, task, catalog):
+        """(candidates, rejected, counts) as copies, or None where the task is not the one kept."""
+        if not self._same(task, catalog):
+            return None
+        self.hits += 1
+        cands, rejected, counts = self.kept
+        return list(cands), [Counter(r) for r in rejected], copy.deepcopy(counts)
+
+    def keep(self, task, catalog, p: Problem, rejected: list[Counter], counts: dict) -> None:
+        self.task, self.catalog = task, catalog
+        self.kept = (list(p.cands), [Counter(r) for r in rejected], copy.deepcopy(counts))
 
 
 def unchecked_found(p: Problem, i: int, cs: CandidateSet) -> dict[str, np.ndarray]:

@@ -20,7 +20,7 @@ from .diagnosis import diagnose
 from .milp import Milp
 from .problem import Problem, make_problem, torque_bounds, update_mass_range
 from .progress import Progress, quiet
-from .prune import prune, unchecked_found
+from .prune import Reuse, prune, target_free_screens, unchecked_found
 from .result import ChosenDrive, RankedSet, SearchResult
 
 
@@ -33,6 +33,7 @@ def search(
     time_limit_s: float | None = None,
     threads: int | None = None,
     mass_cap: bool = True,
+    reuse: Reuse | None = None,
 ) -> SearchResult:
     """The lightest (lowest-objective) drive set meeting the targets, and the next best.
 
@@ -40,17 +41,24 @@ def search(
     mass, search first among the sets below a bound (`MASS_CAP` times the mass of a feasible
     set found quickly, `coupled.greedy`), which narrows the masses every joint may carry; the
     answer is exact where all `top` sets found lie below the bound, and is searched again
-    without it where they do not."""
+    without it where they do not.
+
+    `reuse`: the candidates an earlier search of this task with other targets only screened
+    (`prune.Reuse`: a front's levels), kept there for the next."""
     t0 = time.perf_counter()
     objective, top_default, filters = search_settings(task)
     top = top or top_default
     targets = task.targets
-    p, rejected, counts = make_problem(
-        task, catalog, objective=objective, filters=filters, targets=targets, progress=progress
-    )
+    given = reuse.get(task, catalog) if reuse is not None else None
+    p, rejected, counts = make_problem(task, catalog, objective=objective, filters=filters,
+                                       targets=targets, progress=progress, given=given)  # fmt: skip
     progress("pruning candidates", None)
+    if given is None:
+        target_free_screens(p, rejected)
+        if reuse is not None:
+            reuse.keep(task, catalog, p, rejected, counts)
     bound = prune(p, rejected, cap=MASS_CAP if mass_cap and objective == "mass" else None,
-                  incumbent=incumbent)
+                  incumbent=incumbent, screened=True)
     counts["after_pruning"] = [len(cs) for cs in p.cands]
     if bound is not None:
         counts["mass_bound_kg"] = bound
@@ -116,7 +124,7 @@ def search(
     ):  # an answer might lie above the bound: search again without it
         progress("searching again without the mass bound", None)
         again = search(task, catalog, top=top, progress=progress, time_limit_s=time_limit_s,
-                       threads=threads, mass_cap=False)  # fmt: skip
+                       threads=threads, mass_cap=False, reuse=reuse)  # fmt: skip
         again.stats["mass_bound_kg"] = f"{bound:.6g} (too tight for {top} sets: not used)"
         again.stats["time_s"] = time.perf_counter() - t0
         return again
