@@ -74,7 +74,9 @@ def task_summary(task: Task) -> dict:
     r = task.robot
     n_cfg = len(task.configurations)
     words = (
-        f"{r.n}-joint robot ({robot_name(r.source, task.path)}), tip frame '{r.tip}', judged in "
+        f"{r.n}-joint robot ({robot_name(r.source, task.path)}"
+        + "".join(f"; the link {j} moves x{s:g} as long" for j, s in r.link_scale.items())
+        + f"), tip frame '{r.tip}', judged in "
         f"{'/'.join(task.space)} at {n_cfg} configurations"
         + (" given as tip positions" if task.tip_path is not None else "")
         + f", payload {task.payload_kg:g} kg"
@@ -92,6 +94,7 @@ def task_summary(task: Task) -> dict:
         "description": words,
         "robot": r.source,
         "robot_name": robot_name(r.source, task.path),
+        **({"link_scale": dict(r.link_scale)} if r.link_scale else {}),
         "speed_unit": task.speed_unit,
         "tip": r.tip,
         "joints": list(r.joints),

@@ -47,6 +47,7 @@ class Robot:
     payload_offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     planar: bool = False
     source: str = ""
+    link_scale: dict[str, float] = field(default_factory=dict)  # joint -> its link stretched by
 
     def __post_init__(self) -> None:
         import pinocchio as pin
@@ -102,9 +103,14 @@ class Robot:
         joints: Sequence[str] | None = None,
         fixed: dict[str, float] | None = None,
         gravity: Sequence[float] | None = None,
+        link_scale: dict[str, float] | None = None,
     ) -> Robot:
+        """`link_scale`: joint name -> factor s, the link that joint moves stretched by s
+        (`scale_links`)."""
         p = Path(path)
         model = _read_urdf(p, "robot.urdf")
+        if link_scale:
+            scale_links(model, link_scale)
         return cls(
             model,
             tip,
@@ -112,6 +118,7 @@ class Robot:
             dict(fixed or {}),
             np.asarray(gravity if gravity is not None else [0.0, 0.0, -9.81], float),
             source=str(p),
+            link_scale=dict(link_scale or {}),
         )
 
     @classmethod
@@ -371,6 +378,43 @@ def _set(model, qf: np.ndarray, jid: int, value: float) -> None:
         qf[j.idx_q + 1] = np.sin(value)
     else:
         raise TaskError(f"joint {model.names[jid]!r} is not a 1-DoF joint")
+
+
+LINK_SCALE_RANGE = (0.1, 10.0)  # a link stretched or shrunk beyond these is another robot
+
+
+def scale_links(model, scales: dict[str, float]) -> None:
+    """Stretch, in place, the link each named joint moves by its factor s: every offset on that
+    link (the origins of the joints and frames that hang on it, its centre of mass) times s,
+    its mass times s and its rotational inertia about its centre of mass times s^3 (a link of
+    constant section made s times as long: its mass grows with its length, its inertia across
+    it with mass times length squared; the inertia about its own axis grows less, so the
+    estimate is on the heavy side there). Offsets sideways are stretched alike: s scales the
+    link's whole geometry from its joint, not one length of it."""
+    import pinocchio as pin
+
+    names = list(model.names)
+    for name, s in scales.items():
+        if name not in names[1:]:
+            raise TaskError(
+                f"robot.link_scale: unknown joint {name!r}, expected one of {', '.join(names[1:])}"
+            )
+        lo, hi = LINK_SCALE_RANGE
+        if not (np.isfinite(s) and lo <= s <= hi):
+            raise TaskError(
+                f"robot.link_scale.{name}: {s:g}, expected a factor from {lo:g} to {hi:g}"
+            )
+        jid = model.getJointId(name)
+        for k in range(1, model.njoints):
+            if model.parents[k] == jid:
+                pl = model.jointPlacements[k]
+                model.jointPlacements[k] = pin.SE3(pl.rotation, pl.translation * s)
+        for f in model.frames:
+            if f.parentJoint == jid:
+                f.placement = pin.SE3(f.placement.rotation, f.placement.translation * s)
+        inertia = model.inertias[jid]
+        model.inertias[jid] = pin.Inertia(inertia.mass * s, inertia.lever * s,
+                                          inertia.inertia * s**3)  # fmt: skip
 
 
 def _read_urdf(p: Path, key: str):

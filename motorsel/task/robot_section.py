@@ -19,6 +19,7 @@ _ROBOT_KEYS = {
     "fixed",
     "gravity",
     "drive_masses",
+    "link_scale",
 }
 
 
@@ -43,7 +44,12 @@ def load_robot(data: dict, base: Path) -> Robot:
     if gravity is not None:
         gravity = vector(gravity, "robot.gravity")
     joints = strings(rob["joints"], "robot.joints") if "joints" in rob else None
+    scale = {j: number(v, f"robot.link_scale.{j}", positive=True)
+             for j, v in table(rob.get("link_scale", {}), "robot.link_scale").items()}  # fmt: skip
     if "planar" in rob:
+        if scale:
+            raise TaskError("robot.link_scale: a planar chain's links are robot.planar.lengths_m; "
+                            "change (or vary) those")  # fmt: skip
         pl = table(rob["planar"], "robot.planar")
         check_keys(pl, _PLANAR_KEYS, "robot.planar")
         for k in ("lengths_m", "masses_kg"):
@@ -87,4 +93,5 @@ def load_robot(data: dict, base: Path) -> Robot:
         path = base / string(rob["urdf"], "robot.urdf")
     else:
         path = example_robot_path(string(rob["example_robot_data"], "robot.example_robot_data"))
-    return Robot.from_urdf(path, tip=tip, joints=joints, fixed=fixed, gravity=gravity)
+    return Robot.from_urdf(path, tip=tip, joints=joints, fixed=fixed, gravity=gravity,
+                           link_scale=scale)  # fmt: skip
