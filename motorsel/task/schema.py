@@ -132,6 +132,9 @@ def strings(value: Any, key: str) -> list[str]:
     """A list of strings (a lone string is not read letter by letter)."""
     if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
         raise fail(key, value, "a list of strings")
+    for k, x in enumerate(value):
+        if not x.strip():  # (no name, series, id or component is empty)
+            raise TaskError(f"{key}[{k}]: {x!r} is empty, expected a name")
     return list(value)
 
 
