@@ -215,8 +215,13 @@ def _unit_words(name: str) -> str:
     return f" in {name.rsplit('_', 1)[-1]}" if qu else ""
 
 
+MAGNITUDE = 1e9  # no catalogue value reaches it in its column's unit (1,000 t in g, 1e9 rpm)
+
+
 def check_range(col: Column, x: float) -> str | None:
     """The range problem of a parsed number, or None."""
+    if abs(x) > MAGNITUDE:  # (the overflow of every formula it enters, and a unit slip)
+        return f"{_fmt(x)} is beyond {MAGNITUDE:.0e}{_unit_words(col.name)}: no part has that"
     if col.check == "positive" and not x > 0:
         return f"{_fmt(x)} must be > 0{_unit_words(col.name)}"
     if col.check == "nonneg" and not x >= 0:
