@@ -647,6 +647,10 @@ def cmd_report(args) -> int:
 
     check_report_dir(args.output, force=args.force)
     record = load_record(args.result)
+    if record.get("kind") == "search" and "answer" in record:
+        from .results import answer  # (derived from the ranking: its own again, whatever a
+
+        record = {**record, "answer": answer(record)}  # hand made of the block)
     write_report(record, args.output, force=args.force)
     print(written_line(args.output), file=sys.stderr)
     return 0

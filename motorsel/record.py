@@ -18,10 +18,11 @@ from .search.result import SearchResult
 RECORD_VERSION = 1  # the version this motorsel writes
 MAX_BYTES = 200_000_000  # a result record is a few MB at most
 
-NUM, OPT_NUM, MASS, STR, OPT_STR, BOOL, OPT_BOOL, ANY = (
+NUM, OPT_NUM, MASS, NONNEG, STR, OPT_STR, BOOL, OPT_BOOL, ANY = (
     "a number (finite)",
     "a number (finite) or null",
     "a number >= 0 (a mass in kg)",
+    "a number >= 0",
     "a string",
     "a string or null",
     "true or false",
@@ -116,12 +117,12 @@ def _fits(value: Any, want: str) -> bool:
         return True
     if value is None:
         return want in (OPT_NUM, OPT_STR, OPT_BOOL)
-    if want in (NUM, OPT_NUM, MASS):
+    if want in (NUM, OPT_NUM, MASS, NONNEG):
         if isinstance(value, bool) or not isinstance(value, int | float):
             return False
         if isinstance(value, int) and abs(value) > 10**300:  # json reads 5,000 digits
             return False
-        return math.isfinite(value) and (want != MASS or value >= 0)
+        return math.isfinite(value) and (want not in (MASS, NONNEG) or value >= 0)
     if want in (STR, OPT_STR):
         return isinstance(value, str)
     if want in (BOOL, OPT_BOOL):
@@ -196,8 +197,8 @@ GRASP_SCHEMA = {
                 "drive": STR,
                 "mass_per_joint_kg": OPT_NUM,
                 "mass_total_kg": MASS,
-                "tvmmp": _list_of(NUM),
-                "min_tvmmp": NUM,
+                "tvmmp": _list_of(NONNEG),  # (a radius: the TVMMP's, m/s or rad/s)
+                "min_tvmmp": NONNEG,
             }  # fmt: skip
         ),
     },
@@ -229,6 +230,11 @@ def validate_record(record: Any) -> dict:
     if record.get("kind") in GRASP_SCHEMA:
         record = migrate(record)
         _check(record, GRASP_SCHEMA[record["kind"]], "")
+        if record["kind"] == "grasp-evaluation" and list(record["drives"]) != record["joints"]:
+            raise MotorselError(
+                f"drives: joints {list(record['drives'])}, expected the record's joints "
+                f"{record['joints']}"
+            )
         return record
     if record.get("kind") in EXPLORE_SCHEMA:
         record = migrate(record)

@@ -163,3 +163,75 @@ def test_the_urdf_parsers_own_messages_become_our_one_line(tmp_path):
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1, r.stderr
     assert "cannot be read as URDF" in r.stderr and "link 'link1' is not unique" in r.stderr
+
+
+# ---------------------------------------------------------------- the fourth round's leftovers
+
+
+def test_an_empty_name_in_a_list_is_refused(tmp_path, capsys):
+    text = (REPO / "examples" / "search-planar2" / "task.toml").read_text()
+    p = tmp_path / "t.toml"
+    p.write_text(text.replace("[search]\n", '[search]\nseries = [""]\n', 1))
+    assert main(["search", str(p), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "search.series[0]: '' is empty, expected a name" in err
+
+
+def test_a_catalogue_value_beyond_any_part_is_refused(tmp_path, capsys):
+    """A weight of 1e308 g (a unit slip or a forged row) names its file, row and column."""
+    src = (REPO / "examples" / "own-parts" / "my-parts" / "lab-compatibility.csv").read_text()
+    d = tmp_path / "parts"
+    d.mkdir()
+    (d / "lab-compatibility.csv").write_text(src)
+    head = ("id,manufacturer,nominal_voltage_V,no_load_speed_rpm,stall_torque_mNm,mass_g,source\n")
+    (d / "lab-motors.csv").write_text(head + "lab-X1,Lab,24,5000,1000,1e308,bench test\n")
+    assert main(["catalog", "validate", str(d / "lab-motors.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "lab-motors.csv" in err and "mass_g" in err and "beyond 1e+09" in err, err
+    assert "Traceback" not in err
+
+
+@pytest.fixture(scope="module")
+def grasp_records(tmp_path_factory):
+    d = tmp_path_factory.mktemp("grasp-records")
+    task = REPO / "examples" / "grasp-case1" / "task.toml"
+    assert main(["evaluate", str(task), "--report", str(d / "ev")]) == 0
+    return {"evaluation": json.loads((d / "ev" / "result.json").read_text())}
+
+
+def test_a_hand_edited_grasp_record_whose_drives_miss_a_joint(tmp_path, capsys, grasp_records):
+    rec = json.loads(json.dumps(grasp_records["evaluation"]))
+    rec["drives"].pop(rec["joints"][0])
+    p = tmp_path / "r.json"
+    p.write_text(json.dumps(rec))
+    assert main(["report", str(p), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "drives: joints" in err
+    assert "expected the record's joints" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_negative_tvmmp_in_a_record_is_refused():
+    from motorsel.errors import MotorselError
+    from motorsel.record import GRASP_SCHEMA, _check
+
+    ranked = {"rank": 1, "drive": "x", "mass_per_joint_kg": 0.1, "mass_total_kg": 1.6,
+              "tvmmp": [0.5, -0.2], "min_tvmmp": -0.2}  # fmt: skip
+    with pytest.raises(MotorselError, match=r"tvmmp\[1\]: got -0.2, expected a number >= 0"):
+        _check(ranked, GRASP_SCHEMA["grasp-search"]["ranked"]["__list__"], "ranked[0]")
+
+
+def test_a_hand_edited_answer_is_derived_again(tmp_path, capsys):
+    """The answer block is derived from the ranking: a record whose answer was edited (a
+    negative mass) is rendered, and written again, with the answer its ranking gives."""
+    d = tmp_path / "se"
+    assert main(["search", str(REPO / "examples" / "search-planar2" / "task.toml"), "--quiet",
+                 "--report", str(d)]) == 0  # fmt: skip
+    rec = json.loads((d / "result.json").read_text())
+    right = rec["answer"]["total_mass_kg"]
+    rec["answer"]["total_mass_kg"] = -5.0
+    p = tmp_path / "r.json"
+    p.write_text(json.dumps(rec))
+    assert main(["report", str(p), "-o", str(tmp_path / "out")]) == 0
+    again = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert again["answer"]["total_mass_kg"] == right > 0
