@@ -1214,3 +1214,41 @@ def test_the_motion_names_its_payload_per_segment():
     task = load_task(REPO / "examples" / "search-ur5" / "task.toml", need_drives=False)
     assert "pauses at way-points" in task.motion.law
     assert "payload per segment 0, 1, 1, 1, 0, 0 kg" in task.motion.law
+
+
+def test_a_motion_made_k_times_as_long(tmp_path):
+    """[motion] time_scale = k: times and dwell x k, speeds / k, accelerations / k^2; the link
+    torques' dynamic part (inertia, Coriolis and centrifugal: all quadratic in the speeds or
+    linear in the accelerations) falls by k^2, gravity stays: tau(1) - tau(2) = 4 (tau(2) -
+    tau(4)) at every sample, whatever gravity is."""
+    from motorsel.motion import motion_loads
+    from motorsel.task import load_task
+
+    text = (REPO / "examples" / "motion-planar2" / "task.toml").read_text()
+    assert "[motion]\n" in text
+    tasks = {}
+    for k in (1, 2, 4):
+        p = tmp_path / f"t{k}.toml"
+        p.write_text(text.replace("[motion]\n", f"[motion]\ntime_scale = {k}\n", 1))
+        tasks[k] = load_task(p)
+    m1, m2 = tasks[1].motion, tasks[2].motion
+    assert np.allclose(m2.times, 2 * m1.times) and m2.dwell_s == 2 * m1.dwell_s
+    assert np.allclose(m2.velocities, m1.velocities / 2)
+    assert np.allclose(m2.accelerations, m1.accelerations / 4)
+    assert np.array_equal(m2.positions, m1.positions)
+    tau = {k: motion_loads(t, None)[0] for k, t in tasks.items()}
+    assert np.abs(tau[1] - tau[2]).max() > 1e-3  # (the motion is dynamic enough to tell)
+    assert np.allclose(tau[1] - tau[2], 4 * (tau[2] - tau[4]), rtol=1e-9, atol=1e-12)
+    assert "time_scale" in m2.law
+
+
+@pytest.mark.parametrize("value", ["0", "1000", "-1", "true"])
+def test_bad_time_scales(tmp_path, value):
+    from motorsel.errors import TaskError
+    from motorsel.task import load_task
+
+    text = (REPO / "examples" / "motion-planar2" / "task.toml").read_text()
+    p = tmp_path / "t.toml"
+    p.write_text(text.replace("[motion]\n", f"[motion]\ntime_scale = {value}\n", 1))
+    with pytest.raises(TaskError, match="motion.time_scale"):
+        load_task(p)

@@ -7,6 +7,7 @@ exact speeds and accelerations; and an optional dwell at the last pose."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +41,7 @@ MOTION_KEYS = frozenset(
         "max_tip_jerk_m_s3",
         "ik_initial",
         "legs",
+        "time_scale",
     }
 )
 LEG_KEYS = frozenset(
@@ -114,6 +116,30 @@ def read_motion(data, n: int, limits: Limits = DEFAULT) -> Motion | None:
     dwell = number(t.get("dwell_s", 0.0), "motion.dwell_s", minimum=0.0)
     ambient = _ambient(t)
     return Motion(times, q, qd, qdd, dwell, not given, ambient)
+
+
+TIME_SCALE = (0.01, 100.0)  # a cycle made this many times as long (a sweep's knob)
+
+
+def with_time_scale(motion: Motion, data) -> Motion:
+    """The motion with [motion] time_scale k applied (default 1): every sample's time and the
+    dwell k times as long, its speeds / k and accelerations / k^2 (the same path, k times as
+    slow: a cycle-time knob for sweeps)."""
+    if motion is None or not isinstance(data, dict) or "time_scale" not in data:
+        return motion
+    lo, hi = TIME_SCALE
+    k = number(data["time_scale"], "motion.time_scale", positive=True)
+    if not lo <= k <= hi:
+        raise TaskError(f"motion.time_scale: {k:g}, expected a factor from {lo:g} to {hi:g}")
+    times = motion.times * k
+    _check_steps(times)
+    how = motion.law or ("from the positions by 2nd-order finite differences" if motion.derived
+                         else "given")  # (as the motion's outputs name it)
+    law = f"{how}; every time x{k:g} (time_scale)"
+    return dataclasses.replace(
+        motion, times=times, velocities=motion.velocities / k,
+        accelerations=motion.accelerations / k**2, dwell_s=motion.dwell_s * k, law=law,
+    )  # fmt: skip
 
 
 def _check_steps(times: np.ndarray) -> None:

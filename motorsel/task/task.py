@@ -22,7 +22,7 @@ from .drives import (
 )
 from .extras import read_drive_extras
 from .load_cases import read_load_cases
-from .motion import Motion, read_motion
+from .motion import Motion, read_motion, with_time_scale
 from .robot_section import load_robot
 from .schema import boolean, check_keys, matrix, number, read_toml, strings, table, vector
 from .search_settings import SearchSettings, read_search, supplied
@@ -374,7 +374,8 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
             drives[j] = dataclasses.replace(drives[j], mass_kg=drives[j].mass_kg + kg)
     elif (gear_eff or gear_mass) and catalog is not None:
         with_gear_settings(catalog, gear_eff, gear_mass)  # patterns checked now, not at the search
-    motion = _with_life(_motion(data, robot, space, t, configs, limits), data)
+    motion = _motion(data, robot, space, t, configs, limits)
+    motion = _with_life(with_time_scale(motion, data.get("motion")), data)
     if search is not None and motion is not None:  # the thermal checks' conditions
         search = dataclasses.replace(search, filters={
             j: dataclasses.replace(f, ambient_C=motion.ambient_C,
