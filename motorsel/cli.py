@@ -808,11 +808,19 @@ def cmd_sweep(args) -> int:
     if args.json:
         print_json(data)
     else:
-        print(f"{sweep.path}: {len(results)} variants of {sweep.task_path.name}, each the "
-              "lightest drive set (proven optimal unless said)")  # fmt: skip
+        each = ("its given drives evaluated (met, failed or not checked) with the check "
+                "nearest its limit" if sweep.command == "evaluate" else
+                "the lightest drive set (proven optimal unless said)")  # fmt: skip
+        print(f"{sweep.path}: {len(results)} variants of {sweep.task_path.name}, each {each}")
         for r in results:
             values = ", ".join(f"{k} = {json_value(v)}" for k, v in r["values"].items())
-            if r.get("mass_kg") is not None:
+            if r.get("verdict") is not None:
+                c = r.get("closest")
+                closest = (f"; closest: {c['joint']}: {c['check']} ({100 * c['used']:.0f} %)"
+                           if c else "")  # fmt: skip
+                print(f"  {r['variant']:3d}  {values}: {r['verdict']}, {r['mass_kg']:.4g} kg"
+                      f"{closest}")  # fmt: skip
+            elif r.get("mass_kg") is not None:
                 proven = "" if r.get("optimal") else " (not proven optimal)"
                 print(f"  {r['variant']:3d}  {values}: {r['mass_kg']:.4g} kg{proven}")
             else:

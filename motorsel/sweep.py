@@ -1,5 +1,7 @@
 """Design sweeps: one base task, the values its keys take in each variant, every variant
-searched (a proven optimum each), the results as one table (docs/task-files.md, "Sweeps").
+searched (a proven optimum each) or its given drives evaluated (`command = "evaluate"`: met,
+failed or not checked, and the nearest limit), the results as one table (docs/task-files.md,
+"Sweeps").
 
 A sweep file names the base task and the keys to vary, each by its dotted path in the task
 file, with TOML's own key syntax (`task.payload_kg`, `'gear_efficiency."harmonicdrive-SHG-*"'`):
@@ -32,7 +34,8 @@ from pathlib import Path
 from .errors import MotorselError, TaskError, shown
 from .limits import DEFAULT as DEFAULT_LIMITS
 
-SWEEP_KEYS = {"task", "vary", "variant", "top"}
+SWEEP_KEYS = {"task", "vary", "variant", "top", "command"}
+COMMANDS = ("search", "evaluate")  # what each variant is: searched, or its given drives evaluated
 STATE = "results.jsonl"
 
 
@@ -44,6 +47,7 @@ class Sweep:
     keys: tuple[str, ...]  # the varied keys, dotted
     variants: tuple[dict, ...]  # per variant: key -> value
     digest: str  # of the sweep's definition: a directory's results belong to it
+    command: str = "search"  # or "evaluate": the base task's [drives] judged in each variant
 
     def variant_task(self, k: int) -> dict:
         """The base task's tables with variant k's values in place."""
@@ -90,6 +94,10 @@ def read_sweep(path: str | Path) -> Sweep:
     if bad:
         known = ", ".join(sorted(SWEEP_KEYS))
         raise MotorselError(f"{path}: {sorted(bad)[0]}: unknown key, expected one of {known}")
+    command = data.get("command", "search")
+    if command not in COMMANDS:
+        raise MotorselError(f"{path}: command: got {shown(command)}, expected one of "
+                            f"{', '.join(map(repr, COMMANDS))}")  # fmt: skip
     if not isinstance(data.get("task"), str):
         raise MotorselError(f"{path}: task: expected the base task file's path (a string)")
     task_path = Path(os.path.normpath(path.parent / data["task"]))
@@ -124,10 +132,12 @@ def read_sweep(path: str | Path) -> Sweep:
     limit = DEFAULT_LIMITS.configurations  # (one search per variant: a typing slip's grid)
     if len(variants) > limit:
         raise MotorselError(f"{path}: {len(variants):,} variants, more than {limit:,}")
-    definition = json.dumps({"task": str(task_path), "base": base, "variants": variants},
-                            sort_keys=True, default=str)  # fmt: skip
+    what = {"task": str(task_path), "base": base, "variants": variants}
+    if command != "search":  # (a search sweep's digest as before: its directories still fit)
+        what["command"] = command
+    definition = json.dumps(what, sort_keys=True, default=str)
     digest = hashlib.sha256(definition.encode()).hexdigest()[:16]
-    return Sweep(path, task_path, base, keys, variants, digest)
+    return Sweep(path, task_path, base, keys, variants, digest, command)
 
 
 # ------------------------------------------------------------------ one variant, in a worker
@@ -154,6 +164,8 @@ def run_variant(sweep: Sweep, k: int, top: int = 1, catalog=None) -> dict:
     cat = catalog if catalog is not None else _CATALOG
     t0 = time.perf_counter()
     out: dict = {"variant": k, "values": sweep.variants[k]}
+    if sweep.command == "evaluate":
+        return _evaluate_variant(sweep, k, cat, out, t0)
     try:
         task = load_task(sweep.task_path, cat, need_drives=False, data=sweep.variant_task(k))
         task.check_for("search")
@@ -174,6 +186,63 @@ def run_variant(sweep: Sweep, k: int, top: int = 1, catalog=None) -> dict:
         out.update(feasible=False, failed=True, error=str(e))  # one was searched)
     except Exception as e:  # a bug: reported with the variant, the others go on
         out.update(feasible=False, failed=True, error=f"internal error: {type(e).__name__}: {e}")
+    out["time_s"] = time.perf_counter() - t0
+    return out
+
+
+def _evaluate_variant(sweep: Sweep, k: int, cat, out: dict, t0: float) -> dict:
+    """Variant k's given drives ([drives] of the base task, or as the variant sets them)
+    evaluated as `motorsel evaluate` does: the verdict (met: every configuration holds its
+    torque, every target is met and every check of the motion and the load cases was made and
+    met; failed; not checked, with the datum missing), the drives' mass, and per joint the
+    check its drive comes closest to (above 100 %: failed)."""
+    from .evaluate import evaluate
+    from .results import _alternative, _closest_limits, _not_checked
+    from .task import load_task
+
+    try:
+        task = load_task(sweep.task_path, cat, need_drives=True, data=sweep.variant_task(k))
+        task.check_for("evaluate")
+        ev = evaluate(task)
+        alt = _alternative(task, task.drives, None, "given drives", ev)
+    except MotorselError as e:
+        out.update(feasible=False, failed=True, error=str(e))
+        out["time_s"] = time.perf_counter() - t0
+        return out
+    except Exception as e:  # a bug: reported with the variant, the others go on
+        out.update(feasible=False, failed=True, error=f"internal error: {type(e).__name__}: {e}")
+        out["time_s"] = time.perf_counter() - t0
+        return out
+    statuses = [m.get("status") for m in ((alt.get("motion") or {}).get("joints") or {}).values()]
+    statuses += [m.get("status") for c in alt.get("load_cases") or []
+                 for m in (c.get("joints") or {}).values()]  # fmt: skip
+    held = all(c["feasible"] for c in alt["configurations"])
+    if not held or not ev.targets_met or "failed" in statuses:
+        verdict = "failed"
+    elif "not checked" in statuses:
+        verdict = "not checked"
+    else:
+        verdict = "met"
+    closest = _closest_limits(alt, task.torque_margin)
+    out.update(
+        verdict=verdict,
+        feasible=verdict == "met",
+        mass_kg=alt["total_mass_kg"],
+        drives={d["joint"]: d.get("drive") or "(an envelope given)" for d in alt["drives"]},
+        decided_by={j: f"{c['check']} ({100 * c['used']:.0f} %)" for j, c in closest.items()},
+    )
+    if closest:  # the joint nearest its limit (or failing by most)
+        j = max(closest, key=lambda j: closest[j]["used"])
+        out["closest"] = {"joint": j, "check": closest[j]["check"], "used": closest[j]["used"]}
+    missing = _not_checked(alt)
+    if missing:
+        out["not_checked"] = missing
+    if verdict == "failed":
+        why = [] if held else ["a configuration's torque is not held"]
+        why += [] if ev.targets_met else ["a target is missed"]
+        why += [f"{j}: {c['check']} ({100 * c['used']:.0f} %)" for j, c in closest.items()
+                if c["used"] > 1]  # fmt: skip
+        out["error"] = "the given drives fail: " + "; ".join(why or ["a check"])
     out["time_s"] = time.perf_counter() - t0
     return out
 
@@ -285,33 +354,66 @@ def run_sweep(sweep: Sweep, *, out: Path | None = None, top: int = 1, workers: i
     return [results[k] for k in range(len(sweep.variants))]
 
 
-def table_csv(sweep: Sweep, results: list[dict]) -> str:
-    """One row per variant: its values, the optimum's mass, the drive at every joint, the
-    error where it failed."""
-    from .pareto import _csv_cell, joints_in
+def table(keys, results: list[dict]) -> tuple[list[str], list[list]]:
+    """One row per variant (its values, the optimum's mass or, evaluated, the verdict and the
+    nearest limit, the drive at every joint, the error where it failed): the head and the rows
+    of plain values, for the CSV and the workbook."""
+    from .pareto import joints_in
 
     joints = joints_in(results)
-    head = ["variant", *sweep.keys, "feasible", "drive mass [kg]", *joints, "error"]
-    rows = [",".join(_csv_cell(h) for h in head)]
+    judged = any("verdict" in r for r in results)
+    head = ["variant", *keys, "verdict" if judged else "feasible", "drive mass [kg]", *joints,
+            *(["nearest limit [%]", "at"] if judged else []), "error"]  # fmt: skip
+    rows = []
     for r in results:
-        cells = [str(r["variant"]), *(json.dumps(r["values"].get(k)) for k in sweep.keys),
-                 str(r.get("feasible", False)).lower(),
-                 "" if r.get("mass_kg") is None else f"{r['mass_kg']:.6g}",
-                 *((r.get("drives") or {}).get(j, "") for j in joints),
-                 r.get("error", "")]  # fmt: skip
-        rows.append(",".join(_csv_cell(c) for c in cells))
-    return "\n".join(rows) + "\n"
+        c = r.get("closest") or {}
+        rows.append([r["variant"], *(r["values"].get(k) for k in keys),
+                     r.get("verdict") if judged else r.get("feasible", False), r.get("mass_kg"),
+                     *((r.get("drives") or {}).get(j) for j in joints),
+                     *([_used(r), f"{c['joint']}: {c['check']}" if c else None] if judged else []),
+                     r.get("error")])  # fmt: skip
+    return head, rows
+
+
+def table_csv(sweep: Sweep, results: list[dict]) -> str:
+    """`table` as CSV (the values as the sweep file writes them, numbers to 6 digits)."""
+    from .pareto import _csv_cell
+
+    head, rows = table(sweep.keys, results)
+    n = len(sweep.keys)
+
+    def cell(k: int, v) -> str:
+        if 1 <= k <= n:
+            return json.dumps(v)
+        if v is None:
+            return ""
+        if isinstance(v, bool):
+            return str(v).lower()
+        return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+    out = [",".join(_csv_cell(h) for h in head)]
+    out += [",".join(_csv_cell(cell(k, v)) for k, v in enumerate(row)) for row in rows]
+    return "\n".join(out) + "\n"
+
+
+def _used(r: dict):
+    """An evaluated variant's nearest limit in % (None: not evaluated)."""
+    c = r.get("closest")
+    return None if not isinstance(c, dict) or c.get("used") is None else 100 * float(c["used"])
 
 
 def sweep_figure(record: dict):
     """The optimum's drive mass against each varied key (a sweep's record; one panel each, the
-    other keys' values as the lines' labels), failed variants marked."""
+    other keys' values as the lines' labels), failed variants marked; for evaluated variants
+    (`command = "evaluate"`) the given drives' nearest limit [%] instead, 100 % drawn."""
     import numpy as np
 
     from .report.plots import _figure, _margins
 
     plt = _figure()
     keys, results = list(record["keys"]), record["results"]
+    judged = any("verdict" in r for r in results)
+    value = _used if judged else (lambda r: r.get("mass_kg"))
     fig, axes = plt.subplots(1, len(keys), figsize=(4.6 * len(keys), 3.9), dpi=100, squeeze=False)
     for ax, key in zip(axes[0], keys, strict=True):
         others = [k for k in keys if k != key]
@@ -324,18 +426,22 @@ def sweep_figure(record: dict):
             if not all(isinstance(x, int | float) and not isinstance(x, bool) for x in xs):
                 continue  # a key whose values are not numbers: the table has it
             order = np.argsort(xs)
-            ys = [rs[i].get("mass_kg") for i in order]
+            ys = [value(rs[i]) for i in order]
             ax.plot([xs[i] for i in order], [np.nan if y is None else y for y in ys], "o-",
                     ms=4, lw=1.4, label=label)  # fmt: skip
-            bad = [xs[i] for i in order if rs[i].get("mass_kg") is None]
+            bad = [xs[i] for i in order if value(rs[i]) is None]
             if bad:
                 ax.plot(bad, [0.0] * len(bad), "x", color="#d62728", ms=7, mew=2, clip_on=False)
         ax.set_xlabel(key)
-        ax.set_ylabel("drive mass [kg]")
+        ax.set_ylabel("the given drives' nearest limit [%]" if judged else "drive mass [kg]")
+        if judged:
+            ax.axhline(100.0, color="#d62728", lw=1.0, ls="--")
         ax.set_ylim(bottom=0)
         ax.grid(True, alpha=0.3)
         if len(groups) > 1:
             ax.legend(fontsize=7)
-    fig.suptitle(f"{Path(record['sweep']).name}: the lightest drive set per variant (x: none)",
-                 fontsize=10)  # fmt: skip
+    what = ("the given drives per variant: the check nearest its limit (above the dashed "
+            "100 %: failed; x: not evaluated)" if judged else
+            "the lightest drive set per variant (x: none)")  # fmt: skip
+    fig.suptitle(f"{Path(record['sweep']).name}: {what}", fontsize=10)
     return _margins(fig, left=0.7, right=0.2, bottom=0.55, top=0.6, wspace=0.3)

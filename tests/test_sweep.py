@@ -147,3 +147,46 @@ def test_bad_sweep_files(tmp_path, capsys, text, words):
     assert main(["sweep", str(sw), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and words in err and "Traceback" not in err
+
+
+def test_an_evaluate_sweep_judges_the_given_drives_as_evaluate_does(tmp_path, capsys):
+    """`command = "evaluate"`: each variant's verdict is that of `motorsel evaluate --json` on
+    the same task written out by hand (failed where a motion check or a target fails, not
+    checked where a check lacks a datum, else met); the drives' mass is the two 52.0 g drives
+    the example gives (0.104 kg by hand); the nearest limit is over 100 % exactly where the
+    verdict says a limit is broken."""
+    base = REPO / "examples" / "motion-planar2" / "task.toml"
+    sw = tmp_path / "sweep.toml"
+    vary = '"task.payload_kg" = [0.05, 0.6]\n"motion.time_scale" = [1.0, 2.0]\n'
+    sw.write_text(f'command = "evaluate"\ntask = "{base}"\n[vary]\n{vary}')
+    results = run_sweep(read_sweep(sw))
+    assert len(results) == 4
+    text = base.read_text()
+    for r in results:
+        m, k = r["values"]["task.payload_kg"], r["values"]["motion.time_scale"]
+        by_hand = tmp_path / f"v{r['variant']}.toml"
+        by_hand.write_text(text.replace("payload_kg = 0.2", f"payload_kg = {m}")
+                           .replace("[motion]\n", f"[motion]\ntime_scale = {k}\n", 1))  # fmt: skip
+        capsys.readouterr()
+        assert main(["evaluate", str(by_hand), "--json"]) == 0
+        ev = json.loads(capsys.readouterr().out)
+        statuses = [j["status"] for j in ev["motion"]["joints"].values()]
+        want = ("failed" if "failed" in statuses or not ev["targets_met"] else
+                "not checked" if "not checked" in statuses else "met")  # fmt: skip
+        assert r["verdict"] == want, (r["values"], statuses)
+        assert r["mass_kg"] == pytest.approx(0.104, abs=1e-12)
+        assert (r["closest"]["used"] > 1) == (want == "failed" and "failed" in statuses) or (
+            want == "failed" and not ev["targets_met"])
+    verdicts = {tuple(r["values"].values()): r["verdict"] for r in results}
+    assert verdicts[(0.6, 1.0)] == "failed" and verdicts[(0.05, 2.0)] != "failed"
+
+
+def test_an_evaluate_sweep_needs_drives_and_a_known_command(tmp_path, capsys):
+    sw = tmp_path / "sweep.toml"
+    sw.write_text(f'command = "evaluate"\ntask = "{BASE}"\n[vary]\n"task.payload_kg" = [0.1]\n')
+    results = run_sweep(read_sweep(sw))
+    assert results[0]["failed"] and "drives" in results[0]["error"]
+    sw.write_text(f'command = "evaluat"\ntask = "{BASE}"\n[vary]\n"task.payload_kg" = [0.1]\n')
+    assert main(["sweep", str(sw)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "command: got 'evaluat', expected one of 'search'" in err

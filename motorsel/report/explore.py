@@ -52,12 +52,9 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
             "Breakpoints": ([f"below [{unit}]", f"above [{unit}]", "mass before [kg]",
                              "mass after [kg]", "the joints whose drive changes"], bps),
         }  # fmt: skip
-    keys = list(record["keys"])
-    head = ["variant", *keys, "feasible", "drive mass [kg]", *joints, "error"]
-    rows = [[r["variant"], *(r["values"].get(k) for k in keys), r.get("feasible"),
-             r.get("mass_kg"), *((r.get("drives") or {}).get(j) for j in joints),
-             r.get("error")] for r in record["results"]]  # fmt: skip
-    return {"Variants": (head, rows)}
+    from ..sweep import table
+
+    return {"Variants": table(list(record["keys"]), record["results"])}
 
 
 def write_explore_report(record: dict, out_dir: str | Path, *, force: bool = False,
