@@ -304,16 +304,17 @@ def _main(argv: Sequence[str] | None) -> int:
             return args.func(args)
     except CatalogError as e:
         for line in e.problems:
-            print(line, file=sys.stderr)
+            print(_one_line(line), file=sys.stderr)
         return 2
     except MotorselError as e:
-        print(f"motorsel: error: {e}", file=sys.stderr)
+        print(f"motorsel: error: {_one_line(str(e))}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # the reader of stdout went away (`| head`): nothing left to say
         _silence_stdout()
         return 0
     except OSError as e:
-        print(f"motorsel: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
+        print(_one_line(f"motorsel: error: {e.filename or ''}: {e.strerror or e}"),
+              file=sys.stderr)  # fmt: skip
         return 2
     except Exception as e:
         if args.debug:
@@ -830,6 +831,14 @@ def cmd_sweep(args) -> int:
               f"result.json, sweep.csv, sweep.png; each variant's result in {out}/results.jsonl)",
               file=sys.stderr)  # fmt: skip
     return 2 if any(r.get("failed") for r in results) else 0
+
+
+def _one_line(text: str) -> str:
+    """A message as one line: a line break or another control character in it (from a file
+    name or a cell the user wrote) shown escaped, as Python writes it in a string."""
+    if not any(ord(ch) < 32 for ch in text):
+        return text
+    return "".join(ch if ord(ch) >= 32 else repr(ch)[1:-1] for ch in text)
 
 
 def json_value(v) -> str:

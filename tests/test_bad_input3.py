@@ -235,3 +235,52 @@ def test_a_hand_edited_answer_is_derived_again(tmp_path, capsys):
     assert main(["report", str(p), "-o", str(tmp_path / "out")]) == 0
     again = json.loads((tmp_path / "out" / "result.json").read_text())
     assert again["answer"]["total_mass_kg"] == right > 0
+
+
+_MOTOR_HEAD = "id,manufacturer,nominal_voltage_V,no_load_speed_rpm,stall_torque_mNm,mass_g,source\n"
+_MOTOR_ROW = "lab-X1,Lab,24,5000,1000,{mass},bench test\n"
+CATALOGUE_CASES = [
+    ("a-refused-row", (_MOTOR_HEAD + _MOTOR_ROW.format(mass="-250")).encode(),
+     "lab-motors.csv:2:mass_g: -250 must be > 0 in g"),
+    ("semicolons", (_MOTOR_HEAD + _MOTOR_ROW.format(mass="250")).replace(",", ";").encode(),
+     "lab-motors.csv:1:-: the header is one cell holding ';'"),
+    ("empty", b"", "lab-motors.csv:1:-: no header row, expected one naming the motor columns"),
+    ("binary", bytes(range(256)), "lab-motors.csv:-:-: binary data (byte 0x00 at offset 0)"),
+    ("no-known-column", b"Part number,Weight [g]\nX1,250\n",
+     "lab-motors.csv:1:-: none of the motor columns in the header ('Part number', ...)"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("data", "words"), [c[1:] for c in CATALOGUE_CASES],
+                         ids=[c[0] for c in CATALOGUE_CASES])  # fmt: skip
+def test_a_bad_catalogue_file_is_one_problem_not_its_knock_ons(tmp_path, capsys, data, words):
+    """The motor file's own problem is the one line: the compatibility row that names its motor
+    (refused, or in a file that could not be read) adds none."""
+    d = tmp_path / "parts"
+    d.mkdir()
+    (d / "lab-motors.csv").write_bytes(data)
+    (d / "lab-compatibility.csv").write_text(
+        "motor_id,gear_id,source\nlab-X1,maxon-110324,bench fit\n")
+    assert main(["catalog", "validate", str(d)]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    problems = [ln for ln in lines if not ln.startswith("1 problem")]
+    assert len(problems) == 1 and words in problems[0], lines
+    assert lines[-1].startswith("1 problem;")
+
+
+def test_a_binary_file_imported_is_one_line(tmp_path, capsys):
+    p = tmp_path / "v.csv"
+    p.write_bytes(bytes(range(256)))
+    out = tmp_path / "o.csv"
+    assert main(["catalog", "import", str(p), "--kind", "motor", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "binary data (byte 0x00 at offset 0), not CSV text" in err
+    assert not out.exists()
+
+
+def test_a_line_break_in_a_file_name_stays_in_one_line(tmp_path, capsys):
+    d = tmp_path / "a\nb"
+    d.mkdir()
+    assert main(["evaluate", str(d / "t.toml")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "a\\nb/t.toml: no such task file" in err

@@ -83,6 +83,17 @@ def check_table(t: RawTable) -> tuple[list[str], list[tuple[int, Part | dict[str
             f"{', '.join(KIND_SUFFIX)} or the columns of one of them"
         ], []
     cols = columns(t.kind)
+    header = [h for h in t.header if h.strip()]
+    if not header:
+        return [f"{t.path}:1:-: no header row, expected one naming the {t.kind} columns "
+                "(docs/catalog.md)"], []  # fmt: skip
+    if len(header) == 1 and any(sep in header[0] for sep in (";", "\t")):
+        sep = "';'" if ";" in header[0] else "a tab"
+        return [f"{t.path}:1:-: the header is one cell holding {sep}: the file is separated by "
+                f"{sep}, expected commas (save it as CSV with ',' between cells)"], []  # fmt: skip
+    if not set(header) & set(cols):
+        return [f"{t.path}:1:-: none of the {t.kind} columns in the header ({header[0]!r}, ...), "
+                "expected a header row naming them (docs/catalog.md)"], []  # fmt: skip
     seen: set[str] = set()
     for name in t.header:
         if name not in cols:
@@ -290,6 +301,12 @@ def _expand(pattern: str, gear_ids: list[str], gear_set: set[str], gears: dict) 
     return [pattern] if pattern in gear_set else []
 
 
+def _kinds_named(path: Path) -> set[str]:
+    """The kind a file's name says it holds (all part kinds where it says none)."""
+    kinds = {k for end, k in KIND_SUFFIX.items() if path.name.endswith(end)}
+    return kinds or {"motor", "gear", "actuator"}
+
+
 def _display(path: Path) -> str:
     try:
         return str(path.resolve().relative_to(Path.cwd().resolve()))
@@ -355,6 +372,8 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
     cat = Catalog()
     first_seen: dict[str, str] = {}
     compat_rows: list[tuple[str, int, dict[str, Value]]] = []
+    refused: set[str] = set()  # ids of part rows with a problem (named there)
+    unread: set[str] = set()  # kinds of which a whole file could not be read (named there)
     for path in files:
         if not path.exists():
             problems.append(f"{path}:-:-: no such file or directory, expected a catalogue CSV")
@@ -364,16 +383,26 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
 
         why = not_csv(path)
         if why:
-            problems.append(f"{shown}:-:-: {why} (catalog import reads workbooks)")
+            hint = " (catalog import reads workbooks)" if "Excel" in why else ""
+            problems.append(f"{shown}:-:-: {why}{hint}")
+            unread |= _kinds_named(path)
             continue
         try:
             table = read_table(path, shown)
         except (OSError, UnicodeDecodeError, csv.Error) as e:
             problems.append(f"{shown}:-:-: cannot read as CSV ({e}), expected UTF-8 CSV")
+            unread |= _kinds_named(path)
             continue
         cat.files.append(shown)
         p, rows = check_table(table)
         problems += p
+        if p and not rows and table.kind is not None:  # (a header problem: no row was read)
+            unread.add(table.kind)
+        if table.kind in ("motor", "gear", "actuator") and "id" in table.header:
+            k = table.header.index("id")  # the ids of rows refused above: no knock-on lines
+            kept = {i for i, _ in rows}
+            refused |= {raw[k].strip() for i, raw in enumerate(table.rows, start=2)
+                        if i not in kept and len(raw) > k and raw[k].strip()}  # fmt: skip
         for i, row in rows:
             if table.kind == "compatibility":
                 compat_rows.append((shown, i, row))
@@ -416,13 +445,17 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
                 f"a prefix ending in '*' or type:T, T one of {', '.join(PART_TYPES['motor'])})"
             )
             ok = False
+        elif not mids and (mid in refused or "motor" in unread):  # its own row's or file's
+            ok = False  # problem says why
         elif not mids:
             close = difflib.get_close_matches(mid, list(cat.motors), n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             problems.append(f"{shown}:{i}:motor_id: {mid!r} names no motor in the catalogue{hint}")
             ok = False
         matched = _expand(gid, gear_ids, gear_set, cat.gears)
-        if not matched:
+        if not matched and (gid in refused or "gear" in unread):
+            ok = False
+        elif not matched:
             rule = gid.endswith("*") or gid.startswith(("series:", "diameter:"))
             what = "matches no gearhead" if rule else "names no gearhead"
             problems.append(f"{shown}:{i}:gear_id: {gid!r} {what} in the catalogue")

@@ -48,13 +48,20 @@ def not_csv(path: Path) -> str | None:
     """Why a file named .csv is not CSV text (an Excel workbook renamed), or None."""
     try:
         with open(path, "rb") as fh:
-            head = fh.read(4)
+            block = fh.read(4096)
     except OSError:
         return None
+    head = block[:4]
     if head == ZIP_MAGIC:
         return "an Excel workbook (.xlsx, a zip archive), not CSV text; rename it to .xlsx"
     if head == XLS_MAGIC:
         return "an old Excel workbook (.xls), not CSV text; save it as .xlsx or .csv"
+    control = [k for k, b in enumerate(block) if b < 32 and b not in (9, 10, 13)]
+    if control and (control[0] == 0 or len(control) > max(2, len(block) // 100)):
+        # (text has tabs and line ends; control bytes from its start, or many, are binary
+        # data; a stray one in a cell is named with its row and column where it is read)
+        k = control[0]
+        return f"binary data (byte 0x{block[k]:02x} at offset {k}), not CSV text"
     return None
 
 
