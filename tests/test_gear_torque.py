@@ -819,3 +819,105 @@ def test_a_strain_wave_gear_without_a_life_basis_is_not_ranked_when_a_life_is_as
     r = search(load_task(p, cat), cat, top=1)
     assert not r.ranking
     assert any(k.startswith(NO_LIFE_BASIS) for k in r.rejected["j1"])
+
+
+THREE_LINK = """
+[robot.planar]
+lengths_m = [0.25, 0.2, 0.15]
+masses_kg = [0.2, 0.15, 0.1]
+[robot]
+drive_masses = true
+[task]
+space = "translation"
+payload_kg = 0.2
+configurations = [[0.4, -0.6, 0.5]]
+{motion}
+{case}
+[search]
+mode = "intermittent"
+top = 2
+unchecked = "allow"
+"""
+_STOP_MOTION = """[motion]
+waypoints = [[0.4, -0.6, 0.5], [1.2, -1.4, 1.0]]
+max_speed_rad_s = 2.0
+max_accel_rad_s2 = 8.0
+sample_s = 0.02"""
+_INTERVAL_CASES = {
+    "emergency stop": ('[[load_case]]\nkind = "emergency_stop"\nstop_time_s = 0.05\n',
+                       _STOP_MOTION),
+    "rated payload": ('[[load_case]]\nkind = "rated_payload"\npayload_kg = 0.6\n'
+                      "accel_rad_s2 = 6.0\nsamples = 8\n", ""),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("kind", list(_INTERVAL_CASES))
+def test_the_load_case_screen_with_drive_masses_drops_only_what_fails_at_every_mass(
+    tmp_path, cat, kind
+):
+    """With the drives' masses counted, a load case's torques are affine in the masses: the
+    interval screen drops the candidates that fail at every mass the other joints allow. Here
+    it drops some; none of them is in any feasible set brute force finds over the whole pool
+    (every assignment checked exactly, the masses as they are), and the search's ranking equals
+    brute force's."""
+    from collections import Counter
+
+    from motorsel.search.prune import load_case_interval_screen
+
+    case, motion = _INTERVAL_CASES[kind]
+    pool = sorted({f"{m}+{g}" for m, g in cat.pairs()
+                   if m.startswith(("maxon-DCX1", "maxon-DCX2"))})  # fmt: skip
+    cands = [str(x) for x in np.random.default_rng(7).choice(pool, 7, replace=False)] + [GP16A]
+    p = tmp_path / "t.toml"
+    p.write_text(THREE_LINK.format(motion=motion, case=case)
+                 + f"candidates = {json.dumps(cands)}\n")  # fmt: skip
+    task = load_task(p, cat)
+    prob, brute = _brute(task, cat)
+    assert brute, "no feasible set: the case is too hard to test anything"
+    in_feasible = [{prob.cands[i][c[i]].id for _, c in brute} for i in range(prob.n)]
+    expected = [b[0] for b in family_ranking(prob, brute, 2)]
+    before = [list(map(str, (cs[k].id for k in range(len(cs))))) for cs in prob.cands]
+    rejected = [Counter() for _ in range(prob.n)]
+    load_case_interval_screen(prob, rejected)
+    after = [{cs[k].id for k in range(len(cs))} for cs in prob.cands]
+    dropped = [set(b) - a for b, a in zip(before, after, strict=True)]
+    assert sum(map(len, dropped)) > 0  # (the screen does something here)
+    for i in range(prob.n):
+        assert not dropped[i] & in_feasible[i], (i, dropped[i] & in_feasible[i])
+    r = search(task, cat, top=2)
+    assert [x.objective for x in r.ranking] == pytest.approx(expected)
+
+
+def test_the_interval_screen_keeps_a_drive_that_a_heavier_neighbour_lets_pass(tmp_path, cat):
+    """The elbow drive's mass counterbalances the payload at joint 1 (elbow behind the base,
+    tip in front): the small joint-1 drives fail with a light elbow drive and with the masses'
+    midpoint, and pass with a heavy one. The interval screen must keep them (their least
+    |torque| over the masses' box is below their rating), and the search's best equal brute
+    force's (a screen that judged the midpoint alone left the search infeasible here)."""
+    pairs = cat.pairs()
+
+    def drives(prefix, n, seed):
+        pool = sorted({f"{m}+{g}" for m, g in pairs if m.startswith(prefix)})
+        return [str(x) for x in np.random.default_rng(seed).choice(pool, n, replace=False)]
+
+    j1 = drives("maxon-DCX10", 8, 1)
+    j2 = drives("maxon-DCX16", 3, 2) + drives("maxon-DCX32", 3, 3) + drives("maxon-DCX35", 2, 4)
+    p = tmp_path / "counterweight.toml"
+    p.write_text(
+        "[robot.planar]\nlengths_m = [0.1, 0.3]\nmasses_kg = [0.001, 0.001]\n"
+        "com_fraction = [0.5, 0.5]\n[robot]\ndrive_masses = true\n[task]\n"
+        'space = "translation"\npayload_kg = 0.5\nconfigurations = [[1.5707963, 0.0]]\n'
+        '[[load_case]]\nkind = "rated_payload"\naccel_rad_s2 = 0.0\n'
+        "poses = [[3.14159265, 3.14159265]]\n"
+        f"[search.joints.j1]\ncandidates = {json.dumps(j1)}\n"
+        f"[search.joints.j2]\ncandidates = {json.dumps(j2)}\n"
+        '[search]\nmode = "intermittent"\ntop = 3\nunchecked = "allow"\n'
+    )
+    task = load_task(p, cat)
+    prob, brute = _brute(task, cat)
+    assert brute, "no feasible set: the case tests nothing"
+    light = min(prob.cands[1].mass)
+    assert all(prob.cands[1][c[1]].mass_kg > light for _, c in brute)  # (only heavy elbows)
+    expected = [b[0] for b in family_ranking(prob, brute, 3)]
+    r = search(task, cat, top=3)
+    assert r.ranking and [x.objective for x in r.ranking] == pytest.approx(expected)

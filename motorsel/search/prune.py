@@ -28,8 +28,11 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None,
     cases = p.task.load_cases
     if not screened:
         target_free_screens(p, rejected)
+    masses_load = bool(cases) and bool(p.task.drive_masses)  # the cases' torques: the masses'
     if p.coupled:  # the motion's torques depend on the drives' masses: after the static
         _static_screens(p, rejected)  # (first: they narrow the masses' ranges at little cost)
+        if masses_load and all(len(c) for c in p.cands):
+            load_case_interval_screen(p, rejected)
         if cap is not None and incumbent is not None and all(len(c) for c in p.cands):
             quick = incumbent(p)
             if quick is not None:
@@ -40,6 +43,8 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None,
         if all(len(c) for c in p.cands):
             coupled.screen(p, rejected)
     _static_screens(p, rejected)
+    if masses_load and all(len(c) for c in p.cands):
+        load_case_interval_screen(p, rejected)
     if any(not c for c in p.cands):
         return bound
     # 2. dominance: d lighter (or equal), cheaper (or equal), envelope containing c's -> c out,
@@ -192,6 +197,130 @@ def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
                 rejected[i][f"fails {case.name} ({case.what})"] += int((~ok).sum())
             p.cands[i] = cs.take(ok)
     update_mass_range(p)
+
+
+def load_case_interval_screen(p: Problem, rejected: list[Counter], rounds: int = 3) -> None:
+    """With the drives' masses counted: drop the candidates that fail a load case whatever
+    masses the other joints' candidates carry. A drive's mass is a point mass at its joint, so
+    the joint torques of a state are affine in the masses, tau(m) = tau(0) + sum_k m_k D_k
+    (inverse dynamics with one unit mass at a time); over the box of the masses still possible
+    each torque lies in an interval. An emergency stop's states do not depend on the masses:
+    a candidate fails everywhere where even the least |torque| of the interval at some state
+    breaks its gearhead's rare-peak limit, or the least |output-equivalent torque| (monotone
+    in the joint torque, in both power directions) leaves its motor side's range. A rated-
+    payload case's peak at joint i is max over poses of |g_i| + sum_k |M_ik| a_k, with g and M
+    affine in the masses too: the least of each term over the box bounds it from below. Both
+    by the screens' tolerance; the survivors are still checked exactly."""
+    for _ in range(rounds):
+        before = [len(cs) for cs in p.cands]
+        for case in p.task.load_cases:
+            if case.kind == "emergency_stop":
+                _stop_interval_screen(p, case, rejected)
+            else:
+                _rated_interval_screen(p, case, rejected)
+            if any(not len(cs) for cs in p.cands):
+                return
+        update_mass_range(p)
+        if [len(cs) for cs in p.cands] == before:
+            return
+
+
+def _least_abs(mid: np.ndarray, rad: np.ndarray) -> np.ndarray:
+    """min |x| over x in [mid - rad, mid + rad]."""
+    return np.maximum(np.abs(mid) - rad, 0.0)
+
+
+def _unit_mass_models(p: Problem, case):
+    """The model loaded with the case's payload and no drive mass, then with 1 kg at each
+    joint in turn (the affine map of the masses)."""
+    robot = p.task.robot
+    pay = p.task.payload_kg if case.payload_kg is None else case.payload_kg
+    n = robot.n
+    return robot.loaded_model(pay, np.zeros(n)), [robot.loaded_model(pay, np.eye(n)[k])
+                                                  for k in range(n)]  # fmt: skip
+
+
+_TOL = 1e-7  # the screens' relative tolerance (as the motion screen's)
+
+
+def _stop_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
+    from ..load_cases import allowed_peaks, stop_states
+    from ..motion import drive_torque
+    from .candidates import PROCEDURE, motion_arrays
+
+    robot = p.task.robot
+    q, qd, qdd = stop_states(p.task, case)
+    if not len(q):
+        return
+    base, units = _unit_mass_models(p, case)
+    t0 = np.array([robot.inverse_dynamics(base, *s) for s in zip(q, qd, qdd, strict=True)])
+    D = np.array([[robot.inverse_dynamics(u, *s) for s in zip(q, qd, qdd, strict=True)]
+                  for u in units]) - t0[None]  # (n, S, n): the torques of 1 kg at joint k
+    mid_m, rad_m = (p.mass_lo + p.mass_hi) / 2, (p.mass_hi - p.mass_lo) / 2
+    mid = t0 + np.einsum("k,ksi->si", mid_m, D)
+    rad = np.einsum("k,ksi->si", rad_m, np.abs(D))
+    keep = 1.0 - p.margin
+    for i, cs in enumerate(p.cands):
+        ratio, eta, J, _, _, *rest = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
+        proc = dict(zip(PROCEDURE, rest, strict=True))
+        cap = np.where(np.isnan(proc["peak_cap"]), np.inf, proc["peak_cap"])
+        lo, hi = mid[:, i] - rad[:, i], mid[:, i] + rad[:, i]
+        w, a = qd[:, i][None, :], qdd[:, i][None, :]
+        col = (lambda x: np.asarray(x, float)[:, None])  # noqa: E731
+        eq_lo = drive_torque(lo[None, :], w, a, col(ratio), col(eta), col(J))
+        eq_hi = drive_torque(hi[None, :], w, a, col(ratio), col(eta), col(J))
+        least_eq = np.where((eq_lo <= 0) & (eq_hi >= 0), 0.0,
+                            np.minimum(np.abs(eq_lo), np.abs(eq_hi))) / keep  # fmt: skip
+        least_t = _least_abs(mid[:, i], rad[:, i])[None, :]
+        simple = (cs.n_edges <= 1)[:, None]
+        sloped = col(cs.alpha) * least_eq + np.abs(w) > col(cs.beta) * (1 + _TOL) + _TOL
+        motor = simple & ((least_eq > col(cs.T_motor) * (1 + _TOL) + _TOL) | sloped)
+        speed = np.abs(w) > col(cs.W) * (1 + _TOL) + _TOL
+        gear = least_t > keep * col(cap) * (1 + _TOL) + _TOL
+        bad = (motor | speed | gear).any(axis=1)
+        if case.count is not None:
+            n_in = np.abs(qd[:, i]).max() * ratio * 60 / (2 * np.pi)
+            bad |= (proc["wave"] > 0) & (allowed_peaks(n_in, case.stop_time_s)
+                                         < case.count * (1 - _TOL))  # fmt: skip
+        if bad.any():
+            rejected[i][f"fails {case.name} ({case.what}) whatever the other drives weigh"] += (
+                int(bad.sum()))
+            p.cands[i] = cs.take(~bad)
+
+
+def _rated_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
+    from .candidates import motion_arrays
+
+    robot = p.task.robot
+    n = robot.n
+    base, units = _unit_mass_models(p, case)
+    rest = np.zeros(n)
+    mid_m, rad_m = (p.mass_lo + p.mass_hi) / 2, (p.mass_hi - p.mass_lo) / 2
+    acc = np.asarray(case.accel_rad_s2, float) * np.ones(n)
+    least = np.zeros(n)  # per joint: the least its peak can be, over the poses' worst
+    for q in case.poses:
+        g0, M0 = robot.inverse_dynamics(base, q, rest, rest), robot.mass_matrix(base, q)
+        dg = np.array([robot.inverse_dynamics(u, q, rest, rest) for u in units]) - g0
+        dM = np.array([robot.mass_matrix(u, q) for u in units]) - M0
+        g_least = _least_abs(g0 + mid_m @ dg, rad_m @ np.abs(dg))
+        M_least = _least_abs(M0 + np.einsum("k,kij->ij", mid_m, dM),
+                             np.einsum("k,kij->ij", rad_m, np.abs(dM)))  # fmt: skip
+        least = np.maximum(least, g_least + M_least @ acc)
+    keep = 1.0 - p.margin
+    for i, cs in enumerate(p.cands):
+        ratio, eta, J, *_ = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
+        gear = least[i] > keep * cs.T_gear * (1 + _TOL) + _TOL
+        # the motor side at rest: i eta tau_m = tau + i^2 eta J qdd_i, at least |tau| less the
+        # rotor's share, within the short-term torque (the sloped edge's at zero speed)
+        eq = np.maximum(least[i] - ratio**2 * eta * J * acc[i], 0.0) / keep
+        limit = np.where(cs.alpha > 0, np.minimum(cs.T_motor, cs.beta / np.where(
+            cs.alpha > 0, cs.alpha, 1.0)), cs.T_motor)  # fmt: skip
+        motor = (cs.n_edges <= 1) & (eq > limit * (1 + _TOL) + _TOL)
+        bad = gear | motor
+        if bad.any():
+            rejected[i][f"fails {case.name} ({case.what}) whatever the other drives weigh"] += (
+                int(bad.sum()))
+            p.cands[i] = cs.take(~bad)
 
 
 GEAR_REASON = "fails the motion (the joint torque above the gearhead's rating)"
