@@ -27,6 +27,10 @@ TASK_LIMITS: dict[str, tuple[int, str]] = {
     # configuration (a UR5's 3-D about 0.02 s, a Panda's 6-D 0.3 to 0.6 s): per run, all the
     # drive sets evaluated (a search report's three) together
     "force_projections": (1_000, "exact force-polytope projections"),
+    # the motion samples a search checks every candidate drive at (each joint's ~80k candidates
+    # at every sample: 2,000 samples of the UR5 example take about 40 s; a search with the drives'
+    # masses in the motion keeps about 1.4 MB a sample); `evaluate` is not bound by it
+    "search_samples": (2_000, "motion samples for a search"),
 }
 
 PAIRS_VARIABLE = "MOTORSEL_MAX_PAIRS"
@@ -52,6 +56,7 @@ class Limits:
     configurations: int = TASK_LIMITS["configurations"][0]
     refs_vertices: int = TASK_LIMITS["refs_vertices"][0]
     force_projections: int = TASK_LIMITS["force_projections"][0]
+    search_samples: int = TASK_LIMITS["search_samples"][0]
 
     def check(self, name: str, count: float, where: str, why: str = "") -> None:
         """Refuse `count` where it is above the limit `name`; `where` starts the message, `why`

@@ -179,13 +179,11 @@ def test_an_empty_name_in_a_list_is_refused(tmp_path, capsys):
 
 def test_a_catalogue_value_beyond_any_part_is_refused(tmp_path, capsys):
     """A weight of 1e308 g (a unit slip or a forged row) names its file, row and column."""
-    src = (REPO / "examples" / "own-parts" / "my-parts" / "lab-compatibility.csv").read_text()
     d = tmp_path / "parts"
     d.mkdir()
-    (d / "lab-compatibility.csv").write_text(src)
     head = ("id,manufacturer,nominal_voltage_V,no_load_speed_rpm,stall_torque_mNm,mass_g,source\n")
     (d / "lab-motors.csv").write_text(head + "lab-X1,Lab,24,5000,1000,1e308,bench test\n")
-    assert main(["catalog", "validate", str(d / "lab-motors.csv")]) == 2
+    assert main(["catalog", "validate", str(d / "lab-motors.csv"), "--no-shipped"]) == 2
     err = capsys.readouterr().err
     assert "lab-motors.csv" in err and "mass_g" in err and "beyond 1e+09" in err, err
     assert "Traceback" not in err
@@ -259,9 +257,12 @@ def test_a_bad_catalogue_file_is_one_problem_not_its_knock_ons(tmp_path, capsys,
     d = tmp_path / "parts"
     d.mkdir()
     (d / "lab-motors.csv").write_bytes(data)
+    (d / "lab-gears.csv").write_text(
+        "id,manufacturer,type,reduction,max_continuous_torque_Nm,efficiency,mass_g,source\n"
+        "lab-G1,Lab,planetary,10,1.0,0.8,50,bench test\n")
     (d / "lab-compatibility.csv").write_text(
-        "motor_id,gear_id,source\nlab-X1,maxon-110324,bench fit\n")
-    assert main(["catalog", "validate", str(d)]) == 2
+        "motor_id,gear_id,source\nlab-X1,lab-G1,bench fit\n")
+    assert main(["catalog", "validate", str(d), "--no-shipped"]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     problems = [ln for ln in lines if not ln.startswith("1 problem")]
     assert len(problems) == 1 and words in problems[0], lines
@@ -284,3 +285,22 @@ def test_a_line_break_in_a_file_name_stays_in_one_line(tmp_path, capsys):
     assert main(["evaluate", str(d / "t.toml")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "a\\nb/t.toml: no such task file" in err
+
+
+def test_a_search_over_too_many_motion_samples_is_refused_first(tmp_path, capsys):
+    """A sample step of 0.5 ms gives over 2,000 samples, each to be checked for every candidate
+    drive (minutes, GBs with the drives' masses counted): refused before any candidate is
+    built, with the count and the setting; [limits] search_samples raises it."""
+    text = (REPO / "examples" / "search-planar2-motion" / "task.toml").read_text()
+    assert "sample_s = 0.005" in text
+    p = tmp_path / "t.toml"
+    p.write_text(text.replace("sample_s = 0.005", "sample_s = 0.0005"))
+    assert main(["search", str(p), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "motion samples for a search" in err
+    assert "raise it with [limits] search_samples = " in err
+    from motorsel.task import load_task
+
+    p.write_text(p.read_text() + "\n[limits]\nsearch_samples = 5000\n")
+    task = load_task(p, need_drives=False)
+    assert len(task.motion.times) > 2000 and task.limits.search_samples == 5000

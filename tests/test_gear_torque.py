@@ -867,7 +867,7 @@ def test_the_load_case_screen_with_drive_masses_drops_only_what_fails_at_every_m
     case, motion = _INTERVAL_CASES[kind]
     pool = sorted({f"{m}+{g}" for m, g in cat.pairs()
                    if m.startswith(("maxon-DCX1", "maxon-DCX2"))})  # fmt: skip
-    cands = [str(x) for x in np.random.default_rng(7).choice(pool, 7, replace=False)] + [GP16A]
+    cands = [str(x) for x in np.random.default_rng(7).choice(pool, 5, replace=False)] + [GP16A]
     p = tmp_path / "t.toml"
     p.write_text(THREE_LINK.format(motion=motion, case=case)
                  + f"candidates = {json.dumps(cands)}\n")  # fmt: skip

@@ -46,6 +46,10 @@ def search(
     `reuse`: the candidates an earlier search of this task with other targets only screened
     (`prune.Reuse`: a front's levels), kept there for the next."""
     t0 = time.perf_counter()
+    if task.motion is not None:  # (refused before any candidate is built)
+        task.limits.check("search_samples", len(task.motion.times), f"{task.path}: motion",
+                          "each checked for every candidate drive; sample it more coarsely "
+                          "(sample_s), or evaluate given drives on it")  # fmt: skip
     objective, top_default, filters = search_settings(task)
     top = top or top_default
     targets = task.targets
