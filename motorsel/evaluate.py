@@ -143,16 +143,28 @@ def exact_force_projections(task: Task) -> int:
     return sum(rvs_points(task, i) is not None for i in range(len(task.configurations)))
 
 
+def projection_weight(dimension: int) -> int:
+    """What one exact projection counts against [limits] force_projections, in 3-D ones: its
+    support LPs grow with the polytope's facets, about 3 times a dimension more (a UR5's 3-D
+    projection about 0.02 s, a Panda's 6-D one about 0.5 s)."""
+    return 3 ** max(0, dimension - 3)
+
+
 def check_force_work(task: Task, sets: int = 1, what: str = "") -> None:
-    """Refuse, before any of it starts, more exact force projections than [limits] allows."""
-    count = exact_force_projections(task) * sets
-    if count:
+    """Refuse, before any of it starts, more exact force projections than [limits] allows (a
+    projection in D > 3 dimensions counted as `projection_weight(D)` 3-D ones)."""
+    configs = exact_force_projections(task)
+    if configs:
+        D = len(task.space)
+        weight = projection_weight(D)
         many = f"{sets} drive sets x " if sets > 1 else ""
-        task.limits.check(
-            "force_projections", count, str(task.path),
-            f"{what}{many}{count // sets:,} configurations of a redundant arm with an RVS, "
-            "each projected by LPs",
-        )  # fmt: skip
+        if weight > 1:
+            why = (f"in 3-D ones: {what}{many}{configs:,} configurations of a redundant arm with "
+                   f"an RVS, projected by LPs in {D}-D, each counting {weight}")  # fmt: skip
+        else:
+            why = (f"{what}{many}{configs:,} configurations of a redundant arm with an RVS, each "
+                   "projected by LPs")  # fmt: skip
+        task.limits.check("force_projections", configs * sets * weight, str(task.path), why)
 
 
 def evaluate(task: Task, *, force: bool = True) -> Evaluation:

@@ -155,7 +155,7 @@ TASK_CASES = [
         "limits-key",
         BASE + "[limits]\nsamples = 10\n",
         "limits.samples: unknown key, expected one of configurations, force_projections, "
-        "motion_samples",
+        "motion_samples, refs_vertices, search_samples",
     ),
     ("limits-scalar", "limits = 3\n" + BASE, "limits: got 3, expected a table ([limits])"),
 ]

@@ -630,3 +630,40 @@ def test_exact_force_projections_are_limited_before_the_work(tmp_path, capsys):
     assert not (tmp_path / "r").exists()
     assert main(["search", str(s), "--quiet"]) in (0, 2)  # runs: feasible or not, no refusal
     assert "force_projections" not in capsys.readouterr().err
+
+
+def test_a_six_dimensional_force_projection_counts_as_27_three_dimensional_ones(tmp_path, capsys):
+    """The Panda in the full 6-D task space with an RVS: 40 configurations, each a 6-D exact
+    projection (about 0.5 s, 27 times a 3-D one's 0.02 s), count 40 x 27 = 1,080 against the
+    default limit of 1,000: refused before the work, the weight named; at 37 configurations
+    (999) it would run."""
+    pytest.importorskip("example_robot_data")
+    from motorsel.cli import main
+    from motorsel.evaluate import check_force_work, projection_weight
+    from motorsel.task import load_task
+
+    assert [projection_weight(d) for d in (2, 3, 4, 6)] == [1, 1, 3, 27]
+    rng = np.random.default_rng(1)
+    base = np.array([0.0, 0.1, 0.0, -1.6, 0.0, 1.7, 0.8])
+
+    def task(n):
+        q = base + rng.uniform(-0.3, 0.3, (n, 7))
+        rvs = [[0.1 * s if k == c else 0.0 for k in range(6)] for c in range(3) for s in (1, -1)]
+        drives = "".join(f'[drives.panda_joint{j}]\ndrive = "maxon-DCX35L01GBKL488+maxon-'
+                         'GPX42UPKLSL0406CPLW"\nmode = "intermittent"\n' for j in range(1, 8))
+        p = tmp_path / f"p{n}.toml"
+        p.write_text(
+            '[robot]\nexample_robot_data = "panda_description/urdf/panda.urdf"\n'
+            'tip = "panda_hand"\ndrive_masses = false\n'
+            "fixed = { panda_finger_joint1 = 0.0, panda_finger_joint2 = 0.0 }\n"
+            f'[task]\nspace = "full"\npayload_kg = 1.0\nrequired_velocities = {rvs}\n'
+            f"configurations = {q.round(4).tolist()}\n" + drives)  # fmt: skip
+        return p
+
+    p = task(40)
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "1,080 exact force-polytope projections (in 3-D ones: 40 " in err
+    assert "projected by LPs in 6-D, each counting 27), more than the limit of 1,000" in err
+    check_force_work(load_task(task(37)))  # 999: within the limit (not run here: 20 s)
