@@ -19,6 +19,7 @@ from __future__ import annotations
 import functools
 import itertools
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -105,13 +106,31 @@ class VelocityPolytope:
     def D(self) -> int:
         return self.MJ.shape[0]
 
+    @cached_property
+    def conditioning(self) -> float:
+        """sigma_D / sigma_1 of MJ (0 where it has more rows than columns, or none)."""
+        D, n = self.MJ.shape
+        if D > n or not self.MJ.size:
+            return 0.0
+        s = np.linalg.svd(self.MJ, compute_uv=False)
+        return float(s[D - 1] / s[0]) if s[0] > 0 else 0.0
+
     def dimension(self, Q) -> np.ndarray:
-        """Dimension of each zonotope: the rank of MJ diag(qdot_U)."""
+        """Dimension of each zonotope: the numerical rank of G = MJ diag(qdot_U) (singular
+        values above RANK_TOL times the largest). Without an SVD where it is sure to be D: for
+        positive speeds sigma_D(G) >= sigma_D(MJ) min q and sigma_1(G) <= sigma_1(MJ) max q, so
+        a conditioning of MJ times min q / max q above RANK_TOL proves the full rank."""
         Q = np.atleast_2d(np.asarray(Q, float))
-        G = self.MJ[None, :, :] * Q[:, None, :]
-        s = np.linalg.svd(G, compute_uv=False)
-        top = np.maximum(s.max(axis=1, keepdims=True), 1e-300)
-        return np.sum(s > RANK_TOL * top, axis=1)
+        out = np.full(len(Q), self.D, dtype=np.int64)
+        qmin, qmax = Q.min(axis=1), Q.max(axis=1)
+        sure = (qmin > 0) & (self.conditioning * qmin > RANK_TOL * (1 + 1e-9) * qmax)
+        k = np.flatnonzero(~sure)
+        if len(k):
+            G = self.MJ[None, :, :] * Q[k][:, None, :]
+            s = np.linalg.svd(G, compute_uv=False)
+            top = np.maximum(s.max(axis=1, keepdims=True), 1e-300)
+            out[k] = np.sum(s > RANK_TOL * top, axis=1)
+        return out
 
     def volume(self, Q) -> np.ndarray:
         """alpha_v (M-14) of each row of Q (K x n): 0 where the polytope is flat."""

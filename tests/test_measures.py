@@ -117,3 +117,33 @@ def test_force_polytope_origin_outside_and_empty():
     # singular J: forces along the singular direction cost no torque
     m = ForcePolytope(np.array([[1.0, 0.0], [2.0, 0.0]]), np.zeros(2), np.ones(2)).measures()
     assert m["unbounded"] and m["volume"] is None
+
+
+def test_the_dimension_without_an_svd_is_the_svds_rank():
+    """`VelocityPolytope.dimension` skips the SVD where MJ's conditioning times min q / max q
+    proves the full rank: on random, singular and nearly singular MJ, with zero, tiny and
+    wildly different speeds, it equals the numerical rank of MJ diag(q) by SVD."""
+    from motorsel.measures import RANK_TOL, VelocityPolytope
+
+    rng = np.random.default_rng(11)
+    cases = []
+    for D, n in ((2, 2), (2, 3), (3, 6), (3, 7), (6, 7), (3, 2)):
+        A = rng.normal(size=(D, n))
+        cases.append(A)
+        if D <= n:
+            B = A.copy()
+            B[-1] = B[0] * (1 + 1e-13)  # nearly singular
+            cases.append(B)
+            C = A.copy()
+            C[:, 0] *= 1e-12  # one generator nearly nothing
+            cases.append(C)
+    for A in cases:
+        vp = VelocityPolytope.at(A)
+        n = A.shape[1]
+        Q = np.abs(rng.normal(size=(60, n)))
+        Q[:10, 0] = 0.0
+        Q[10:20, 1 % n] = 1e-15
+        Q[20:30] *= 10.0 ** rng.uniform(-12, 12, size=(10, n))
+        s = np.linalg.svd(A[None] * Q[:, None, :], compute_uv=False)
+        want = np.sum(s > RANK_TOL * np.maximum(s.max(axis=1, keepdims=True), 1e-300), axis=1)
+        assert np.array_equal(vp.dimension(Q), want), A.shape

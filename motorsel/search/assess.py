@@ -11,9 +11,13 @@ from .problem import Problem
 
 def assess(p: Problem, choice: list[int]) -> dict:
     """Exact evaluation of one assignment (candidate index per joint) at every configuration:
-    the torque every drive must hold, then every requirement of the task."""
+    the torque every drive must hold, then every requirement of the task. The isotropic speed
+    and force per configuration only where the task sets that target (the force polytope of an
+    RVS without a force target was most of a search's time, for nothing it reports)."""
     cands = [p.cands[i][c] for i, c in enumerate(choice)]
     masses = np.array([c.mass_kg for c in cands])
+    want_v = p.targets.velocity_isotropic is not None
+    want_f = p.targets.force_isotropic is not None
     v_iso, f_iso = [], []
     violations: list[tuple[int, str, float]] = []  # (config, what, by how much)
     ops = operating_points(p.cfgs, cands, masses, p.margin, rel_tol=TOL, abs_tol=1e-12)
@@ -22,12 +26,15 @@ def assess(p: Problem, choice: list[int]) -> dict:
             i = int(np.argmax(op.required - op.available))
             short = float(op.required[i] - op.available[i])
             violations.append((k, f"torque at {p.task.robot.joints[i]}", short))
-            v_iso.append(0.0)
-            f_iso.append(0.0)
+            if want_v:
+                v_iso.append(0.0)
+            if want_f:
+                f_iso.append(0.0)
             continue
         pt = Point(p.task, k, cfg, op, cands, p.margin)
-        v_iso.append(pt.velocity_isotropic)
-        if pt.force_isotropic is not None:
+        if want_v:
+            v_iso.append(pt.velocity_isotropic)
+        if want_f and pt.force_isotropic is not None:
             f_iso.append(pt.force_isotropic)
         for r in p.requirements:
             by = r.shortfall(pt)
