@@ -168,6 +168,10 @@ def build_parser() -> argparse.ArgumentParser:
     _catalog_option(ev)
     ev.add_argument("--json", action="store_true", help="print one JSON object")
     ev.add_argument("--report", metavar="DIR", help="write report.html, report.xlsx, result.json")
+    ev.add_argument("--checks", action="store_true",
+                    help="list every check of the motion and the load cases made, met ones "
+                         "too, with its share of the limit (default: the failed and the not "
+                         "checked ones)")  # fmt: skip
     _force_option(ev)
     ev.set_defaults(func=cmd_evaluate)
 
@@ -522,6 +526,7 @@ def cmd_evaluate(args) -> int:
     if args.json:
         print_json(result)
         return 0
+    every = args.checks
     print(
         f"{args.task}: {len(task.robot.joints)} joints ({', '.join(task.robot.joints)}), "
         f"tip {task.robot.tip}, space {'/'.join(task.space)}, payload {task.payload_kg:g} kg"
@@ -597,7 +602,7 @@ def cmd_evaluate(args) -> int:
                 f"{m['peak_speed_rad_s']:11.4g} {m['points_outside_envelope']:8d}  "
                 f"{VERDICT_WORDS[m['status']]}"
             )
-            _print_check_lines(m)
+            _print_check_lines(m, every)
         sides = {j: m["drive_side"] for j, m in mo["joints"].items() if m.get("drive_side")}
         if sides:
             if mo.get("supply"):
@@ -634,7 +639,7 @@ def cmd_evaluate(args) -> int:
                 f"    {j:24s} joint torque peak {m['peak_torque_Nm']:.4g} N*m, motor side "
                 f"{m['peak_motor_side_torque_Nm']:.4g} N*m  {VERDICT_WORDS[m['status']]}"
             )
-            _print_check_lines(m)
+            _print_check_lines(m, every)
     if targets:
         given = ", ".join(f"{k} = {v}" for k, v in result["targets"].items())
         verdict = "met at every configuration" if result["targets_met"] else "NOT met everywhere"
@@ -907,12 +912,23 @@ class _ProgressLines:
               flush=True)  # fmt: skip
 
 
-def _print_check_lines(m: dict) -> None:
-    """A joint's failed checks, then those not made (with the missing datum), one a line."""
-    for line in m["failed"]:
-        print(f"        failed: {line}")
-    for line in m["not_checked"]:
-        print(f"        not checked: {line}")
+def _print_check_lines(m: dict, every: bool = False) -> None:
+    """A joint's failed checks, then those not made (with the missing datum), one a line;
+    `every`: all its checks in their order, met ones too, each with its share of the limit
+    (value / limit; for a value that must reach its limit, limit / value)."""
+    if not every:
+        for line in m["failed"]:
+            print(f"        failed: {line}")
+        for line in m["not_checked"]:
+            print(f"        not checked: {line}")
+        return
+    from .checks import Check
+
+    for c in m["checks"]:
+        chk = Check(c["check"], c["value"], c["limit"], c["unit"], c["status"], c.get("missing"))
+        used = chk.utilisation
+        share = "" if used is None else (f"{100 * used:.0f} %" if math.isfinite(used) else "inf")
+        print(f"        {c['status'] + ':':12s} {share:>6s}  {chk.describe()}")
 
 
 def _extras_lines(task, joint: str, parts) -> list[str]:

@@ -921,3 +921,20 @@ def test_the_interval_screen_keeps_a_drive_that_a_heavier_neighbour_lets_pass(tm
     expected = [b[0] for b in family_ranking(prob, brute, 3)]
     r = search(task, cat, top=3)
     assert r.ranking and [x.objective for x in r.ranking] == pytest.approx(expected)
+
+
+def test_evaluate_lists_every_check_with_its_share_of_the_limit(tmp_path, capsys):
+    """`evaluate --checks`: every check of the motion, met ones too, with value / limit in %:
+    lowering 0.5 kg the gearhead's output carries 0.5155 N*m of its 0.375 N*m (137 %, by hand
+    0.5155 / 0.375 = 1.375), the motor side's RMS against its continuous torque likewise."""
+    from motorsel.cli import main
+
+    p = _task(tmp_path, lowering=True, drives=GP16A)
+    assert main(["evaluate", str(p), "--checks"]) == 0
+    out = capsys.readouterr().out
+    line = next(ln for ln in out.splitlines() if "gearhead output peak torque" in ln)
+    assert line.split() == ["failed:", "137", "%", "gearhead", "output", "peak", "torque",
+                            "0.5155", "N*m", ">", "0.375", "N*m"]  # fmt: skip
+    assert main(["evaluate", str(p)]) == 0  # without --checks: the failed and unchecked only
+    assert "        met:" not in capsys.readouterr().out
+    assert "        met:" in out
