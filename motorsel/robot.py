@@ -390,7 +390,8 @@ def scale_links(model, scales: dict[str, float]) -> None:
     constant section made s times as long: its mass grows with its length, its inertia across
     it with mass times length squared; the inertia about its own axis grows less, so the
     estimate is on the heavy side there). Offsets sideways are stretched alike: s scales the
-    link's whole geometry from its joint, not one length of it."""
+    link's whole geometry from its joint, not one length of it. What hangs on the link by fixed
+    joints (a flange, a tool, a hand) is part of it in the model and is stretched with it."""
     import pinocchio as pin
 
     names = list(model.names)

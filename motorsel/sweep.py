@@ -237,11 +237,14 @@ def _evaluate_variant(sweep: Sweep, k: int, cat, out: dict, t0: float) -> dict:
     missing = _not_checked(alt)
     if missing:
         out["not_checked"] = missing
-    if verdict == "failed":
-        why = [] if held else ["a configuration's torque is not held"]
+    if verdict == "failed":  # every failed check by name (a count of points outside an
+        why = [] if held else ["a configuration's torque is not held"]  # envelope has no %)
         why += [] if ev.targets_met else ["a target is missed"]
-        why += [f"{j}: {c['check']} ({100 * c['used']:.0f} %)" for j, c in closest.items()
-                if c["used"] > 1]  # fmt: skip
+        sources = [("", (alt.get("motion") or {}).get("joints") or {})]
+        sources += [(f"{c.get('description', 'a load case')}: ", c.get("joints") or {})
+                    for c in alt.get("load_cases") or []]  # fmt: skip
+        for _, joints in sources:
+            why += [f"{j}: {line}" for j, m in joints.items() for line in m.get("failed") or []]
         out["error"] = "the given drives fail: " + "; ".join(why or ["a check"])
     out["time_s"] = time.perf_counter() - t0
     return out
@@ -432,6 +435,11 @@ def sweep_figure(record: dict):
             bad = [xs[i] for i in order if value(rs[i]) is None]
             if bad:
                 ax.plot(bad, [0.0] * len(bad), "x", color="#d62728", ms=7, mew=2, clip_on=False)
+            failed = [i for i in order if rs[i].get("verdict") == "failed"
+                      and value(rs[i]) is not None]  # fmt: skip
+            if judged and failed:  # (a failure without a share of a limit sits below 100 %)
+                ax.plot([xs[i] for i in failed], [value(rs[i]) for i in failed], "o", ms=9,
+                        mfc="none", mec="#d62728", mew=1.5)  # fmt: skip
         ax.set_xlabel(key)
         ax.set_ylabel("the given drives' nearest limit [%]" if judged else "drive mass [kg]")
         if judged:
@@ -440,8 +448,9 @@ def sweep_figure(record: dict):
         ax.grid(True, alpha=0.3)
         if len(groups) > 1:
             ax.legend(fontsize=7)
-    what = ("the given drives per variant: the check nearest its limit (above the dashed "
-            "100 %: failed; x: not evaluated)" if judged else
+    what = ("the given drives per variant: the check nearest its limit (red ring: failed, "
+            "also by a check without a share, such as points outside an envelope; x: not "
+            "evaluated)" if judged else
             "the lightest drive set per variant (x: none)")  # fmt: skip
     fig.suptitle(f"{Path(record['sweep']).name}: {what}", fontsize=10)
     return _margins(fig, left=0.7, right=0.2, bottom=0.55, top=0.6, wspace=0.3)

@@ -304,3 +304,27 @@ def test_a_search_over_too_many_motion_samples_is_refused_first(tmp_path, capsys
     p.write_text(p.read_text() + "\n[limits]\nsearch_samples = 5000\n")
     task = load_task(p, need_drives=False)
     assert len(task.motion.times) > 2000 and task.limits.search_samples == 5000
+
+
+def test_a_utf16_spreadsheet_export_is_named_as_such(tmp_path, capsys):
+    p = tmp_path / "v.csv"
+    p.write_bytes("Part number,Weight [g]\nX1,250\n".encode("utf-16"))
+    out = str(tmp_path / "o.csv")
+    assert main(["catalog", "import", str(p), "--kind", "motor", "-o", out]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "UTF-16 text, not UTF-8 CSV; save it as CSV UTF-8" in err
+
+
+def test_a_refused_gear_row_does_not_hide_a_motor_id_that_names_nothing(tmp_path, capsys):
+    """The refused row's id is a gear's: a compatibility row whose motor_id is that id (the
+    columns swapped) still says it names no motor."""
+    d = tmp_path / "parts"
+    d.mkdir()
+    (d / "lab-gears.csv").write_text(
+        "id,manufacturer,type,reduction,max_continuous_torque_Nm,efficiency,mass_g,source\n"
+        "lab-G1,Lab,planetary,10,1.0,1.5,50,bench test\n")
+    (d / "lab-compatibility.csv").write_text("motor_id,gear_id,source\nlab-G1,lab-G1,swapped\n")
+    assert main(["catalog", "validate", str(d), "--no-shipped"]) == 2
+    err = capsys.readouterr().err
+    assert "lab-gears.csv:2:efficiency: 1.5 is outside (0, 1]" in err
+    assert "lab-compatibility.csv:2:motor_id: 'lab-G1' names no motor" in err

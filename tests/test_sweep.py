@@ -190,3 +190,23 @@ def test_an_evaluate_sweep_needs_drives_and_a_known_command(tmp_path, capsys):
     assert main(["sweep", str(sw)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "command: got 'evaluat', expected one of 'search'" in err
+
+
+def test_an_evaluated_variant_failing_outside_its_envelope_says_so(tmp_path):
+    """Drives given as an envelope of 3 rad/s: the cycle as given needs more speed at joint 2,
+    a failure with no share of a limit (a count of points outside): the variant is failed and
+    its error names the points; 4 times as long it is met."""
+    import re
+
+    text = (REPO / "examples" / "motion-planar2" / "task.toml").read_text()
+    text = re.sub(r'drive = "[^"]+"[^\n]*\nmode = "intermittent"',
+                  'envelope = [[0, 0], [2, 0], [2, 3], [0, 3]]\nmass_kg = 0.05', text)  # fmt: skip
+    assert text.count("envelope = ") == 2
+    task = tmp_path / "task.toml"
+    task.write_text(text)
+    sw = tmp_path / "sweep.toml"
+    vary = '"motion.time_scale" = [1.0, 4.0]\n'
+    sw.write_text(f'command = "evaluate"\ntask = "{task}"\n[vary]\n{vary}')
+    fast, slow = run_sweep(read_sweep(sw))
+    assert fast["verdict"] == "failed" and "operating points outside" in fast["error"]
+    assert slow["verdict"] == "met" and "error" not in slow

@@ -372,7 +372,8 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
     cat = Catalog()
     first_seen: dict[str, str] = {}
     compat_rows: list[tuple[str, int, dict[str, Value]]] = []
-    refused: set[str] = set()  # ids of part rows with a problem (named there)
+    refused: dict[str, set[str]] = {"motor": set(), "gear": set(), "actuator": set()}  # ids
+    # of part rows with a problem (named there), per kind
     unread: set[str] = set()  # kinds of which a whole file could not be read (named there)
     for path in files:
         if not path.exists():
@@ -401,8 +402,9 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
         if table.kind in ("motor", "gear", "actuator") and "id" in table.header:
             k = table.header.index("id")  # the ids of rows refused above: no knock-on lines
             kept = {i for i, _ in rows}
-            refused |= {raw[k].strip() for i, raw in enumerate(table.rows, start=2)
-                        if i not in kept and len(raw) > k and raw[k].strip()}  # fmt: skip
+            ids = {raw[k].strip() for i, raw in enumerate(table.rows, start=2)
+                   if i not in kept and len(raw) > k}  # fmt: skip
+            refused[table.kind] |= ids - {""}
         for i, row in rows:
             if table.kind == "compatibility":
                 compat_rows.append((shown, i, row))
@@ -445,7 +447,7 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
                 f"a prefix ending in '*' or type:T, T one of {', '.join(PART_TYPES['motor'])})"
             )
             ok = False
-        elif not mids and (mid in refused or "motor" in unread):  # its own row's or file's
+        elif not mids and (mid in refused["motor"] or "motor" in unread):  # its own row's or file's
             ok = False  # problem says why
         elif not mids:
             close = difflib.get_close_matches(mid, list(cat.motors), n=1)
@@ -453,7 +455,7 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
             problems.append(f"{shown}:{i}:motor_id: {mid!r} names no motor in the catalogue{hint}")
             ok = False
         matched = _expand(gid, gear_ids, gear_set, cat.gears)
-        if not matched and (gid in refused or "gear" in unread):
+        if not matched and (gid in refused["gear"] or "gear" in unread):
             ok = False
         elif not matched:
             rule = gid.endswith("*") or gid.startswith(("series:", "diameter:"))

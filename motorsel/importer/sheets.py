@@ -56,6 +56,10 @@ def not_csv(path: Path) -> str | None:
         return "an Excel workbook (.xlsx, a zip archive), not CSV text; rename it to .xlsx"
     if head == XLS_MAGIC:
         return "an old Excel workbook (.xls), not CSV text; save it as .xlsx or .csv"
+    if block[:2] in (b"\xff\xfe", b"\xfe\xff") or (
+        len(block) >= 8 and block[1::2].count(0) > len(block) // 4
+    ):  # (Excel's "Unicode Text" and other UTF-16 exports: every other byte a NUL)
+        return "UTF-16 text, not UTF-8 CSV; save it as CSV UTF-8 (comma delimited)"
     control = [k for k, b in enumerate(block) if b < 32 and b not in (9, 10, 13)]
     if control and (control[0] == 0 or len(control) > max(2, len(block) // 100)):
         # (text has tabs and line ends; control bytes from its start, or many, are binary

@@ -219,6 +219,7 @@ def load_case_interval_screen(p: Problem, rejected: list[Counter], rounds: int =
             else:
                 _rated_interval_screen(p, case, rejected)
             if any(not len(cs) for cs in p.cands):
+                update_mass_range(p)
                 return
         update_mass_range(p)
         if [len(cs) for cs in p.cands] == before:
