@@ -260,8 +260,19 @@ class _Sigint:
 
     @classmethod
     def handler(cls, signum, frame):
-        cls.seen = True
+        from .errors import Interrupt
+
+        cls.seen = Interrupt.seen = True
         raise KeyboardInterrupt
+
+    @staticmethod
+    def unraisable(hook_args) -> None:
+        """Python's hook for an exception it cannot raise (in a weakref callback, a __del__):
+        a Ctrl-C swallowed there is kept quiet (no "Exception ignored" lines); the run then
+        swaps in no output (`errors.Interrupt`) and ends as interrupted."""
+        if issubclass(hook_args.exc_type, KeyboardInterrupt):
+            return
+        sys.__unraisablehook__(hook_args)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -270,6 +281,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         with contextlib.suppress(ValueError):  # not the main thread: no handler to change
             signal.signal(signal.SIGINT, _Sigint.handler)
+            sys.unraisablehook = _Sigint.unraisable
     try:
         code = _main(argv)
     except KeyboardInterrupt:  # Ctrl-C: one line, no traceback; outputs are written atomically
@@ -304,6 +316,9 @@ def _main(argv: Sequence[str] | None) -> int:
 
         # the input is refused before a computation could overflow; where one still does, its
         # floating-point warning is no message for the user (the result says what it is)
+        from .limits import check_environment
+
+        check_environment()  # (MOTORSEL_MAX_PAIRS, MOTORSEL_MAX_HULL_LPS: refused up front)
         with np.errstate(all="ignore"):
             return args.func(args)
     except CatalogError as e:
@@ -433,9 +448,14 @@ def cmd_show(args) -> int:
 
 
 def cmd_envelope(args) -> int:
-    for value, option in ((args.voltage, "--voltage"), (args.current_limit, "--current-limit")):
-        if value is not None and not (math.isfinite(value) and value > 0):
-            raise MotorselError(f"{option} {value}: expected a number > 0")
+    from .limits import MAX_CURRENT_A, MAX_VOLTAGE_V
+
+    for value, option, most, unit in ((args.voltage, "--voltage", MAX_VOLTAGE_V, "V"),
+                                      (args.current_limit, "--current-limit", MAX_CURRENT_A,
+                                       "A")):  # fmt: skip
+        if value is not None and not (math.isfinite(value) and 0 < value <= most):
+            raise MotorselError(f"{option} {value}: expected a number > 0 and at most "
+                                f"{most:g} {unit}")  # fmt: skip
     if args.plot:
         from .report.plots import check_plot_path
 

@@ -100,3 +100,11 @@ class InfeasibleError(MotorselError):
 class OutputError(MotorselError):
     """An output path that motorsel may not write: it exists (and --force was not given), holds
     files motorsel did not write, or is a link, a directory or a special file."""
+
+
+class Interrupt:
+    """A Ctrl-C the run has seen (`seen`, set by the command's SIGINT handler), also where
+    Python swallowed its KeyboardInterrupt (in a weakref callback): outputs are then not
+    swapped in (`fileio`), so the previous ones stay as they were."""
+
+    seen = False

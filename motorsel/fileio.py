@@ -55,7 +55,7 @@ import secrets
 import stat
 from pathlib import Path
 
-from .errors import OutputError
+from .errors import Interrupt, OutputError
 
 # file formats a plot can be saved in, by suffix, with the metadata that would make the bytes
 # differ from run to run (creation dates) switched off (here, where nothing needs numpy)
@@ -132,6 +132,8 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        if Interrupt.seen:  # (as in `_write_whole`)
+            raise KeyboardInterrupt
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
@@ -576,6 +578,8 @@ def _write_whole(plan: DirectoryPlan, files, entries, what: str) -> None:
         os.umask(umask)
         tmp.chmod(0o777 & ~umask)
         _fsync_dir(tmp)
+        if Interrupt.seen:  # a Ctrl-C that Python swallowed on the way: the previous output
+            raise KeyboardInterrupt  # stays
         if plan.way == "new":
             if os.path.lexists(out):  # made since the check: a rename would replace an empty one
                 raise FileExistsError(errno.EEXIST, f"appeared while the {what} was written", out)

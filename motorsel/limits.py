@@ -43,6 +43,11 @@ PAIRS_DEFAULT = 1_000_000  # the shipped catalogues give 85,454 pairs
 HULL_LPS_VARIABLE = "MOTORSEL_MAX_HULL_LPS"
 HULL_LPS_DEFAULT = 50_000
 
+# a drive's supply voltage and current limit: beyond these no robot drive (and the envelope's
+# speed-torque line would run to numbers no check can hold)
+MAX_VOLTAGE_V = 1e4
+MAX_CURRENT_A = 1e4
+
 # the shortest time step of a motion: at least this, and at least MIN_STEP_SHARE of its length
 MIN_STEP_S = 1e-6
 MIN_STEP_SHARE = 1e-9
@@ -108,6 +113,13 @@ def _whole_number_variable(name: str, default: int) -> int:
     if value < 1:
         raise MotorselError(f"{name}={text!r}: expected a whole number >= 1")
     return value
+
+
+def check_environment() -> None:
+    """Read every limit the environment sets, so that a bad value is refused at the start of a
+    run (not only by the run that happens to need it)."""
+    max_pairs()
+    max_hull_lps()
 
 
 def max_hull_lps() -> int:

@@ -18,11 +18,12 @@ from .search.result import SearchResult
 RECORD_VERSION = 1  # the version this motorsel writes
 MAX_BYTES = 200_000_000  # a result record is a few MB at most
 
-NUM, OPT_NUM, MASS, NONNEG, STR, OPT_STR, BOOL, OPT_BOOL, ANY = (
+NUM, OPT_NUM, MASS, NONNEG, OPT_NONNEG, STR, OPT_STR, BOOL, OPT_BOOL, ANY = (
     "a number (finite)",
     "a number (finite) or null",
-    "a number >= 0 (a mass in kg)",
-    "a number >= 0",
+    "a number from 0 to 1e9 (a mass in kg)",
+    "a number from 0 to 1e9",
+    "a number from 0 to 1e9, or null",
     "a string",
     "a string or null",
     "true or false",
@@ -116,13 +117,15 @@ def _fits(value: Any, want: str) -> bool:
     if want == ANY:
         return True
     if value is None:
-        return want in (OPT_NUM, OPT_STR, OPT_BOOL)
-    if want in (NUM, OPT_NUM, MASS, NONNEG):
+        return want in (OPT_NUM, OPT_STR, OPT_BOOL, OPT_NONNEG)
+    if want in (NUM, OPT_NUM, MASS, NONNEG, OPT_NONNEG):
         if isinstance(value, bool) or not isinstance(value, int | float):
             return False
         if isinstance(value, int) and abs(value) > 10**300:  # json reads 5,000 digits
             return False
-        return math.isfinite(value) and (want not in (MASS, NONNEG) or value >= 0)
+        if want in (MASS, NONNEG, OPT_NONNEG) and not 0 <= value <= 1e9:  # (1e9 kg: no
+            return False  # robot's drives)
+        return math.isfinite(value)
     if want in (STR, OPT_STR):
         return isinstance(value, str)
     if want in (BOOL, OPT_BOOL):
@@ -230,6 +233,11 @@ def validate_record(record: Any) -> dict:
     if record.get("kind") in GRASP_SCHEMA:
         record = migrate(record)
         _check(record, GRASP_SCHEMA[record["kind"]], "")
+        if record["kind"] == "grasp-evaluation" and not record["configurations"]:
+            raise _bad("configurations", [], "one entry per configuration")
+        for k, c in enumerate(record.get("configurations") or []):
+            if "tvmmp" in c["grasp"] and not _fits(c["grasp"]["tvmmp"], OPT_NONNEG):
+                raise _bad(f"configurations[{k}].grasp.tvmmp", c["grasp"]["tvmmp"], OPT_NONNEG)
         if record["kind"] == "grasp-evaluation" and list(record["drives"]) != record["joints"]:
             raise MotorselError(
                 f"drives: joints {list(record['drives'])}, expected the record's joints "
@@ -261,6 +269,10 @@ def validate_record(record: Any) -> dict:
             if m is not None and not _fits(m, MASS):
                 raise _bad(f"ranking[{k}].{key}", m, MASS)
     joints = record["task"]["joints"]
+    if "joints" in record and record["joints"] != joints:
+        raise MotorselError(
+            f"joints: {shown(record['joints'])}, expected the task's joints {joints}"
+        )
     for k, alt in enumerate(record["alternatives"]):
         got = [d["joint"] for d in alt["drives"]]
         if got != joints:
@@ -297,7 +309,7 @@ def _finite_float(text: str) -> float:
     x = float(text)
     if not math.isfinite(x):
         raise _NotFinite(text if len(text) <= 40 else text[:37] + "...")
-    return x
+    return x + 0.0  # (-0.0 read as 0.0: no "-0" in what is rendered)
 
 
 def load_record(path: str | Path) -> dict:

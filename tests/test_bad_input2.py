@@ -377,17 +377,17 @@ RECORD_CASES = [
     (
         "payload-negative",
         lambda r: json.dumps(_with(r, -1.0, "task", "payload_kg")),
-        "task.payload_kg: got -1.0, expected a number >= 0 (a mass in kg)",
+        "task.payload_kg: got -1.0, expected a number from 0 to 1e9 (a mass in kg)",
     ),
     (
         "total-mass-negative",
         lambda r: json.dumps(_with(r, -0.5, "alternatives", 0, "total_mass_kg")),
-        "alternatives[0].total_mass_kg: got -0.5, expected a number >= 0",
+        "alternatives[0].total_mass_kg: got -0.5, expected a number from 0 to 1e9",
     ),
     (
         "drive-mass-negative",
         lambda r: json.dumps(_with(r, -0.5, "alternatives", 0, "drives", 0, "mass_kg")),
-        "alternatives[0].drives[0].mass_kg: got -0.5, expected a number >= 0",
+        "alternatives[0].drives[0].mass_kg: got -0.5, expected a number from 0 to 1e9",
     ),
     (
         "digits-5000",
@@ -417,7 +417,7 @@ def test_a_ranked_set_with_a_negative_mass(tmp_path, capsys, records):
     p = tmp_path / "result.json"
     p.write_text(json.dumps(_with(records["search"], -1.0, "ranking", 0, "total_mass_kg")))
     code, _, err = _run_unchanged(tmp_path, capsys, ["report", str(p), "-o", str(tmp_path / "o")])
-    _assert_one_line(code, err, "ranking[0].total_mass_kg: got -1.0, expected a number >= 0")
+    _assert_one_line(code, err, "ranking[0].total_mass_kg: got -1.0, expected a number from 0 to 1e9")
 
 
 # ------------------------------------------------------------- tracebacks and messages (items 4, 5)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from pathlib import Path
 
 import pytest
 from conftest import REPO
@@ -215,7 +216,7 @@ def test_a_negative_tvmmp_in_a_record_is_refused():
 
     ranked = {"rank": 1, "drive": "x", "mass_per_joint_kg": 0.1, "mass_total_kg": 1.6,
               "tvmmp": [0.5, -0.2], "min_tvmmp": -0.2}  # fmt: skip
-    with pytest.raises(MotorselError, match=r"tvmmp\[1\]: got -0.2, expected a number >= 0"):
+    with pytest.raises(MotorselError, match=r"tvmmp\[1\]: got -0.2, expected a number from 0 to 1e9"):
         _check(ranked, GRASP_SCHEMA["grasp-search"]["ranked"]["__list__"], "ranked[0]")
 
 
@@ -328,3 +329,98 @@ def test_a_refused_gear_row_does_not_hide_a_motor_id_that_names_nothing(tmp_path
     err = capsys.readouterr().err
     assert "lab-gears.csv:2:efficiency: 1.5 is outside (0, 1]" in err
     assert "lab-compatibility.csv:2:motor_id: 'lab-G1' names no motor" in err
+
+
+# ---------------------------------------------------------------- the fourth round's re-run
+
+
+def _motor_file(tmp_path, row: str) -> Path:
+    d = tmp_path / "parts"
+    d.mkdir(exist_ok=True)
+    head = ("id,manufacturer,nominal_voltage_V,no_load_speed_rpm,stall_torque_mNm,mass_g,"
+            "max_winding_temperature_C,source\n")  # fmt: skip
+    (d / "lab-motors.csv").write_text(head + row)
+    return d / "lab-motors.csv"
+
+
+@pytest.mark.parametrize(
+    ("row", "words"),
+    [
+        ('"lab-\nX1",Lab,24,5000,1000,250,125,bench\n', "runs over a line end"),
+        ('lab-X1,Lab,24,5000,1000,250,125,"bench\n', "unexpected end of data; is a quote left"),
+        ("lab-X1,Lab,24,5000,1000,250,1e6,bench\n", "expected a winding's maximum temperature"),
+        ("lab-X1,Lab,24,5000,1000,250,-5,bench\n", "expected a winding's maximum temperature"),
+    ],
+    ids=["newline-in-id", "quote-left-open", "winding-1e6", "winding-negative"],
+)
+def test_catalogue_cells_a_datasheet_never_has(tmp_path, capsys, row, words):
+    f = _motor_file(tmp_path, row)
+    assert main(["catalog", "validate", str(f), "--no-shipped"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 2 and words in lines[0] and lines[1].startswith("1 problem;"), lines
+
+
+def test_environment_limits_are_read_at_the_start(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("MOTORSEL_MAX_HULL_LPS", "x")
+    assert main(["evaluate", str(REPO / "examples" / "planar2" / "task.toml")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "MOTORSEL_MAX_HULL_LPS='x': expected a whole number" in err
+
+
+@pytest.mark.parametrize(("option", "unit"), [("--voltage", "V"), ("--current-limit", "A")])
+def test_envelope_options_beyond_any_drive(capsys, option, unit):
+    assert main(["envelope", "maxon-110064+maxon-110324", option, "1e308"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{option} 1e+308: expected a number > 0 and at most" in err
+    assert f"10000 {unit}" in err
+
+
+def test_a_400_digit_mass_is_one_line(tmp_path, capsys):
+    p = tmp_path / "t.toml"
+    p.write_text(_arm().replace("masses_kg = [0.051, 0.051]",
+                                "masses_kg = [1" + "0" * 400 + ", 0.05]"))  # fmt: skip
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "robot.planar.masses_kg: got [1000" in err
+    assert "within +-1e+09" in err and "internal error" not in err
+
+
+def test_hand_edited_records_of_the_rerun(tmp_path, capsys, grasp_records):
+    """A search record whose joints are not its task's, a drive mass of 1e308 kg, a grasp
+    evaluation with a negative TVMMP or no configuration: refused, one line; a -0.0 is read as
+    0 (no "-0" rendered)."""
+    d = tmp_path / "se"
+    assert main(["search", str(REPO / "examples" / "search-planar2" / "task.toml"), "--quiet",
+                 "--report", str(d)]) == 0  # fmt: skip
+    capsys.readouterr()
+    search_rec = json.loads((d / "result.json").read_text())
+    grasp = grasp_records["evaluation"]
+
+    def edited(rec, change):
+        rec = json.loads(json.dumps(rec))
+        change(rec)
+        return rec
+
+    j1 = next(iter(search_rec["ranking"][0]["drives"]))
+    cases = [
+        (edited(search_rec, lambda r: r.__setitem__("joints", ["a", "b", "c"])),
+         "joints: ['a', 'b', 'c'], expected the task's joints"),
+        (edited(search_rec, lambda r: r["ranking"][0]["drives"][j1].__setitem__("mass_kg", 1e308)),
+         f"ranking[0].drives.{j1}.mass_kg: got 1e+308, expected a number from 0 to 1e9"),
+        (edited(grasp, lambda r: r["configurations"][0]["grasp"].__setitem__("tvmmp", -5.0)),
+         "configurations[0].grasp.tvmmp: got -5.0, expected a number from 0 to 1e9"),
+        (edited(grasp, lambda r: r.__setitem__("configurations", [])),
+         "configurations: got [], expected one entry per configuration"),
+    ]  # fmt: skip
+    for k, (rec, words) in enumerate(cases):
+        p = tmp_path / f"r{k}.json"
+        p.write_text(json.dumps(rec))
+        assert main(["report", str(p), "-o", str(tmp_path / f"out{k}")]) == 2, words
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and words in err, err
+    from motorsel.record import load_record
+
+    p = tmp_path / "negzero.json"
+    p.write_text(json.dumps(search_rec).replace('"payload_kg": 0.2', '"payload_kg": -0.0'))
+    rec = load_record(p)
+    assert str(rec["task"]["payload_kg"]) == "0.0"

@@ -158,3 +158,26 @@ def test_a_ctrl_c_python_swallowed_still_ends_as_interrupted(monkeypatch, capsys
     monkeypatch.setattr(cli._Sigint, "seen", False)
     assert cli.main(["--version"]) == 130
     assert "motorsel: interrupted" in capsys.readouterr().err
+
+
+def test_a_swallowed_ctrl_c_swaps_in_no_output(tmp_path, capsys):
+    """A Ctrl-C that Python swallowed in a weakref callback (its "Exception ignored" lines kept
+    quiet by the command's hook) still stops the outputs from being swapped in: the previous
+    file stays as it was."""
+    import types
+
+    from motorsel.cli import _Sigint
+    from motorsel.errors import Interrupt
+    from motorsel.fileio import atomic_write_bytes
+
+    p = tmp_path / "report.csv"
+    p.write_text("previous")
+    Interrupt.seen = True
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            atomic_write_bytes(p, b"new")
+    finally:
+        Interrupt.seen = False
+    assert p.read_text() == "previous" and [x.name for x in tmp_path.iterdir()] == ["report.csv"]
+    _Sigint.unraisable(types.SimpleNamespace(exc_type=KeyboardInterrupt))
+    assert capsys.readouterr().err == ""

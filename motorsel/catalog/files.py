@@ -48,9 +48,13 @@ def kind_of(path: Path, header: list[str]) -> str | None:
 
 def read_table(path: Path, display: str | None = None) -> RawTable:
     with open(path, newline="", encoding="utf-8-sig") as fh:
-        reader = csv.reader(fh)
-        header = next(reader, [])
-        rows = list(reader)
+        reader = csv.reader(fh, strict=True)  # (a quote left open is an error, not a cell
+        try:  # that swallows the rows after it)
+            header = next(reader, [])
+            rows = list(reader)
+        except csv.Error as e:
+            raise csv.Error(f"line {reader.line_num}: {e}; is a quote left open, or text after "
+                            "a closing quote?") from None  # fmt: skip
     header = [h.strip() for h in header]
     return RawTable(display or str(path), kind_of(path, header), header, rows)
 

@@ -83,7 +83,7 @@ SCHEMA: dict[str, list[Column]] = {
         Column("thermal_resistance_winding_housing_K_per_W", check="positive"),
         Column("thermal_time_constant_winding_s", check="positive"),
         Column("thermal_time_constant_motor_s", check="positive"),
-        Column("max_winding_temperature_C"),
+        Column("max_winding_temperature_C", check="winding_temperature"),
         Column("friction_torque_mNm", check="nonneg", doc="Coulomb friction at the shaft"),
         Column(
             "viscous_friction_mNm_per_krpm", check="nonneg", doc="viscous friction at the shaft"
@@ -189,6 +189,9 @@ def parse_value(col: Column, text: str) -> tuple[Value, str | None]:
         return None, None
     if "\x00" in text:
         return None, f"{text!r} holds a NUL byte (\\x00), expected text; is this a binary file?"
+    if "\n" in text or "\r" in text:  # (a quoted cell over a line end: a quote left open?)
+        return None, (f"{text[:40]!r} runs over a line end, expected one line; is a quote left "
+                      "open?")  # fmt: skip
     if col.type == "text":
         return text, None
     try:
@@ -215,6 +218,8 @@ def _unit_words(name: str) -> str:
     return f" in {name.rsplit('_', 1)[-1]}" if qu else ""
 
 
+WINDING_C = (40.0, 400.0)  # a winding's maximum temperature [C]: class A insulation is 105 C,
+# class H 180 C, the hottest datasheets 155-240 C
 MAGNITUDE = 1e9  # no catalogue value reaches it in its column's unit (1,000 t in g, 1e9 rpm)
 
 
@@ -230,6 +235,9 @@ def check_range(col: Column, x: float) -> str | None:
         return f"{_fmt(x)} is outside (0, 1], expected a fraction (0.9 = 90 %)"
     if col.check == "ratio" and not x >= 1:
         return f"{_fmt(x)} must be >= 1, expected a reduction n_in/n_out"
+    if col.check == "winding_temperature" and not WINDING_C[0] <= x <= WINDING_C[1]:
+        return (f"{_fmt(x)} C, expected a winding's maximum temperature from {WINDING_C[0]:g} to "
+                f"{WINDING_C[1]:g} C")  # fmt: skip
     if col.check == "sign" and x not in (1, -1):
         return f"{_fmt(x)} must be 1 (same sense) or -1 (reversed)"
     return None

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from ..catalog import Catalog
 from ..envelope import MODES, ConstantPowerEnvelope, Envelope, drive_from_id
 from ..errors import MotorselError, TaskError
+from ..limits import MAX_CURRENT_A, MAX_VOLTAGE_V
 from .schema import check_keys, matrix, number, string, table
 
 _DRIVE_KEYS = {
@@ -81,12 +82,13 @@ def load_joint_drive(joint: str, spec: dict, catalog: Catalog | None) -> JointDr
     mode = string(spec.get("mode", "continuous"), f"{where}.mode", MODES)
     drive_id = string(spec["drive"], f"{where}.drive")
     voltage = (
-        number(spec["voltage_V"], f"{where}.voltage_V", positive=True)
+        number(spec["voltage_V"], f"{where}.voltage_V", positive=True, maximum=MAX_VOLTAGE_V)
         if "voltage_V" in spec
         else None
     )
     current = (
-        number(spec["current_limit_A"], f"{where}.current_limit_A", positive=True)
+        number(spec["current_limit_A"], f"{where}.current_limit_A", positive=True,
+               maximum=MAX_CURRENT_A)
         if "current_limit_A" in spec
         else None
     )

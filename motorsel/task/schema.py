@@ -143,8 +143,8 @@ def _array(value: Any, key: str, what: str) -> np.ndarray:
         raise fail(key, value, what)
     try:
         a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise fail(key, value, what) from None
+    except (TypeError, ValueError, OverflowError):  # (an integer of 400 digits: no float)
+        raise fail(key, value, f"{what} within +-{MAGNITUDE:.0e} (SI units)") from None
     if _has_bool(value):
         raise fail(key, value, what)
     return a

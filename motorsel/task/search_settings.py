@@ -6,6 +6,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 from ..envelope import MODES
 from ..errors import TaskError
+from ..limits import MAX_CURRENT_A, MAX_VOLTAGE_V
 from .schema import boolean, check_keys, integer, number, string, strings, table
 
 FILTER_KEYS = frozenset(
@@ -121,7 +122,8 @@ def joint_filter(spec: dict, base: JointFilter, where: str) -> JointFilter:
         elif k in ("direct_drive", "actuators"):
             v = boolean(v, key)
         elif k in ("voltage_V", "current_limit_A"):
-            v = number(v, key, positive=True)
+            v = number(v, key, positive=True,
+                       maximum=MAX_VOLTAGE_V if k == "voltage_V" else MAX_CURRENT_A)
         elif k in _NUMBERS:
             v = number(v, key, minimum=0.0)
         changes[k] = v
