@@ -417,7 +417,8 @@ def test_a_ranked_set_with_a_negative_mass(tmp_path, capsys, records):
     p = tmp_path / "result.json"
     p.write_text(json.dumps(_with(records["search"], -1.0, "ranking", 0, "total_mass_kg")))
     code, _, err = _run_unchanged(tmp_path, capsys, ["report", str(p), "-o", str(tmp_path / "o")])
-    _assert_one_line(code, err, "ranking[0].total_mass_kg: got -1.0, expected a number from 0 to 1e9")
+    _assert_one_line(code, err,
+                     "ranking[0].total_mass_kg: got -1.0, expected a number from 0 to 1e9")
 
 
 # ------------------------------------------------------------- tracebacks and messages (items 4, 5)

@@ -216,7 +216,8 @@ def test_a_negative_tvmmp_in_a_record_is_refused():
 
     ranked = {"rank": 1, "drive": "x", "mass_per_joint_kg": 0.1, "mass_total_kg": 1.6,
               "tvmmp": [0.5, -0.2], "min_tvmmp": -0.2}  # fmt: skip
-    with pytest.raises(MotorselError, match=r"tvmmp\[1\]: got -0.2, expected a number from 0 to 1e9"):
+    words = r"tvmmp\[1\]: got -0.2, expected a number from 0 to 1e9"
+    with pytest.raises(MotorselError, match=words):
         _check(ranked, GRASP_SCHEMA["grasp-search"]["ranked"]["__list__"], "ranked[0]")
 
 
@@ -424,3 +425,21 @@ def test_hand_edited_records_of_the_rerun(tmp_path, capsys, grasp_records):
     p.write_text(json.dumps(search_rec).replace('"payload_kg": 0.2', '"payload_kg": -0.0'))
     rec = load_record(p)
     assert str(rec["task"]["payload_kg"]) == "0.0"
+
+
+def test_a_given_envelope_with_a_corner_inside_the_others_is_refused(tmp_path, capsys):
+    """[1, 1] lies inside the hull of the others: the hull would fill the dip it makes (a range
+    larger than the drive's); a point on the outline is fine."""
+    text = (REPO / "examples" / "motion-planar2" / "task.toml").read_text()
+    import re
+
+    base = re.sub(r'\[drives\.j1\]\ndrive = "[^"]+"[^\n]*\nmode = "intermittent"',
+                  "[drives.j1]\nenvelope = ENV\nmass_kg = 0.05", text)  # fmt: skip
+    assert "ENV" in base
+    p = tmp_path / "t.toml"
+    p.write_text(base.replace("ENV", "[[0, 0], [2, 0], [1, 1], [2, 2], [0, 3]]"))
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "drives.j1.envelope: vertex [1.0, 1.0] lies inside" in err
+    p.write_text(base.replace("ENV", "[[0, 0], [2, 0], [2, 1], [2, 2], [0, 3]]"))
+    assert main(["evaluate", str(p)]) == 0

@@ -72,12 +72,18 @@ def load_joint_drive(joint: str, spec: dict, catalog: Catalog | None) -> JointDr
         if "mass_kg" not in spec:
             raise TaskError(f"{where}.mass_kg: missing, expected the drive's mass in kg")
         mass = number(spec["mass_kg"], f"{where}.mass_kg", minimum=0.0)
+        points = matrix(spec["envelope"], f"{where}.envelope", cols=2)
         try:
-            env = Envelope.from_vertices(
-                matrix(spec["envelope"], f"{where}.envelope", cols=2), label=joint
-            )
+            env = Envelope.from_vertices(points, label=joint)
         except MotorselError as e:
             raise TaskError(f"{where}.envelope: {e}") from None
+        inside = _inside_hull(env, points)
+        if inside is not None:  # (the hull would fill a dip between them: an optimistic range)
+            raise TaskError(
+                f"{where}.envelope: vertex {points[inside].tolist()} lies inside the convex "
+                "hull of the others; a torque-speed range is convex: give the corners of its "
+                "outline only (a dip between them would be filled)"
+            )
         return JointDrive(joint, env, mass)
     mode = string(spec.get("mode", "continuous"), f"{where}.mode", MODES)
     drive_id = string(spec["drive"], f"{where}.drive")
@@ -163,3 +169,14 @@ def catalog_for(task, catalog: Catalog) -> Catalog:
         return with_gear_settings(catalog, task.gear_efficiency, task.gear_mass)
     except TaskError as e:
         raise TaskError(f"{task.path}: {e}") from None
+
+
+def _inside_hull(env: Envelope, points) -> int | None:
+    """The first given point strictly inside the envelope (its convex hull with the origin and
+    the axes' projections), not on its outline, or None."""
+    import numpy as np
+
+    scale = max(float(np.abs(points).max()), 1e-12)
+    slack = env.b[None, :] - np.asarray(points, float) @ env.A.T  # (P, edges), >= 0 inside
+    interior = np.flatnonzero(slack.min(axis=1) > 1e-9 * scale)
+    return int(interior[0]) if len(interior) else None
