@@ -142,9 +142,10 @@ def hull_lps_problem(count: int, points: int, dim: int) -> str | None:
     )
 
 
-def pairs_problem(where: str, count: int, what: str) -> str | None:
-    """The problem line for `count` pairs (of `what`) above the catalogue's limit, or None."""
-    limit = max_pairs()
+def pairs_problem(where: str, count: int, what: str, limit: int | None = None) -> str | None:
+    """The problem line for `count` pairs (of `what`) above the catalogue's limit (`limit`:
+    `max_pairs()` read once by the caller), or None."""
+    limit = max_pairs() if limit is None else limit
     if count <= limit:
         return None
     return (

@@ -34,16 +34,21 @@ def cache_dir() -> Path | None:
     return Path(xdg) / "motorsel" if xdg else Path.home() / ".cache" / "motorsel"
 
 
-def key_of(files: Sequence[Path]) -> str | None:
-    """The cache key of a set of catalogue files (None where one cannot be read)."""
-
-    # the limit on compatible pairs decides which rows are refused: part of the key
+def _code_hash():
+    """A hash over motorsel's version, this cache's format, the limit on compatible pairs
+    (which decides which rows are refused) and the source of the code that validates: a
+    changed rule is never answered from an entry that the old rules wrote (during development
+    the version does not change)."""
     h = hashlib.sha256(f"motorsel {__version__} cache {FORMAT} {max_pairs()}\n".encode())
-    # the code that validates is part of the key too: a changed rule is never answered from an
-    # entry that the old rules wrote (during development the version does not change)
     here = Path(__file__).resolve().parent
     for src in sorted([*here.glob("*.py"), here.parent / "units.py"]):
         h.update(src.read_bytes())
+    return h
+
+
+def key_of(files: Sequence[Path]) -> str | None:
+    """The cache key of a set of catalogue files (None where one cannot be read)."""
+    h = _code_hash()
     for f in files:
         try:
             data = Path(f).read_bytes()
@@ -77,7 +82,8 @@ def cached(files: Sequence[Path], build: Callable[[], object], summarise=None, *
     return summary if summary_only else value
 
 
-def _store(folder: Path, path: Path, key: str, summary: object, value: object) -> None:
+def _store(folder: Path, path: Path, key: str, summary: object, value: object,
+           pattern: str = "catalog-*.pickle", keep: int = KEEP) -> None:  # fmt: skip
     from ..fileio import atomic_write_bytes
 
     try:
@@ -86,8 +92,39 @@ def _store(folder: Path, path: Path, key: str, summary: object, value: object) -
         atomic_write_bytes(
             path, pickle.dumps((key, summary, body), protocol=pickle.HIGHEST_PROTOCOL)
         )
-        entries = sorted(folder.glob("catalog-*.pickle"), key=lambda p: p.stat().st_mtime)
-        for old in entries[:-KEEP]:
+        entries = sorted(folder.glob(pattern), key=lambda p: p.stat().st_mtime)
+        for old in entries[:-keep]:
             old.unlink(missing_ok=True)
     except OSError:
         pass  # no cache then; nothing is lost
+
+
+KEEP_TABLES = 64  # one file's checked rows each (the shipped files, a few users' files)
+
+
+def cached_table(path: Path, display: str, build: Callable[[], object]) -> object:
+    """`build()`'s result for one catalogue file (its rows read and checked on their own), from
+    the cache where a valid entry exists: a user's directory beside the shipped catalogues then
+    re-checks only its own files. The key holds the file's bytes and the name it is shown by
+    (problems and parts carry it)."""
+    folder = cache_dir()
+    if folder is None:
+        return build()
+    try:
+        data = Path(path).read_bytes()
+    except OSError:
+        return build()
+    h = _code_hash()
+    h.update(f"table\n{display}\n{len(data)}\n".encode())
+    h.update(data)
+    key = h.hexdigest()
+    entry = folder / f"table-{key[:40]}.pickle"
+    try:
+        stored_key, _, body = pickle.loads(entry.read_bytes())
+        if stored_key == key:
+            return pickle.loads(body)
+    except Exception:  # missing, truncated, corrupt or foreign: rebuild
+        pass
+    value = build()
+    _store(folder, entry, key, None, value, pattern="table-*.pickle", keep=KEEP_TABLES)
+    return value

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import CatalogError, IncompatibleParts, MotorselError, UnknownPart
-from .cache import cached
+from .cache import cached, cached_table
 from .identity import series_matches
 from .parts import PART_CLASS, Actuator, Gearhead, Motor, Part
 from .schema import FROM_TASK, KIND_SUFFIX, PART_TYPES, Value, check_row, columns, parse_value
@@ -305,6 +305,12 @@ def _expand(pattern: str, gear_ids: list[str], gear_set: set[str], gears: dict) 
     return [pattern] if pattern in gear_set else []
 
 
+def _read_and_check(path: Path, shown: str):
+    """(the table as read, its problems, its valid rows): what one file gives on its own."""
+    table = read_table(path, shown)
+    return (table, *check_table(table))
+
+
 def _kinds_named(path: Path) -> set[str]:
     """The kind a file's name says it holds (all part kinds where it says none)."""
     kinds = {k for end, k in KIND_SUFFIX.items() if path.name.endswith(end)}
@@ -369,7 +375,7 @@ def validate_summary(paths=None, *, shipped: bool | None = None) -> dict:
 
 
 def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[str], Catalog]:
-    from ..limits import pairs_problem
+    from ..limits import max_pairs, pairs_problem
 
     problems: list[str] = []
     shipped_shown = {_display(f) for f in shipped}
@@ -393,13 +399,13 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
             unread |= _kinds_named(path)
             continue
         try:
-            table = read_table(path, shown)
+            table, p, rows = cached_table(path, shown,
+                                          lambda f=path, name=shown: _read_and_check(f, name))
         except (OSError, UnicodeDecodeError, csv.Error) as e:
             problems.append(f"{shown}:-:-: cannot read as CSV ({e}), expected UTF-8 CSV")
             unread |= _kinds_named(path)
             continue
         cat.files.append(shown)
-        p, rows = check_table(table)
         problems += p
         if p and not rows and table.kind is not None:  # (a header problem: no row was read)
             unread.add(table.kind)
@@ -432,6 +438,7 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
             )
     gear_ids = sorted(cat.gears)
     gear_set = set(gear_ids)
+    limit = max_pairs()  # (read once: the environment, not per row)
     texts: dict[str, int] = {}
     canonical = {g: g for g in gear_ids}  # one string object per gear id: pickled once
     for shown, i, values in compat_rows:
@@ -472,6 +479,7 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
                 len(mids) * len(matched),
                 f"motor_id {mid!r} ({len(mids)} motors) with gear_id {gid!r} "
                 f"({len(matched)} gearheads)",
+                limit,
             )
             if rule_problem:
                 problems.append(rule_problem)
