@@ -10,8 +10,11 @@ from pathlib import Path
 
 import pytest
 from conftest import REPO
+from test_bad_input import records
 
 from motorsel.cli import main
+
+__all__ = ["records"]  # the fixture, shared with test_bad_input
 
 ARM = """
 [robot.planar]
@@ -221,13 +224,10 @@ def test_a_negative_tvmmp_in_a_record_is_refused():
         _check(ranked, GRASP_SCHEMA["grasp-search"]["ranked"]["__list__"], "ranked[0]")
 
 
-def test_a_hand_edited_answer_is_derived_again(tmp_path, capsys):
+def test_a_hand_edited_answer_is_derived_again(tmp_path, capsys, records):
     """The answer block is derived from the ranking: a record whose answer was edited (a
     negative mass) is rendered, and written again, with the answer its ranking gives."""
-    d = tmp_path / "se"
-    assert main(["search", str(REPO / "examples" / "search-planar2" / "task.toml"), "--quiet",
-                 "--report", str(d)]) == 0  # fmt: skip
-    rec = json.loads((d / "result.json").read_text())
+    rec = json.loads(json.dumps(records["search"]))
     right = rec["answer"]["total_mass_kg"]
     rec["answer"]["total_mass_kg"] = -5.0
     p = tmp_path / "r.json"
@@ -386,15 +386,11 @@ def test_a_400_digit_mass_is_one_line(tmp_path, capsys):
     assert "within +-1e+09" in err and "internal error" not in err
 
 
-def test_hand_edited_records_of_the_rerun(tmp_path, capsys, grasp_records):
+def test_hand_edited_records_of_the_rerun(tmp_path, capsys, grasp_records, records):
     """A search record whose joints are not its task's, a drive mass of 1e308 kg, a grasp
     evaluation with a negative TVMMP or no configuration: refused, one line; a -0.0 is read as
     0 (no "-0" rendered)."""
-    d = tmp_path / "se"
-    assert main(["search", str(REPO / "examples" / "search-planar2" / "task.toml"), "--quiet",
-                 "--report", str(d)]) == 0  # fmt: skip
-    capsys.readouterr()
-    search_rec = json.loads((d / "result.json").read_text())
+    search_rec = records["search"]
     grasp = grasp_records["evaluation"]
 
     def edited(rec, change):
@@ -422,7 +418,10 @@ def test_hand_edited_records_of_the_rerun(tmp_path, capsys, grasp_records):
     from motorsel.record import load_record
 
     p = tmp_path / "negzero.json"
-    p.write_text(json.dumps(search_rec).replace('"payload_kg": 0.2', '"payload_kg": -0.0'))
+    text = json.dumps(search_rec)
+    payload = f'"payload_kg": {search_rec["task"]["payload_kg"]!r}'
+    assert payload in text
+    p.write_text(text.replace(payload, '"payload_kg": -0.0'))
     rec = load_record(p)
     assert str(rec["task"]["payload_kg"]) == "0.0"
 

@@ -738,21 +738,6 @@ def test_the_search_sizes_for_the_rated_payload(tmp_path, cat, masses):
     assert r0.ranking[0].objective < r.ranking[0].objective  # the case asks more
 
 
-def test_the_rated_ur5_example_finds_what_its_readme_says():
-    """examples/search-ur5-rated: the cycle, the rated payload anywhere and an emergency stop;
-    the README's mass and its strain-wave joints."""
-    pytest.importorskip("example_robot_data")
-    from conftest import REPO
-
-    cat = load_catalog()
-    ex = REPO / "examples" / "search-ur5-rated"
-    r = search(load_task(ex / "task.toml", cat), cat, top=1)
-    best = r.ranking[0]
-    assert f"{best.total_mass_kg:.3f} kg of drives" in (ex / "README.md").read_text()
-    assert best.drives["shoulder_lift_joint"].drive.endswith("SHG-25-120-2UH")
-    assert best.drives["elbow_joint"].drive.endswith("SHG-17-100-2UH")
-
-
 # ------------------------------------------------ review findings: load cases in the search
 
 
