@@ -79,7 +79,7 @@ def test_modes_voltages_limits_and_filters_on_a_sample(cat, settings):
 
 
 def test_catalogue_order_with_direct_drive_and_filters(cat):
-    f = JointFilter(mode="intermittent", direct_drive=True, max_mass_kg=0.5, makers=("maxon",))
+    f = JointFilter(mode="intermittent", direct_drive=True, max_mass_kg=0.5, makers=("Faulhaber",))
     assert _same(cat, f) > 1000
 
 
