@@ -448,9 +448,9 @@ def sweep_figure(record: dict):
         ax.grid(True, alpha=0.3)
         if len(groups) > 1:
             ax.legend(fontsize=7)
-    what = ("the given drives per variant: the check nearest its limit (red ring: failed, "
-            "also by a check without a share, such as points outside an envelope; x: not "
-            "evaluated)" if judged else
-            "the lightest drive set per variant (x: none)")  # fmt: skip
+    if judged:
+        what = "the given drives' nearest limit (red ring: failed; x: not evaluated)"
+    else:
+        what = "the lightest drive set per variant (x: none)"
     fig.suptitle(f"{Path(record['sweep']).name}: {what}", fontsize=10)
     return _margins(fig, left=0.7, right=0.2, bottom=0.55, top=0.6, wspace=0.3)
