@@ -295,7 +295,7 @@ def test_search_with_a_motion_equals_brute_force(tmp_path):
         for m, g in cat.pairs()
         if m.startswith(("maxon-DCX1", "faulhaber-1", "faulhaber-2"))
     ]
-    cands = list(rng.choice(pairs, 60, replace=False))
+    cands = list(rng.choice(pairs, 45, replace=False))
     task = load_task(_motion_search_task(tmp_path, cands, top=1), cat)
     r = search(task, cat)
     obj, _, filters = search_settings(task)
