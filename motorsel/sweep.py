@@ -157,79 +157,76 @@ def run_variant(sweep: Sweep, k: int, top: int = 1, catalog=None) -> dict:
     """Search variant k: its values, the optimum's mass and drives, what decided each joint
     (the check its drive comes nearest to); where none meets the targets why (`error`); where
     it could not be searched the error that stopped it (`failed`)."""
-    from .results import search_answer
-    from .search import search
-    from .task import load_task
 
     cat = catalog if catalog is not None else _CATALOG
     t0 = time.perf_counter()
     out: dict = {"variant": k, "values": sweep.variants[k]}
-    if sweep.command == "evaluate":
-        return _evaluate_variant(sweep, k, cat, out, t0)
     try:
-        task = load_task(sweep.task_path, cat, need_drives=False, data=sweep.variant_task(k))
-        task.check_for("search")
-        r = search(task, cat, top=top)
-        best = r.ranking[0] if r.ranking else None
-        out["feasible"] = best is not None
-        out["optimal"] = bool(r.optimal)
-        if best is None:
-            out["error"] = f"no drive set meets the targets: {(r.diagnosis or ['(none)'])[0]}"
+        if sweep.command == "evaluate":
+            _evaluate_variant(sweep, k, cat, out)
         else:
-            out["mass_kg"] = best.total_mass_kg
-            out["objective"] = best.objective
-            out["drives"] = {j: d.drive for j, d in best.drives.items()}
-            ans = search_answer(task, cat, r) or {}
-            out["decided_by"] = {j: f"{c['check']} ({100 * c['used']:.0f} %)"
-                                 for j, c in (ans.get("closest_limits") or {}).items()}  # fmt: skip
-    except MotorselError as e:  # the variant could not be searched (`failed`; an infeasible
-        out.update(feasible=False, failed=True, error=str(e))  # one was searched)
+            _search_variant(sweep, k, top, cat, out)
+    except MotorselError as e:  # the variant could not be searched or evaluated (`failed`; an
+        out.update(feasible=False, failed=True, error=str(e))  # infeasible one was searched)
     except Exception as e:  # a bug: reported with the variant, the others go on
         out.update(feasible=False, failed=True, error=f"internal error: {type(e).__name__}: {e}")
     out["time_s"] = time.perf_counter() - t0
     return out
 
 
-def _evaluate_variant(sweep: Sweep, k: int, cat, out: dict, t0: float) -> dict:
+def _decided_by(closest: dict) -> dict[str, str]:
+    """Per joint, the check its drive comes nearest to and its share of the limit, in words."""
+    return {j: f"{c['check']} ({100 * c['used']:.0f} %)" for j, c in closest.items()}
+
+
+def _search_variant(sweep: Sweep, k: int, top: int, cat, out: dict) -> None:
+    from .results import search_answer
+    from .search import search
+    from .task import load_task
+
+    task = load_task(sweep.task_path, cat, need_drives=False, data=sweep.variant_task(k))
+    task.check_for("search")
+    r = search(task, cat, top=top)
+    best = r.ranking[0] if r.ranking else None
+    out["feasible"] = best is not None
+    out["optimal"] = bool(r.optimal)
+    if best is None:
+        out["error"] = f"no drive set meets the targets: {(r.diagnosis or ['(none)'])[0]}"
+        return
+    out["mass_kg"] = best.total_mass_kg
+    out["objective"] = best.objective
+    out["drives"] = {j: d.drive for j, d in best.drives.items()}
+    out["decided_by"] = _decided_by((search_answer(task, cat, r) or {}).get("closest_limits")
+                                    or {})  # fmt: skip
+
+
+def _evaluate_variant(sweep: Sweep, k: int, cat, out: dict) -> None:
     """Variant k's given drives ([drives] of the base task, or as the variant sets them)
     evaluated as `motorsel evaluate` does: the verdict (met: every configuration holds its
     torque, every target is met and every check of the motion and the load cases was made and
     met; failed; not checked, with the datum missing), the drives' mass, and per joint the
     check its drive comes closest to (above 100 %: failed)."""
+    from .checks import FAILED, verdict
     from .evaluate import evaluate
     from .results import _alternative, _closest_limits, _not_checked
     from .task import load_task
 
-    try:
-        task = load_task(sweep.task_path, cat, need_drives=True, data=sweep.variant_task(k))
-        task.check_for("evaluate")
-        ev = evaluate(task)
-        alt = _alternative(task, task.drives, None, "given drives", ev)
-    except MotorselError as e:
-        out.update(feasible=False, failed=True, error=str(e))
-        out["time_s"] = time.perf_counter() - t0
-        return out
-    except Exception as e:  # a bug: reported with the variant, the others go on
-        out.update(feasible=False, failed=True, error=f"internal error: {type(e).__name__}: {e}")
-        out["time_s"] = time.perf_counter() - t0
-        return out
-    statuses = [m.get("status") for m in ((alt.get("motion") or {}).get("joints") or {}).values()]
-    statuses += [m.get("status") for c in alt.get("load_cases") or []
-                 for m in (c.get("joints") or {}).values()]  # fmt: skip
+    task = load_task(sweep.task_path, cat, need_drives=True, data=sweep.variant_task(k))
+    task.check_for("evaluate")
+    ev = evaluate(task)
+    alt = _alternative(task, task.drives, None, "given drives", ev)
+    joints = [(alt.get("motion") or {}).get("joints") or {}]  # the motion's, each load case's
+    joints += [c.get("joints") or {} for c in alt.get("load_cases") or []]
     held = all(c["feasible"] for c in alt["configurations"])
-    if not held or not ev.targets_met or "failed" in statuses:
-        verdict = "failed"
-    elif "not checked" in statuses:
-        verdict = "not checked"
-    else:
-        verdict = "met"
+    said = verdict(m.get("status") for js in joints for m in js.values())
+    said = FAILED if not (held and ev.targets_met) else said
     closest = _closest_limits(alt, task.torque_margin)
     out.update(
-        verdict=verdict,
-        feasible=verdict == "met",
+        verdict=said,
+        feasible=said == "met",
         mass_kg=alt["total_mass_kg"],
         drives={d["joint"]: d.get("drive") or "(an envelope given)" for d in alt["drives"]},
-        decided_by={j: f"{c['check']} ({100 * c['used']:.0f} %)" for j, c in closest.items()},
+        decided_by=_decided_by(closest),
     )
     if closest:  # the joint nearest its limit (or failing by most)
         j = max(closest, key=lambda j: closest[j]["used"])
@@ -237,17 +234,12 @@ def _evaluate_variant(sweep: Sweep, k: int, cat, out: dict, t0: float) -> dict:
     missing = _not_checked(alt)
     if missing:
         out["not_checked"] = missing
-    if verdict == "failed":  # every failed check by name (a count of points outside an
-        why = [] if held else ["a configuration's torque is not held"]  # envelope has no %)
+    if said == FAILED:  # every failed check by name (a count of points outside an envelope has
+        why = [] if held else ["a configuration's torque is not held"]  # no share of a limit)
         why += [] if ev.targets_met else ["a target is missed"]
-        sources = [("", (alt.get("motion") or {}).get("joints") or {})]
-        sources += [(f"{c.get('description', 'a load case')}: ", c.get("joints") or {})
-                    for c in alt.get("load_cases") or []]  # fmt: skip
-        for _, joints in sources:
-            why += [f"{j}: {line}" for j, m in joints.items() for line in m.get("failed") or []]
+        why += [f"{j}: {line}" for js in joints for j, m in js.items()
+                for line in m.get("failed") or []]  # fmt: skip
         out["error"] = "the given drives fail: " + "; ".join(why or ["a check"])
-    out["time_s"] = time.perf_counter() - t0
-    return out
 
 
 def _run_in_pool(sweep: Sweep, todo: list[int], top: int, workers: int, catalog_dirs,

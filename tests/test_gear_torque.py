@@ -400,6 +400,23 @@ def test_the_search_sizes_for_the_emergency_stop(tmp_path, cat, masses):
     assert [x.objective for x in r.ranking] == pytest.approx(expected)
 
 
+@pytest.mark.parametrize("masses", [False, True])
+def test_the_search_counts_a_strain_wave_gears_allowed_peaks(tmp_path, cat, masses):
+    """10,000 stops asked: the SHG units allow 1e4 / (2 n_in / 60 t) at their input speed (an
+    SHG-17-120 from 0.5 rad/s in 0.1 s: 5,236, by hand above), fewer at a higher ratio; the
+    search rejects by that count as brute force does, screened with and without the drives'
+    masses counted."""
+    cands = [f"alliedmotion-MF0060008_300V+harmonicdrive-SHG-{s}-2UH"
+             for s in ("17-120", "20-50", "20-120", "25-50", "25-120")]  # fmt: skip
+    tail = f'[search]\nmode = "intermittent"\ntop = 2\ncandidates = {json.dumps(cands)}\n'
+    task = load_task(_estop(tmp_path, count=10_000, masses=masses, tail=tail), cat)
+    r = search(task, cat, top=2)
+    prob, brute = _brute(task, cat)
+    expected = [b[0] for b in family_ranking(prob, brute, 2)]
+    assert [x.objective for x in r.ranking] == pytest.approx(expected)
+    assert all(x.drives["j1"].drive.endswith("-50-2UH") for x in r.ranking)  # (the 120s: too few)
+
+
 @pytest.mark.parametrize(
     ("case", "words"),
     [

@@ -165,7 +165,7 @@ def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
     torque above the gearhead's limit for a rare peak, the motor side's points outside its
     range, a strain-wave gear's allowed number of momentary peaks below the case's count. As
     `load_cases.stop_checks`, all candidates at once, by the screens' tolerance."""
-    from ..load_cases import allowed_peaks, stop_torques
+    from ..load_cases import stop_torques
     from ..motion import screen
     from .candidates import PROCEDURE, motion_arrays
 
@@ -188,11 +188,7 @@ def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
             inside, _ = screen(tau[:, i], qd[:, i], qdd[:, i], steps, 0.0, 0.0, ratio, eta, J,
                                keep * cs.T_motor, cs.W, cs.alpha / keep, cs.beta, inf, keep * cap,
                                inf)  # fmt: skip
-            ok = inside
-            if case.count is not None:
-                n_in = np.abs(qd[:, i]).max() * ratio * 60 / (2 * np.pi)
-                allowed = allowed_peaks(n_in, case.stop_time_s)
-                ok &= ~(proc["wave"] > 0) | (allowed >= case.count * (1 - 1e-7))
+            ok = inside & ~_too_few_peaks(case, qd[:, i], ratio, proc)
             if (~ok).any():
                 rejected[i][f"fails {case.name} ({case.what})"] += int((~ok).sum())
             p.cands[i] = cs.take(ok)
@@ -226,6 +222,17 @@ def load_case_interval_screen(p: Problem, rejected: list[Counter], rounds: int =
             return
 
 
+def _too_few_peaks(case, qd_i: np.ndarray, ratio: np.ndarray, proc: dict) -> np.ndarray:
+    """Per candidate, a strain-wave gear whose allowed number of momentary peaks at this stop's
+    input speed is below the case's count (none where the case gives no count)."""
+    from ..load_cases import allowed_peaks
+
+    if case.count is None:
+        return np.zeros(len(ratio), bool)
+    n_in = np.abs(qd_i).max() * ratio * 60 / (2 * np.pi)
+    return (proc["wave"] > 0) & (allowed_peaks(n_in, case.stop_time_s) < case.count * (1 - _TOL))
+
+
 def _least_abs(mid: np.ndarray, rad: np.ndarray) -> np.ndarray:
     """min |x| over x in [mid - rad, mid + rad]."""
     return np.maximum(np.abs(mid) - rad, 0.0)
@@ -245,7 +252,7 @@ _TOL = 1e-7  # the screens' relative tolerance (as the motion screen's)
 
 
 def _stop_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
-    from ..load_cases import allowed_peaks, stop_states
+    from ..load_cases import stop_states
     from ..motion import drive_torque
     from .candidates import PROCEDURE, motion_arrays
 
@@ -278,11 +285,7 @@ def _stop_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
         motor = simple & ((least_eq > col(cs.T_motor) * (1 + _TOL) + _TOL) | sloped)
         speed = np.abs(w) > col(cs.W) * (1 + _TOL) + _TOL
         gear = least_t > keep * col(cap) * (1 + _TOL) + _TOL
-        bad = (motor | speed | gear).any(axis=1)
-        if case.count is not None:
-            n_in = np.abs(qd[:, i]).max() * ratio * 60 / (2 * np.pi)
-            bad |= (proc["wave"] > 0) & (allowed_peaks(n_in, case.stop_time_s)
-                                         < case.count * (1 - _TOL))  # fmt: skip
+        bad = (motor | speed | gear).any(axis=1) | _too_few_peaks(case, qd[:, i], ratio, proc)
         if bad.any():
             rejected[i][f"fails {case.name} ({case.what}) whatever the other drives weigh"] += (
                 int(bad.sum()))
