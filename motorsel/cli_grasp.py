@@ -10,9 +10,19 @@ from .task.search_settings import listed, variants_say
 
 
 def is_grasp_task(path: str) -> bool:
-    """A task file with a [hand] table (read without importing the grasp code)."""
+    """A task file with a [hand] table (read without importing the grasp code). A file whose
+    bytes hold no "hand" (and no escape that could spell it in a quoted key) has none: it is
+    not parsed twice (a task of thousands of configurations takes about 0.5 s to parse)."""
+    from pathlib import Path
+
     from .task.schema import read_toml
 
+    try:
+        text = Path(path).read_bytes()
+    except OSError:
+        text = b"hand"  # (read_toml names the problem)
+    if b"hand" not in text and b"\\u" not in text and b"\\U" not in text:
+        return False
     return "hand" in read_toml(path)
 
 

@@ -63,6 +63,36 @@ def prepare(task: Task, i: int) -> Configuration:
     )
 
 
+_PREPARED: list = []  # the last task's configurations: [(its inputs, [Configuration])]
+
+
+def _prepare_inputs(task: Task) -> tuple:
+    """Everything `prepare` reads from a task. Arrays and the robot are compared by identity:
+    a task copied with other drives or targets (`dataclasses.replace`) shares them."""
+    return (
+        task.robot, task.rows, task.configurations, task.refs_vertices, task.refs_generators,
+        task.rvs_vertices, task.rvs_generators, task.M, task.M_f, task.sample_torque,
+        task.sample_per_kg, task.n_static, task.payload_kg, task.drive_masses,
+    )  # fmt: skip
+
+
+def prepare_all(task: Task) -> list[Configuration]:
+    """`prepare` at every configuration of the task. The last task's list is kept, so that a
+    search and the evaluation of its answer (the same task with the drives found) prepare the
+    configurations once; the list is shared, its entries frozen."""
+    inputs = _prepare_inputs(task)
+    if _PREPARED:
+        last, cfgs = _PREPARED[0]
+        if len(last) == len(inputs) and all(
+            a is b or (isinstance(a, (float, int, bool)) and a == b)
+            for a, b in zip(last, inputs, strict=True)
+        ):
+            return cfgs
+    cfgs = [prepare(task, i) for i in range(len(task.configurations))]
+    _PREPARED[:] = [(inputs, cfgs)]
+    return cfgs
+
+
 class SpeedTorque(Protocol):
     """What a drive's envelope answers (an `Envelope`, a `ConstantPowerEnvelope`, a search
     candidate): its max torque [N*m], the speed left at a torque, the torque left at a speed."""
@@ -145,6 +175,24 @@ def usable_torques(
     """tau_U,i = (1 - margin) xi_i^-1(qdot_r,i) (M-25) and whether each drive reaches its speed
     at all (tau_U = 0 where not)."""
     t = np.array([float(d.torque_at(w)) for d, w in zip(drives, speeds, strict=True)])
+    fast = np.isfinite(t)
+    return np.where(fast, t, 0.0) * (1 - margin), fast
+
+
+def usable_torques_at(
+    drives: Sequence[SpeedTorque], speeds: np.ndarray, margin: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """`usable_torques` at many configurations at once (speeds (K, n) -> (K, n), (K, n)), each
+    drive's torques in one call of its envelope's vectorised `torque_at` where it has one (the
+    same arithmetic, element by element)."""
+    speeds = np.asarray(speeds, float).reshape(-1, len(drives))
+    t = np.empty_like(speeds)
+    for i, d in enumerate(drives):
+        many = getattr(d, "torques_at", None)
+        if many is not None:
+            t[:, i] = many(speeds[:, i])
+        else:
+            t[:, i] = [float(d.torque_at(w)) for w in speeds[:, i]]
     fast = np.isfinite(t)
     return np.where(fast, t, 0.0) * (1 - margin), fast
 

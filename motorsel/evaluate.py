@@ -18,14 +18,14 @@ import numpy as np
 from .configuration import (
     Configuration,
     conditioning,
-    operating_point,
-    prepare,
-    usable_torques,
+    operating_points,
+    prepare_all,
+    usable_torques_at,
 )
 from .envelope import Envelope
 from .evaluation import ConfigurationResult, EvaluatedDrive, Evaluation
 from .measures import EMPTY_FORCE_POLYTOPE, ForcePolytope, yoshikawa
-from .requirements import Point, requirements_of
+from .requirements import Point, isotropic_measures, requirements_of
 from .task import Task
 from .units import round_off_to_zero
 
@@ -178,14 +178,26 @@ def evaluate(task: Task, *, force: bool = True) -> Evaluation:
     envelopes = [d.envelope for d in drives]
     masses = np.array([d.mass_kg for d in drives])
     margin = task.torque_margin
-    cfgs = [prepare(task, i) for i in range(len(task.configurations))]
+    cfgs = prepare_all(task)
     reqs = requirements_of(task.targets)
     for r in reqs:
         r.prepare(task, cfgs)
+    with_rvs = [k for k, cfg in enumerate(cfgs) if cfg.rvs_speed is not None]
+    usable: list = [None] * len(cfgs)  # (tau_U, fast) at the RVS, every drive's in one call
+    if with_rvs:
+        speeds = np.array([cfgs[k].rvs_speed for k in with_rvs])
+        tau_all, fast_all = usable_torques_at(envelopes, speeds, margin)
+        for row, k in enumerate(with_rvs):
+            usable[k] = (tau_all[row], fast_all[row])
+    ops = operating_points(cfgs, envelopes, masses, margin)
+    held = [k for k, op in enumerate(ops) if op.holds.all()]
+    tg = task.targets  # (the targets' measures as the search computes them)
+    v_at, f_at = isotropic_measures(cfgs, ops, envelopes, margin, held,
+                                    tg.velocity_isotropic is not None,
+                                    tg.force_isotropic is not None)  # fmt: skip
     out_cfgs = []
     for i, q in enumerate(task.configurations):
-        cfg = cfgs[i]
-        op = operating_point(cfg, envelopes, masses, margin)
+        cfg, op = cfgs[i], ops[i]
         b, tau_r, tau_max, holds, qdot = op.holding, op.required, op.available, op.holds, op.speed
         scale = float(np.max(np.abs(tau_max), initial=0.0))  # torques of round-off size: 0
         tau_r, b = round_off_to_zero(tau_r, scale), round_off_to_zero(b, scale)
@@ -223,7 +235,7 @@ def evaluate(task: Task, *, force: bool = True) -> Evaluation:
         entry["velocity"] = vel
         if cfg.rvs_speed is not None and force:
             entry["speed_required_rad_s"] = cfg.rvs_speed.tolist()
-            tau_u, fast_enough = usable_torques(envelopes, cfg.rvs_speed, margin)
+            tau_u, fast_enough = usable[i]
             entry["torque_usable_Nm"] = tau_u.tolist()
             points = rvs_points(task, i)
             exact = (
@@ -259,7 +271,7 @@ def evaluate(task: Task, *, force: bool = True) -> Evaluation:
                 }
             entry["force"] = fm
         if reqs:  # the task's targets, checked as the search checks them
-            pt = Point(task, i, cfg, op, envelopes, margin)
+            pt = Point(task, i, cfg, op, envelopes, margin, usable[i], v_at.get(i), f_at.get(i))
             entry["targets"] = [
                 {"target": r.name, "short_by": by, "met": by == 0}
                 for r in reqs

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import functools
 import itertools
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -210,6 +211,32 @@ class VelocityPolytope:
         return out
 
 
+def isotropic_speeds(polys: Sequence[VelocityPolytope], Q) -> np.ndarray:
+    """`polys[k].isotropic(Q[k])` for every k at once (Q: (K, n) usable speeds, one row per
+    polytope): the facets' products in one batched product per facet count, the rank test of
+    `dimension` on every row, an SVD only where the conditioning bound leaves it open."""
+    Q = np.asarray(Q, float).reshape(len(polys), -1)
+    out = np.zeros(len(polys))
+    by_rows: dict[tuple[int, int], list[int]] = {}
+    for k, poly in enumerate(polys):
+        by_rows.setdefault((len(poly.H), poly.D), []).append(k)
+    for (rows, D), ks in by_rows.items():
+        if rows == 0:
+            continue
+        idx = np.asarray(ks)
+        q = Q[idx]
+        H = np.stack([polys[k].H for k in ks])  # (g, rows, n)
+        iso = np.maximum(0.0, np.matmul(H, q[:, :, None])[:, :, 0].min(axis=1))
+        cond = np.array([polys[k].conditioning for k in ks])
+        qmin, qmax = q.min(axis=1), q.max(axis=1)
+        sure = (qmin > 0) & (cond * qmin > RANK_TOL * (1 + 1e-9) * qmax)
+        for j in np.flatnonzero(~sure):
+            if polys[ks[j]].dimension(q[j])[0] < D:
+                iso[j] = 0.0
+        out[idx] = iso
+    return out
+
+
 def yoshikawa(MJ) -> dict:
     """The classic manipulability ellipsoid {MJ qdot : |qdot| <= 1} and its measure
     w = sqrt(det(MJ MJ^T)) (Yoshikawa), for comparison with the TVMP (the paper's Fig. 2(a))."""
@@ -257,6 +284,20 @@ class ForcePolytope:
         if not act.any():
             return float("inf")
         return float(max(0.0, np.min((self.tau_U[act] - np.abs(self.b[act])) / norms[act])))
+
+    @staticmethod
+    def isotropic_many(A, b, tau_U, *, rel_tol: float = 1e-12, abs_tol: float = 0.0):
+        """`ForcePolytope(A[k], b[k], tau_U[k]).isotropic(...)` for every k at once (A: (K, n,
+        D), b and tau_U: (K, n)): the same arithmetic, row by row."""
+        A, b, t = (np.asarray(x, float) for x in (A, b, tau_U))
+        outside = np.any(np.abs(b) > t * (1 + rel_tol) + abs_tol, axis=1)
+        norms = np.linalg.norm(A, axis=2)  # (K, n)
+        act = norms > 1e-12 * np.maximum(1.0, norms.max(axis=1, keepdims=True))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(act, (t - np.abs(b)) / np.where(act, norms, 1.0), np.inf)
+        beta = np.maximum(0.0, ratio.min(axis=1))
+        beta = np.where(act.any(axis=1), beta, np.inf)
+        return np.where(outside, 0.0, beta)
 
     def measures(self) -> dict:
         """volume, isotropic, peak, dimension (and vertices) of the force polytope."""

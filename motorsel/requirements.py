@@ -24,8 +24,14 @@ from typing import Protocol
 
 import numpy as np
 
-from .configuration import Configuration, OperatingPoint, SpeedTorque, usable_torques
-from .measures import ForcePolytope, facet_normals
+from .configuration import (
+    Configuration,
+    OperatingPoint,
+    SpeedTorque,
+    usable_torques,
+    usable_torques_at,
+)
+from .measures import ForcePolytope, facet_normals, isotropic_speeds
 from .task import Targets, Task
 
 TOL = 1e-7  # relative tolerance of an exact check (the MILP's own tolerance is below it)
@@ -41,10 +47,16 @@ class Point:
     op: OperatingPoint
     drives: Sequence[SpeedTorque]
     margin: float
+    usable: tuple[np.ndarray, np.ndarray] | None = None  # (tau_U, fast) at the RVS, if computed
+    # the two measures below where computed already for many points at once (search.assess)
+    given_velocity_isotropic: float | None = None
+    given_force_isotropic: float | None = None
 
     @cached_property
     def velocity_isotropic(self) -> float:
         """alpha_max^all of the TVMP (M-16); 0 where a drive does not hold."""
+        if self.given_velocity_isotropic is not None:
+            return self.given_velocity_isotropic
         if not self.op.holds.all():
             return 0.0
         return float(self.cfg.velocity.isotropic(self.op.speed)[0])
@@ -55,11 +67,42 @@ class Point:
         a drive cannot reach the required speed."""
         if self.cfg.rvs_speed is None:
             return None
-        tau_u, fast = usable_torques(self.drives, self.cfg.rvs_speed, self.margin)
+        if self.given_force_isotropic is not None:
+            return self.given_force_isotropic
+        if self.usable is not None:
+            tau_u, fast = self.usable
+        else:
+            tau_u, fast = usable_torques(self.drives, self.cfg.rvs_speed, self.margin)
         if not fast.all():
             return 0.0
         fp = ForcePolytope(self.cfg.force_A, self.op.holding, tau_u)
         return fp.isotropic(rel_tol=TOL, abs_tol=1e-12)
+
+
+def isotropic_measures(cfgs, ops, drives, margin: float, held, want_v: bool, want_f: bool):
+    """`Point.velocity_isotropic` and `Point.force_isotropic` at the configurations `held`
+    (where every drive holds), each for all of them at once (`measures.isotropic_speeds`,
+    `ForcePolytope.isotropic_many`: the same values as one point at a time), for `Point`'s
+    `given_*` fields: ({configuration: alpha}, {configuration: beta})."""
+    v_at: dict[int, float] = {}
+    f_at: dict[int, float] = {}
+    if want_v and held:
+        Q = np.array([ops[k].speed for k in held])
+        v = isotropic_speeds([cfgs[k].velocity for k in held], Q)
+        v_at = dict(zip(held, v.tolist(), strict=True))
+    ks = [k for k in held if cfgs[k].rvs_speed is not None] if want_f else []
+    if ks:
+        tau, fast = usable_torques_at(drives, np.array([cfgs[k].rvs_speed for k in ks]), margin)
+        beta = ForcePolytope.isotropic_many(
+            np.array([cfgs[k].force_A for k in ks]),
+            np.array([ops[k].holding for k in ks]),
+            tau,
+            rel_tol=TOL,
+            abs_tol=1e-12,
+        )
+        beta = np.where(fast.all(axis=1), beta, 0.0)  # a drive too slow for the RVS: 0
+        f_at = dict(zip(ks, beta.tolist(), strict=True))
+    return v_at, f_at
 
 
 class MilpSlot(Protocol):

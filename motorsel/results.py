@@ -104,7 +104,7 @@ def task_summary(task: Task) -> dict:
         "drive_masses": task.drive_masses,
         "torque_margin": task.torque_margin,
         "configurations": task.configurations.tolist(),
-        "tip_positions_m": [r.kinematics(q).tip_position.tolist() for q in task.configurations],
+        "tip_positions_m": [r.tip_position(q).tolist() for q in task.configurations],
         "motion_times_s": [
             None if task.sample_index(i) is None else float(task.sample_times[task.sample_index(i)])
             for i in range(len(task.configurations))

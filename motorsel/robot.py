@@ -218,6 +218,13 @@ class Robot:
             _set(m, qf, jid, float(val))
         return qf
 
+    def tip_position(self, q: Sequence[float]) -> np.ndarray:
+        """The tip frame's origin [m] at q (forward kinematics alone: what `kinematics` gives as
+        `tip_position`, without the Jacobians and torques)."""
+        pin, m, d = self._pin, self.model, self._data
+        pin.framesForwardKinematics(m, d, self.full_q(q))
+        return d.oMf[self._fid].translation.copy()
+
     def kinematics(
         self, q: Sequence[float], payload_offset: Sequence[float] | None = None
     ) -> Kinematics:

@@ -147,3 +147,56 @@ def test_the_dimension_without_an_svd_is_the_svds_rank():
         s = np.linalg.svd(A[None] * Q[:, None, :], compute_uv=False)
         want = np.sum(s > RANK_TOL * np.maximum(s.max(axis=1, keepdims=True), 1e-300), axis=1)
         assert np.array_equal(vp.dimension(Q), want), A.shape
+
+
+def test_measures_of_many_configurations_at_once_equal_one_at_a_time():
+    """`isotropic_speeds` (one polytope per row, grouped by facet count, a batched product) and
+    `ForcePolytope.isotropic_many` give what each polytope gives alone: on random, singular
+    and flat cases (zero speeds, a generator of nothing, the origin outside the force set, no
+    joint bounding the force), to the last bit or within 1e-15 relative."""
+    from motorsel.configuration import usable_torques, usable_torques_at
+    from motorsel.envelope import Envelope
+    from motorsel.measures import isotropic_speeds
+
+    rng = np.random.default_rng(5)
+    polys, Q = [], []
+    for k in range(80):
+        D, n = ((2, 2), (2, 3), (3, 6), (3, 4))[k % 4]
+        A = rng.normal(size=(D, n))
+        if k % 5 == 1:
+            A[-1] = A[0]  # singular: fewer facets, isotropic 0
+        if k % 7 == 2:
+            A[:, 0] = 0.0  # a joint that moves nothing
+        polys.append(VelocityPolytope.at(A))
+        q = np.abs(rng.normal(size=n))
+        if k % 3 == 0:
+            q[rng.integers(n)] = 0.0  # a drive with no speed left: flat
+        Q.append(q)
+    by_n: dict[int, list[int]] = {}
+    for k, p in enumerate(polys):
+        by_n.setdefault(p.MJ.shape[1], []).append(k)
+    for ks in by_n.values():  # (rows of one length: one Q per joint count)
+        got = isotropic_speeds([polys[k] for k in ks], np.array([Q[k] for k in ks]))
+        want = np.array([polys[k].isotropic(Q[k])[0] for k in ks])
+        assert np.allclose(got, want, rtol=1e-15, atol=0) and np.array_equal(got == 0, want == 0)
+    assert (want == 0).any() and (want > 0).any()
+
+    K, n, D = 40, 4, 3
+    A = rng.normal(size=(K, n, D))
+    A[3] = 0.0  # no joint bounds the force: inf
+    b = 0.2 * rng.normal(size=(K, n))
+    tau = np.abs(rng.normal(size=(K, n))) + 0.5
+    b[5, 2] = tau[5, 2] * 1.5  # the origin outside: 0
+    got = ForcePolytope.isotropic_many(A, b, tau, rel_tol=1e-7, abs_tol=1e-12)
+    want = [ForcePolytope(A[k], b[k], tau[k]).isotropic(rel_tol=1e-7, abs_tol=1e-12)
+            for k in range(K)]  # fmt: skip
+    assert np.array_equal(got, want) and got[3] == np.inf and got[5] == 0 and (got > 0).sum() > 30
+
+    env = Envelope.from_halfplanes(np.array([[1.0, 0.0], [0.0, 1.0], [0.5, 1.0]]),
+                                   np.array([2.0, 3.0, 3.5]))  # fmt: skip
+    speeds = np.array([[0.0, 1.0], [2.9, 3.0], [3.2, 0.5]])  # 3.2 rad/s: out of reach
+    tau_u, fast = usable_torques_at([env, env], speeds, 0.1)
+    for k in range(3):
+        t1, f1 = usable_torques([env, env], speeds[k], 0.1)
+        assert np.array_equal(tau_u[k], t1) and np.array_equal(fast[k], f1)
+    assert not fast[2, 0] and fast[2, 1]

@@ -158,6 +158,14 @@ class Envelope:
         NaN beyond max_speed."""
         return self.max_other(np.abs(np.asarray(speed, float)), 1)
 
+    def speeds_at(self, torques: np.ndarray) -> np.ndarray:
+        """`speed_at` of many torques at once (an array, NaN beyond max_torque)."""
+        return np.asarray(self.speed_at(np.asarray(torques, float)), float)
+
+    def torques_at(self, speeds: np.ndarray) -> np.ndarray:
+        """`torque_at` of many speeds at once (an array, NaN beyond max_speed)."""
+        return np.asarray(self.torque_at(np.asarray(speeds, float)), float)
+
     def max_other(self, x: np.ndarray, axis: int):
         return max_other(self.A, self.b, x, axis, self.max_torque, self.max_speed)
 
@@ -255,6 +263,12 @@ class ConstantPowerEnvelope:
             t = np.minimum(self.max_torque_Nm, self.power_W / w)
         t = np.where(w > self.max_speed_rad_s * (1 + 1e-12), np.nan, t)
         return float(t) if np.ndim(t) == 0 else t
+
+    def speeds_at(self, torques: np.ndarray) -> np.ndarray:
+        return np.asarray(self.speed_at(np.asarray(torques, float)), float)
+
+    def torques_at(self, speeds: np.ndarray) -> np.ndarray:
+        return np.asarray(self.torque_at(np.asarray(speeds, float)), float)
 
     @property
     def notes(self) -> tuple[str, ...]:

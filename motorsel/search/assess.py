@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..configuration import operating_points
-from ..requirements import TOL, Point
+from ..requirements import TOL, Point, isotropic_measures
 from .problem import Problem
 
 
@@ -21,6 +21,8 @@ def assess(p: Problem, choice: list[int]) -> dict:
     v_iso, f_iso = [], []
     violations: list[tuple[int, str, float]] = []  # (config, what, by how much)
     ops = operating_points(p.cfgs, cands, masses, p.margin, rel_tol=TOL, abs_tol=1e-12)
+    held = [k for k, op in enumerate(ops) if op.holds.all()]
+    v_at, f_at = isotropic_measures(p.cfgs, ops, cands, p.margin, held, want_v, want_f)
     for k, (cfg, op) in enumerate(zip(p.cfgs, ops, strict=True)):
         if not op.holds.all():
             i = int(np.argmax(op.required - op.available))
@@ -31,7 +33,7 @@ def assess(p: Problem, choice: list[int]) -> dict:
             if want_f:
                 f_iso.append(0.0)
             continue
-        pt = Point(p.task, k, cfg, op, cands, p.margin)
+        pt = Point(p.task, k, cfg, op, cands, p.margin, None, v_at.get(k), f_at.get(k))
         if want_v:
             v_iso.append(pt.velocity_isotropic)
         if want_f and pt.force_isotropic is not None:

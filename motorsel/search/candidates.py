@@ -100,6 +100,11 @@ class Candidate:
         t = self.bounds.torque_at(speed)
         return float(t) if np.isfinite(t) else -np.inf
 
+    def torques_at(self, speeds: np.ndarray) -> np.ndarray:
+        """`torque_at` of many speeds at once (-inf where out of reach)."""
+        t = np.asarray(self.bounds.torque_at(np.asarray(speeds, float)), float)
+        return np.where(np.isfinite(t), t, -np.inf)
+
 
 def objective_value(drive: Drive, objective: str) -> float | None:
     if objective == "mass":

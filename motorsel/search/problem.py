@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..catalog import Catalog
-from ..configuration import Configuration, prepare
+from ..configuration import Configuration, prepare_all
 from ..errors import TaskError
 from ..requirements import Requirement, requirements_of
 from ..task import JointFilter, Targets, Task, catalog_for
@@ -168,7 +168,7 @@ def make_problem(
 
 
 def _problem(task, catalog, objective, filters, targets, cands) -> Problem:
-    cfgs = [prepare(task, k) for k in range(len(task.configurations))]
+    cfgs = prepare_all(task)
     reqs = requirements_of(targets)
     for r in reqs:
         r.prepare(task, cfgs)
