@@ -17,6 +17,10 @@ from the pieces that remain (so a ratio is measured, never remembered), same ans
 4. The grasp search with one drive per finger (examples/search-grasp/task-per-finger.toml),
    top 10: against every failed set tested pair by pair and a new LP per check (the path
    before, but for the LP's faster build, which stays: the ratio understates).
+5. The UR5 static search at 5,000 random configurations (--quick: 500) with a required
+   velocity set and an isotropic force target, and its answer (rank 1 evaluated, as the CLI
+   prints it): against the exact checks one configuration at a time and the configurations
+   prepared again for the answer (the path before).
 """
 
 from __future__ import annotations
@@ -182,6 +186,51 @@ def grasp(cat) -> None:
           f"per check {t_old:.1f} s: {t_old / t_new:.1f}x; same {len(new.ranked)} sets")
 
 
+def ur5_many(tmp: Path, cat) -> None:
+    import importlib
+
+    from motorsel.configuration import prepare
+    from motorsel.results import search_answer
+
+    run_ = importlib.import_module("motorsel.search.assess")
+    problem = importlib.import_module("motorsel.search.problem")
+    evaluate_ = importlib.import_module("motorsel.evaluate")
+    n = 500 if QUICK else 5000
+    text = (REPO / "examples" / "search-ur5-static" / "task.toml").read_text()
+    rng = np.random.default_rng(1)
+    centre, width = np.array([0, -1.0, 1.4, -2.0, -1.57, 0.0]), np.array([1, .2, .2, .3, .3, 1])
+    q = (centre + rng.uniform(-1, 1, size=(n, 6)) * width).round(4).tolist()
+    text = re.sub(r"configurations = \[\[.*?\]\]\n", f"configurations = {q}\n", text, flags=re.S)
+    text = text.replace("[targets]\n", "required_velocities = [[0.1, 0, 0], [-0.1, 0, 0], "
+                        "[0, 0.1, 0], [0, -0.1, 0], [0, 0, 0.1], [0, 0, -0.1]]\n\n[targets]\n"
+                        "force_isotropic = 2.0\n")  # fmt: skip
+    path = tmp / "ur5-many.toml"
+    path.write_text(text)
+
+    def job():
+        task = load_task(path, cat)
+        r = search(task, cat, top=1)
+        return r, search_answer(task, cat, r)
+
+    t_new, (new, ans) = timed(job)
+
+    def one_by_one(*a, **kw):  # every point's measures computed alone
+        return {}, {}
+
+    def again(task):  # the configurations prepared anew for every use
+        return [prepare(task, i) for i in range(len(task.configurations))]
+
+    with (patched(run_, "isotropic_measures", one_by_one),
+          patched(evaluate_, "isotropic_measures", one_by_one),
+          patched(problem, "prepare_all", again),
+          patched(evaluate_, "prepare_all", again)):  # fmt: skip
+        t_old, (old, ans_old) = timed(job)
+    assert ranking(new) == ranking(old) and ans == ans_old
+    print(f"5. UR5 static, {n} configurations, RVS and force target, search and answer: "
+          f"{t_new:.1f} s; one configuration at a time {t_old:.1f} s: {t_old / t_new:.1f}x; "
+          f"same optimum {new.ranking[0].objective:.4f} kg")  # fmt: skip
+
+
 def main() -> None:
     cat = load_catalog()
     with tempfile.TemporaryDirectory() as d:
@@ -190,6 +239,7 @@ def main() -> None:
         motion_examples(tmp, cat)
         report(tmp, cat)
         grasp(cat)
+        ur5_many(tmp, cat)
 
 
 if __name__ == "__main__":
