@@ -76,6 +76,8 @@ def task_summary(task: Task) -> dict:
     words = (
         f"{r.n}-joint robot ({robot_name(r.source, task.path)}"
         + "".join(f"; the link {j} moves x{s:g} as long" for j, s in r.link_scale.items())
+        + "".join(f"; the link {j} moves weighs {m:g} kg (set in the task)"
+                  for j, m in r.link_mass_kg.items())
         + f"), tip frame '{r.tip}', judged in "
         f"{'/'.join(task.space)} at {n_cfg} configurations"
         + (" given as tip positions" if task.tip_path is not None else "")
@@ -95,6 +97,7 @@ def task_summary(task: Task) -> dict:
         "robot": r.source,
         "robot_name": robot_name(r.source, task.path),
         **({"link_scale": dict(r.link_scale)} if r.link_scale else {}),
+        **({"link_mass_kg": dict(r.link_mass_kg)} if r.link_mass_kg else {}),
         "speed_unit": task.speed_unit,
         "tip": r.tip,
         "joints": list(r.joints),

@@ -48,6 +48,7 @@ class Robot:
     planar: bool = False
     source: str = ""
     link_scale: dict[str, float] = field(default_factory=dict)  # joint -> its link stretched by
+    link_mass_kg: dict[str, float] = field(default_factory=dict)  # joint -> its link's mass
 
     def __post_init__(self) -> None:
         import pinocchio as pin
@@ -104,13 +105,17 @@ class Robot:
         fixed: dict[str, float] | None = None,
         gravity: Sequence[float] | None = None,
         link_scale: dict[str, float] | None = None,
+        link_mass_kg: dict[str, float] | None = None,
     ) -> Robot:
         """`link_scale`: joint name -> factor s, the link that joint moves stretched by s
-        (`scale_links`)."""
+        (`scale_links`); `link_mass_kg`: joint name -> the mass [kg] of the link it moves, in
+        place of the URDF's (`set_link_masses`, after any stretching)."""
         p = Path(path)
         model = _read_urdf(p, "robot.urdf")
         if link_scale:
             scale_links(model, link_scale)
+        if link_mass_kg:
+            set_link_masses(model, link_mass_kg)
         return cls(
             model,
             tip,
@@ -119,6 +124,7 @@ class Robot:
             np.asarray(gravity if gravity is not None else [0.0, 0.0, -9.81], float),
             source=str(p),
             link_scale=dict(link_scale or {}),
+            link_mass_kg=dict(link_mass_kg or {}),
         )
 
     @classmethod
@@ -423,6 +429,33 @@ def scale_links(model, scales: dict[str, float]) -> None:
         inertia = model.inertias[jid]
         model.inertias[jid] = pin.Inertia(inertia.mass * s, inertia.lever * s,
                                           inertia.inertia * s**3)  # fmt: skip
+
+
+def set_link_masses(model, masses: dict[str, float]) -> None:
+    """Give, in place, the link each named joint moves the named mass [kg]: its rotational
+    inertia about its centre of mass scaled by the same factor, its centre of mass kept (the
+    same shape, of a lighter or heavier build). The link is the body the joint moves: its child
+    link with what hangs on it by fixed joints. What this is for: a URDF whose link masses
+    include the actuators, used with `drive_masses = true`, where the drives the search picks
+    are counted apart and the links must weigh their structure alone."""
+    import pinocchio as pin
+
+    names = list(model.names)
+    for name, kg in masses.items():
+        if name not in names[1:]:
+            raise TaskError(
+                f"robot.link_mass_kg: unknown joint {name!r}, expected one of "
+                f"{', '.join(names[1:])}"
+            )
+        jid = model.getJointId(name)
+        inertia = model.inertias[jid]
+        if inertia.mass <= 0 and kg > 0:
+            raise TaskError(
+                f"robot.link_mass_kg.{name}: the link has no mass in the URDF (nothing to scale: "
+                "no centre of mass, no inertia); give it one in the URDF"
+            )
+        f = kg / inertia.mass if inertia.mass > 0 else 0.0
+        model.inertias[jid] = pin.Inertia(float(kg), inertia.lever, inertia.inertia * f)
 
 
 def _read_urdf(p: Path, key: str):

@@ -129,3 +129,57 @@ def test_a_sweep_varies_a_link_length(tmp_path):
             .robot.kinematics(Q).tip_position for k in range(3)]  # fmt: skip
     for k, s in ((0, 0.9), (2, 1.2)):
         assert np.linalg.norm(tips[k] - tips[1]) == pytest.approx(abs(s - 1) * 0.39225, rel=1e-12)
+
+
+def _mass_by_hand(text: str, link: str, kg: float) -> str:
+    """The URDF with `link`'s mass written as kg and its inertia scaled by kg / its mass."""
+    start = text.index(f'<link name="{link}"')
+    end = text.index("</link>", start)
+    part = text[start:end]
+    m0 = float(re.search(r'<mass value="([^"]+)"', part).group(1))
+    new = re.sub(r'<mass value="([^"]+)"', f'<mass value="{kg:.17g}"', part)
+    new = re.sub(r'(i[xyz]{2})="([^"]+)"',
+                 lambda m: f'{m.group(1)}="{float(m.group(2)) * kg / m0:.17g}"', new)  # fmt: skip
+    return text[:start] + new + text[end:]
+
+
+def test_a_link_given_its_structural_mass_is_the_urdf_edited_by_hand(tmp_path):
+    """[robot] link_mass_kg: the upper arm (8.393 kg in the URDF, UR's actuators included)
+    given 3 kg is the URDF with 3 kg and its inertia x 3 / 8.393 written into it: the same
+    gravity torques and mass matrix; the shoulder lift's gravity torque falls by 5.393 kg x g x
+    the centre of mass's lever (worked here from the URDF's own numbers)."""
+    path = example_robot_path(UR5)
+    edited = tmp_path / "ur5_light.urdf"
+    edited.write_text(_mass_by_hand(path.read_text(), "upper_arm_link", 3.0))
+    ours = Robot.from_urdf(path, tip="tool0", link_mass_kg={"shoulder_lift_joint": 3.0})
+    hand = Robot.from_urdf(edited, tip="tool0")
+    plain = Robot.from_urdf(path, tip="tool0")
+    a, b, c = ours.kinematics(Q), hand.kinematics(Q), plain.kinematics(Q)
+    assert np.allclose(a.gravity_torque, b.gravity_torque, rtol=1e-12, atol=1e-12)
+    M = [r.mass_matrix(r.loaded_model(0.0), Q) for r in (ours, hand)]
+    assert np.allclose(M[0], M[1], rtol=1e-12, atol=1e-12)
+    # by hand: the upper arm's centre of mass sits 0.28 m along it from the shoulder lift's
+    # axis (the URDF's inertial origin, z = 0.28), horizontal at q2 = 0: its weight's lever
+    # about that axis is 0.28 cos(q2), so the lift's torque falls by 5.393 x 9.81 x that; the
+    # elbow and the wrists, beyond the link, feel nothing of it
+    lever = 0.28 * np.cos(Q[1])
+    assert abs(a.gravity_torque[1] - c.gravity_torque[1]) == pytest.approx(
+        5.393 * 9.81 * lever, rel=1e-9)
+    assert a.gravity_torque[2] == pytest.approx(c.gravity_torque[2], abs=1e-12)  # (beyond it)
+    task = load_task(_task(tmp_path, "link_mass_kg = { shoulder_lift_joint = 3.0 }"),
+                     need_drives=False)  # fmt: skip
+    assert np.allclose(task.robot.kinematics(Q).gravity_torque, a.gravity_torque, rtol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("line", "words"),
+    [
+        ("link_mass_kg = { elbo = 1 }", "robot.link_mass_kg: unknown joint 'elbo', expected one"),
+        ("link_mass_kg = { elbow_joint = -1 }", "robot.link_mass_kg.elbow_joint"),
+        ("link_mass_kg = { elbow_joint = 1e7 }", "robot.link_mass_kg.elbow_joint"),
+        ("link_mass_kg = 2", "robot.link_mass_kg"),
+    ],
+)
+def test_bad_link_masses(tmp_path, line, words):
+    with pytest.raises(TaskError, match=re.escape(words)):
+        load_task(_task(tmp_path, line), need_drives=False)

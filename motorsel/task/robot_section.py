@@ -20,6 +20,7 @@ _ROBOT_KEYS = {
     "gravity",
     "drive_masses",
     "link_scale",
+    "link_mass_kg",
 }
 
 
@@ -46,7 +47,13 @@ def load_robot(data: dict, base: Path) -> Robot:
     joints = strings(rob["joints"], "robot.joints") if "joints" in rob else None
     scale = {j: number(v, f"robot.link_scale.{j}", positive=True)
              for j, v in table(rob.get("link_scale", {}), "robot.link_scale").items()}  # fmt: skip
+    masses = {}
+    for j, v in table(rob.get("link_mass_kg", {}), "robot.link_mass_kg").items():
+        masses[j] = number(v, f"robot.link_mass_kg.{j}", minimum=0.0, maximum=MAX_MASS_KG)
     if "planar" in rob:
+        if masses:
+            raise TaskError("robot.link_mass_kg: a planar chain's masses are "
+                            "robot.planar.masses_kg; change (or vary) those")  # fmt: skip
         if scale:
             raise TaskError("robot.link_scale: a planar chain's links are robot.planar.lengths_m; "
                             "change (or vary) those")  # fmt: skip
@@ -94,4 +101,4 @@ def load_robot(data: dict, base: Path) -> Robot:
     else:
         path = example_robot_path(string(rob["example_robot_data"], "robot.example_robot_data"))
     return Robot.from_urdf(path, tip=tip, joints=joints, fixed=fixed, gravity=gravity,
-                           link_scale=scale)  # fmt: skip
+                           link_scale=scale, link_mass_kg=masses)  # fmt: skip
