@@ -652,6 +652,15 @@ def cmd_evaluate(args) -> int:
                 )
             if mo.get("bus", {}).get("joints_counted"):
                 print(f"    {bus_summary(mo['bus'])}")
+            geared = {j: sd for j, sd in sides.items()
+                      if sd.get("gear_efficiency_back") is not None}  # fmt: skip
+            given = [f"{j} ({sd['gear_efficiency_back']:g})" for j, sd in geared.items()
+                     if sd.get("gear_efficiency_back_given")]  # fmt: skip
+            if geared:
+                say = (f"the backdriving efficiency at {', '.join(given)}, the forward one at the "
+                       "others (their rows give none)" if given else
+                       "the forward efficiency assumed (no row gives one)")  # fmt: skip
+                print(f"    backdriven gears (the load driving the motor): {say}")
     for case in result.get("load_cases", []):
         print(f"  {case['description']} ({case['states']} states)")
         for j, m in case["joints"].items():

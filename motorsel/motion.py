@@ -87,11 +87,14 @@ def drive_side(d, tau, qd, qdd, times, dwell_s, hold, ambient_C, load_inertia,
     if m is None:
         return None
     g = drive.gear
-    i, eta, J = drive.transmission
-    tau_eq = drive_torque(tau, qd, qdd, i, eta, J)
+    i, eta, J, eta_back = drive.transmission
+    tau_eq = drive_torque(tau, qd, qdd, i, eta, J, eta_back)
     tau_m = tau_eq / (i * eta)
     out: dict = {
         "reflected_inertia_kg_m2": i * i * J,
+        # the gear's efficiency where the load drives the motor: the row's, else the forward one
+        "gear_efficiency_back": eta_back if g is not None else None,
+        "gear_efficiency_back_given": g is not None and g.efficiency_back is not None,
         "rotor_inertia_given": m.si("rotor_inertia_gcm2") is not None,
         "torque_Nm": tau_eq,
         "motor_speed_max_rpm": float(np.abs(qd).max() * i * 60 / (2 * np.pi)),
@@ -266,11 +269,14 @@ def motion_loads(task: Task, masses: np.ndarray | None, with_inertia: bool = Tru
     return tau, hold, inertia
 
 
-def drive_torque(tau, qd, qdd, ratio, eta, J):
+def drive_torque(tau, qd, qdd, ratio, eta, J, eta_back=None):
     """Output-equivalent torque i eta tau_m of drives (arrays over drives, broadcast against the
-    samples: `tau`, `qd`, `qdd` (N,), `ratio`, `eta`, `J` (K, 1)) as in `drive_side`."""
+    samples: `tau`, `qd`, `qdd` (N,), `ratio`, `eta`, `J`, `eta_back` (K, 1)) as in
+    `drive_side`: the forward efficiency eta where the motor drives the load, the backdriving
+    one (`eta_back`, default eta) where the load drives the motor."""
+    back = eta if eta_back is None else eta_back
     motoring = tau * qd >= 0
-    tau_m = np.where(motoring, tau / (ratio * eta), tau * eta / ratio) + J * ratio * qdd
+    tau_m = np.where(motoring, tau / (ratio * eta), tau * back / ratio) + J * ratio * qdd
     return ratio * eta * tau_m
 
 
@@ -286,11 +292,13 @@ def motor_friction(m) -> tuple[float, float]:
 
 
 def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont,
-           T_gear, T_cont_gear, chunk: int = 4096):  # fmt: skip
-    """`_screen` over blocks of `chunk` candidates (the arrays are candidates x samples)."""
+           T_gear, T_cont_gear, chunk: int = 4096, eta_back=None):  # fmt: skip
+    """`_screen` over blocks of `chunk` candidates (the arrays are candidates x samples;
+    `eta_back`: the backdriving efficiencies, default the forward ones)."""
     arrays = [
         np.asarray(a, float)
-        for a in (ratio, eta, J, T, W, alpha, beta, T_cont, T_gear, T_cont_gear)
+        for a in (ratio, eta, J, T, W, alpha, beta, T_cont, T_gear, T_cont_gear,
+                  eta if eta_back is None else eta_back)
     ]
     n = len(arrays[0])
     inside, rms_ok = np.zeros(n, bool), np.zeros(n, bool)
@@ -304,7 +312,7 @@ def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta,
         passed, _ = _screen(
             tau[hard], qd[hard], qdd[hard], times[hard], 0.0, hold,
             *[x[fast] for x in arrays[:7]], np.full(len(fast), np.inf), arrays[8][fast],
-            np.full(len(fast), np.inf),
+            np.full(len(fast), np.inf), arrays[10][fast],
         )  # fmt: skip
         fast = fast[passed]
     for a in range(0, len(fast), chunk):
@@ -314,7 +322,7 @@ def screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta,
 
 
 def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta, T_cont,
-            T_gear, T_cont_gear):  # fmt: skip
+            T_gear, T_cont_gear, eta_back):  # fmt: skip
     """The motion checks of many drives at one joint at once, for a torque along the motion
     that does not depend on the drive (drive masses not counted): (every point inside the
     motor side's bounds tau_eq <= T, qd <= W, alpha tau_eq + qd <= beta and the joint torque
@@ -323,7 +331,8 @@ def _screen(tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, T, W, alpha, beta
     `motion_checks` by a tolerance (1e-7 against its 1e-9), so that no drive passing the exact
     check fails here."""
     col = lambda a: np.asarray(a, float)[:, None]  # noqa: E731
-    t = np.abs(drive_torque(tau[None, :], qd[None, :], qdd[None, :], col(ratio), col(eta), col(J)))
+    t = np.abs(drive_torque(tau[None, :], qd[None, :], qdd[None, :], col(ratio), col(eta), col(J),
+                            col(eta_back)))
     w = np.abs(qd)[None, :]
     tp, wp = t, w
     if dwell_s > 0:  # the holding point, as in `motion_checks`
@@ -352,7 +361,8 @@ WINDING_REASON = "fails the motion (winding above its maximum temperature)"
 
 
 def side_fails(sa: dict, tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, ambient_C,
-               tol: float = 1e-7, chunk: int = 2048) -> dict[str, np.ndarray]:  # fmt: skip
+               tol: float = 1e-7, chunk: int = 2048,
+               eta_back=None) -> dict[str, np.ndarray]:  # fmt: skip
     """The drive side's checks (`_side_checks`) of many drives at one joint at once, for a
     torque along the motion that does not depend on the drive: per reason, which drives fail
     it (by `tol`, relative and absolute, so that none that passes the exact check fails here).
@@ -370,8 +380,9 @@ def side_fails(sa: dict, tau, qd, qdd, times, dwell_s, hold, ratio, eta, J, ambi
         if not len(k):
             continue
         ma = {key: v[k] for key, v in sa.items()}
+        back = eta if eta_back is None else np.asarray(eta_back, float)
         tau_eq = drive_torque(tau[None, :], qd[None, :], qdd[None, :], ratio[k][:, None],
-                              eta[k][:, None], J[k][:, None])  # fmt: skip
+                              eta[k][:, None], J[k][:, None], back[k][:, None])  # fmt: skip
         el = electrical(ma, ratio[k], eta[k], tau_eq, qd, times, dwell_s,
                         np.full(len(k), hold), ambient_C, rms)  # fmt: skip
         out[CURRENT_REASON][k] = loose(el.peak_A, ma["I_peak"])
@@ -607,7 +618,7 @@ def _derated(drive, T_cont: float, ambient_C: float, winding_max_C: float | None
             "(none in its row, no default for its maker: set [motion] "
             "max_winding_temperature_C)",
         }
-    i, eta, _ = drive.transmission
+    i, eta, *_ = drive.transmission
     tn = continuous_torque_at(m, f)
     return {
         "continuous": float(min(T_cont, i * eta * tn)) if tn is not None else None,

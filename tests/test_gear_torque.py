@@ -940,3 +940,58 @@ def test_evaluate_lists_every_check_with_its_share_of_the_limit(tmp_path, capsys
     assert main(["evaluate", str(p)]) == 0  # without --checks: the failed and unchecked only
     assert "        met:" not in capsys.readouterr().out
     assert "        met:" in out
+
+
+def _backdriven(tmp_path, back: float | None, **kw):
+    p = _task(tmp_path, **kw)
+    if back is not None:
+        p.write_text(p.read_text() + f'\n[gear_efficiency_back]\n"maxon-*" = {back}\n')
+    return p
+
+
+@pytest.mark.parametrize("lowering", [True, False])
+def test_a_backdriving_efficiency_where_the_load_drives_the_motor(tmp_path, cat, lowering):
+    """[gear_efficiency_back] (or a row's efficiency_back): lowering at constant speed the motor
+    side sees eta eta_b HOLD = 0.65 x 0.3 x 0.5155 = 0.1005 N*m (by hand) instead of eta^2
+    HOLD; raising, HOLD itself whatever eta_b; the gearhead's output carries HOLD either way. The
+    text says which efficiency a backdriven gear was judged with."""
+    p = _backdriven(tmp_path, 0.3, lowering=lowering, drives=GP16A)
+    res = evaluate(load_task(p)).to_dict()
+    mo = res["motion"]
+    tau, eq = np.array(mo["joint_torque_Nm"])[:, 0], np.array(mo["torque_Nm"])[:, 0]
+    k = int(np.argmax(np.abs(tau)))
+    assert eq[k] == pytest.approx(0.65 * 0.3 * HOLD if lowering else HOLD, rel=1e-9)
+    assert eq[k] == pytest.approx(0.1005 if lowering else 0.5155, abs=5e-5)
+    side = mo["joints"]["j1"]["drive_side"]
+    assert side["gear_efficiency_back"] == 0.3 and side["gear_efficiency_back_given"]
+    assert mo["joints"]["j1"]["peak_torque_Nm"] == pytest.approx(HOLD, rel=1e-9)
+
+
+def test_the_backdriving_efficiency_in_the_evaluate_text(tmp_path, capsys):
+    assert main(["evaluate", str(_backdriven(tmp_path, 0.3, drives=GP16A))]) == 0
+    out = capsys.readouterr().out
+    assert "backdriven gears (the load driving the motor): the backdriving efficiency at j1 (0.3)" \
+        in out
+    assert main(["evaluate", str(_task(tmp_path, drives=GP16A))]) == 0
+    assert "the forward efficiency assumed (no row gives one)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("masses", [False, True])
+def test_the_search_with_a_backdriving_efficiency_equals_brute_force(tmp_path, cat, masses):
+    """Lowering 0.2 kg over 200 A-max drives: with eta_b = 0.3 the gear's losses brake more, so
+    lighter drives hold the lowering on their motor side (the optimum 0.048 -> 0.046 kg); the
+    search (screens, and the coupled path with the drives' masses) equals brute force, which
+    evaluates every drive exactly, with and without it."""
+    pairs = sorted(f"{m}+{g}" for m, g in cat.pairs() if m.startswith("maxon-1100"))[:200]
+    best = {}
+    for back in (None, 0.3):
+        p = _backdriven(tmp_path, back, masses=masses,
+                        search=f"candidates = {json.dumps(pairs)}\n")  # fmt: skip
+        p.write_text(p.read_text().replace(f"payload_kg = {PAYLOAD}", "payload_kg = 0.2"))
+        task = load_task(p, cat)
+        r = search(task, cat, top=1)
+        _, brute = _brute(task, cat)
+        assert r.feasible and brute
+        assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
+        best[back] = brute[0][0]
+    assert best[0.3] < best[None] - 1e-3  # (the efficiency decides here)

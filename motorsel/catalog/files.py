@@ -244,7 +244,8 @@ class Catalog:
         for one gear, is an error."""
         if not settings:
             return self
-        what = FROM_TASK[column].removeprefix("gear_")  # efficiency, mass
+        what = FROM_TASK[column].removeprefix("gear_").replace("efficiency_back",
+                                                              "backdriving efficiency")
         open_ = sorted(g for g, part in self.gears.items() if part.values.get(column) is None)
         chosen: dict[str, tuple[str, float]] = {}
         for pattern, x in settings.items():

@@ -177,6 +177,14 @@ class Gearhead(Part):
         v = self.values.get("efficiency")
         return None if v is None else float(v)
 
+    @property
+    def efficiency_back(self) -> float | None:
+        """The efficiency where the load drives the motor (fraction; strain-wave and worm gears
+        are less efficient backdriven); None where the row gives none (the forward one is
+        used)."""
+        v = self.values.get("efficiency_back")
+        return None if v is None else float(v)
+
 
 class Actuator(Part):
     """An integrated actuator (servo): output torque and speed from its datasheet, no gearhead."""

@@ -121,6 +121,11 @@ SCHEMA: dict[str, list[Column]] = {
             doc="strain-wave/cycloidal: the emergency limit, never an operating range (shown)",
         ),
         Column("efficiency", required=True, check="fraction", doc="max. efficiency, fraction"),
+        Column(
+            "efficiency_back",
+            check="fraction",
+            doc="backdriven (the load drives the motor), fraction; the forward one where empty",
+        ),
         Column("max_continuous_input_speed_rpm", check="positive"),
         Column("max_intermittent_input_speed_rpm", check="positive"),
         Column("nominal_input_speed_rpm", check="positive"),
@@ -292,7 +297,8 @@ def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
 # set, unit, lightweight unit): their rows may leave these empty, and the task sets them
 # (docs/task-files.md): the gear column -> the task table that sets it
 FROM_TASK_TYPES = ("strain_wave", "cycloidal")
-FROM_TASK = {"efficiency": "gear_efficiency", "mass_g": "gear_mass"}
+FROM_TASK = {"efficiency": "gear_efficiency", "mass_g": "gear_mass",
+             "efficiency_back": "gear_efficiency_back"}  # fmt: skip
 
 
 def _may_be_empty(kind: str, name: str, values: Mapping[str, Value]) -> bool:

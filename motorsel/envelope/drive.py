@@ -35,15 +35,19 @@ class Drive:
         return sum(p.mass_kg for p in self.parts)
 
     @property
-    def transmission(self) -> tuple[float, float | None, float]:
+    def transmission(self) -> tuple[float, float | None, float, float | None]:
         """(ratio, efficiency, motor-side inertia [kg m^2]: the rotor's and the gearhead's input
-        inertia, 0 where a row gives none), as a motion reads them; (1, 1, .) without a
-        gearhead, (1, 1, 0) for an actuator."""
+        inertia, 0 where a row gives none, backdriving efficiency: the row's, else the forward
+        one), as a motion reads them; (1, 1, ., 1) without a gearhead, (1, 1, 0, 1) for an
+        actuator."""
         m, g = self.motor, self.gear
         J = ((m.si("rotor_inertia_gcm2") or 0.0) if m is not None else 0.0) + (
             (g.si("inertia_gcm2") or 0.0) if g is not None else 0.0
         )
-        return (g.reduction, g.efficiency, J) if g is not None else (1.0, 1.0, J)
+        if g is None:
+            return (1.0, 1.0, J, 1.0)
+        back = g.efficiency_back
+        return (g.reduction, g.efficiency, J, g.efficiency if back is None else back)
 
     @property
     def parts(self):

@@ -174,6 +174,8 @@ class Columns:
     # gearhead's output limit (inf where none); T is the smaller of the two
     T_motor: np.ndarray = None
     T_gear: np.ndarray = None
+    # the gear's efficiency where the load drives the motor (the forward one where none given)
+    efficiency_back: np.ndarray = None
     _made: dict = field(default_factory=dict)
     _continuous: Columns | None = None  # the same drives in continuous mode, for a motion
 
@@ -299,8 +301,9 @@ def _motor_columns(m, mode: str, U: float | None, I_lim: float | None) -> dict |
     }
 
 
-def _gear_columns(g, mode: str) -> tuple[float, float, float, float]:
-    """A gearhead's (i, eta, input speed limit, torque limit) in `mode` (nan: none)."""
+def _gear_columns(g, mode: str) -> tuple[float, float, float, float, float]:
+    """A gearhead's (i, eta, input speed limit, torque limit, backdriving eta) in `mode` (nan:
+    none)."""
     cont, inter = g.si("max_continuous_input_speed_rpm"), g.si("max_intermittent_input_speed_rpm")
     speed = (cont or inter) if mode == "continuous" else (inter or cont)
     gc, gi = g.si("max_continuous_torque_Nm"), g.si("max_intermittent_torque_Nm")
@@ -314,6 +317,7 @@ def _gear_columns(g, mode: str) -> tuple[float, float, float, float]:
         np.nan if g.efficiency is None else g.efficiency,
         speed or np.nan,
         np.nan if torque is None else torque,
+        np.nan if g.efficiency_back is None else g.efficiency_back,
     )
 
 
@@ -353,6 +357,7 @@ def drive_columns(
     fail = np.full(n, "", dtype=object)
     present = [np.ones(n, bool), np.zeros(n, bool)]
     ratio, efficiency, inertia = np.ones(n), np.ones(n), np.zeros(n)
+    efficiency_back = np.ones(n)
     maker = [np.full(n, "", dtype=object), np.full(n, "", dtype=object)]
     series = [np.full(n, None, dtype=object), np.full(n, None, dtype=object)]
     dia = [np.full(n, np.nan), np.full(n, np.nan)]
@@ -380,7 +385,7 @@ def drive_columns(
         w0, kk, m_speed, m_torque = mcol("w0"), mcol("k"), mcol("speed"), mcol("torque")
         kt_c, cur_c = mcol("kt"), mcol("above")
         gvals = np.array([_gear_columns(catalog.gears[g], mode) for g in g_ids], float).reshape(
-            -1, 4
+            -1, 5
         )
         gsel = np.where(has_gear, gi, 0)
 
@@ -393,6 +398,8 @@ def drive_columns(
         rotor = np.array([catalog.motors[m].si("rotor_inertia_gcm2") or 0.0 for m in m_ids])
         g_in = np.array([catalog.gears[g].si("inertia_gcm2") or 0.0 for g in g_ids] + [0.0])
         ratio[k_idx], efficiency[k_idx] = i, eta
+        back = gcol(4, np.nan)
+        efficiency_back[k_idx] = np.where(np.isnan(back), eta, back)
         inertia[k_idx] = rotor[mi] + np.where(has_gear, g_in[gi], 0.0)
         w0, kk = w0[mi], kk[mi]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -474,6 +481,7 @@ def drive_columns(
     return Columns(
         catalog, mode, voltage_V, current_limit_A, ids, fail, T, W, alpha, beta, mass, obj,
         present, maker, series, dia, ratio, efficiency, inertia, T_motor, T_gear,
+        efficiency_back,
     )  # fmt: skip
 
 
@@ -722,7 +730,7 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
         ratio, eta, J, T, Tg = [], [], [], [], []
         for k in range(len(cs)):
             d = cs[k].drive
-            i, e, inertia = d.transmission
+            i, e, inertia, _ = d.transmission
             ratio.append(i)
             eta.append(e)
             J.append(inertia)
@@ -749,6 +757,15 @@ def motion_arrays(cs: CandidateSet, catalog: Catalog, f: JointFilter, objective:
     ratio, eta = cols.ratio[cs.idx], cols.efficiency[cs.idx]
     T = _derated(cs, T[cs.idx], ratio, eta, f)
     return (ratio, eta, cols.inertia[cs.idx], T, Tg[cs.idx], *_procedure_arrays(cs))
+
+
+def back_efficiencies(cs: CandidateSet) -> np.ndarray:
+    """Per candidate the gear's efficiency where the load drives the motor: the row's
+    backdriving efficiency, else the forward one (1 without a gear), as `Drive.transmission`
+    gives it."""
+    if cs.columns is None:
+        return np.array([cs[k].drive.transmission[3] for k in range(len(cs))], float)
+    return cs.columns.efficiency_back[cs.idx]
 
 
 def motor_rows(cs: CandidateSet) -> tuple[list, np.ndarray]:

@@ -6,7 +6,8 @@ Inverse dynamics is linear in the masses of the drives (point masses at fixed pl
 links): at every point s of the motion, tau(s) = tau0(s) + D(s) m. A drive's own part (its rotor
 and gearhead inertia through the ratio, its efficiency in the direction the power flows) turns
 the joint torque tau into the output-equivalent torque g(tau) = f(tau) + r, f(tau) = tau where
-the motor drives the load and eta^2 tau where the load drives it, r = eta i^2 J qdd. f is
+the motor drives the load and eta eta_b tau where the load drives it (eta_b the backdriving
+efficiency, the forward one where the row gives none), r = eta i^2 J qdd. f is
 increasing, so the motor side's condition |g(tau)| <= A (A: its torque at that speed) is an
 interval of the joint torque, and so is the gearhead's |tau| <= T_gear (its output carries the
 joint torque in both power directions): their meet lo <= tau <= hi, per drive and point;
@@ -25,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..motion import MassLoads
-from .candidates import PROCEDURE, CandidateSet, side_arrays
+from .candidates import PROCEDURE, CandidateSet, back_efficiencies, side_arrays
 from .problem import available_torque
 
 # a drive that fails a check over the whole cycle whatever the masses in range
@@ -37,32 +38,34 @@ RPM_PER = 60 / (2 * np.pi)  # rpm per rad/s
 TOL = 1e-7  # relative: the screens and rows are this much looser than the exact check (1e-9)
 
 
-def _finv(y: np.ndarray, speed: np.ndarray, eta2: np.ndarray) -> np.ndarray:
+def _finv(y: np.ndarray, speed: np.ndarray, brake: np.ndarray) -> np.ndarray:
     """The joint torque tau with f(tau) = y: y where y and the speed have the same sign (the
-    motor drives), y / eta^2 where not (the load drives the motor)."""
-    return np.where(y * speed >= 0, y, y / eta2)
+    motor drives), y / (eta eta_b) where not (the load drives the motor)."""
+    return np.where(y * speed >= 0, y, y / brake)
 
 
 @dataclass
 class JointTerms:
     """One joint's candidates along the motion: the feasible joint-torque interval per point,
     and what the output-equivalent torque adds (r: the rotor's inertia through the ratio) and
-    scales (eta^2) on the samples."""
+    scales (eta eta_b where the load drives the motor) on the samples."""
 
     lo: np.ndarray  # (K, P) [N*m]
     hi: np.ndarray
     r: np.ndarray  # (K, P) eta i^2 J qdd (0 at the holding point)
-    eta2: np.ndarray  # (K, 1)
+    brake: np.ndarray  # (K, 1) eta eta_b: f(tau) / tau where the load drives the motor
     T_cont: np.ndarray  # (K,) the motor side's continuous torque (inf where the drive has none)
     T_cont_gear: np.ndarray  # (K,) the gearhead's continuous output torque (inf: none)
     ratio: np.ndarray  # (K,)
     proc: dict  # `candidates.gear_procedure`'s arrays (strain-wave average torque, n_av, life)
+    eta: np.ndarray  # (K,) the forward efficiency (the motor's current: tau_eq / (i eta kt))
 
     def take(self, which: np.ndarray) -> JointTerms:
         """The terms of the candidates at positions `which` (indices or a boolean mask)."""
-        return JointTerms(self.lo[which], self.hi[which], self.r[which], self.eta2[which],
+        return JointTerms(self.lo[which], self.hi[which], self.r[which], self.brake[which],
                           self.T_cont[which], self.T_cont_gear[which], self.ratio[which],
-                          {key: v[which] for key, v in self.proc.items()})  # fmt: skip
+                          {key: v[which] for key, v in self.proc.items()},
+                          self.eta[which])  # fmt: skip
 
 
 def joint_terms(
@@ -79,15 +82,15 @@ def joint_terms(
     keep = 1.0 - margin  # the torque margin holds for the peaks: |g| <= keep A, |tau| <= keep T_g
     A = keep * available_torque(cs, speed, motor_side=True)
     r = (eta * ratio**2 * J)[:, None] * accel[None, :]
-    eta2 = (eta**2)[:, None]
+    brake = (eta * back_efficiencies(cs))[:, None]
     T_gear = keep * cs.T_gear[:, None]
     with np.errstate(invalid="ignore"):
-        lo = np.maximum(_finv(-A - r, speed[None, :], eta2), -T_gear)
-        hi = np.minimum(_finv(A - r, speed[None, :], eta2), T_gear)
+        lo = np.maximum(_finv(-A - r, speed[None, :], brake), -T_gear)
+        hi = np.minimum(_finv(A - r, speed[None, :], brake), T_gear)
     empty = ~np.isfinite(A)
     lo[empty], hi[empty] = np.inf, -np.inf
     T_cont = np.where(np.isnan(T_cont), np.inf, T_cont)
-    return JointTerms(lo, hi, r, eta2, T_cont, T_cont_gear, ratio, proc)
+    return JointTerms(lo, hi, r, brake, T_cont, T_cont_gear, ratio, proc, eta)
 
 
 def hard_points(loads: MassLoads, i: int, a: np.ndarray, b: np.ndarray, k: int = 8):
@@ -103,8 +106,8 @@ def g_range(t: JointTerms, loads: MassLoads, i: int, a: np.ndarray, b: np.ndarra
     """The least and the largest |g(tau)| per candidate and point for tau in [a, b] (g is
     increasing, so its extremes are at the ends)."""
     s = loads.speed[:, i][None, :]
-    ga = np.where(a[None, :] * s >= 0, a[None, :], t.eta2 * a[None, :]) + t.r
-    gb = np.where(b[None, :] * s >= 0, b[None, :], t.eta2 * b[None, :]) + t.r
+    ga = np.where(a[None, :] * s >= 0, a[None, :], t.brake * a[None, :]) + t.r
+    gb = np.where(b[None, :] * s >= 0, b[None, :], t.brake * b[None, :]) + t.r
     least = np.where((ga <= 0) & (gb >= 0), 0.0, np.minimum(np.abs(ga), np.abs(gb)))
     return least, np.maximum(np.abs(ga), np.abs(gb))
 
@@ -140,7 +143,7 @@ def cool(t: JointTerms, g_abs: np.ndarray, tau_abs: np.ndarray, mo, speed: np.nd
     if side is not None:  # the drive side's checks, on bounds of the current (`upper`: largest)
         from ..motion import side_bound_fails
 
-        ok &= ~side_bound_fails(side, g_abs, t.ratio, np.sqrt(t.eta2[:, 0]), speed, mo.times,
+        ok &= ~side_bound_fails(side, g_abs, t.ratio, t.eta, speed, mo.times,
                                 mo.dwell_s, samples, mo.ambient_C, upper, tol)  # fmt: skip
     return ok
 

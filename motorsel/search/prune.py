@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import coupled
-from .candidates import CandidateSet
+from .candidates import CandidateSet, back_efficiencies
 from .problem import Problem, torque_bounds, update_mass_range
 
 
@@ -187,7 +187,7 @@ def load_case_screen(p: Problem, rejected: list[Counter]) -> None:
             keep = 1.0 - p.margin
             inside, _ = screen(tau[:, i], qd[:, i], qdd[:, i], steps, 0.0, 0.0, ratio, eta, J,
                                keep * cs.T_motor, cs.W, cs.alpha / keep, cs.beta, inf, keep * cap,
-                               inf)  # fmt: skip
+                               inf, eta_back=back_efficiencies(cs))  # fmt: skip
             ok = inside & ~_too_few_peaks(case, qd[:, i], ratio, proc)
             if (~ok).any():
                 rejected[i][f"fails {case.name} ({case.what})"] += int((~ok).sum())
@@ -275,8 +275,9 @@ def _stop_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
         lo, hi = mid[:, i] - rad[:, i], mid[:, i] + rad[:, i]
         w, a = qd[:, i][None, :], qdd[:, i][None, :]
         col = (lambda x: np.asarray(x, float)[:, None])  # noqa: E731
-        eq_lo = drive_torque(lo[None, :], w, a, col(ratio), col(eta), col(J))
-        eq_hi = drive_torque(hi[None, :], w, a, col(ratio), col(eta), col(J))
+        back = col(back_efficiencies(cs))
+        eq_lo = drive_torque(lo[None, :], w, a, col(ratio), col(eta), col(J), back)
+        eq_hi = drive_torque(hi[None, :], w, a, col(ratio), col(eta), col(J), back)
         least_eq = np.where((eq_lo <= 0) & (eq_hi >= 0), 0.0,
                             np.minimum(np.abs(eq_lo), np.abs(eq_hi))) / keep  # fmt: skip
         least_t = _least_abs(mid[:, i], rad[:, i])[None, :]
@@ -356,6 +357,7 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
             hold[i], ratio, eta, J, keep * cs.T_motor, cs.W, cs.alpha / keep, cs.beta,
             np.where(np.isnan(T_cont), np.inf, T_cont), keep * cs.T_gear,
             np.where(wave, np.inf, T_cont_gear),  # strain-wave: the average torque, below
+            eta_back=back_efficiencies(cs),
         )  # fmt: skip
         gear = ~gear_holds(tau[:, i], hold[i], mo.dwell_s, keep * cs.T_gear)
         # the gearhead maker's procedure: a strain-wave gear's average torque (the speed-
@@ -380,7 +382,7 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
             fails = side_fails(
                 {key: v[k] for key, v in side_arrays(cs, f).items()}, tau[:, i], w,
                 mo.accelerations[:, i], mo.times, mo.dwell_s, hold[i], ratio[k], eta[k], J[k],
-                mo.ambient_C,
+                mo.ambient_C, eta_back=back_efficiencies(cs)[k],
             )  # fmt: skip
             for why, mask in fails.items():
                 new = mask & ~side_bad[k]

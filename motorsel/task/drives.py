@@ -125,15 +125,16 @@ def no_mass(drive) -> str:
     )
 
 
-def read_gear_efficiency(spec) -> dict[str, float]:
+def read_gear_efficiency(spec, name: str = "gear_efficiency") -> dict[str, float]:
     """[gear_efficiency]: gear id or fnmatch pattern (`harmonicdrive-CSG-*`) -> the efficiency
     (fraction) for gearheads whose catalogue rows give none (strain-wave, cycloidal: their
-    makers draw it as curves over speed, torque and temperature; read yours off the chart)."""
+    makers draw it as curves over speed, torque and temperature; read yours off the chart).
+    [gear_efficiency_back] (`name`) likewise: the efficiency where the load drives the motor."""
     out = {}
-    for key, v in table(spec, "gear_efficiency").items():
-        eta = number(v, f"gear_efficiency.{key}", positive=True)
+    for key, v in table(spec, name).items():
+        eta = number(v, f"{name}.{key}", positive=True)
         if eta > 1:
-            raise TaskError(f"gear_efficiency.{key}: {eta:g}, expected a fraction in (0, 1]")
+            raise TaskError(f"{name}.{key}: {eta:g}, expected a fraction in (0, 1]")
         out[str(key)] = eta
     return out
 
@@ -149,12 +150,15 @@ def read_gear_mass(spec) -> dict[str, float]:
 
 
 def with_gear_settings(
-    catalog: Catalog, efficiency: dict[str, float], mass_kg: dict[str, float]
-) -> Catalog:
-    """The catalogue with the efficiencies and masses a task's [gear_efficiency] and
-    [gear_mass] set (for the gearheads whose rows leave them to the task)."""
+    catalog: Catalog, efficiency: dict[str, float], mass_kg: dict[str, float],
+    efficiency_back: dict[str, float] | None = None,
+) -> Catalog:  # fmt: skip
+    """The catalogue with the efficiencies and masses a task's [gear_efficiency], [gear_mass]
+    and [gear_efficiency_back] set (for the gearheads whose rows leave them to the task)."""
     try:
         out = catalog.with_gear_values("efficiency", efficiency, "gear_efficiency")
+        out = out.with_gear_values("efficiency_back", efficiency_back or {},
+                                   "gear_efficiency_back")  # fmt: skip
         return out.with_gear_values("mass_g", mass_kg, "gear_mass", scale=1e3)
     except MotorselError as e:
         raise TaskError(str(e)) from None
@@ -163,10 +167,11 @@ def with_gear_settings(
 def catalog_for(task, catalog: Catalog) -> Catalog:
     """The catalogue as a task (a `Task` or a `GraspTask`) sees it: with the efficiencies and
     masses its [gear_efficiency] and [gear_mass] set."""
-    if not task.gear_efficiency and not task.gear_mass:
+    back = getattr(task, "gear_efficiency_back", {})  # (arms only: a hand has no motion)
+    if not task.gear_efficiency and not task.gear_mass and not back:
         return catalog
     try:
-        return with_gear_settings(catalog, task.gear_efficiency, task.gear_mass)
+        return with_gear_settings(catalog, task.gear_efficiency, task.gear_mass, back)
     except TaskError as e:
         raise TaskError(f"{task.path}: {e}") from None
 

@@ -68,6 +68,7 @@ TOP_KEYS = frozenset(
         "search",
         "motion",
         "gear_efficiency",
+        "gear_efficiency_back",
         "gear_mass",
         "limits",
         "load_case",
@@ -113,6 +114,8 @@ class Task:
     # the task (`catalog_for` applies it)
     gear_efficiency: dict[str, float] = field(default_factory=dict)
     gear_mass: dict[str, float] = field(default_factory=dict)  # [gear_mass], kg, likewise
+    # [gear_efficiency_back]: likewise, the efficiency where the load drives the motor
+    gear_efficiency_back: dict[str, float] = field(default_factory=dict)
     # `[targets] along_motion`: configurations from n_static on are samples of the motion,
     # with the torque the motion needs there (inverse dynamics) instead of statics
     n_static: int | None = None
@@ -323,6 +326,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
     search = read_search(data.get("search"), robot.joints)
     gear_eff = read_gear_efficiency(data.get("gear_efficiency", {}))
     gear_mass = read_gear_mass(data.get("gear_mass", {}))
+    gear_back = read_gear_efficiency(data.get("gear_efficiency_back", {}), "gear_efficiency_back")
     extras = read_drive_extras(data.get("drive_extras"), robot.joints)
     supply = read_supply(data.get("supply"), robot.joints)
     if search is not None and (extras or supply is not None):
@@ -357,7 +361,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
 
             catalog = load_catalog()  # once for every joint
         if catalog is not None:
-            catalog = with_gear_settings(catalog, gear_eff, gear_mass)
+            catalog = with_gear_settings(catalog, gear_eff, gear_mass, gear_back)
         drives = {
             j: load_joint_drive(
                 j, apply_to_drive(table(drives_table[j], f"drives.{j}"), j, supply, f"drives.{j}"),
@@ -372,8 +376,9 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
             }
         for j, (kg, _) in extras.items():  # the drive's mass with its extras
             drives[j] = dataclasses.replace(drives[j], mass_kg=drives[j].mass_kg + kg)
-    elif (gear_eff or gear_mass) and catalog is not None:
-        with_gear_settings(catalog, gear_eff, gear_mass)  # patterns checked now, not at the search
+    elif (gear_eff or gear_mass or gear_back) and catalog is not None:
+        # (the patterns checked now, not at the search)
+        with_gear_settings(catalog, gear_eff, gear_mass, gear_back)
     motion = _motion(data, robot, space, t, configs, limits)
     motion = _with_life(with_time_scale(motion, data.get("motion")), data)
     if search is not None and motion is not None:  # the thermal checks' conditions
@@ -409,6 +414,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
         sections=frozenset(data),
         gear_efficiency=gear_eff,
         gear_mass=gear_mass,
+        gear_efficiency_back=gear_back,
     )
     if targets.along_motion:
         if task.motion is None:
