@@ -17,6 +17,7 @@ DIMENSIONLESS = {
     "reduction_nominal",
     "stages",
     "efficiency",
+    "efficiency_back",
     "max_efficiency",
     "direction",
     "gear_ratio",
