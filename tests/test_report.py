@@ -592,3 +592,38 @@ def test_robot_paths_are_shown_as_the_task_names_them(tmp_path, monkeypatch):
     assert robot_name(str(urdf), None) == str(urdf)  # below neither: as read
     erd = "/x/site-packages/../../../share/example-robot-data/robots/ur_description/urdf/ur5.urdf"
     assert robot_name(erd, tmp_path / "t.toml") == "example-robot-data ur_description/urdf/ur5.urdf"
+
+
+def test_the_tvmp_views_written_as_svg():
+    """The report's TVMP views (`report/svg.py`): well-formed SVG; a vertex lands where the
+    axes put it (the square {|v| <= 1} rotated 45 degrees: limits +-1.08, so (1, 0) is at
+    80 + 2.08 / 2.16 x 400 = 465.19 px across, 240 px down, by hand); the target circle's radius
+    0.5 / 2.16 x 400 = 92.59 px; round ticks from -1 to 1 with a typeset minus; user text
+    escaped; a flat polytope a segment named so; a one-dimensional task with no y ticks."""
+    import xml.etree.ElementTree as ET
+
+    import numpy as np
+
+    from motorsel.report.svg import nice_ticks, polygon_view_svg
+
+    ns = {"s": "http://www.w3.org/2000/svg"}
+    square = np.array([[1, 0], [0, 1], [-1, 0], [0, -1]], float)
+    root = ET.fromstring(polygon_view_svg(square, target_radius=0.5, title="a <b> & c",
+                                          ellipse_axes=[[0.3, 0], [0, 0.2]]))  # fmt: skip
+    pts = [tuple(map(float, p.split(","))) for p in
+           root.find("s:polygon", ns).get("points").split()]  # fmt: skip
+    assert (465.19, 240.0) in [(round(a, 2), round(b, 2)) for a, b in pts]
+    assert float(root.find("s:circle", ns).get("r")) == pytest.approx(0.5 / 2.16 * 400, abs=0.01)
+    texts = [t.text for t in root.iter("{http://www.w3.org/2000/svg}text")]
+    assert "a <b> & c" in texts and "\u22121" in texts and "1" in texts and "0" in texts
+    assert {"TVMP", "target", "manipulability ellipse (|q\u0307| \u2264 1 rad/s)"} <= set(texts)
+    assert list(nice_ticks(-1.08, 1.08)) == pytest.approx([-1, -0.75, -0.5, -0.25, 0, 0.25,
+                                                            0.5, 0.75, 1])  # fmt: skip
+    flat = ET.fromstring(polygon_view_svg(np.array([[-1, -1], [1, 1]], float)))
+    assert flat.find("s:polyline", ns) is not None and flat.find("s:polygon", ns) is None
+    assert "TVMP (flat)" in [t.text for t in flat.iter("{http://www.w3.org/2000/svg}text")]
+    segment = np.array([[-2, 0], [2, 0]], float)
+    one = ET.fromstring(polygon_view_svg(segment, one_dimensional=True, target_radius=1.0,
+                                         labels=("x [m/s]", "x [m/s]")))  # fmt: skip
+    labels = [t.text for t in one.iter("{http://www.w3.org/2000/svg}text")]
+    assert labels.count("x [m/s]") == 1 and "TVMP" in labels  # (no y label, no y ticks)

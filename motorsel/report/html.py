@@ -11,7 +11,7 @@ from ..catalog.parts import drive_name
 from ..electrical import short_source
 from ..task.search_settings import listed, variants_say
 from ..units import column_label
-from . import plots
+from . import plots, svg
 
 
 def image_uri(fig) -> str:
@@ -123,9 +123,9 @@ def figures(record: dict) -> dict:
             {
                 "configuration": v["configuration"],
                 "plane": v["plane"],
-                "img": image_uri(
-                    plots.polygons_figure(
-                        {"TVMP": np.asarray(v["polygon"])},
+                "img": "data:image/svg+xml;base64," + base64.b64encode(
+                    svg.polygon_view_svg(
+                        np.asarray(v["polygon"]),
                         ellipse_axes=v["ellipse_axes"],
                         title=f"configuration {v['configuration']}: "
                         + (
@@ -142,7 +142,7 @@ def figures(record: dict) -> dict:
                         if v_target
                         else "target",
                     )
-                ),
+                ).decode("ascii"),
             }
         )
     return out
