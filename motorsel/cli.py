@@ -223,7 +223,8 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     pa.add_argument(
         "--tolerance", type=float, metavar="T",
-        help="locate each change of the optimum to within T (default (HI - LO) / 1000)",
+        help="locate each change of the optimum to within T (default (HI - LO) / 1000, at least "
+             "(HI - LO) / 1e6)",
     )  # fmt: skip
     pa.add_argument("--json", action="store_true", help="print one JSON object")
     pa.add_argument("-o", "--output", metavar="DIR",

@@ -23,6 +23,8 @@ import numpy as np
 
 from .errors import MotorselError
 
+MAX_LEVELS = 200  # --vary LO:HI:N, at most (each level a search)
+MIN_TOLERANCE = 1e-6  # --tolerance, at least this times HI - LO (about 20 halvings a breakpoint)
 # the targets a front may vary: name -> (what it is, its unit, where it lives in the task)
 VARIABLES = {
     "velocity_isotropic": ("the isotropic tip speed target", "m/s"),
@@ -160,8 +162,9 @@ def parse_vary(spec: str) -> tuple[str, float, float, int]:
         raise MotorselError(f"--vary {spec!r}: expected 0 <= LO < HI, finite")
     if name == "torque_margin" and hi >= 1:
         raise MotorselError(f"--vary {spec!r}: a torque margin is a fraction below 1")
-    if not 2 <= n <= 1000:
-        raise MotorselError(f"--vary {spec!r}: N = {n}, expected 2 to 1000 levels")
+    if not 2 <= n <= MAX_LEVELS:
+        raise MotorselError(f"--vary {spec!r}: N = {n}, expected 2 to {MAX_LEVELS} levels (each "
+                            "a search)")  # fmt: skip
     return name, lo, hi, n
 
 
@@ -180,8 +183,11 @@ def front(task, catalog, name: str, lo: float, hi: float, n: int, *,
     from .search.prune import Reuse
 
     tol = (hi - lo) / 1000 if tolerance is None else float(tolerance)
-    if not (np.isfinite(tol) and tol > 0):
-        raise MotorselError(f"--tolerance {tolerance}: expected a number > 0")
+    if not (np.isfinite(tol) and tol >= (hi - lo) * MIN_TOLERANCE):
+        raise MotorselError(
+            f"--tolerance {tolerance}: expected at least (HI - LO) x {MIN_TOLERANCE:g} = "
+            f"{(hi - lo) * MIN_TOLERANCE:.3g} (each halving of a step is one more search)"
+        )
     out = Front(name, VARIABLES[name][1], str(task.path), tol)
     t0 = time.perf_counter()
     cache: dict[float, FrontPoint] = {}

@@ -38,6 +38,22 @@ def _list_of(item) -> dict:
     return {"__list__": item}
 
 
+def _map_of(item) -> dict:
+    """A table of any keys, each value of this shape."""
+    return {"__map__": item}
+
+
+def _optional(spec) -> dict:
+    """A key that may be absent (or null); where present, of this shape."""
+    return {"__optional__": spec}
+
+
+# what a motion's or a load case's joint says of itself: its verdict and its checks' lines
+_VERDICTS = ("met", "failed", "not checked")
+_ONE_OF_VERDICTS = "met, failed or not checked"
+_JOINT_CHECKS = {"status": STR, "checks": _LIST}
+
+
 _PART = {"id": STR, "kind": STR, "label": STR, "source": STR, "datasheet": {}}
 _DRIVE = {
     "joint": STR,
@@ -92,6 +108,9 @@ SCHEMA = {
             "total_mass_kg": MASS,
             "drives": _list_of(_DRIVE),
             "configurations": _list_of(_CONFIGURATION),
+            "motion": _optional({"joints": _map_of(_JOINT_CHECKS)}),
+            "load_cases": _optional(_list_of({"description": STR, "states": NUM,
+                                              "joints": _map_of(_JOINT_CHECKS)})),
         }
     ),
     "views": _list_of(
@@ -136,6 +155,16 @@ def _fits(value: Any, want: str) -> bool:
 
 
 def _check(value: Any, spec, where: str) -> None:
+    if isinstance(spec, dict) and "__optional__" in spec:
+        if value is not None:
+            _check(value, spec["__optional__"], where)
+        return
+    if isinstance(spec, dict) and "__map__" in spec:
+        if not isinstance(value, dict):
+            raise _bad(where, value, _TABLE)
+        for key, item in value.items():
+            _check(item, spec["__map__"], f"{where + '.' if where else ''}{key}")
+        return
     if isinstance(spec, dict) and "__list__" in spec:
         if not isinstance(value, list):
             raise _bad(where, value, _LIST)
@@ -147,11 +176,19 @@ def _check(value: Any, spec, where: str) -> None:
             raise _bad(where, value, _TABLE)
         for key, sub in spec.items():
             if key not in value:
+                if isinstance(sub, dict) and "__optional__" in sub:
+                    continue
                 raise MotorselError(f"{where + '.' if where else ''}{key}: missing")
             _check(value[key], sub, f"{where + '.' if where else ''}{key}")
         return
     if not _fits(value, spec):
         raise _bad(where, value, spec)
+
+
+def check_shape(value: Any, spec, where: str) -> None:
+    """Raise `MotorselError` naming the first field of `value` not of the shape `spec` (this
+    module's schema language: tables, `_list_of`, `_map_of`, `_optional`, the value kinds)."""
+    _check(value, spec, where)
 
 
 def _bad(where: str, value: Any, want: str) -> MotorselError:
@@ -209,18 +246,28 @@ GRASP_SCHEMA = {
 
 
 _HEADER = {"generated_at": STR, "record_version": NUM, "versions": {"motorsel": STR}}
+SWEEP_RESULT = {
+    "variant": NUM, "values": {}, "feasible": BOOL, "failed": _optional(BOOL),
+    "optimal": _optional(BOOL), "error": _optional(STR), "verdict": _optional(STR),
+    "mass_kg": _optional(MASS), "objective": _optional(NUM),
+    "drives": _optional(_map_of(STR)), "decided_by": _optional(_map_of(STR)),
+    "closest": _optional({"joint": STR, "check": STR, "used": NUM}),
+    "time_s": _optional(NUM),
+}  # one variant's, as `sweep.run_variant` gives it (read back on a resume too)
 EXPLORE_SCHEMA = {  # a trade-off front (motorsel pareto), a sweep (motorsel sweep)
     "pareto": {
         **_HEADER, "task": STR, "variable": STR, "unit": STR, "tolerance": NUM,
         "searches": NUM, "time_s": NUM, "exact_breakpoints": BOOL,
+        "range": _optional(_list_of(OPT_NUM)),
         "points": _list_of({"level": NUM, "feasible": BOOL, "optimal": BOOL,
-                            "mass_kg": OPT_NUM, "drives": {}}),
+                            "mass_kg": OPT_NUM, "drives": _map_of(STR)}),
         "breakpoints": _list_of({"below": NUM, "above": NUM, "mass_before_kg": OPT_NUM,
-                                 "mass_after_kg": OPT_NUM, "changes": {}}),
+                                 "mass_after_kg": OPT_NUM,
+                                 "changes": _map_of(_list_of(OPT_STR))}),
     },
     "sweep": {
         **_HEADER, "sweep": STR, "task": STR, "keys": _list_of(STR),
-        "results": _list_of({"variant": NUM, "values": {}, "feasible": BOOL}),
+        "results": _list_of(SWEEP_RESULT),
     },
 }  # fmt: skip
 
@@ -238,6 +285,10 @@ def validate_record(record: Any) -> dict:
         for k, c in enumerate(record.get("configurations") or []):
             if "tvmmp" in c["grasp"] and not _fits(c["grasp"]["tvmmp"], OPT_NONNEG):
                 raise _bad(f"configurations[{k}].grasp.tvmmp", c["grasp"]["tvmmp"], OPT_NONNEG)
+        for k, c in enumerate(record.get("ranked") or []):  # one TVMMP per configuration
+            if len(c["tvmmp"]) != len(record["lift_m"]):
+                raise _bad(f"ranked[{k}].tvmmp", c["tvmmp"],
+                           f"{len(record['lift_m'])} values, one per configuration")  # fmt: skip
         if record["kind"] == "grasp-evaluation" and list(record["drives"]) != record["joints"]:
             raise MotorselError(
                 f"drives: joints {list(record['drives'])}, expected the record's joints "
@@ -247,6 +298,13 @@ def validate_record(record: Any) -> dict:
     if record.get("kind") in EXPLORE_SCHEMA:
         record = migrate(record)
         _check(record, EXPLORE_SCHEMA[record["kind"]], "")
+        for k, b in enumerate(record.get("breakpoints") or []):  # (a pareto record's)
+            for j, pair in b["changes"].items():
+                if len(pair) != 2:
+                    raise _bad(f"breakpoints[{k}].changes.{j}", pair, "[drive before, after]")
+        for k, r in enumerate(record.get("results") or []):  # (a sweep record's)
+            if r.get("verdict") is not None and r["verdict"] not in _VERDICTS:
+                raise _bad(f"results[{k}].verdict", r["verdict"], _ONE_OF_VERDICTS)
         return record
     if record.get("kind") not in ("search", "evaluation"):
         raise MotorselError(
@@ -279,6 +337,18 @@ def validate_record(record: Any) -> dict:
             raise MotorselError(
                 f"alternatives[{k}].drives: joints {got}, expected the task's joints {joints}"
             )
+    if record["kind"] == "evaluation" or record["ranking"]:
+        if not record["alternatives"]:
+            raise _bad("alternatives", [], "the drive sets evaluated in full (at least one)")
+    for k, alt in enumerate(record["alternatives"]):  # every joint's verdict one of three
+        parts = [("motion", (alt.get("motion") or {}).get("joints") or {})]
+        parts += [(f"load_cases[{c}]", case["joints"])
+                  for c, case in enumerate(alt.get("load_cases") or [])]  # fmt: skip
+        for name, joints_of in parts:
+            for j, m in joints_of.items():
+                if m["status"] not in _VERDICTS:
+                    raise _bad(f"alternatives[{k}].{name}.joints.{j}.status", m["status"],
+                               _ONE_OF_VERDICTS)  # fmt: skip
     counts = {len(alt["configurations"]) for alt in record["alternatives"]}
     for k, alt in enumerate(record["alternatives"]):
         if not alt["configurations"]:

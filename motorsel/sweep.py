@@ -32,9 +32,9 @@ import tomllib
 from pathlib import Path
 
 from .errors import MotorselError, TaskError, shown
-from .limits import DEFAULT as DEFAULT_LIMITS
 
-SWEEP_KEYS = {"task", "vary", "variant", "top", "command"}
+SWEEP_KEYS = {"task", "vary", "variant", "top", "command", "max_variants"}
+MAX_VARIANTS = 1000  # a sweep's variants unless it says `max_variants` (each one a search)
 COMMANDS = ("search", "evaluate")  # what each variant is: searched, or its given drives evaluated
 STATE = "results.jsonl"
 
@@ -81,6 +81,14 @@ def _put(data: dict, key: str, value) -> None:
     node[last] = value
 
 
+def _check_count(path: Path, count: int, most: int) -> None:
+    if count > most:
+        raise MotorselError(
+            f"{path}: {count:,} variants, more than max_variants = {most:,} (each is a search of "
+            "its own); set max_variants in the sweep file to run that many"
+        )
+
+
 def read_sweep(path: str | Path) -> Sweep:
     """Read and check a sweep file; errors name the file and the key."""
     from .task.schema import read_toml
@@ -105,6 +113,10 @@ def read_sweep(path: str | Path) -> Sweep:
         base = read_toml(task_path)
     except TaskError as e:
         raise MotorselError(f"{path}: task: {e}") from None
+    most = data.get("max_variants", MAX_VARIANTS)
+    if isinstance(most, bool) or not isinstance(most, int) or not 1 <= most <= 10**6:
+        raise MotorselError(f"{path}: max_variants: got {shown(most)}, expected a whole number "
+                            "from 1 to 1,000,000")  # fmt: skip
     if ("vary" in data) == ("variant" in data):
         raise MotorselError(f"{path}: expected either [vary] (every combination) or [[variant]]")
     if "vary" in data:
@@ -118,6 +130,10 @@ def read_sweep(path: str | Path) -> Sweep:
                     f"{path}: vary.{key}: got {shown(values)}, expected a list of values"
                 )
         keys = tuple(vary)
+        count = 1
+        for values in vary.values():
+            count *= len(values)
+        _check_count(path, count, most)  # (before the grid is made: 1e12 would fill memory)
         variants = tuple(dict(zip(keys, combo, strict=True))
                          for combo in itertools.product(*vary.values()))  # fmt: skip
     else:
@@ -129,9 +145,7 @@ def read_sweep(path: str | Path) -> Sweep:
                 _key_path(key, f"{path}: variant[{k}]")
         keys = tuple(dict.fromkeys(key for v in listed for key in v))
         variants = tuple(dict(v) for v in listed)
-    limit = DEFAULT_LIMITS.configurations  # (one search per variant: a typing slip's grid)
-    if len(variants) > limit:
-        raise MotorselError(f"{path}: {len(variants):,} variants, more than {limit:,}")
+    _check_count(path, len(variants), most)
     what = {"task": str(task_path), "base": base, "variants": variants}
     if command != "search":  # (a search sweep's digest as before: its directories still fit)
         what["command"] = command
@@ -266,7 +280,14 @@ def _run_on_dask(sweep: Sweep, todo: list[int], top: int, address: str, catalog_
         raise MotorselError(
             "--dask: the 'distributed' package is not installed (pip install 'motorsel[cluster]')"
         ) from None
-    client = Client(address)
+    try:
+        client = Client(address, timeout="10s")
+    except (ValueError, OSError, TimeoutError) as e:  # (a malformed address; none answering)
+        first = (str(e).strip().splitlines() or [type(e).__name__])[0][:160]
+        raise MotorselError(
+            f"--dask {address!r}: no Dask scheduler reached there ({first}); expected the "
+            "scheduler's address, e.g. tcp://host:8786"
+        ) from None
     try:
         client.run(_init_worker, catalog_dirs, shipped)  # the catalogue once per worker
         futures = client.map(run_variant, [sweep] * len(todo), todo, [top] * len(todo), pure=False)
@@ -293,23 +314,52 @@ def done_results(folder: Path, sweep: Sweep) -> list[dict]:
                 f"{folder}: not empty and holds no sweep ({STATE}); give a new directory"
             )
         return []
-    lines = state.read_text(encoding="utf-8").splitlines()
+    data = state.read_bytes()
+    lines = data.splitlines()
     try:
         head = json.loads(lines[0]) if lines else {}
-    except json.JSONDecodeError:
+    except (json.JSONDecodeError, UnicodeDecodeError):
         head = {}
     if head.get("sweep") != sweep.digest:
         raise MotorselError(
             f"{folder}: holds the results of another sweep (or of another version of this one); "
             "give a new directory"
         )
+    from .record import SWEEP_RESULT, check_shape
+
     out = []
-    for line in lines[1:]:
+    for n, line in enumerate(lines[1:], start=2):
+        last = n == len(lines)
         try:
-            out.append(json.loads(line))
-        except json.JSONDecodeError:  # a line cut short by a killed run: that variant again
-            continue
-    return [r for r in out if isinstance(r, dict) and isinstance(r.get("variant"), int)]
+            r = json.loads(line)
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            if last:  # a line cut short by a killed run: that variant again, its line dropped
+                if not data.endswith(b"\n"):  # (else the next result would be appended to it)
+                    with open(state, "r+b") as f:
+                        f.truncate(len(data) - len(line))
+                continue
+            r = None
+        why = None
+        if not isinstance(r, dict):
+            why = "not a result this sweep wrote (a JSON object per line)"
+        else:
+            try:
+                check_shape(r, SWEEP_RESULT, "")
+            except MotorselError as e:
+                why = str(e)
+            else:
+                k = r["variant"]
+                if not (isinstance(k, int) and 0 <= k < len(sweep.variants)):
+                    why = f"variant: got {shown(k)}, expected 0 to {len(sweep.variants) - 1}"
+                elif r["values"] != sweep.variants[k]:
+                    why = f"values: {shown(r['values'])}, not variant {k}'s of this sweep"
+        if why is not None:
+            raise MotorselError(
+                f"{state}: line {n}: {why}; delete the line (its variant is searched again) "
+                "or give a new directory"
+            )
+        out.append(r)
+    return out
 
 
 def _append(state: Path, record: dict) -> None:

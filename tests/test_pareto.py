@@ -142,7 +142,7 @@ def test_a_fronts_levels_reuse_the_screens_that_do_not_depend_on_the_level(cat, 
         ("velocity_isotropic=a:b", "LO and HI must be numbers"),
         ("velocity_isotropic=0.1:nan", "expected 0 <= LO < HI"),
         ("torque_margin=0:1", "a torque margin is a fraction below 1"),
-        ("torque_margin=0:0.5:1", "N = 1, expected 2 to 1000"),
+        ("torque_margin=0:0.5:1", "N = 1, expected 2 to 200"),
     ],
 )
 def test_bad_vary(spec, words, capsys):

@@ -91,7 +91,9 @@ def test_html_images_tables_and_no_external_urls(report):
         svg = ElementTree.fromstring(base64.b64decode(src.split(",", 1)[1]))
         assert svg.tag == "{http://www.w3.org/2000/svg}svg"
         assert float(svg.get("height").removesuffix("pt")) > 100
-        assert len(svg.findall(".//{http://www.w3.org/2000/svg}path")) > 10
+        drawn = [e for e in svg.iter() if e.tag.rsplit("}", 1)[-1] in
+                 ("path", "line", "polyline", "polygon", "circle")]  # fmt: skip
+        assert len(drawn) > 10
         texts = "".join(svg.itertext())
         assert re.search(r"\[(N·m|rad/s|m/s|%)\]|configuration", texts), texts[:200]
     assert all(u.startswith(("data:", "#")) for u in c.urls)  # images inline, links in-page

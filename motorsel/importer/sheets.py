@@ -103,9 +103,13 @@ def _read_xlsx(path: Path, sheet: str | None) -> list[list[str]]:
             raise MotorselError(
                 f"{path}: no sheet {sheet!r}, expected one of {', '.join(wb.sheetnames)}"
             )
-        rows = [
-            ["" if c is None else _cell_text(c) for c in r] for r in ws.iter_rows(values_only=True)
-        ]
+        _bounded(path, ws)
+        rows = []
+        for r in ws.iter_rows(values_only=True, max_col=MAX_COLUMNS):
+            rows.append(["" if c is None else _cell_text(c) for c in r])
+            if len(rows) > MAX_ROWS:  # (a sheet that gives no dimension: counted as read)
+                raise MotorselError(f"{path}: sheet {ws.title!r}: more than {MAX_ROWS:,} rows, "
+                                    "more than a catalogue sheet holds")  # fmt: skip
         title = ws.title
     finally:
         wb.close()
@@ -113,6 +117,24 @@ def _read_xlsx(path: Path, sheet: str | None) -> list[list[str]]:
     if not rows:
         raise MotorselError(f"{path}: sheet is empty, expected a header row")
     return rows
+
+
+MAX_ROWS, MAX_COLUMNS, MAX_CELLS = 200_000, 1_000, 5_000_000  # a catalogue sheet, at most
+
+
+def _bounded(path: Path, ws) -> None:
+    """Refuse a sheet whose used range is beyond any catalogue's (a stray cell far away makes
+    the reader fill every row to that column: XFD1048576 would take gigabytes)."""
+    from openpyxl.utils import get_column_letter
+
+    rows, cols = ws.max_row or 0, ws.max_column or 0
+    if rows > MAX_ROWS or cols > MAX_COLUMNS or rows * cols > MAX_CELLS:
+        raise MotorselError(
+            f"{path}: sheet {ws.title!r} spans A1:{get_column_letter(max(cols, 1))}{rows} "
+            f"({rows:,} rows x {cols:,} columns), beyond a catalogue sheet (at most "
+            f"{MAX_ROWS:,} rows, {MAX_COLUMNS:,} columns, {MAX_CELLS:,} cells); delete the "
+            "cells beyond your table, or export the table as CSV"
+        )
 
 
 def _no_uncached_formulas(path: Path, sheet: str, rows: list[list[str]]) -> None:
@@ -123,7 +145,8 @@ def _no_uncached_formulas(path: Path, sheet: str, rows: list[list[str]]) -> None
 
     wb = openpyxl.load_workbook(path, read_only=True, data_only=False)
     try:
-        for i, r in enumerate(wb[sheet].iter_rows(values_only=True)):
+        for i, r in enumerate(wb[sheet].iter_rows(values_only=True, max_col=MAX_COLUMNS,
+                                                  max_row=MAX_ROWS + 1)):  # fmt: skip
             for j, c in enumerate(r):
                 empty = i >= len(rows) or j >= len(rows[i]) or rows[i][j] == ""
                 if empty and isinstance(c, str) and c.startswith("="):
