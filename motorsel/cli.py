@@ -769,11 +769,15 @@ def cmd_search(args) -> int:
 
 
 def cmd_pareto(args) -> int:
+    from .cli_grasp import is_grasp_task
     from .fileio import check_directory
     from .pareto import front, front_figure, parse_vary
     from .task import load_task
 
     name, lo, hi, n = parse_vary(args.vary)
+    if is_grasp_task(args.task):
+        raise MotorselError(f"{args.task}: a grasp task ([hand]); motorsel pareto takes arm "
+                            "tasks only (a hand's front is not implemented)")  # fmt: skip
     files = ("result.json", "report.html", "report.xlsx", "front.csv", "front.png")
     if args.output:
         check_directory(args.output, files, force=args.force, what="report")
@@ -865,7 +869,15 @@ def cmd_sweep(args) -> int:
         print(f"motorsel: sweep written: {out}/report/report.html (and report.xlsx, "
               f"result.json, sweep.csv, sweep.png; each variant's result in {out}/results.jsonl)",
               file=sys.stderr)  # fmt: skip
-    return 2 if any(r.get("failed") for r in results) else 0
+    failed = [r for r in results if r.get("failed")]
+    if failed:  # (exit 2: one line on stderr, as for every error; the table says each one's)
+        first = failed[0]
+        print(f"motorsel: error: {len(failed)} of {len(results)} variants could not be "
+              f"{'evaluated' if sweep.command == 'evaluate' else 'searched'}; the first, "
+              f"variant {first['variant']}: {_one_line(str(first.get('error')))}",
+              file=sys.stderr)  # fmt: skip
+        return 2
+    return 0
 
 
 def _one_line(text: str) -> str:

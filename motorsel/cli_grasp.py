@@ -18,6 +18,8 @@ def is_grasp_task(path: str) -> bool:
     from .task.schema import read_toml
 
     try:
+        if not Path(path).is_file():  # (read_toml names what it is: missing, a FIFO, ...)
+            return "hand" in read_toml(path)
         text = Path(path).read_bytes()
     except OSError:
         text = b"hand"  # (read_toml names the problem)

@@ -388,6 +388,9 @@ def load_record(path: str | Path) -> dict:
     try:
         if p.is_dir():
             raise MotorselError(f"{p}: is a directory, expected a result.json")
+        if p.exists() and not p.is_file():  # (a FIFO would block)
+            raise MotorselError(f"{p}: not a regular file (a pipe, device or socket), expected "
+                                "a result.json")  # fmt: skip
         if p.stat().st_size > MAX_BYTES:
             raise MotorselError(f"{p}: {p.stat().st_size} bytes, too large for a result record")
         text = p.read_text(encoding="utf-8")

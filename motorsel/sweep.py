@@ -113,6 +113,9 @@ def read_sweep(path: str | Path) -> Sweep:
         base = read_toml(task_path)
     except TaskError as e:
         raise MotorselError(f"{path}: task: {e}") from None
+    if "hand" in base:
+        raise MotorselError(f"{path}: task: {task_path} is a grasp task ([hand]); motorsel sweep "
+                            "takes arm tasks only")  # fmt: skip
     most = data.get("max_variants", MAX_VARIANTS)
     if isinstance(most, bool) or not isinstance(most, int) or not 1 <= most <= 10**6:
         raise MotorselError(f"{path}: max_variants: got {shown(most)}, expected a whole number "

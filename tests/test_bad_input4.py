@@ -254,3 +254,84 @@ def test_a_workbook_with_a_cell_far_away(tmp_path, capsys):
     code, _, err = _run(tmp_path, capsys, argv)
     _assert_one_line(code, err, "sheet 'M' spans A1:XFD1048576 (1,048,576 rows x 16,384 columns)")
     assert not (tmp_path / "o.csv").exists()
+
+
+# ------------------------------------------------------------- files that never end
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["catalog", "validate", "{fifo}"], "not a regular file (a pipe, device or socket)"),
+        (["catalog", "validate", "/dev/zero"], "/dev/zero:-:-: not a regular file"),
+        (["catalog", "import", "{fifo}", "--kind", "motor", "-o", "{tmp}/o.csv"],
+         "not a regular file (a pipe, device or socket), expected an .xlsx or .csv file"),
+        (["evaluate", "{fifo}"], "not a regular file (a pipe, device or socket), expected a task"),
+        (["report", "{fifo}", "-o", "{tmp}/out"], "expected a result.json"),
+    ],
+    ids=["validate-fifo", "validate-device", "import-fifo", "task-fifo", "record-fifo"],
+)
+def test_a_pipe_or_device_is_refused_not_read(tmp_path, capsys, argv, words):
+    """A FIFO would block the read for ever, /dev/zero never end: refused at once."""
+    import os
+
+    fifo = tmp_path / "lab-motors.csv"
+    os.mkfifo(fifo)
+    argv = [a.format(fifo=fifo, tmp=tmp_path) for a in argv]
+    code, _, err = _run(tmp_path, capsys, argv)
+    _assert_one_line(code, err, words)
+
+
+UR5_STOP = """[robot]
+example_robot_data = "ur_description/urdf/ur5_robot.urdf"
+tip = "tool0"
+[task]
+space = "translation"
+configurations = [[0.0, -1.2, 1.4, -1.7, -1.57, 0.0]]
+[drives]
+{drives}
+[[load_case]]
+kind = "emergency_stop"
+stop_time_s = 0.3
+poses = [{pose}]
+speed_rad_s = {speeds}
+"""
+
+
+@pytest.mark.parametrize(
+    ("pose", "speeds", "words"),
+    [
+        ("[0.0, -1.2, 1.4, -1.7, -1.57, 0.0]", "[1e9, 1, 1, 1, 1, 1]",
+         "load_case[0].speed_rad_s: expected 6 speeds from 0 to 1e3 rad/s"),
+        ("[0.0, 0.0, 40.0, 0.0, 0.0, 0.0]", "[1, 1, 1, 1, 1, 1]",
+         "load_case[0].poses: joint elbow_joint at 40 at pose 0, above its upper limit 3.14159"),
+    ],
+    ids=["speed-1e9", "pose-outside"],
+)
+def test_an_emergency_stop_from_impossible_states(tmp_path, capsys, pose, speeds, words):
+    drives = "".join(f'[drives.{j}]\nenvelope = [[0, 0], [50, 0], [50, 3], [0, 3]]\nmass_kg = 1\n'
+                     for j in ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+                               "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"))  # fmt: skip
+    (tmp_path / "t.toml").write_text(UR5_STOP.format(drives=drives, pose=pose, speeds=speeds))
+    code, _, err = _run(tmp_path, capsys, ["evaluate", str(tmp_path / "t.toml")])
+    _assert_one_line(code, err, words)
+
+
+def test_a_front_or_sweep_of_a_grasp_task(tmp_path, capsys):
+    from conftest import REPO
+
+    grasp = REPO / "examples" / "search-grasp" / "task.toml"
+    code, _, err = _run(tmp_path, capsys, ["pareto", str(grasp), "--vary",
+                                           "velocity_isotropic=0.1:0.2"])  # fmt: skip
+    _assert_one_line(code, err, "a grasp task ([hand]); motorsel pareto takes arm tasks only")
+    (tmp_path / "s.toml").write_text(f'task = "{grasp}"\n[vary]\n"grasp.n_fric" = [8, 16]\n')
+    code, _, err = _run(tmp_path, capsys, ["sweep", str(tmp_path / "s.toml")])
+    _assert_one_line(code, err, "is a grasp task ([hand]); motorsel sweep takes arm tasks only")
+
+
+def test_a_sweep_whose_variants_fail_says_so_on_one_line(tmp_path, capsys):
+    """Exit 2, each failed variant in the table, and one line on stderr naming the first."""
+    s = _sweep(tmp_path, '[vary]\n"task.payload_kg" = [0.1, -1.0, -2.0]\n')
+    code, out, err = _run(tmp_path, capsys, ["sweep", str(s), "--quiet"])
+    _assert_one_line(code, err, "2 of 3 variants could not be searched; the first, variant 1: ")
+    assert "task.payload_kg" in err and out.count("task.payload_kg") >= 3

@@ -73,6 +73,11 @@ def catalog_files(paths: Iterable[str | Path]) -> list[Path]:
                 )
             out += found
         else:
+            if p.exists() and not p.is_file():  # a FIFO would block, /dev/zero never end
+                raise CatalogError(
+                    f"{p}:-:-: not a regular file (a pipe, device or socket), expected a CSV "
+                    "catalogue file"
+                )
             out.append(p)
     return out
 

@@ -30,6 +30,9 @@ def read_sheet(
 
 def read_rows(path: Path, sheet: str | None) -> list[list[str]]:
     """Every row (as text) of an .xlsx sheet or a .csv file."""
+    if path.exists() and not path.is_file():  # a FIFO would block, a device never end
+        raise MotorselError(f"{path}: not a regular file (a pipe, device or socket), expected "
+                            "an .xlsx or .csv file")  # fmt: skip
     suffix = path.suffix.lower()
     if suffix in (".xlsx", ".xlsm"):
         return _read_xlsx(path, sheet)

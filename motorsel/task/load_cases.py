@@ -159,8 +159,9 @@ def read_load_cases(data, n: int, has_motion: bool, robot=None) -> tuple:
             if poses is None or poses.ndim != 2 or poses.shape[1] != n or not len(poses):
                 raise TaskError(f"{where}.poses: expected a list of poses of {n} joint values")
             speeds = np.asarray(t["speed_rad_s"], float)
-            if speeds.shape != (n,) or not np.all(np.isfinite(speeds)) or np.any(speeds < 0):
-                raise TaskError(f"{where}.speed_rad_s: expected {n} speeds >= 0 [rad/s]")
+            if (speeds.shape != (n,) or not np.all(np.isfinite(speeds)) or np.any(speeds < 0)
+                    or np.any(speeds > 1e3)):  # fmt: skip
+                raise TaskError(f"{where}.speed_rad_s: expected {n} speeds from 0 to 1e3 rad/s")
             if not np.all(np.isfinite(poses)):
                 raise TaskError(f"{where}.poses: expected finite joint values")
         elif not has_motion:

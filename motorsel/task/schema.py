@@ -21,6 +21,9 @@ from ..errors import TaskError, shown
 def read_toml(path: str | Path) -> dict:
     """A task file as a dict; errors for a missing, unreadable, non-UTF-8 or invalid file."""
     p = Path(path)
+    if p.exists() and not p.is_dir() and not p.is_file():  # (a FIFO would block)
+        raise TaskError(f"{p}: not a regular file (a pipe, device or socket), expected a task "
+                        "file")  # fmt: skip
     try:
         text = p.read_bytes()
     except FileNotFoundError:

@@ -416,6 +416,9 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
         gear_mass=gear_mass,
         gear_efficiency_back=gear_back,
     )
+    for k, case in enumerate(task.load_cases):  # given poses within the model's joint limits
+        if getattr(case, "poses", None) is not None and "poses" in (data["load_case"][k] or {}):
+            check_joint_limits(robot, case.poses, f"load_case[{k}].poses", row="pose")
     if targets.along_motion:
         if task.motion is None:
             raise TaskError(f"{path}: targets.along_motion: the task has no [motion]")
@@ -509,7 +512,8 @@ def _motion_key(m: dict) -> str:
     return "motion"
 
 
-def check_joint_limits(robot: Robot, q: np.ndarray, key: str, times=None) -> None:
+def check_joint_limits(robot: Robot, q: np.ndarray, key: str, times=None,
+                       row: str = "way-point") -> None:  # fmt: skip
     """Refuse positions (rows of q) outside the model's finite joint limits, naming the first
     joint, value and limit (a tolerance of 1e-9 rad for rounding)."""
     for i, lim in enumerate(robot.position_limits()):
@@ -520,7 +524,7 @@ def check_joint_limits(robot: Robot, q: np.ndarray, key: str, times=None) -> Non
         bad = np.flatnonzero((col < lo - 1e-9) | (col > hi + 1e-9))
         if len(bad):
             k = int(bad[0])
-            at = f"sample {k} ({times[k]:.4g} s)" if times is not None else f"way-point {k}"
+            at = f"sample {k} ({times[k]:.4g} s)" if times is not None else f"{row} {k}"
             side = (
                 f"below its lower limit {lo:.6g}"
                 if col[k] < lo
