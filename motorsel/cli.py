@@ -217,7 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     pa.add_argument("task", metavar="TASK.toml")
     _catalog_option(pa)
     pa.add_argument(
-        "--vary", required=True, metavar="TARGET=LO:HI[:N]",
+        "--vary", required=True, metavar="TARGET=LO:HI[:N]", action="append",
         help="the target to vary and its levels (N, default 5, evenly spaced): "
         "velocity_isotropic, force_isotropic or torque_margin",
     )  # fmt: skip
@@ -774,7 +774,10 @@ def cmd_pareto(args) -> int:
     from .pareto import front, front_figure, parse_vary
     from .task import load_task
 
-    name, lo, hi, n = parse_vary(args.vary)
+    if len(args.vary) > 1:
+        raise MotorselError(f"--vary given {len(args.vary)} times: a front varies one target "
+                            "(motorsel sweep varies several keys)")  # fmt: skip
+    name, lo, hi, n = parse_vary(args.vary[0])
     if is_grasp_task(args.task):
         raise MotorselError(f"{args.task}: a grasp task ([hand]); motorsel pareto takes arm "
                             "tasks only (a hand's front is not implemented)")  # fmt: skip
@@ -820,6 +823,9 @@ def cmd_sweep(args) -> int:
     if not 1 <= args.workers <= 4 * (os.cpu_count() or 1):
         raise MotorselError(f"--workers {args.workers}: expected a whole number from 1 to "
                             f"{4 * (os.cpu_count() or 1)} (4x this machine's cores)")  # fmt: skip
+    if args.dask and args.workers != 1:
+        raise MotorselError("--dask and --workers: on a cluster its workers run the variants; "
+                            "give one of the two")  # fmt: skip
     sweep = read_sweep(args.sweep)
     out = Path(args.output) if args.output else None
     cat = _load(args)
@@ -996,9 +1002,12 @@ def bus_line(bus: dict) -> str:
     if bus.get("controller"):
         line += f" ({bus['controller']})"
     for key, what in (("peak_current_A", "peak"), ("continuous_current_A", "continuous")):
-        vals = sorted({v for v in bus[key].values() if v is not None})
+        given = [j for j, v in bus[key].items() if v is not None]
+        vals = sorted({bus[key][j] for j in given})
         if vals:
             line += f", {'/'.join(f'{v:g}' for v in vals)} A {what}"
+            if len(given) < len(bus[key]):  # (a pattern over some joints: the others none)
+                line += f" at {', '.join(given)} (none given at the others)"
     return line
 
 

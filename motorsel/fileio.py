@@ -663,9 +663,10 @@ def _write_in_place(plan: DirectoryPlan, files, entries, what: str) -> None:
 
 
 def finite(x):
-    """JSON has no inf or NaN: those become null (recursively)."""
+    """JSON has no inf or NaN: those become null (recursively); -0.0 becomes 0.0 (a speed of
+    "-0" is no speed)."""
     if isinstance(x, float):
-        return x if math.isfinite(x) else None
+        return x + 0.0 if math.isfinite(x) else None
     if isinstance(x, dict):
         return {k: finite(v) for k, v in x.items()}
     if isinstance(x, list | tuple):

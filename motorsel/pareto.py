@@ -182,6 +182,10 @@ def front(task, catalog, name: str, lo: float, hi: float, n: int, *,
     from .search import search
     from .search.prune import Reuse
 
+    if name == "force_isotropic" and not task.has_rvs:
+        raise MotorselError(f"{task.path}: --vary force_isotropic: the task has no required "
+                            "velocity set (targets.force_isotropic needs one: "
+                            "required_velocities, or an ellipsoid or generators)")  # fmt: skip
     tol = (hi - lo) / 1000 if tolerance is None else float(tolerance)
     if not (np.isfinite(tol) and tol >= (hi - lo) * MIN_TOLERANCE):
         raise MotorselError(
@@ -290,5 +294,6 @@ def front_figure(record: dict):
     ax.grid(True, alpha=0.3)
     ax.set_title(f"what each level of {record['variable']} costs "
                  f"({len(record['breakpoints'])} breakpoints, dotted)", fontsize=10)  # fmt: skip
-    ax.legend(fontsize=8, loc="lower right")
+    if ax.get_legend_handles_labels()[0]:  # (a record without points has nothing to name)
+        ax.legend(fontsize=8, loc="lower right")
     return _margins(fig, left=0.8, right=0.2, bottom=0.55, top=0.4)

@@ -51,7 +51,9 @@ def _optional(spec) -> dict:
 # what a motion's or a load case's joint says of itself: its verdict and its checks' lines
 _VERDICTS = ("met", "failed", "not checked")
 _ONE_OF_VERDICTS = "met, failed or not checked"
-_JOINT_CHECKS = {"status": STR, "checks": _LIST}
+_CHECK = {"check": STR, "status": STR, "value": _optional(NUM), "limit": _optional(NUM),
+          "unit": _optional(STR)}  # fmt: skip
+_JOINT_CHECKS = {"status": STR, "checks": _list_of(_CHECK)}
 
 
 _PART = {"id": STR, "kind": STR, "label": STR, "source": STR, "datasheet": {}}
@@ -252,7 +254,7 @@ SWEEP_RESULT = {
     "mass_kg": _optional(MASS), "objective": _optional(NUM),
     "drives": _optional(_map_of(STR)), "decided_by": _optional(_map_of(STR)),
     "closest": _optional({"joint": STR, "check": STR, "used": NUM}),
-    "time_s": _optional(NUM),
+    "time_s": _optional(NUM), "not_checked": _optional(_map_of(_list_of(STR))),
 }  # one variant's, as `sweep.run_variant` gives it (read back on a resume too)
 EXPLORE_SCHEMA = {  # a trade-off front (motorsel pareto), a sweep (motorsel sweep)
     "pareto": {
@@ -260,7 +262,7 @@ EXPLORE_SCHEMA = {  # a trade-off front (motorsel pareto), a sweep (motorsel swe
         "searches": NUM, "time_s": NUM, "exact_breakpoints": BOOL,
         "range": _optional(_list_of(OPT_NUM)),
         "points": _list_of({"level": NUM, "feasible": BOOL, "optimal": BOOL,
-                            "mass_kg": OPT_NUM, "drives": _map_of(STR)}),
+                            "mass_kg": OPT_NONNEG, "drives": _map_of(STR)}),
         "breakpoints": _list_of({"below": NUM, "above": NUM, "mass_before_kg": OPT_NUM,
                                  "mass_after_kg": OPT_NUM,
                                  "changes": _map_of(_list_of(OPT_STR))}),
@@ -285,6 +287,8 @@ def validate_record(record: Any) -> dict:
         for k, c in enumerate(record.get("configurations") or []):
             if "tvmmp" in c["grasp"] and not _fits(c["grasp"]["tvmmp"], OPT_NONNEG):
                 raise _bad(f"configurations[{k}].grasp.tvmmp", c["grasp"]["tvmmp"], OPT_NONNEG)
+        if record.get("assign") not in (None, "same", "finger"):
+            raise _bad("assign", record["assign"], "'same' or 'finger'")
         for k, c in enumerate(record.get("ranked") or []):  # one TVMMP per configuration
             if len(c["tvmmp"]) != len(record["lift_m"]):
                 raise _bad(f"ranked[{k}].tvmmp", c["tvmmp"],
@@ -298,6 +302,16 @@ def validate_record(record: Any) -> dict:
     if record.get("kind") in EXPLORE_SCHEMA:
         record = migrate(record)
         _check(record, EXPLORE_SCHEMA[record["kind"]], "")
+        if record["kind"] == "pareto":
+            from .pareto import VARIABLES
+
+            if record["variable"] not in VARIABLES:
+                raise _bad("variable", record["variable"], ", ".join(VARIABLES))
+            if not record["tolerance"] > 0:
+                raise _bad("tolerance", record["tolerance"], "a number > 0")
+            lo, hi = (list(record.get("range") or []) + [None, None])[:2]
+            if lo is not None and hi is not None and not lo <= hi:
+                raise _bad("range", record["range"], "[LO, HI] with LO <= HI")
         for k, b in enumerate(record.get("breakpoints") or []):  # (a pareto record's)
             for j, pair in b["changes"].items():
                 if len(pair) != 2:

@@ -33,7 +33,7 @@ from pathlib import Path
 
 from .errors import MotorselError, TaskError, shown
 
-SWEEP_KEYS = {"task", "vary", "variant", "top", "command", "max_variants"}
+SWEEP_KEYS = {"task", "vary", "variant", "command", "max_variants"}  # (each variant: its optimum)
 MAX_VARIANTS = 1000  # a sweep's variants unless it says `max_variants` (each one a search)
 COMMANDS = ("search", "evaluate")  # what each variant is: searched, or its given drives evaluated
 STATE = "results.jsonl"
@@ -184,7 +184,11 @@ def run_variant(sweep: Sweep, k: int, top: int = 1, catalog=None) -> dict:
         else:
             _search_variant(sweep, k, top, cat, out)
     except MotorselError as e:  # the variant could not be searched or evaluated (`failed`; an
-        out.update(feasible=False, failed=True, error=str(e))  # infeasible one was searched)
+        why = str(e)  # infeasible one was searched); a value the sweep set, said so
+        set_here = [key for key in sweep.variants[k] if key in why]
+        if set_here:
+            why += f" ({set_here[0]} is set by {sweep.path}, variant {k})"
+        out.update(feasible=False, failed=True, error=why)
     except Exception as e:  # a bug: reported with the variant, the others go on
         out.update(feasible=False, failed=True, error=f"internal error: {type(e).__name__}: {e}")
     out["time_s"] = time.perf_counter() - t0
@@ -318,11 +322,19 @@ def done_results(folder: Path, sweep: Sweep) -> list[dict]:
             )
         return []
     data = state.read_bytes()
-    lines = data.splitlines()
+    if not data.strip():  # an empty file holds no result: the sweep starts again there
+        state.unlink()
+        return []
+    lines = data.removeprefix(b"\xef\xbb\xbf").splitlines()  # (a BOM, if an editor saved it)
     try:
-        head = json.loads(lines[0]) if lines else {}
+        head = json.loads(lines[0])
     except (json.JSONDecodeError, UnicodeDecodeError):
-        head = {}
+        head = None
+    if not isinstance(head, dict) or not isinstance(head.get("sweep"), str):
+        raise MotorselError(
+            f"{state}: line 1: not the header a sweep writes (damaged?); delete the file to run "
+            "the sweep again from the start, or give a new directory"
+        )
     if head.get("sweep") != sweep.digest:
         raise MotorselError(
             f"{folder}: holds the results of another sweep (or of another version of this one); "
@@ -491,7 +503,7 @@ def sweep_figure(record: dict):
             ax.axhline(100.0, color="#d62728", lw=1.0, ls="--")
         ax.set_ylim(bottom=0)
         ax.grid(True, alpha=0.3)
-        if len(groups) > 1:
+        if len(groups) > 1 and ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
     if judged:
         what = "the given drives' nearest limit (red ring: failed; x: not evaluated)"

@@ -335,3 +335,107 @@ def test_a_sweep_whose_variants_fail_says_so_on_one_line(tmp_path, capsys):
     code, out, err = _run(tmp_path, capsys, ["sweep", str(s), "--quiet"])
     _assert_one_line(code, err, "2 of 3 variants could not be searched; the first, variant 1: ")
     assert "task.payload_kg" in err and out.count("task.payload_kg") >= 3
+
+
+# ------------------------------------------------------------- the round's other findings
+
+
+def test_an_import_never_writes_over_its_inputs(tmp_path, capsys):
+    """`-o` naming the sheet read or the --map file was written over, even its data lost with
+    --force: refused always, the file untouched."""
+    sheet = tmp_path / "v.csv"
+    sheet.write_text("id,manufacturer\nlab-1,Lab\n")
+    mapping = tmp_path / "m.toml"
+    mapping.write_text("[columns]\n")
+    for out, words in ((sheet, "is the sheet read"), (mapping, "is the --map file")):
+        before = out.read_bytes()
+        argv = ["catalog", "import", str(sheet), "--kind", "motor", "--map", str(mapping), "-o",
+                str(out), "--force"]  # fmt: skip
+        code, _, err = _run(tmp_path, capsys, argv)
+        _assert_one_line(code, err, f"{words}; give another output file (--force never replaces")
+        assert out.read_bytes() == before
+
+
+def test_json_never_says_minus_zero():
+    from motorsel.fileio import to_json
+
+    assert to_json({"speed_rad_s": [[-0.0, 1.0], [0.0, -1e-300]]}) == (
+        '{"speed_rad_s": [[0.0, 1.0], [0.0, -1e-300]]}')
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["pareto", "{t}", "--vary", "force_isotropic=1:10"],
+         "--vary force_isotropic: the task has no required velocity set"),
+        (["pareto", "{t}", "--vary", "velocity_isotropic=0.1:0.2", "--vary",
+          "torque_margin=0:0.5"], "--vary given 2 times: a front varies one target"),
+        (["sweep", "{s}", "--dask", "tcp://127.0.0.1:1", "--workers", "2"],
+         "--dask and --workers: on a cluster its workers run the variants"),
+    ],
+    ids=["force-no-rvs", "vary-twice", "dask-and-workers"],
+)
+def test_front_and_sweep_options(tmp_path, capsys, argv, words):
+    s = _sweep(tmp_path, '[vary]\n"task.payload_kg" = [0.1]\n')
+    argv = [a.format(t=tmp_path / "t.toml", s=s) for a in argv]
+    code, _, err = _run(tmp_path, capsys, argv)
+    _assert_one_line(code, err, words)
+
+
+def test_a_sweep_file_key_it_does_not_read(tmp_path, capsys):
+    s = _sweep(tmp_path, 'top = 3\n[vary]\n"task.payload_kg" = [0.1]\n')
+    code, _, err = _run(tmp_path, capsys, ["sweep", str(s)])
+    _assert_one_line(code, err, "top: unknown key, expected one of command, max_variants")
+
+
+def test_a_variants_error_names_the_sweep_that_set_the_value(tmp_path, capsys):
+    s = _sweep(tmp_path, '[vary]\n"task.payload_kg" = ["heavy"]\n')
+    code, out, err = _run(tmp_path, capsys, ["sweep", str(s), "--quiet"])
+    assert code == 2
+    assert f"(task.payload_kg is set by {s}, variant 0)" in out
+
+
+@pytest.mark.parametrize(
+    ("raw", "words"),
+    [
+        (lambda head, rest: head[:20], "results.jsonl: line 1: not the header a sweep writes"),
+        (lambda head, rest: b"\xef\xbb\xbf" + head + rest, None),  # a BOM: read
+        (lambda head, rest: b"", None),  # empty: a new sweep there
+    ],
+    ids=["cut-header", "bom", "empty"],
+)
+def test_a_damaged_or_empty_results_file(tmp_path, capsys, resumable, raw, words):
+    d, good = resumable
+    state = d / "out" / "results.jsonl"
+    head, rest = good.split(b"\n", 1)
+    state.write_bytes(raw(head + b"\n", rest))
+    try:
+        code, _, err = _run(tmp_path, capsys, ["sweep", str(d / "s.toml"), "--quiet", "-o",
+                                               str(d / "out")])  # fmt: skip
+        if words is None:
+            assert code == 0, err
+            lines = state.read_bytes().removeprefix(b"\xef\xbb\xbf").splitlines()
+            assert sorted(json.loads(x)["variant"] for x in lines[1:]) == [0, 1]
+        else:
+            _assert_one_line(code, err, words)
+    finally:
+        state.write_bytes(good)
+
+
+def test_a_supply_current_for_some_joints_says_which(tmp_path):
+    from motorsel.cli import bus_line
+
+    bus = {"bus_V": {"j1": 48.0, "j2": 48.0}, "output_fraction": 0.9,
+           "peak_current_A": {"j1": None, "j2": 5.0}, "continuous_current_A": {"j1": None,
+                                                                                "j2": None}}
+    assert bus_line(bus) == ("48 V bus, at most 0.9 x that at the motors, 5 A peak at j2 (none "
+                             "given at the others)")  # fmt: skip
+
+
+def test_a_load_case_name_is_text(tmp_path, capsys):
+    from conftest import REPO
+
+    text = (REPO / "examples" / "search-ur5-rated" / "picked.toml").read_text()
+    (tmp_path / "t.toml").write_text(text.replace('name = "emergency stop"', "name = 5"))
+    code, _, err = _run(tmp_path, capsys, ["evaluate", str(tmp_path / "t.toml")])
+    _assert_one_line(code, err, "load_case[1].name: got 5, expected a string")

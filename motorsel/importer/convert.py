@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -436,7 +437,14 @@ def import_file(
     force: bool = False,
     header_row: int | None = None,
 ) -> ImportResult:
-    """Convert and write a catalogue file atomically; refuses to overwrite unless `force`."""
+    """Convert and write a catalogue file atomically; refuses to overwrite unless `force`, and
+    refuses always to write over one of its inputs (the sheet, the map file)."""
+    for given, what in ((path, "the sheet read"), (map_file, "the --map file")):
+        if given is not None and Path(out).exists() and Path(given).exists() \
+                and os.path.samefile(out, given):  # fmt: skip  (a link to it too)
+            raise MotorselError(
+                f"{out}: is {what}; give another output file (--force never replaces an input)"
+            )
     out = check_output_file(out, force=force)
     result = convert(path, kind, sheet, map_file, header_row)
     if not result.rows:

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import TaskError
-from .schema import check_keys, integer, number, table
+from .schema import check_keys, integer, number, string, table
 
 KINDS = ("emergency_stop", "rated_payload")
 _KEYS = frozenset(
@@ -135,6 +135,8 @@ def read_load_cases(data, n: int, has_motion: bool, robot=None) -> tuple:
     for k, item in enumerate(data):
         where = f"load_case[{k}]"
         t = table(item, where)
+        if "name" in t:
+            string(t["name"], f"{where}.name")  # (a name is text: `name = 5` is a slip)
         kind = t.get("kind")
         if kind not in KINDS:
             raise TaskError(f"{where}.kind: got {kind!r}, expected one of {', '.join(KINDS)}")
