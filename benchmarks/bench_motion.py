@@ -25,8 +25,18 @@ from pathlib import Path
 import numpy as np
 
 from motorsel import load_catalog
-from motorsel.search import brute_force, make_problem, search, search_settings
+from motorsel.search import make_problem, search, search_settings
 from motorsel.task import load_task
+
+
+def brute_force(p):
+    """The tests' enumeration of every assignment (tests/reference.py), the baseline here."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from reference import brute_force as enumerate_all
+
+    return enumerate_all(p)
 
 HERE = Path(__file__).resolve().parent
 UR5 = HERE.parent / "examples" / "search-ur5" / "task.toml"

@@ -437,6 +437,9 @@ def cmd_show(args) -> int:
     for k, v in part.values.items():
         if v is not None and k not in ("id",):
             print(f"  {k:45s} {v}")
+        elif part.kind == "gear" and k == "efficiency_back":  # optional: the forward one
+            print(f"  {k:45s} not given: the forward efficiency is used (or the task's "
+                  f"[{FROM_TASK[k]}])")  # fmt: skip
         elif part.kind == "gear" and k in FROM_TASK:  # left to the task
             print(f"  {k:45s} not given: the task sets it ([{FROM_TASK[k]}])")
     if part.kind == "motor":
@@ -862,7 +865,9 @@ def cmd_sweep(args) -> int:
             values = ", ".join(f"{k} = {json_value(v)}" for k, v in r["values"].items())
             if r.get("verdict") is not None:
                 c = r.get("closest")
-                closest = (f"; closest: {c['joint']}: {c['check']} ({100 * c['used']:.0f} %)"
+                used = (c or {}).get("used")
+                share = "–" if used is None else f"{100 * used:.0f} %"
+                closest = (f"; closest: {c['joint']}: {c['check']} ({share})"
                            if c else "")  # fmt: skip
                 print(f"  {r['variant']:3d}  {values}: {r['verdict']}, {r['mass_kg']:.4g} kg"
                       f"{closest}")  # fmt: skip

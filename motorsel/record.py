@@ -53,7 +53,8 @@ _VERDICTS = ("met", "failed", "not checked")
 _ONE_OF_VERDICTS = "met, failed or not checked"
 _CHECK = {"check": STR, "status": STR, "value": _optional(NUM), "limit": _optional(NUM),
           "unit": _optional(STR)}  # fmt: skip
-_JOINT_CHECKS = {"status": STR, "checks": _list_of(_CHECK)}
+# (both optional: records written before the verdicts, of the same record version, have neither)
+_JOINT_CHECKS = {"status": _optional(STR), "checks": _optional(_list_of(_CHECK))}
 
 
 _PART = {"id": STR, "kind": STR, "label": STR, "source": STR, "datasheet": {}}
@@ -119,7 +120,7 @@ SCHEMA = {
         {
             "configuration": NUM,
             "plane": _list_of(STR),
-            "polygon": _LIST,
+            "polygon": _list_of(_list_of(NUM)),
             "ellipse_axes": ANY,
             "flat": ANY,
         }
@@ -253,7 +254,7 @@ SWEEP_RESULT = {
     "optimal": _optional(BOOL), "error": _optional(STR), "verdict": _optional(STR),
     "mass_kg": _optional(MASS), "objective": _optional(NUM),
     "drives": _optional(_map_of(STR)), "decided_by": _optional(_map_of(STR)),
-    "closest": _optional({"joint": STR, "check": STR, "used": NUM}),
+    "closest": _optional({"joint": STR, "check": STR, "used": OPT_NUM}),
     "time_s": _optional(NUM), "not_checked": _optional(_map_of(_list_of(STR))),
 }  # one variant's, as `sweep.run_variant` gives it (read back on a resume too)
 EXPLORE_SCHEMA = {  # a trade-off front (motorsel pareto), a sweep (motorsel sweep)
@@ -360,7 +361,7 @@ def validate_record(record: Any) -> dict:
                   for c, case in enumerate(alt.get("load_cases") or [])]  # fmt: skip
         for name, joints_of in parts:
             for j, m in joints_of.items():
-                if m["status"] not in _VERDICTS:
+                if m.get("status") is not None and m["status"] not in _VERDICTS:
                     raise _bad(f"alternatives[{k}].{name}.joints.{j}.status", m["status"],
                                _ONE_OF_VERDICTS)  # fmt: skip
     counts = {len(alt["configurations"]) for alt in record["alternatives"]}
@@ -378,6 +379,9 @@ def validate_record(record: Any) -> dict:
             raise _bad(f"views[{k}].configuration", c, f"a configuration 0 to {min(counts) - 1}")
         if len(view["plane"]) != 2:
             raise _bad(f"views[{k}].plane", view["plane"], "two component names")
+        for r, vertex in enumerate(view["polygon"]):  # (a tip speed: an axis to draw)
+            if len(vertex) != 2 or max(map(abs, vertex)) > 1e9:
+                raise _bad(f"views[{k}].polygon[{r}]", vertex, "two coordinates within +-1e9")
     return record
 
 

@@ -343,6 +343,7 @@ def done_results(folder: Path, sweep: Sweep) -> list[dict]:
     from .record import SWEEP_RESULT, check_shape
 
     out = []
+    last_whole = False  # the last line read as a result (not cut short)
     for n, line in enumerate(lines[1:], start=2):
         last = n == len(lines)
         try:
@@ -366,7 +367,7 @@ def done_results(folder: Path, sweep: Sweep) -> list[dict]:
                 k = r["variant"]
                 if not (isinstance(k, int) and 0 <= k < len(sweep.variants)):
                     why = f"variant: got {shown(k)}, expected 0 to {len(sweep.variants) - 1}"
-                elif r["values"] != sweep.variants[k]:
+                elif _canonical(r["values"]) != _canonical(sweep.variants[k]):  # (nan == nan)
                     why = f"values: {shown(r['values'])}, not variant {k}'s of this sweep"
         if why is not None:
             raise MotorselError(
@@ -374,12 +375,22 @@ def done_results(folder: Path, sweep: Sweep) -> list[dict]:
                 "or give a new directory"
             )
         out.append(r)
+        last_whole = last
+    if last_whole and not data.endswith(b"\n"):
+        with open(state, "ab") as f:  # a whole last line whose line end was never written:
+            f.write(b"\n")  # ended now, so that the next result starts its own line
     return out
 
 
+def _canonical(values) -> str:
+    return json.dumps(values, sort_keys=True, default=str)
+
+
 def _append(state: Path, record: dict) -> None:
-    with open(state, "a", encoding="utf-8") as f:
-        f.write(json.dumps(record, sort_keys=True) + "\n")
+    from .fileio import finite
+
+    with open(state, "a", encoding="utf-8") as f:  # (JSON: an infinite share is null)
+        f.write(json.dumps(finite(record), sort_keys=True) + "\n")
         f.flush()
         os.fsync(f.fileno())
 

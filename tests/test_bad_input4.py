@@ -439,3 +439,32 @@ def test_a_load_case_name_is_text(tmp_path, capsys):
     (tmp_path / "t.toml").write_text(text.replace('name = "emergency stop"', "name = 5"))
     code, _, err = _run(tmp_path, capsys, ["evaluate", str(tmp_path / "t.toml")])
     _assert_one_line(code, err, "load_case[1].name: got 5, expected a string")
+
+
+def test_a_whole_last_line_without_its_line_end(tmp_path, capsys, resumable):
+    """A result whose line end was never written is kept, and its line ended, so that the next
+    result starts a line of its own (it was glued on: both lost at the next resume)."""
+    d, good = resumable
+    state = d / "out" / "results.jsonl"
+    state.write_bytes(good.rstrip(b"\n"))
+    try:
+        code, _, err = _run(tmp_path, capsys, ["sweep", str(d / "s.toml"), "--quiet", "-o",
+                                               str(d / "out")])  # fmt: skip
+        assert code == 0, err
+        assert state.read_bytes() == good  # (both variants kept, none searched again)
+    finally:
+        state.write_bytes(good)
+
+
+def test_records_of_the_same_version_before_the_verdicts_still_read(records):
+    """Motion joints without status or checks (records of version 1 written before the
+    three-valued verdicts) are still valid."""
+    old = _with(records["evaluation"], {"joints": {"j1": {"peak_torque_Nm": 1.0}}},
+                "alternatives", 0, "motion")  # fmt: skip
+    validate_record(old)
+
+
+def test_a_sweep_value_nan_is_its_own_on_a_resume():
+    from motorsel.sweep import _canonical
+
+    assert _canonical({"k": float("nan")}) == _canonical({"k": float("nan")})

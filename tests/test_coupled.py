@@ -6,10 +6,11 @@ import json
 
 import numpy as np
 import pytest
+from reference import brute_force
 
 from motorsel import load_catalog
 from motorsel.motion import mass_loads, motion_checks, motion_loads
-from motorsel.search import brute_force, make_problem, search, search_settings
+from motorsel.search import make_problem, search, search_settings
 from motorsel.task import JointDrive, load_task
 
 

@@ -284,8 +284,10 @@ def test_motion_screen_is_never_stricter_than_the_exact_check(tmp_path):
 
 
 def test_search_with_a_motion_equals_brute_force(tmp_path):
+    from reference import brute_force
+
     from motorsel import load_catalog
-    from motorsel.search import brute_force, make_problem, search, search_settings
+    from motorsel.search import make_problem, search, search_settings
     from motorsel.task import load_task
 
     cat = load_catalog()
@@ -657,8 +659,10 @@ def test_targets_along_the_motion_hold_the_torque_of_the_motion(tmp_path):
 
 
 def test_search_with_targets_along_the_motion_equals_brute_force(tmp_path):
+    from reference import brute_force
+
     from motorsel import load_catalog
-    from motorsel.search import brute_force, make_problem, search, search_settings
+    from motorsel.search import make_problem, search, search_settings
     from motorsel.task import load_task
 
     cat = load_catalog()

@@ -8,11 +8,12 @@ import json
 import numpy as np
 import pytest
 from conftest import family_ranking
+from reference import brute_force
 
 from motorsel import load_catalog
 from motorsel.cli import main
 from motorsel.evaluate import evaluate
-from motorsel.search import brute_force, make_problem, search, search_settings
+from motorsel.search import make_problem, search, search_settings
 from motorsel.task import load_task
 
 G = 9.81

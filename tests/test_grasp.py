@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from reference import brute_force_grasp
 from scipy.optimize import linprog
 
 from motorsel.cli import main
@@ -19,7 +20,7 @@ from motorsel.grasp.evaluate import evaluate_grasp
 from motorsel.grasp.lp import GraspLP
 from motorsel.grasp.measures import tvmmp, tvmp
 from motorsel.grasp.model import Contact, grasp_matrices
-from motorsel.grasp.search import brute_force_grasp, candidates_for, search_grasp
+from motorsel.grasp.search import candidates_for, search_grasp
 from motorsel.task.grasp import load_grasp_task
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -566,9 +567,10 @@ def test_search_with_one_drive_per_finger_equals_brute_force():
     """Four candidates at four fingers: all 256 drive sets evaluated exactly against the
     enumeration (with and without the dominance filter); the best set's TVMMP recomputed by
     evaluate with its drives joint by joint."""
+    from reference import brute_force_fingers
+
     from motorsel.catalog import load_catalog
     from motorsel.grasp.evaluate import evaluate_grasp, joint_tvs
-    from motorsel.grasp.search import brute_force_fingers
 
     cat = load_catalog()
     small = _finger_task(cat, FINGER_SET)

@@ -9,11 +9,12 @@ import json
 import numpy as np
 import pytest
 from conftest import REPO
+from reference import brute_force
 
 from motorsel import load_catalog
 from motorsel.cli import main
 from motorsel.pareto import front, parse_vary, with_level
-from motorsel.search import brute_force, make_problem, search, search_settings
+from motorsel.search import make_problem, search, search_settings
 from motorsel.task import load_task
 
 PLANAR = REPO / "examples" / "search-planar2" / "task.toml"

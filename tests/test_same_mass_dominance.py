@@ -8,10 +8,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import write_csv
+from reference import brute_force
 from test_search import GEAR_COLS, MOTOR_COLS, RPM, random_task
 
 from motorsel import load_catalog
-from motorsel.search import brute_force, make_problem, search, search_settings
+from motorsel.search import make_problem, search, search_settings
 from motorsel.search.prune import mass_never_helps
 from motorsel.task import load_task
 

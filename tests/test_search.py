@@ -11,12 +11,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import INFEASIBLE_TASK, REPO, write_csv
+from reference import brute_force
 
 from motorsel import load_catalog
 from motorsel.cli import main
 from motorsel.errors import MotorselError
 from motorsel.evaluate import evaluate
-from motorsel.search import brute_force, make_problem, search, search_settings
+from motorsel.search import make_problem, search, search_settings
 from motorsel.task import JointDrive, load_task
 
 RPM = 2 * math.pi / 60

@@ -8,12 +8,13 @@ import json
 import math
 
 import pytest
+from reference import brute_force
 
 from motorsel import load_catalog
 from motorsel.cli import main
 from motorsel.errors import TaskError
 from motorsel.evaluate import evaluate
-from motorsel.search import brute_force, make_problem, search, search_settings
+from motorsel.search import make_problem, search, search_settings
 from motorsel.task import load_task
 
 G, L, M_LINK, COM, PAYLOAD = 9.81, 0.1, 0.051, 0.5, 0.1

@@ -389,34 +389,3 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
     r.skipped = skipped
     r.twins = twins
     return r
-
-
-def brute_force_fingers(task, cands: list[Candidate]) -> list[tuple[float, tuple[str, ...], float]]:
-    """Every assignment of one candidate per finger, no pruning and no early stop (for
-    tests): (objective over all joints, drive per finger, smallest TVMMP), sorted."""
-    import itertools
-
-    groups = task.hand.finger_groups()
-    check = _Checker(task)
-    tv = [four_quadrant(c.envelope) for c in cands]
-    out = []
-    for combo in itertools.product(range(len(cands)), repeat=len(groups)):
-        tvs = [None] * task.hand.n
-        for (_, idx), k in zip(groups, combo, strict=True):
-            for i in idx:
-                tvs[i] = tv[k]
-        a = check.alphas(tvs, stop_below=None)
-        obj = sum(len(idx) * cands[k].objective for (_, idx), k in zip(groups, combo, strict=True))
-        out.append((obj, tuple(cands[k].id for k in combo), float(min(a))))
-    return sorted(out)
-
-
-def brute_force_grasp(task, cands: list[Candidate]) -> list[tuple[str, float, float]]:
-    """Every candidate's smallest TVMMP over the configurations, no pruning and no early stop
-    (for tests): (id, objective, min alpha)."""
-    check = _Checker(task)
-    out = []
-    for c in cands:
-        a = check.alphas(c, stop_below=None)
-        out.append((c.id, c.objective, float(min(a))))
-    return out

@@ -32,7 +32,8 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
             missing = ", ".join(ans["not_checked"].get(j, [])) or None
             rows.append([j, first[j]["drive"], first[j]["mass_kg"], c.get("check"), c.get("value"),
                          c.get("limit"), c.get("unit"),
-                         None if not c else 100 * c["used"], missing])  # fmt: skip
+                         None if c.get("used") is None else 100 * c["used"],
+                         missing])  # fmt: skip
         rows.append(["all", "total", ans["total_mass_kg"],
                      "proven optimal" if ans["optimal"] else "optimality not proven",
                      None, None, None, None, None])  # fmt: skip

@@ -5,7 +5,8 @@ Only this one kind of figure is written so; every other plot is matplotlib's."""
 
 from __future__ import annotations
 
-from html import escape
+import re
+from html import escape as _escape
 
 import numpy as np
 
@@ -13,6 +14,11 @@ BLUE, RED, GREY = "#1f77b4", "#d62728", "#999999"
 W, PLOT = 520, 400  # the image's width and the square plot's side [px]
 LEFT, TOP = 80, 40  # the plot's top-left corner [px]
 LEGEND_ROW = 22  # [px] per legend entry
+
+
+def escape(text: str) -> str:
+    """Text for SVG: markup escaped, control characters (not allowed in XML) dropped."""
+    return _escape(re.sub(r"[\x00-\x08\x0b\x0c\x0e-\x1f]", "", str(text)))
 
 
 def nice_ticks(lo: float, hi: float, most: int = 9) -> np.ndarray:
@@ -51,6 +57,7 @@ def polygon_view_svg(
     dashed, the target circle of `target_radius` (a one-dimensional task: the two marks +-r
     on the horizontal axis), the axes through the origin, the legend below."""
     v = np.asarray(polygon, float).reshape(-1, 2)
+    target_radius = target_radius if target_radius and target_radius > 0 else None
     t = np.linspace(0.0, 2 * np.pi, 121)
     ell = None
     if ellipse_axes is not None:

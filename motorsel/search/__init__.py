@@ -11,7 +11,7 @@ the MILP is solved over an active set, every configuration is then checked exact
 are added, until none is. Candidates that cannot be optimal (dominated: heavier, costlier and with
 a smaller envelope than another, where more mass never helps; or unable to hold the torque or
 reach the speed at some configuration whatever the other joints carry) are removed first.
-The top-K alternatives come from no-good cuts. `brute_force` enumerates, for tests.
+The top-K alternatives come from no-good cuts (tests/reference.py enumerates, for the tests).
 """
 
 from ..task import JointFilter, Targets, search_settings
@@ -21,7 +21,7 @@ from .milp import Milp
 from .problem import Problem, make_problem
 from .prune import prune, undominated_indices
 from .result import ChosenDrive, RankedSet, SearchResult
-from .run import brute_force, search
+from .run import search
 
 __all__ = [
     "Candidate",
@@ -33,7 +33,6 @@ __all__ = [
     "SearchResult",
     "Targets",
     "assess",
-    "brute_force",
     "build_candidates",
     "make_problem",
     "prune",

@@ -4,7 +4,6 @@ every answer exactly, rank the top-K by no-good cuts; and brute force, for tests
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import time
 from collections import Counter
 
@@ -366,16 +365,6 @@ def _incumbent_positions(p: Problem) -> list[int] | None:
             return None
         out.append(int(near[0]))
     return out if assess(p, out)["feasible"] else None
-
-
-def brute_force(p: Problem) -> list[tuple[float, list[int]]]:
-    """Every assignment evaluated exactly; feasible ones sorted by objective (for tests)."""
-    out = []
-    for choice in itertools.product(*[range(len(cs)) for cs in p.cands]):
-        a = assess(p, list(choice))
-        if a["feasible"]:
-            out.append((a["objective"], list(choice)))
-    return sorted(out)
 
 
 def incumbent(p: Problem, time_limit_s: float | None = 20.0) -> list[int] | None:
