@@ -468,3 +468,13 @@ def test_a_sweep_value_nan_is_its_own_on_a_resume():
     from motorsel.sweep import _canonical
 
     assert _canonical({"k": float("nan")}) == _canonical({"k": float("nan")})
+
+
+def test_a_time_scale_that_makes_the_steps_too_short_is_named(tmp_path, capsys):
+    motion = ("[motion]\ntimes_s = [0, 0.00005, 0.0001, 0.00015]\n"
+              "positions = [[0.3, 1.2], [0.31, 1.2], [0.32, 1.2], [0.33, 1.2]]\n"
+              "time_scale = 0.01\n")  # fmt: skip
+    (tmp_path / "t.toml").write_text(PLANAR.replace("[targets]", motion + "[targets]"))
+    code, _, err = _run(tmp_path, capsys, ["search", str(tmp_path / "t.toml")])
+    _assert_one_line(code, err, "motion.time_scale = 0.01: motion.times_s: the step from sample")
+    assert "expected at least 1e-06 s" in err

@@ -132,7 +132,7 @@ def with_time_scale(motion: Motion, data) -> Motion:
     if not lo <= k <= hi:
         raise TaskError(f"motion.time_scale: {k:g}, expected a factor from {lo:g} to {hi:g}")
     times = motion.times * k
-    _check_steps(times)
+    _check_steps(times, f"motion.time_scale = {k:g}: ")
     how = motion.law or ("from the positions by 2nd-order finite differences" if motion.derived
                          else "given")  # (as the motion's outputs name it)
     law = f"{how}; every time x{k:g} (time_scale)"
@@ -142,17 +142,18 @@ def with_time_scale(motion: Motion, data) -> Motion:
     )  # fmt: skip
 
 
-def _check_steps(times: np.ndarray) -> None:
+def _check_steps(times: np.ndarray, cause: str = "") -> None:
     """Refuse time steps too short to take differences over: below MIN_STEP_S, or below
-    MIN_STEP_SHARE of the motion's length (the sample times' own rounding)."""
+    MIN_STEP_SHARE of the motion's length (the sample times' own rounding); `cause` names what
+    made them so (a time scale)."""
     steps = np.diff(times)
     length = float(times[-1] - times[0])
     floor = max(MIN_STEP_S, MIN_STEP_SHARE * length)
     k = int(np.argmin(steps))
     if steps[k] < floor:
         raise TaskError(
-            f"motion.times_s: the step from sample {k} to {k + 1} is {steps[k]:.3g} s, expected "
-            f"at least {floor:.3g} s (1e-6 s, and 1e-9 of the motion's {length:.4g} s)"
+            f"{cause}motion.times_s: the step from sample {k} to {k + 1} is {steps[k]:.6g} s, "
+            f"expected at least {floor:.6g} s (1e-6 s, and 1e-9 of the motion's {length:.4g} s)"
         )
 
 
