@@ -876,18 +876,19 @@ def cmd_sweep(args) -> int:
                 print(f"  {r['variant']:3d}  {values}: {r['mass_kg']:.4g} kg{proven}")
             else:
                 print(f"  {r['variant']:3d}  {values}: {r.get('error')}")
-    if out is not None:
-        print(f"motorsel: sweep written: {out}/report/report.html (and report.xlsx, "
-              f"result.json, sweep.csv, sweep.png; each variant's result in {out}/results.jsonl)",
-              file=sys.stderr)  # fmt: skip
     failed = [r for r in results if r.get("failed")]
+    written = (f"{out}/report/report.html (and report.xlsx, result.json, sweep.csv, sweep.png; "
+               f"each variant's result in {out}/results.jsonl)" if out is not None else None)
     if failed:  # (exit 2: one line on stderr, as for every error; the table says each one's)
         first = failed[0]
         print(f"motorsel: error: {len(failed)} of {len(results)} variants could not be "
               f"{'evaluated' if sweep.command == 'evaluate' else 'searched'}; the first, "
-              f"variant {first['variant']}: {_one_line(str(first.get('error')))}",
+              f"variant {first['variant']}: {_one_line(str(first.get('error')))}"
+              + (f" (the sweep written: {written})" if written else ""),
               file=sys.stderr)  # fmt: skip
         return 2
+    if written:
+        print(f"motorsel: sweep written: {written}", file=sys.stderr)
     return 0
 
 

@@ -325,7 +325,12 @@ def done_results(folder: Path, sweep: Sweep) -> list[dict]:
     if not data.strip():  # an empty file holds no result: the sweep starts again there
         state.unlink()
         return []
-    lines = data.removeprefix(b"\xef\xbb\xbf").splitlines()  # (a BOM, if an editor saved it)
+    if data.startswith(b"\xef\xbb\xbf"):  # saved by an editor with a BOM: ours again without
+        data = data[3:]
+        tmp = state.with_name(state.name + ".tmp")
+        tmp.write_bytes(data)
+        os.replace(tmp, state)
+    lines = data.splitlines()
     try:
         head = json.loads(lines[0])
     except (json.JSONDecodeError, UnicodeDecodeError):
@@ -346,13 +351,14 @@ def done_results(folder: Path, sweep: Sweep) -> list[dict]:
     last_whole = False  # the last line read as a result (not cut short)
     for n, line in enumerate(lines[1:], start=2):
         last = n == len(lines)
+        if not line.strip():  # (a blank line holds nothing)
+            continue
         try:
             r = json.loads(line)
         except (json.JSONDecodeError, UnicodeDecodeError):
             if last:  # a line cut short by a killed run: that variant again, its line dropped
-                if not data.endswith(b"\n"):  # (else the next result would be appended to it)
-                    with open(state, "r+b") as f:
-                        f.truncate(len(data) - len(line))
+                with open(state, "r+b") as f:  # (else the next result would follow it, or be
+                    f.truncate(data.rindex(line))  # glued to it)
                 continue
             r = None
         why = None

@@ -478,3 +478,25 @@ def test_a_time_scale_that_makes_the_steps_too_short_is_named(tmp_path, capsys):
     code, _, err = _run(tmp_path, capsys, ["search", str(tmp_path / "t.toml")])
     _assert_one_line(code, err, "motion.time_scale = 0.01: motion.times_s: the step from sample")
     assert "expected at least 1e-06 s" in err
+
+
+@pytest.mark.parametrize(
+    ("tail", "name"),
+    [(b'{"decided_by": {"j1": "tor\n', "cut with its line end"), (b"\xff\xfe\x00 x\n", "binary")],
+    ids=["cut-with-newline", "binary-last"],
+)
+def test_a_damaged_last_line_is_dropped(tmp_path, capsys, resumable, tail, name):
+    """A damaged last line (cut short with its line end written, binary bytes) is dropped and
+    its variant searched again: no damaged line stays in the file for the next resume."""
+    d, good = resumable
+    state = d / "out" / "results.jsonl"
+    head, first, second = good.splitlines(keepends=True)
+    state.write_bytes(head + first + tail)
+    try:
+        code, _, err = _run(tmp_path, capsys, ["sweep", str(d / "s.toml"), "--quiet", "-o",
+                                               str(d / "out")])  # fmt: skip
+        assert code == 0, err
+        after = state.read_bytes().splitlines()
+        assert all(json.loads(x) for x in after) and len(after) == 3, name
+    finally:
+        state.write_bytes(good)

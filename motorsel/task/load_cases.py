@@ -135,8 +135,8 @@ def read_load_cases(data, n: int, has_motion: bool, robot=None) -> tuple:
     for k, item in enumerate(data):
         where = f"load_case[{k}]"
         t = table(item, where)
-        if "name" in t:
-            string(t["name"], f"{where}.name")  # (a name is text: `name = 5` is a slip)
+        if "name" in t and not string(t["name"], f"{where}.name").strip():  # (text: `name =
+            raise TaskError(f"{where}.name: empty, expected the load case's name")  # 5` a slip)
         kind = t.get("kind")
         if kind not in KINDS:
             raise TaskError(f"{where}.kind: got {kind!r}, expected one of {', '.join(KINDS)}")
@@ -150,7 +150,8 @@ def read_load_cases(data, n: int, has_motion: bool, robot=None) -> tuple:
             raise TaskError(f"{where}.stop_time_s: got {stop:g} s, expected 1e-4 to 60 s")
         pay = t.get("payload_kg")
         pay = None if pay is None else number(pay, f"{where}.payload_kg", minimum=0.0)
-        scale = number(t.get("speed_scale", 1.0), f"{where}.speed_scale", positive=True)
+        scale = number(t.get("speed_scale", 1.0), f"{where}.speed_scale", positive=True,
+                       maximum=100.0)  # fmt: skip
         count = t.get("count")
         count = None if count is None else integer(count, f"{where}.count", minimum=1)
         poses = speeds = None
