@@ -99,7 +99,7 @@ def test_an_interrupted_sweep_resumes_from_what_it_wrote(tmp_path, cat):
     assert sorted(done) == [1, 3]
     strip = [{k: v for k, v in r.items() if k != "time_s"} for r in again]
     assert strip == [{k: v for k, v in r.items() if k != "time_s"} for r in whole]
-    assert len((out / STATE).read_text().splitlines()) == 6  # header, 2 kept, 1 cut, 2 new
+    assert len((out / STATE).read_text().splitlines()) == 5  # header, 2 kept, 2 new (cut: dropped)
     # another sweep's directory, or one of other files, is refused
     other = tmp_path / "other.toml"
     other.write_text(sw.read_text().replace("0.05, 0.1", "0.05, 0.2"))
