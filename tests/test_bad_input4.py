@@ -500,3 +500,16 @@ def test_a_damaged_last_line_is_dropped(tmp_path, capsys, resumable, tail, name)
         assert all(json.loads(x) for x in after) and len(after) == 3, name
     finally:
         state.write_bytes(good)
+
+
+def test_a_catalogue_of_thousands_of_bad_cells_prints_the_first_ones(tmp_path, capsys):
+    d = tmp_path / "c"
+    d.mkdir()
+    head = "id,manufacturer,nominal_voltage_V,no_load_speed_rpm,stall_torque_mNm,mass_g,source\n"
+    (d / "lab-motors.csv").write_text(head + "".join(f"lab-{k},Lab,24,x,y,z,bench\n"
+                                                     for k in range(400)))  # fmt: skip
+    code, _, err = _run(tmp_path, capsys, ["catalog", "validate", str(d), "--no-shipped"])
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 202, len(lines)
+    assert lines[200].startswith("... and 1,000 more problems like these")
+    assert lines[201].startswith("1200 problems;")
