@@ -601,7 +601,7 @@ def test_bad_options(tmp_path, capsys, case, argv, words):
 # ----------------------------------------------------------------------------- result records
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")  # (built once per worker: three modules use it)
 def records(tmp_path_factory):
     """A real evaluation record and a real search record."""
     d = tmp_path_factory.mktemp("records")

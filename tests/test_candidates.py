@@ -78,9 +78,19 @@ def test_modes_voltages_limits_and_filters_on_a_sample(cat, settings):
     assert n > 0
 
 
-def test_catalogue_order_with_direct_drive_and_filters(cat):
+def test_catalogue_order_with_direct_drive_and_filters():
+    """In catalogue order, with direct drives, a mass cap and a maker filter: on the Faulhaber
+    and T-motor files with the actuators (the whole catalogue's continuous case is above; the
+    per-drive reference over all 85,000 pairs twice took 18 s)."""
+    from conftest import REPO
+
+    files = [REPO / "catalogs" / f for f in (
+        "faulhaber-motors.csv", "faulhaber-gears.csv", "faulhaber-compatibility.csv",
+        "tmotor-ak-motors.csv", "tmotor-ak-gears.csv", "tmotor-ak-compatibility.csv",
+        "curated-actuators.csv")]  # fmt: skip
+    part = load_catalog(files, shipped=False)
     f = JointFilter(mode="intermittent", direct_drive=True, max_mass_kg=0.5, makers=("Faulhaber",))
-    assert _same(cat, f) > 1000
+    assert _same(part, f) > 1000
 
 
 def test_objective_other_than_mass(cat):

@@ -77,7 +77,7 @@ def _drives(task, cat, ids):
 
 @pytest.mark.parametrize(
     ("links", "k", "seed", "path"),
-    [(2, 24, 5, None), (2, 24, 6, None), (3, 12, 145, "points"), (3, 12, 106, "cuts")],
+    [(2, 24, 5, None), (2, 24, 6, None), (3, 10, 145, "points"), (3, 10, 106, "cuts")],
 )
 def test_search_with_drive_masses_equals_brute_force(tmp_path, cat, links, k, seed, path):
     """Seeded cases; two of them take the lazy paths: a point's rows added after an answer

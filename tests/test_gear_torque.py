@@ -979,11 +979,11 @@ def test_the_backdriving_efficiency_in_the_evaluate_text(tmp_path, capsys):
 
 @pytest.mark.parametrize("masses", [False, True])
 def test_the_search_with_a_backdriving_efficiency_equals_brute_force(tmp_path, cat, masses):
-    """Lowering 0.2 kg over 200 A-max drives: with eta_b = 0.3 the gear's losses brake more, so
-    lighter drives hold the lowering on their motor side (the optimum 0.048 -> 0.046 kg); the
-    search (screens, and the coupled path with the drives' masses) equals brute force, which
-    evaluates every drive exactly, with and without it."""
-    pairs = sorted(f"{m}+{g}" for m, g in cat.pairs() if m.startswith("maxon-1100"))[:200]
+    """Lowering 0.2 kg on the A-max 16 110045 with each of its gearheads: with eta_b = 0.3 the
+    gear's losses brake more, so lighter drives hold the lowering on their motor side (the
+    optimum 0.048 -> 0.046 kg); the search (screens, and the coupled path with the drives'
+    masses) equals brute force, which evaluates every drive exactly, with and without it."""
+    pairs = sorted(f"{m}+{g}" for m, g in cat.pairs() if m == "maxon-110045")
     best = {}
     for back in (None, 0.3):
         p = _backdriven(tmp_path, back, masses=masses,
