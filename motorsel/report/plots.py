@@ -188,10 +188,11 @@ def envelope_data_figure(
     ax.set_title(title, fontsize=10)
     # the legend below the axes, never over the range, the line or the task's points
     handles, labels = ax.get_legend_handles_labels()
-    rows = -(-len(handles) // 2)
+    ncol = 2 if max((len(x) for x in labels), default=0) <= 44 else 1  # (long: one column, or
+    rows = -(-len(handles) // ncol)  # the figure cuts them off at both sides)
     extra = 0.2 * rows + 0.15  # [in] for the legend's rows under the axis label
     fig.set_size_inches(7.0, 4.8 + extra)
-    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, frameon=False,
+    fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=8, frameon=False,
                bbox_to_anchor=(0.5, 0.0))  # fmt: skip
     if missing:
         ax.text(
