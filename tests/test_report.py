@@ -629,3 +629,18 @@ def test_the_tvmp_views_written_as_svg():
                                          labels=("x [m/s]", "x [m/s]")))  # fmt: skip
     labels = [t.text for t in one.iter("{http://www.w3.org/2000/svg}text")]
     assert labels.count("x [m/s]") == 1 and "TVMP" in labels  # (no y label, no y ticks)
+
+
+def test_a_compiled_template_from_the_cache_renders_the_same(report, monkeypatch, tmp_path):
+    """The report's template compiled once and kept beside the catalogue cache: the page is the
+    same from the cache (warm), with a new cache (cold) and without one."""
+    from motorsel.record import load_record
+    from motorsel.report import html
+
+    rec = load_record(report / "result.json")
+    monkeypatch.setenv("MOTORSEL_CACHE_DIR", str(tmp_path / "cache"))
+    cold = html.render(rec)
+    assert list((tmp_path / "cache" / "templates").iterdir())  # (compiled and kept)
+    warm = html.render(rec)
+    monkeypatch.setenv("MOTORSEL_CACHE_DIR", "off")
+    assert cold == warm == html.render(rec)

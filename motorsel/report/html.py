@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import math
+import os
 
 import numpy as np
 
@@ -148,6 +149,27 @@ def figures(record: dict) -> dict:
     return out
 
 
+def _template_cache():
+    """The compiled templates kept beside the catalogue cache (jinja checks each against its
+    source), so a report does not compile its template again (about 0.2 s); None where that
+    folder cannot be written."""
+    import jinja2
+
+    from ..catalog.cache import cache_dir
+
+    folder = cache_dir()
+    if folder is None:
+        return None
+    folder = folder / "templates"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    if not os.access(folder, os.W_OK):
+        return None
+    return jinja2.FileSystemBytecodeCache(str(folder))
+
+
 def environment():
     """The template environment of every report: the shipped templates, autoescaping, strict
     undefined names, and the number filters."""
@@ -160,6 +182,7 @@ def environment():
         autoescape=jinja2.select_autoescape(["html", "j2"]),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
+        bytecode_cache=_template_cache(),
     )
     env.filters["fmt"] = _fmt
     env.globals["variants_say"] = variants_say  # how a ranked set's variants are named
