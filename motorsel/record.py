@@ -12,7 +12,9 @@ import math
 from pathlib import Path
 from typing import Any
 
+from .checks import FAILED, MET, NOT_CHECKED
 from .errors import MotorselError, shown
+from .pareto import VARIABLES
 from .search.result import SearchResult
 
 RECORD_VERSION = 1  # the version this motorsel writes
@@ -48,13 +50,17 @@ def _optional(spec) -> dict:
     return {"__optional__": spec}
 
 
+def _one_of(*choices, say: str) -> dict:
+    """A value that is one of `choices` (`say`: how the error names them)."""
+    return {"__one_of__": choices, "__say__": say}
+
+
 # what a motion's or a load case's joint says of itself: its verdict and its checks' lines
-_VERDICTS = ("met", "failed", "not checked")
-_ONE_OF_VERDICTS = "met, failed or not checked"
+_VERDICT = _one_of(MET, FAILED, NOT_CHECKED, say="met, failed or not checked")
 _CHECK = {"check": STR, "status": STR, "value": _optional(NUM), "limit": _optional(NUM),
           "unit": _optional(STR)}  # fmt: skip
 # (both optional: records written before the verdicts, of the same record version, have neither)
-_JOINT_CHECKS = {"status": _optional(STR), "checks": _optional(_list_of(_CHECK))}
+_JOINT_CHECKS = {"status": _optional(_VERDICT), "checks": _optional(_list_of(_CHECK))}
 
 
 _PART = {"id": STR, "kind": STR, "label": STR, "source": STR, "datasheet": {}}
@@ -162,6 +168,10 @@ def _check(value: Any, spec, where: str) -> None:
         if value is not None:
             _check(value, spec["__optional__"], where)
         return
+    if isinstance(spec, dict) and "__one_of__" in spec:
+        if value not in spec["__one_of__"]:
+            raise _bad(where, value, spec["__say__"])
+        return
     if isinstance(spec, dict) and "__map__" in spec:
         if not isinstance(value, dict):
             raise _bad(where, value, _TABLE)
@@ -229,6 +239,7 @@ GRASP_SCHEMA = {
     "grasp-search": {
         **_GRASP_COMMON,
         "lift_m": _list_of(NUM),
+        "assign": _optional(_one_of("same", "finger", say="'same' or 'finger'")),
         "candidates": NUM,
         "after_pruning": NUM,
         "checked": NUM,
@@ -251,7 +262,7 @@ GRASP_SCHEMA = {
 _HEADER = {"generated_at": STR, "record_version": NUM, "versions": {"motorsel": STR}}
 SWEEP_RESULT = {
     "variant": NUM, "values": {}, "feasible": BOOL, "failed": _optional(BOOL),
-    "optimal": _optional(BOOL), "error": _optional(STR), "verdict": _optional(STR),
+    "optimal": _optional(BOOL), "error": _optional(STR), "verdict": _optional(_VERDICT),
     "mass_kg": _optional(MASS), "objective": _optional(NUM),
     "drives": _optional(_map_of(STR)), "decided_by": _optional(_map_of(STR)),
     "closest": _optional({"joint": STR, "check": STR, "used": OPT_NUM}),
@@ -259,7 +270,8 @@ SWEEP_RESULT = {
 }  # one variant's, as `sweep.run_variant` gives it (read back on a resume too)
 EXPLORE_SCHEMA = {  # a trade-off front (motorsel pareto), a sweep (motorsel sweep)
     "pareto": {
-        **_HEADER, "task": STR, "variable": STR, "unit": STR, "tolerance": NUM,
+        **_HEADER, "task": STR, "variable": _one_of(*VARIABLES, say=", ".join(VARIABLES)),
+        "unit": STR, "tolerance": NUM,
         "searches": NUM, "time_s": NUM, "exact_breakpoints": BOOL,
         "range": _optional(_list_of(OPT_NUM)),
         "points": _list_of({"level": NUM, "feasible": BOOL, "optimal": BOOL,
@@ -288,8 +300,6 @@ def validate_record(record: Any) -> dict:
         for k, c in enumerate(record.get("configurations") or []):
             if "tvmmp" in c["grasp"] and not _fits(c["grasp"]["tvmmp"], OPT_NONNEG):
                 raise _bad(f"configurations[{k}].grasp.tvmmp", c["grasp"]["tvmmp"], OPT_NONNEG)
-        if record.get("assign") not in (None, "same", "finger"):
-            raise _bad("assign", record["assign"], "'same' or 'finger'")
         for k, c in enumerate(record.get("ranked") or []):  # one TVMMP per configuration
             if len(c["tvmmp"]) != len(record["lift_m"]):
                 raise _bad(f"ranked[{k}].tvmmp", c["tvmmp"],
@@ -304,10 +314,6 @@ def validate_record(record: Any) -> dict:
         record = migrate(record)
         _check(record, EXPLORE_SCHEMA[record["kind"]], "")
         if record["kind"] == "pareto":
-            from .pareto import VARIABLES
-
-            if record["variable"] not in VARIABLES:
-                raise _bad("variable", record["variable"], ", ".join(VARIABLES))
             if not record["tolerance"] > 0:
                 raise _bad("tolerance", record["tolerance"], "a number > 0")
             lo, hi = (list(record.get("range") or []) + [None, None])[:2]
@@ -317,9 +323,6 @@ def validate_record(record: Any) -> dict:
             for j, pair in b["changes"].items():
                 if len(pair) != 2:
                     raise _bad(f"breakpoints[{k}].changes.{j}", pair, "[drive before, after]")
-        for k, r in enumerate(record.get("results") or []):  # (a sweep record's)
-            if r.get("verdict") is not None and r["verdict"] not in _VERDICTS:
-                raise _bad(f"results[{k}].verdict", r["verdict"], _ONE_OF_VERDICTS)
         return record
     if record.get("kind") not in ("search", "evaluation"):
         raise MotorselError(
@@ -355,15 +358,6 @@ def validate_record(record: Any) -> dict:
     if record["kind"] == "evaluation" or record["ranking"]:
         if not record["alternatives"]:
             raise _bad("alternatives", [], "the drive sets evaluated in full (at least one)")
-    for k, alt in enumerate(record["alternatives"]):  # every joint's verdict one of three
-        parts = [("motion", (alt.get("motion") or {}).get("joints") or {})]
-        parts += [(f"load_cases[{c}]", case["joints"])
-                  for c, case in enumerate(alt.get("load_cases") or [])]  # fmt: skip
-        for name, joints_of in parts:
-            for j, m in joints_of.items():
-                if m.get("status") is not None and m["status"] not in _VERDICTS:
-                    raise _bad(f"alternatives[{k}].{name}.joints.{j}.status", m["status"],
-                               _ONE_OF_VERDICTS)  # fmt: skip
     counts = {len(alt["configurations"]) for alt in record["alternatives"]}
     for k, alt in enumerate(record["alternatives"]):
         if not alt["configurations"]:
