@@ -194,7 +194,7 @@ def evaluate(task: Task, *, force: bool = True) -> Evaluation:
     tg = task.targets  # (the targets' measures as the search computes them)
     v_at, f_at = isotropic_measures(cfgs, ops, envelopes, margin, held,
                                     tg.velocity_isotropic is not None,
-                                    tg.force_isotropic is not None)  # fmt: skip
+                                    tg.force_isotropic is not None, usable)  # fmt: skip
     out_cfgs = []
     for i, q in enumerate(task.configurations):
         cfg, op = cfgs[i], ops[i]
@@ -271,7 +271,7 @@ def evaluate(task: Task, *, force: bool = True) -> Evaluation:
                 }
             entry["force"] = fm
         if reqs:  # the task's targets, checked as the search checks them
-            pt = Point(task, i, cfg, op, envelopes, margin, usable[i], v_at.get(i), f_at.get(i))
+            pt = Point(task, i, cfg, op, envelopes, margin, v_at.get(i), f_at.get(i))
             entry["targets"] = [
                 {"target": r.name, "short_by": by, "met": by == 0}
                 for r in reqs

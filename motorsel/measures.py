@@ -123,9 +123,7 @@ class VelocityPolytope:
         a conditioning of MJ times min q / max q above RANK_TOL proves the full rank."""
         Q = np.atleast_2d(np.asarray(Q, float))
         out = np.full(len(Q), self.D, dtype=np.int64)
-        qmin, qmax = Q.min(axis=1), Q.max(axis=1)
-        sure = (qmin > 0) & (self.conditioning * qmin > RANK_TOL * (1 + 1e-9) * qmax)
-        k = np.flatnonzero(~sure)
+        k = np.flatnonzero(~_surely_full_rank(self.conditioning, Q))
         if len(k):
             G = self.MJ[None, :, :] * Q[k][:, None, :]
             s = np.linalg.svd(G, compute_uv=False)
@@ -211,6 +209,14 @@ class VelocityPolytope:
         return out
 
 
+def _surely_full_rank(conditioning, Q: np.ndarray) -> np.ndarray:
+    """Per row of Q (usable speeds), whether MJ diag(q) has full rank for sure, without an SVD
+    (`VelocityPolytope.dimension`): sigma_D(G) >= sigma_D(MJ) min q, sigma_1(G) <= sigma_1(MJ)
+    max q (`conditioning`: MJ's sigma_D / sigma_1, one or one per row)."""
+    qmin, qmax = Q.min(axis=1), Q.max(axis=1)
+    return (qmin > 0) & (conditioning * qmin > RANK_TOL * (1 + 1e-9) * qmax)
+
+
 def isotropic_speeds(polys: Sequence[VelocityPolytope], Q) -> np.ndarray:
     """`polys[k].isotropic(Q[k])` for every k at once (Q: (K, n) usable speeds, one row per
     polytope): the facets' products in one batched product per facet count, the rank test of
@@ -228,9 +234,7 @@ def isotropic_speeds(polys: Sequence[VelocityPolytope], Q) -> np.ndarray:
         H = np.stack([polys[k].H for k in ks])  # (g, rows, n)
         iso = np.maximum(0.0, np.matmul(H, q[:, :, None])[:, :, 0].min(axis=1))
         cond = np.array([polys[k].conditioning for k in ks])
-        qmin, qmax = q.min(axis=1), q.max(axis=1)
-        sure = (qmin > 0) & (cond * qmin > RANK_TOL * (1 + 1e-9) * qmax)
-        for j in np.flatnonzero(~sure):
+        for j in np.flatnonzero(~_surely_full_rank(cond, q)):
             if polys[ks[j]].dimension(q[j])[0] < D:
                 iso[j] = 0.0
         out[idx] = iso

@@ -47,8 +47,8 @@ class Point:
     op: OperatingPoint
     drives: Sequence[SpeedTorque]
     margin: float
-    usable: tuple[np.ndarray, np.ndarray] | None = None  # (tau_U, fast) at the RVS, if computed
-    # the two measures below where computed already for many points at once (search.assess)
+    # the two measures below where computed already for many points at once (search.assess,
+    # evaluate: `isotropic_measures`)
     given_velocity_isotropic: float | None = None
     given_force_isotropic: float | None = None
 
@@ -69,21 +69,21 @@ class Point:
             return None
         if self.given_force_isotropic is not None:
             return self.given_force_isotropic
-        if self.usable is not None:
-            tau_u, fast = self.usable
-        else:
-            tau_u, fast = usable_torques(self.drives, self.cfg.rvs_speed, self.margin)
+        tau_u, fast = usable_torques(self.drives, self.cfg.rvs_speed, self.margin)
         if not fast.all():
             return 0.0
         fp = ForcePolytope(self.cfg.force_A, self.op.holding, tau_u)
         return fp.isotropic(rel_tol=TOL, abs_tol=1e-12)
 
 
-def isotropic_measures(cfgs, ops, drives, margin: float, held, want_v: bool, want_f: bool):
+def isotropic_measures(cfgs, ops, drives, margin: float, held, want_v: bool, want_f: bool,
+                       usable: Sequence | None = None):  # fmt: skip
     """`Point.velocity_isotropic` and `Point.force_isotropic` at the configurations `held`
     (where every drive holds), each for all of them at once (`measures.isotropic_speeds`,
     `ForcePolytope.isotropic_many`: the same values as one point at a time), for `Point`'s
-    `given_*` fields: ({configuration: alpha}, {configuration: beta})."""
+    `given_*` fields: ({configuration: alpha}, {configuration: beta}). `usable`: per
+    configuration the (tau_U, fast) at its RVS where the caller has them (`usable_torques_at`),
+    else computed here."""
     v_at: dict[int, float] = {}
     f_at: dict[int, float] = {}
     if want_v and held:
@@ -92,7 +92,12 @@ def isotropic_measures(cfgs, ops, drives, margin: float, held, want_v: bool, wan
         v_at = dict(zip(held, v.tolist(), strict=True))
     ks = [k for k in held if cfgs[k].rvs_speed is not None] if want_f else []
     if ks:
-        tau, fast = usable_torques_at(drives, np.array([cfgs[k].rvs_speed for k in ks]), margin)
+        if usable is not None:
+            tau = np.array([usable[k][0] for k in ks])
+            fast = np.array([usable[k][1] for k in ks])
+        else:
+            tau, fast = usable_torques_at(drives, np.array([cfgs[k].rvs_speed for k in ks]),
+                                          margin)  # fmt: skip
         beta = ForcePolytope.isotropic_many(
             np.array([cfgs[k].force_A for k in ks]),
             np.array([ops[k].holding for k in ks]),

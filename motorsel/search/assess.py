@@ -33,7 +33,7 @@ def assess(p: Problem, choice: list[int]) -> dict:
             if want_f:
                 f_iso.append(0.0)
             continue
-        pt = Point(p.task, k, cfg, op, cands, p.margin, None, v_at.get(k), f_at.get(k))
+        pt = Point(p.task, k, cfg, op, cands, p.margin, v_at.get(k), f_at.get(k))
         if want_v:
             v_iso.append(pt.velocity_isotropic)
         if want_f and pt.force_isotropic is not None:
