@@ -323,11 +323,7 @@ def _main(argv: Sequence[str] | None) -> int:
         with np.errstate(all="ignore"):
             return args.func(args)
     except CatalogError as e:
-        for line in e.problems[:MAX_PROBLEMS_SHOWN]:
-            print(_one_line(line), file=sys.stderr)
-        if len(e.problems) > MAX_PROBLEMS_SHOWN:
-            print(f"... and {len(e.problems) - MAX_PROBLEMS_SHOWN:,} more problems like these "
-                  "(mend the first ones and try again)", file=sys.stderr)  # fmt: skip
+        _print_problems([_one_line(line) for line in e.problems], "try again")
         return 2
     except MotorselError as e:
         print(f"motorsel: error: {_one_line(str(e))}", file=sys.stderr)
@@ -367,6 +363,16 @@ def _silence_stdout() -> None:
 MAX_PROBLEMS_SHOWN = 200  # a catalogue's problems printed, at most (60,000 bad cells: 60,000 lines)
 
 
+def _print_problems(problems: list[str], then: str) -> None:
+    """A catalogue's problems on stderr, a line each, the first MAX_PROBLEMS_SHOWN of them and
+    then how many more."""
+    for line in problems[:MAX_PROBLEMS_SHOWN]:
+        print(line, file=sys.stderr)
+    if len(problems) > MAX_PROBLEMS_SHOWN:
+        print(f"... and {len(problems) - MAX_PROBLEMS_SHOWN:,} more problems like these (mend "
+              f"the first ones and {then})", file=sys.stderr)  # fmt: skip
+
+
 def cmd_validate(args) -> int:
     if args.no_shipped and not args.paths:
         raise MotorselError("--no-shipped: give the catalogue files or directories to check")
@@ -374,11 +380,7 @@ def cmd_validate(args) -> int:
 
     s = validate_summary(args.paths or None, shipped=not args.no_shipped)
     problems = s["problems"]
-    for line in problems[:MAX_PROBLEMS_SHOWN]:
-        print(line, file=sys.stderr)
-    if len(problems) > MAX_PROBLEMS_SHOWN:
-        print(f"... and {len(problems) - MAX_PROBLEMS_SHOWN:,} more problems like these (mend "
-              "the first ones and check again)", file=sys.stderr)  # fmt: skip
+    _print_problems(problems, "check again")
     summary = (
         f"{s['files']} files: {s['motors']} motors, {s['gears']} gearheads, "
         f"{s['actuators']} actuators, {s['pairs']} motor-gearhead pairs"

@@ -326,10 +326,10 @@ def done_results(folder: Path, sweep: Sweep) -> list[dict]:
         state.unlink()
         return []
     if data.startswith(b"\xef\xbb\xbf"):  # saved by an editor with a BOM: ours again without
+        from .fileio import atomic_write_bytes
+
         data = data[3:]
-        tmp = state.with_name(state.name + ".tmp")
-        tmp.write_bytes(data)
-        os.replace(tmp, state)
+        atomic_write_bytes(state, data)
     lines = data.splitlines()
     try:
         head = json.loads(lines[0])

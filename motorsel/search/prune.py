@@ -349,6 +349,7 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
             continue
         f = p.filters[i]
         ratio, eta, J, T_cont, T_cont_gear, *rest = motion_arrays(cs, p.catalog, f, p.objective)
+        back = back_efficiencies(cs)
         proc = dict(zip(PROCEDURE, rest, strict=True))
         wave = proc["wave"] > 0
         keep = 1.0 - p.margin  # the torque margin holds for the peaks: the caps times keep
@@ -357,7 +358,7 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
             hold[i], ratio, eta, J, keep * cs.T_motor, cs.W, cs.alpha / keep, cs.beta,
             np.where(np.isnan(T_cont), np.inf, T_cont), keep * cs.T_gear,
             np.where(wave, np.inf, T_cont_gear),  # strain-wave: the average torque, below
-            eta_back=back_efficiencies(cs),
+            eta_back=back,
         )  # fmt: skip
         gear = ~gear_holds(tau[:, i], hold[i], mo.dwell_s, keep * cs.T_gear)
         # the gearhead maker's procedure: a strain-wave gear's average torque (the speed-
@@ -382,7 +383,7 @@ def motion_screen(p: Problem, rejected: list[Counter]) -> None:
             fails = side_fails(
                 {key: v[k] for key, v in side_arrays(cs, f).items()}, tau[:, i], w,
                 mo.accelerations[:, i], mo.times, mo.dwell_s, hold[i], ratio[k], eta[k], J[k],
-                mo.ambient_C, eta_back=back_efficiencies(cs)[k],
+                mo.ambient_C, eta_back=back[k],
             )  # fmt: skip
             for why, mask in fails.items():
                 new = mask & ~side_bad[k]
