@@ -5,6 +5,7 @@ search against brute force, bad input."""
 from __future__ import annotations
 
 import dataclasses
+import re
 import sys
 from pathlib import Path
 
@@ -743,7 +744,8 @@ def test_no_negative_zero_is_printed_or_stored(tmp_path, capsys):
     out = capsys.readouterr().out
     rows = [line.split() for line in out.splitlines()[2:] if line.strip()[:1].isdigit()]
     assert rows[0][3] == "0" and float(rows[1][3]) > 0, out  # the palm is left at the end
-    assert "-0" not in out
+    # no number printed as a negative zero ("-0", "-0.00"); other text may hold "-0" (a path)
+    assert not re.search(r"(?<![\w.])-0(\.0*)?(?![\w.])", out), out
     d = _json_evaluate(capsys, p)
     g = d["configurations"][0]["grasp"]
     assert g["tvmmp"] == 0.0 and math.copysign(1.0, g["tvmmp"]) == 1.0
