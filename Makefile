@@ -21,7 +21,7 @@ demo: $(VENV)/.installed
 		--plot $(OUT)/amax16-gp16a-envelope.png --force
 	$(BIN)/motorsel search examples/search-ur5/task.toml --top 3 --report $(OUT)/search-ur5 --force
 	$(BIN)/motorsel search examples/search-planar2/task.toml --report $(OUT)/search-planar2 --force
-	@echo "reports written: $(OUT)/search-planar2/report.html (2-link arm) and $(OUT)/search-ur5/report.html (UR5, pick-and-place cycle)"
+	@echo "reports written: $(OUT)/search-planar2/report.html (2-link arm) and $(OUT)/search-ur5/report.html (UR5: rated payload anywhere, emergency stop, pick-and-place cycle)"
 
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest -n auto

@@ -39,7 +39,7 @@ def timed(f):
 
 def main() -> None:
     cat = load_catalog()
-    task = load_task(REPO / "examples" / "search-ur5" / "task.toml", cat, need_drives=False)
+    task = load_task(REPO / "examples" / "search-ur5" / "cycle.toml", cat, need_drives=False)
     _, one = timed(lambda: search(task, cat, top=1))
     hi = 1.9 if QUICK else 2.5
     f, t_front = timed(lambda: front(task, cat, "velocity_isotropic", 0.5, hi, 2))

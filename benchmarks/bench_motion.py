@@ -39,7 +39,7 @@ def brute_force(p):
     return enumerate_all(p)
 
 HERE = Path(__file__).resolve().parent
-UR5 = HERE.parent / "examples" / "search-ur5" / "task.toml"
+UR5 = HERE.parent / "examples" / "search-ur5" / "cycle.toml"
 PLANAR2 = HERE.parent / "examples" / "search-planar2-motion" / "task.toml"
 
 TWO_LINK = """

@@ -143,7 +143,7 @@ def report(tmp: Path, cat) -> None:
     from motorsel.report.writer import write_report
     from motorsel.results import search_record
 
-    task = load_task(REPO / "examples" / "search-ur5" / "task.toml", cat)
+    task = load_task(REPO / "examples" / "search-ur5" / "cycle.toml", cat)
     t_search, r = timed(lambda: search(task, cat, top=3))
     record = search_record(task, cat, r)
     write_report(record, tmp / "warm", force=True)  # (fonts and templates loaded once)

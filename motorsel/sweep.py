@@ -6,7 +6,7 @@ failed or not checked, and the nearest limit), the results as one table (docs/ta
 A sweep file names the base task and the keys to vary, each by its dotted path in the task
 file, with TOML's own key syntax (`task.payload_kg`, `'gear_efficiency."harmonicdrive-SHG-*"'`):
 
-    task = "../search-ur5/task.toml"
+    task = "../search-ur5/cycle.toml"
     [vary]                      # every combination
     "task.payload_kg" = [0.5, 1.0, 2.0]
     "targets.velocity_isotropic" = [0.3, 0.5]

@@ -435,7 +435,7 @@ def test_a_supply_current_for_some_joints_says_which(tmp_path):
 def test_a_load_case_name_is_text(tmp_path, capsys):
     from conftest import REPO
 
-    text = (REPO / "examples" / "search-ur5-rated" / "picked.toml").read_text()
+    text = (REPO / "examples" / "search-ur5" / "picked.toml").read_text()
     (tmp_path / "t.toml").write_text(text.replace('name = "emergency stop"', "name = 5"))
     code, _, err = _run(tmp_path, capsys, ["evaluate", str(tmp_path / "t.toml")])
     _assert_one_line(code, err, "load_case[1].name: got 5, expected a string")

@@ -533,7 +533,7 @@ def test_ur5_pick_and_place_drives_hold_the_motion():
     from motorsel.task import load_task
 
     cat = load_catalog()
-    task = load_task(REPO / "examples" / "search-ur5" / "task.toml", cat)
+    task = load_task(REPO / "examples" / "search-ur5" / "cycle.toml", cat)
     r = search(task, cat, top=1)
     assert r.optimal and r.feasible
     # on its one 48 V bus, the EPOS4 50/5's currents, the example's gear settings
@@ -577,7 +577,7 @@ def test_motion_utilisation_is_each_check_over_its_limit(tmp_path):
     assert mo["joints"]["j1"]["utilisation"]["gear_peak_torque"] > 1  # the README's FAILED
 
 
-@pytest.mark.parametrize("example", ["search-ur5", "search-panda-motion"])
+@pytest.mark.parametrize("example", ["search-ur5/cycle.toml", "search-panda-motion/task.toml"])
 def test_demo_searches_rank_three_alternatives_of_different_families(example):
     """The UR5 and Panda examples (distinct = "family") list 3 sets, each of which differs
     from every other in the motor or gearhead family (maker and series, or part number where
@@ -588,7 +588,7 @@ def test_demo_searches_rank_three_alternatives_of_different_families(example):
     from motorsel.task import load_task
 
     cat = load_catalog()
-    task = load_task(REPO / "examples" / example / "task.toml", cat)
+    task = load_task(REPO / "examples" / example, cat)
     r = search(task, cat)
     assert r.optimal and len(r.ranking) == 3
 
@@ -610,7 +610,7 @@ def test_demo_searches_rank_three_alternatives_of_different_families(example):
 
     for j, why in r.rejected.items():
         assert NO_EFFICIENCY not in why and NO_MASS not in why, j
-    if example == "search-ur5":  # on one 48 V bus the shoulder lift's is a planetary drive:
+    if example.startswith("search-ur5/"):  # on one 48 V bus the shoulder lift's is planetary:
         # the SHG-17's frameless motor in its 48 V winding is rated below the cycle's RMS, its
         # 150 V and 300 V windings are too slow at 43.2 V (examples/search-ur5/README.md)
         assert "GPX42" in r.ranking[0].drives["shoulder_lift_joint"].drive
@@ -1215,7 +1215,7 @@ def test_the_motion_names_its_payload_per_segment():
     from motorsel.task import load_task
 
     pytest.importorskip("example_robot_data")
-    task = load_task(REPO / "examples" / "search-ur5" / "task.toml", need_drives=False)
+    task = load_task(REPO / "examples" / "search-ur5" / "cycle.toml", need_drives=False)
     assert "pauses at way-points" in task.motion.law
     assert "payload per segment 0, 1, 1, 1, 0, 0 kg" in task.motion.law
 

@@ -32,6 +32,7 @@ from motorsel.task import JointFilter
         ("Faulhaber", "gear", "38A_R240:1", "38A", 38, None),
         ("Faulhaber", "gear", "22_2_R17.2:1", "22/2", 22, None),
         ("Faulhaber", "gear", "30_1S_R14:1", "30/1 S", 30, None),
+        ("Allied Motion", "motor", "MF0060008_150V", "MF0060008", None, None),
     ],
 )
 def test_rules_on_examples(maker, kind, number, series, diameter, length):
@@ -49,6 +50,9 @@ def test_numbers_that_say_nothing_stay_unknown(maker, kind, number):
 
 
 def test_encoded_values_are_checked_against_the_row():
+    mf = identify("Allied Motion", "motor", "MF0060008_150V")
+    assert contradictions(mf, {"nominal_voltage_V": 150.0}) == []
+    assert contradictions(mf, {"nominal_voltage_V": 48.0})
     ident = identify("Faulhaber", "motor", "2232S012BX4")
     assert contradictions(ident, {"nominal_voltage_V": 12.0}) == []
     assert contradictions(ident, {"nominal_voltage_V": 24.0})
@@ -75,8 +79,11 @@ def test_shipped_parts_say_what_they_are(cat):
         22,
         32,
     )
+    mf = [p for p in cat.motors.values() if p.values["part_number"].startswith("MF0060008_")]
+    assert {p.values["series"] for p in mf} == {"MF0060008"} and len(mf) == 3  # its 3 windings
+    assert "frameless" in mf[0].values["description"]
     known = [p for p in cat.motors.values() if p.values.get("series")]
-    assert len(known) >= 785  # of 1,035: not maxon order numbers, Allied Motion, T-Motor
+    assert len(known) >= 890  # of 1,035: not maxon order numbers, Allied Motion HT, T-Motor
 
 
 def test_series_names_match_word_by_word():

@@ -86,7 +86,7 @@ def test_ctrl_c_during_a_search_keeps_the_previous_report(tmp_path, env, previou
     rep = tmp_path / "rep"
     shutil.copytree(previous_report, rep)
     before = _snapshot(rep)
-    task = str(REPO / "examples" / "search-ur5" / "task.toml")  # about 10 s of work
+    task = str(REPO / "examples" / "search-ur5" / "cycle.toml")  # about 10 s of work
     code, _, err = _interrupt(["search", task, "--report", str(rep), "--force"], 1.5, env)
     _assert_interrupted(code, err)
     assert _snapshot(rep) == before

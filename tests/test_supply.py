@@ -255,7 +255,7 @@ def test_the_ur5_example_at_60_c_fails_on_heat_with_its_sources_named():
     from motorsel.motion import motion_checks
 
     cat = load_catalog()
-    task = load_task(REPO / "examples" / "search-ur5" / "task.toml", cat)
+    task = load_task(REPO / "examples" / "search-ur5" / "cycle.toml", cat)
     r = search(task, cat, top=1)
     drives = ranked_drives(task, cat, r.ranking[0])
     cool = motion_checks(task, drives)["joints"]

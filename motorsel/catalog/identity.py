@@ -21,6 +21,7 @@ class Identity:
     diameter_mm: float | None = None
     length_mm: float | None = None
     encoded: dict = field(default_factory=dict)  # column -> value the part number encodes
+    words: str | None = None  # what the part is, where the number says more than its type
 
 
 def _num(code: str) -> float:
@@ -72,6 +73,18 @@ def _faulhaber_gear(m: re.Match) -> Identity:
     return Identity("faulhaber-gear", name, d, None, {"reduction_nominal": float(m["i"])})
 
 
+def _allied_mf(m: re.Match) -> Identity:
+    """MGDB's Allied Motion MF rows: the part number (frame and stack) and the winding's voltage
+    after an underscore; the windings of one frame and stack are one series (their rows give
+    masses within 10 % of each other)."""
+    return Identity(
+        "alliedmotion-MF",
+        m["s"],
+        encoded={"nominal_voltage_V": float(m["u"])},
+        words="frameless brushless DC motor kit (rotor and stator)",
+    )
+
+
 # (maker as in the `manufacturer` column, kind, pattern over the part number, reader)
 RULES: list[tuple[str, str, re.Pattern, Callable[[re.Match], Identity]]] = [
     ("maxon", "motor", re.compile(r"^DCX(?P<d>\d{2})(?P<len>[SML])\d"), _dcx),
@@ -95,6 +108,7 @@ RULES: list[tuple[str, str, re.Pattern, Callable[[re.Match], Identity]]] = [
         re.compile(r"^(?P<d>\d{2})(?P<s>[A-Z_0-9]*?)_R(?P<i>\d+(?:\.\d+)?):1$"),
         _faulhaber_gear,
     ),
+    ("Allied Motion", "motor", re.compile(r"^(?P<s>MF\d{7})_(?P<u>\d+)V$"), _allied_mf),
 ]
 
 
@@ -148,7 +162,9 @@ _KIND_WORDS = {
 
 def describe(manufacturer: str, kind: str, ident: Identity, part_type: str | None) -> str:
     """A readable description: "maxon DCX 16 L brushed DC motor, 16 mm diameter"."""
-    words = _KIND_WORDS.get((kind, str(part_type)), "motor" if kind == "motor" else "gearhead")
+    words = ident.words or _KIND_WORDS.get(
+        (kind, str(part_type)), "motor" if kind == "motor" else "gearhead"
+    )
     text = f"{manufacturer} {ident.series} {words}"
     if ident.diameter_mm:
         text += f", {ident.diameter_mm:g} mm diameter"
