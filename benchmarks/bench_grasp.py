@@ -1,6 +1,10 @@
-"""The grasp LPs: one HiGHS model per configuration, re-solved with changed bounds and
+"""1. The grasp LPs: one HiGHS model per configuration, re-solved with changed bounds and
 coefficients, against scipy.optimize.linprog with each LP built from scratch (the same
 matrices, assembled anew every time). Same answers (checked), time ratio printed.
+2. The per-finger search of examples/search-grasp/task-per-finger.toml at --top 10 (the whole
+catalogue's 589 kept drives), with each drive set screened finger by finger (a drive that
+fails with the other fingers at their best fails in every set) against the enumeration without
+that screen. The same ranking (checked), time and LP ratios printed. About 2 minutes.
 
 Run: .venv/bin/python benchmarks/bench_grasp.py
 """
@@ -67,7 +71,33 @@ def main() -> int:
     print(
         f"  ratio (baseline / ours): {t_base / t_new:.2f}x; largest difference in alpha {diff:.2e}"
     )
-    return 0 if diff < 1e-6 else 1
+    ok = diff < 1e-6
+    return 0 if per_finger() and ok else 1
+
+
+def per_finger() -> bool:
+    from collections import Counter
+
+    from motorsel.catalog import load_catalog
+    from motorsel.grasp import search as gs
+
+    cat = load_catalog()
+    task = load_grasp_task(TASK.parents[1] / "search-grasp" / "task-per-finger.toml", cat)
+    cands, rejected = gs.candidates_for(task, cat)
+    kept = sorted(gs.undominated(cands), key=lambda c: (c.objective, c.mass_kg, c.id))
+    runs = {}
+    for screen in (False, True):
+        t = time.perf_counter()
+        r = gs._by_finger(task, kept, 10, len(cands), Counter(rejected), screen=screen)
+        runs[screen] = (time.perf_counter() - t, r)
+    (t_base, base), (t_new, new) = runs[False], runs[True]
+    same = [c.by_finger for c in base.ranked] == [c.by_finger for c in new.ranked]
+    print(f"per-finger search, top 10, {len(kept)} kept drives:")
+    print(f"  without the finger-by-finger screen: {t_base:6.1f} s, {base.lps} LPs")
+    print(f"  with it:                             {t_new:6.1f} s, {new.lps} LPs")
+    print(f"  ratio (baseline / ours): {t_base / t_new:.2f}x time, {base.lps / new.lps:.2f}x LPs; "
+          f"the same ranking: {same}")  # fmt: skip
+    return same
 
 
 if __name__ == "__main__":

@@ -761,3 +761,69 @@ def test_grasp_text_output_says_what_tvmmp_and_binding_mean(capsys):
     assert "binding (REFS, RVDS)" in out
     assert "TVMMP: the largest scale of the RVDS" in out
     assert "binding (k, l): the REFS vertex k" in out
+
+
+def _tvs_key(tv) -> bytes:
+    return tv.A.tobytes() + tv.b.tobytes()
+
+
+def test_per_finger_enumeration_with_a_monotone_stand_in_equals_brute_force(monkeypatch):
+    """The enumeration's pruning (a drive that fails with the other fingers at their best, a set
+    inside a failed one) is exact for any TVMMP that grows with the envelopes: with a stand-in
+    alpha = min over fingers of min(T / T_need, W / W_need) (T, W a drive's largest torque and
+    speed, needs per finger), 12 real candidates in order of mass, heavier weak ones among them,
+    the ranked sets' objectives equal those of brute force over all 12^4 sets, and drives that
+    fail alone at a finger after a lighter one that works are screened out."""
+    import collections
+    import itertools
+
+    from motorsel.catalog import load_catalog
+    from motorsel.envelope import four_quadrant
+    from motorsel.grasp import search as gs
+
+    cat = load_catalog()
+    task = _finger_task(cat)
+    cands, _ = candidates_for(task, cat)
+    pool = sorted(cands, key=lambda c: c.objective)
+    kept = []
+    for k in np.random.default_rng(7).choice(len(pool), size=40, replace=False):
+        c = pool[int(k)]  # distinct masses: a ranking without ties
+        if all(abs(c.objective - d.objective) > 1e-9 for d in kept):
+            kept.append(c)
+    kept = sorted(kept[:12], key=lambda c: c.objective)
+    T = np.array([c.envelope.max_torque for c in kept])
+    W = np.array([c.envelope.max_speed for c in kept])
+    box = (T.max(), W.max())  # the enumeration's envelope holding every candidate's
+    key = {_tvs_key(four_quadrant(c.envelope)): (T[k], W[k]) for k, c in enumerate(kept)}
+    groups = task.hand.finger_groups()
+    need = [(float(np.quantile(T, q)), float(np.quantile(W, 0.2))) for q in (0.3, 0.5, 0.4, 0.1)]
+
+    def alpha(tw) -> float:
+        return min(min(t / nt, w / nw) for (t, w), (nt, nw) in zip(tw, need, strict=True))
+
+    class StandIn:
+        def __init__(self, task):
+            self.lps = 0
+
+        def alphas(self, tvs, *, stop_below):
+            a = alpha([key.get(_tvs_key(tvs[idx[0]]), box) for _, idx in groups])
+            return None if stop_below is not None and a < stop_below else [a]
+
+    monkeypatch.setattr(gs, "_Checker", StandIn)
+    small = dataclasses.replace(task, tvmmp_target=1.0, distinct="variant")
+    res = gs._by_finger(small, kept, 5, len(kept), collections.Counter())
+    weight = [len(idx) for _, idx in groups]
+    brute = sorted(
+        sum(w * kept[k].objective for w, k in zip(weight, combo, strict=True))
+        for combo in itertools.product(range(len(kept)), repeat=len(groups))
+        if alpha([(T[k], W[k]) for k in combo]) >= 1.0
+    )
+    assert 5 <= len(brute) < len(kept) ** 4
+    assert [c.objective for c in res.ranked] == pytest.approx(brute[:5])
+
+    def alone(f, k):
+        return alpha([(T[k], W[k]) if g == f else box for g in range(len(groups))]) >= 1.0
+
+    screened = [(f, k) for f in range(len(groups)) for k in range(len(kept))
+                if not alone(f, k) and any(alone(f, j) for j in range(k))]  # fmt: skip
+    assert screened and res.skipped > 0 and res.checked < 200

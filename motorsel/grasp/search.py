@@ -263,9 +263,11 @@ def _twins(distinct: str):
     return family if distinct == "family" else variant
 
 
-def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Counter):
+def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Counter,
+               screen: bool = True):  # fmt: skip
     """One drive per finger (`assign = "finger"`): the best-first enumeration of the module's
-    docstring."""
+    docstring. `screen`: a drive set is first screened finger by finger (each drive with the
+    other fingers at their best; False only for benchmarks/bench_grasp.py's baseline)."""
     import heapq
 
     from ..envelope import Envelope
@@ -314,6 +316,20 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
     def cost(combo) -> float:
         return sum(w * kept[k].objective for w, k in zip(weight, combo, strict=True))
 
+    # per finger and drive: whether it meets the target with the other fingers at their best,
+    # decided when a drive set first asks (a drive that fails so fails in every set)
+    alone: list[dict[int, bool]] = [{k0: True} for k0 in first]
+
+    def can_work(f: int, k: int) -> bool:
+        nonlocal checked
+        if not screen:
+            return True
+        if k not in alone[f]:
+            checked += 1
+            ok = check.alphas(tvs_of({f: tv[k]}), stop_below=task.tvmmp_target) is not None
+            alone[f][k] = ok
+        return alone[f][k]
+
     start = tuple(first)
     heap = [(cost(start), start)]
     seen = {start}
@@ -338,7 +354,7 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
         if twin is not None:  # a ranked set but for variants (or within its families)
             twins += 1
             continue
-        if covered(combo):
+        if not all(can_work(f, k) for f, k in enumerate(combo)) or covered(combo):
             skipped += 1
             continue
         checked += 1
@@ -361,6 +377,8 @@ def _by_finger(task, kept: list[Candidate], top: int, n_cands: int, rejected: Co
                       + abs(kept[k].envelope.max_speed / k0.envelope.max_speed - 1))  # fmt: skip
             ok = []
             for k in near[:VARIANTS_CHECKED]:
+                if not can_work(f, k):
+                    continue
                 checked += 1
                 trial = {g: tv[c] for g, c in enumerate(combo)} | {f: tv[k]}
                 if check.alphas(tvs_of(trial), stop_below=task.tvmmp_target) is not None:
