@@ -194,7 +194,7 @@ class Phases:
     def __enter__(self):
         m = self.mods
         self.wrap(m["problem"], "build_candidates", "candidates", getattr(self, "builder", None))
-        self.wrap(m["problem"], "prepare", "configurations")
+        self.wrap(m["problem"], "prepare_all", "configurations")
         self.wrap(m["run"], "prune", "pruning")
         self.wrap(m["milp"].Milp, "solve", "MILP")
         self.wrap(m["run"], "assess", "exact checks")
@@ -207,7 +207,10 @@ class Phases:
 
 def per_drive_builder(catalog, f, objective, cache, progress=None):
     """The candidates built drive by drive (the reference path), as a CandidateSet."""
-    from motorsel.search.candidates import CandidateSet, build_candidates_per_drive
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from reference import build_candidates_per_drive
+
+    from motorsel.search.candidates import CandidateSet
 
     cands, rejected, _ = build_candidates_per_drive(catalog, f, objective, cache)
     return CandidateSet.of(cands), rejected

@@ -8,14 +8,10 @@ from collections import Counter
 
 import numpy as np
 import pytest
+from reference import build_candidates_per_drive
 
 from motorsel import load_catalog
-from motorsel.search.candidates import (
-    NO_EFFICIENCY,
-    NO_MASS,
-    build_candidates,
-    build_candidates_per_drive,
-)
+from motorsel.search.candidates import NO_EFFICIENCY, NO_MASS, build_candidates
 from motorsel.task import JointFilter
 
 

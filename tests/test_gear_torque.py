@@ -379,6 +379,23 @@ def test_an_emergency_stop_fails_on_the_momentary_peak(tmp_path, cat, capsys):
     assert (
         "failed: load case 1: gearhead output peak torque (momentary peak) 125 N*m > 112 N*m" in out
     )
+    # the report's load-case table: the check with its limit and share, 125 / 112 = 112 %
+    rep = tmp_path / "rep"
+    assert main(["evaluate", str(_estop(tmp_path, tail=tail)), "--report", str(rep)]) == 0
+    html = (rep / "report.html").read_text()
+    assert (
+        "<b>FAILED: gearhead output peak torque (momentary peak) 125 N*m &gt; 112 N*m (112 %)</b>"
+        in html
+    )
+    assert "met: allowed momentary peaks 5236 stops &gt;= 1000 stops (19 %)" in html  # 1000 / 5236
+    import openpyxl
+
+    ws = openpyxl.load_workbook(rep / "report.xlsx")["Load cases"]
+    rows = [[c.value for c in r] for r in ws.iter_rows()]
+    col = {h: k for k, h in enumerate(rows[0])}
+    peak = next(r for r in rows[1:] if "momentary peak" in str(r[col["check"]]))
+    assert peak[col["limit"]] == 112 and peak[col["status"]] == "failed"
+    assert peak[col["used [%]"]] == pytest.approx(100 * peak[col["value"]] / 112)
 
 
 @pytest.mark.parametrize("masses", [False, True])

@@ -644,3 +644,31 @@ def test_a_compiled_template_from_the_cache_renders_the_same(report, monkeypatch
     warm = html.render(rec)
     monkeypatch.setenv("MOTORSEL_CACHE_DIR", "off")
     assert cold == warm == html.render(rec)
+
+
+def test_a_load_case_check_reads_with_its_limit_and_share():
+    """The report's load-case table lists every check with value, limit and share, the case's
+    name once: 55.34 N*m of 63 N*m is 88 % (55.34 / 63 = 0.878); a count of points has no
+    share; a life (must reach its limit) of 25,000 h against 20,000 h uses 80 %; a check not
+    made names what is missing and no share; a failed one 0.5155 of 0.375 N*m: 137 %."""
+    from motorsel.report.html import check_line
+
+    peak = {"check": "rated payload: gearhead output peak torque", "value": 55.34,
+            "limit": 63.0, "unit": "N*m", "status": "met", "missing": None}  # fmt: skip
+    assert check_line(peak, "rated payload: ") == (
+        "gearhead output peak torque 55.34 N*m <= 63 N*m (88 %)"
+    )
+    pts = {"check": "operating points outside the envelope", "value": 0.0, "limit": 0.0,
+           "unit": "points", "status": "met", "missing": None}  # fmt: skip
+    assert check_line(pts) == "0 operating points outside the envelope"
+    life = {"check": "gearhead life L10", "value": 25000.0, "limit": 20000.0, "unit": "h",
+            "status": "met", "missing": None}  # fmt: skip
+    assert check_line(life) == "gearhead life L10 2.5e+04 h >= 2e+04 h (80 %)"
+    gone = {"check": "gearhead mean input speed", "value": 1460.0, "limit": None, "unit": "rpm",
+            "status": "not checked", "missing": "no limit in the gearhead's row"}  # fmt: skip
+    assert check_line(gone) == (
+        "gearhead mean input speed 1460 rpm (no limit in the gearhead's row)"
+    )
+    bad = {"check": "stop: gearhead momentary peak", "value": 0.5155, "limit": 0.375,
+           "unit": "N*m", "status": "failed", "missing": None}  # fmt: skip
+    assert check_line(bad, "stop: ") == "gearhead momentary peak 0.5155 N*m > 0.375 N*m (137 %)"

@@ -280,6 +280,26 @@ def tables(record: dict) -> dict[str, tuple[list[str], list[list]]]:
                              f"{bus['regen_peak_W']:.4g} W, {bus['regenerated_J']:.4g} J per "
                              "cycle; the controllers' losses not counted"])  # fmt: skip
             out["Supply"] = (head, rows)
+    cases = (alts[0].get("load_cases") or []) if alts else []
+    if cases:  # every check of every load case, with its limit and share (docs/method.md 7.7)
+        from ..checks import Check
+
+        head = ["alternative", "load case", "joint", "joint torque peak [N*m]",
+                "motor side peak [N*m]", "check", "value", "limit", "unit", "used [%]",
+                "status", "missing"]  # fmt: skip
+        rows = []
+        for case in cases:
+            for j, m in case["joints"].items():
+                for c in m.get("checks") or []:
+                    chk = Check(c["check"], c.get("value"), c.get("limit"), c.get("unit") or "",
+                                c["status"], c.get("missing"))  # fmt: skip
+                    used = chk.utilisation if chk.unit != "points" else None
+                    rows.append([alts[0]["label"], case["description"], j, m["peak_torque_Nm"],
+                                 m.get("peak_motor_side_torque_Nm"), c["check"], c.get("value"),
+                                 c.get("limit"), c.get("unit"),
+                                 None if used is None else 100 * used, c["status"],
+                                 c.get("missing")])  # fmt: skip
+        out["Load cases"] = (head, rows)
     return out
 
 

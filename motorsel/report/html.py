@@ -192,7 +192,25 @@ def environment():
     env.filters["drive_name"] = lambda parts: drive_name(list(parts))
     env.filters["label"] = column_label
     env.filters["pos"] = lambda v: "[" + ", ".join(_fixed(x) for x in v) + "]"
+    env.filters["check_line"] = check_line
     return env
+
+
+def check_line(c: dict, prefix: str = "") -> str:
+    """A recorded check as one line with its share of the limit: 'gearhead output peak torque
+    55.34 N*m <= 63 N*m (88 %)' (`prefix`, e.g. a load case's name, taken off its name)."""
+    from ..checks import NOT_CHECKED, Check
+
+    name = str(c["check"])
+    if prefix and name.startswith(prefix):
+        name = name[len(prefix):]
+    chk = Check(name, c.get("value"), c.get("limit"), str(c.get("unit") or ""),
+                str(c["status"]), c.get("missing"))  # fmt: skip
+    text = chk.describe()
+    used = chk.utilisation
+    if chk.status != NOT_CHECKED and chk.unit != "points" and used is not None:
+        text += f" ({100 * used:.0f} %)"
+    return text
 
 
 def render(record: dict) -> str:
