@@ -72,6 +72,16 @@ def stop_torques(task, case, masses: np.ndarray | None) -> tuple[np.ndarray, ...
     return q, qd, qdd, tau.reshape(len(q), robot.n)
 
 
+def stop_tilts(task, case, masses, q, qd, qdd) -> np.ndarray:
+    """(E, n): the output bearings' tilting moments [N*m] in a load case's states (as
+    `stop_torques` loads the model)."""
+    robot = task.robot
+    pay = task.payload_kg if case.payload_kg is None else case.payload_kg
+    loaded = robot.loaded_model(pay, masses)
+    vec = np.array([robot.tilting_moments(loaded, *s) for s in zip(q, qd, qdd, strict=True)])
+    return np.linalg.norm(vec, axis=2)
+
+
 def gear_peak_limit(g) -> tuple[float | None, str]:
     """The gearhead's limit for a rare peak: its momentary peak torque, else its short-term
     (intermittent) rating, else its continuous one [N*m], and which it is."""
@@ -93,10 +103,13 @@ def stop_checks(task, drives, case) -> dict:
     rotor's inertia and the gear's losses in the direction the power flows) inside its
     short-term range, and for a strain-wave gear the allowed number of such stops against the
     case's `count`."""
-    from .motion import drive_limits, drive_torque, inside_envelope
+    from .motion import bearing_check, drive_limits, drive_torque, inside_envelope, wants_tilt
 
     masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
     q, qd, qdd, tau = stop_torques(task, case, masses)
+    tilt = None  # the output bearings' tilting moments, where a drive's is checked or said
+    if len(q) and any(wants_tilt(d) for d in drives):
+        tilt = stop_tilts(task, case, masses, q, qd, qdd)
     rated = case.kind == "rated_payload"
     keep, with_margin = margin_terms(task.torque_margin)  # the margin holds for these too
     joints = {}
@@ -131,11 +144,18 @@ def stop_checks(task, drives, case) -> dict:
                 allowed = float(allowed_peaks(n_in, case.stop_time_s))
                 checks.append(Check.at_least(f"{case.name}: allowed momentary peaks", allowed,
                                              float(case.count), "stops"))  # fmt: skip
+        peak_tilt = None
+        if tilt is not None and wants_tilt(d):
+            peak_tilt = float(tilt[:, i].max())
+            checks.append(bearing_check(f"{case.name}: output bearing tilting moment", d,
+                                        peak_tilt)[0])  # fmt: skip
         joints[j] = {
             "peak_torque_Nm": peak,
             "peak_motor_side_torque_Nm": float(np.abs(eq).max()) if len(eq) else 0.0,
             **summary(checks),
         }
+        if peak_tilt is not None:
+            joints[j]["bearing_tilting_moment_Nm"] = peak_tilt
     return {
         "name": case.name,
         "kind": case.kind,

@@ -269,6 +269,59 @@ def motion_loads(task: Task, masses: np.ndarray | None, with_inertia: bool = Tru
     return tau, hold, inertia
 
 
+BEARING = "output bearing tilting moment"
+NO_TILT_RATING = "no max_tilting_moment_Nm in the gearhead's row"
+
+
+def tilt_rating(d) -> float | None:
+    """The permissible tilting moment [N*m] of a drive's gearhead's output bearing, or None."""
+    gear = getattr(getattr(d, "drive", None), "gear", None)
+    return None if gear is None else gear.si("max_tilting_moment_Nm")
+
+
+def wants_tilt(d) -> bool:
+    """A drive whose output bearing's tilting moment is checked (its gearhead's row gives the
+    rating) or said to be not checked (a strain-wave unit, which has an output bearing of its
+    own, whose row does not)."""
+    gear = getattr(getattr(d, "drive", None), "gear", None)
+    return gear is not None and (
+        tilt_rating(d) is not None or gear.values.get("type") == "strain_wave"
+    )
+
+
+def bearing_check(name: str, d, peak: float) -> tuple[Check, bool]:
+    """The check of a joint's peak tilting moment `peak` [N*m] against its gearhead's output
+    bearing (`tilt_rating`), and whether the search makes it (the row gives the rating)."""
+    limit = tilt_rating(d)
+    return Check.of(name, peak, limit, "N*m", NO_TILT_RATING), limit is not None
+
+
+def tilting_along(task: Task, masses: np.ndarray | None) -> np.ndarray:
+    """(N, n), or (N + 1, n) with the holding point where the motion dwells: the output
+    bearings' tilting moments [N*m] along the motion (`Robot.tilting_moments`; a payload per
+    segment combined as the torques are, before the norm)."""
+    mo, robot = task.motion, task.robot
+    rest = np.zeros(robot.n)
+
+    def along(payload_kg: float) -> np.ndarray:
+        loaded = robot.loaded_model(payload_kg, masses)
+        m = [robot.tilting_moments(loaded, q, qd, qdd)
+             for q, qd, qdd in zip(mo.positions, mo.velocities, mo.accelerations, strict=True)]
+        if mo.dwell_s > 0:
+            m.append(robot.tilting_moments(loaded, mo.positions[-1], rest, rest))
+        return np.array(m)
+
+    if mo.payload_kg is None:
+        vec = along(task.payload_kg)
+    else:
+        v0, v1 = along(0.0), along(1.0)
+        pay = np.where(np.isnan(mo.payload_kg), task.payload_kg, mo.payload_kg)
+        if mo.dwell_s > 0:
+            pay = np.r_[pay, pay[-1]]
+        vec = v0 + pay[:, None, None] * (v1 - v0)
+    return np.linalg.norm(vec, axis=2)
+
+
 def drive_torque(tau, qd, qdd, ratio, eta, J, eta_back=None):
     """Output-equivalent torque i eta tau_m of drives (arrays over drives, broadcast against the
     samples: `tau`, `qd`, `qdd` (N,), `ratio`, `eta`, `J`, `eta_back` (K, 1)) as in
@@ -711,6 +764,10 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
     bus = bus_sums(task, sides, mo)
     rms_eq = rms(mo.times, tau_eq, mo.dwell_s, hold)
     rms_out = rms(mo.times, tau, mo.dwell_s, hold)
+    tilt = None  # the output bearings' tilting moments, where a drive's is checked or said
+    if any(wants_tilt(d) for d in drives):
+        tilt = tilting_along(task, np.array([d.mass_kg for d in drives])
+                             if task.drive_masses else None)  # fmt: skip
     keep, with_margin = margin_terms(task.torque_margin)  # the margin holds for the peaks too
     joints = {}
     for i, (j, d) in enumerate(zip(robot.joints, drives, strict=True)):
@@ -769,6 +826,11 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
                     checks.append(
                         Check.at_least("gearhead life L10", wave_life, need, "h", missing)
                     )
+        peak_tilt = None
+        if tilt is not None and wants_tilt(d):
+            peak_tilt = float(tilt[:, i].max())
+            chk, made = bearing_check(BEARING, d, peak_tilt)
+            (checks if made else unchecked_later).append(chk)
         side = sides[i]
         side_list = _side_checks(side) if side is not None else []
         # the search makes those made of the drive side's checks too; the others (a datum the
@@ -813,6 +875,8 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
             u["gear_rms_torque"] = checks[3].utilisation  # (the average torque, strain-wave)
         if "derating" in lim:  # the continuous torque at the task's ambient
             joints[j]["continuous_derating"] = lim["derating"]
+        if peak_tilt is not None:
+            joints[j]["bearing_tilting_moment_Nm"] = peak_tilt
         if lim["wave"]:
             joints[j]["gear_average_torque_Nm"] = t_av
             joints[j]["gear_life_L10_h"] = wave_life

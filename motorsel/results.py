@@ -366,13 +366,14 @@ def _not_checked(alt: dict) -> dict[str, list[str]]:
     row or the task lacks), by name, along the motion and in the load cases: what the answer's
     closest limit does not cover."""
     out: dict[str, list[str]] = {}
-    sources = [(alt.get("motion") or {}).get("joints", {})]
-    sources += [c.get("joints", {}) for c in alt.get("load_cases") or []]
-    for joints in sources:
+    sources = [("", (alt.get("motion") or {}).get("joints", {}))]
+    sources += [(f"{c.get('name')}: ", c.get("joints", {})) for c in alt.get("load_cases") or []]
+    for prefix, joints in sources:  # a load case's check by its name alone: each named once
         for j, m in joints.items():
             for c in m.get("checks") or []:
-                if c.get("status") == "not checked" and c.get("check") not in out.get(j, []):
-                    out.setdefault(j, []).append(c.get("check"))
+                name = str(c.get("check")).removeprefix(prefix)
+                if c.get("status") == "not checked" and name not in out.get(j, []):
+                    out.setdefault(j, []).append(name)
     return out
 
 

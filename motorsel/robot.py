@@ -311,6 +311,30 @@ class Robot:
         tau = pin.rnea(lm, ld, self.full_q(q), vf, af)
         return np.atleast_1d(np.asarray(tau, float))[self._iv].copy()
 
+    def tilting_moments(self, loaded, q, qd, qdd) -> np.ndarray:
+        """(n, 3): per actuated joint, the moment [N*m] its output bearing carries besides the
+        joint torque: the moment of the wrench the joint passes on to the links beyond it
+        (Pinocchio's rnea, links, payload and drive masses, inertia and gravity), about the
+        joint frame's origin, less its component along the joint's axis, in the joint's frame.
+        (Linear in the masses beyond it, as the torques; its norm is the tilting moment.)"""
+        pin = self._pin
+        lm, ld = loaded
+        vf = np.zeros(lm.nv)
+        af = np.zeros(lm.nv)
+        vf[self._iv] = np.asarray(qd, float)
+        af[self._iv] = np.asarray(qdd, float)
+        pin.rnea(lm, ld, self.full_q(q), vf, af)
+        out = np.zeros((len(self._jids), 3))
+        for k, jid in enumerate(self._jids):
+            moment = np.asarray(ld.f[jid].angular, float)
+            axis = np.asarray(ld.joints[jid].S, float).reshape(6, -1)[3:, 0]
+            norm = float(np.linalg.norm(axis))
+            if norm > 0:  # (a prismatic joint has no axis of rotation: all of it tilts)
+                axis = axis / norm
+                moment = moment - (moment @ axis) * axis
+            out[k] = moment
+        return out
+
     def mass_matrix(self, loaded, q) -> np.ndarray:
         """The joint-space inertia matrix [kg m^2] of the actuated joints (Pinocchio's crba)
         of the loaded model of `loaded_model`, at q."""

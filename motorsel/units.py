@@ -32,6 +32,7 @@ QUANTITY_UNITS: dict[str, dict[str, float]] = {
     "torque": {
         "mnm": 1e-3,
         "nm": 1.0,
+        "knm": 1e3,
         "ncm": 1e-2,
         "oz-in": 7.0615518e-3,
         "ozin": 7.0615518e-3,

@@ -188,8 +188,8 @@ TASK_CASES = [
         "unknown-section",
         BASE + "\n[reportt]\n",
         "top level.reportt: unknown key, expected one of drive_extras, drives, gear_efficiency, "
-        "gear_efficiency_back, gear_mass, limits, load_case, motion, robot, search, supply, "
-        "targets, task",
+        "gear_efficiency_back, gear_mass, gear_tilting_moment, limits, load_case, motion, robot, "
+        "search, supply, targets, task",
     ),
     ("report-section-gone", BASE + "\n[report]\ntitle = 'x'\n", "top level.report: unknown key"),
     ("task-scalar", BASE.replace("[task]\nspace", "task2 = 1\n[taskx]\nspace"), "unknown key"),

@@ -377,3 +377,25 @@ def test_vendor_headers_and_type_names_without_a_map(tmp_path, capsys):
     assert err.count("\n") == 0 and ":2:Type: 'Stepper', expected one of brushed_dc, bldc" in err
     assert 'map it in a --map file, e.g. [values.type] "Stepper" = "brushed_dc"' in err
     assert not out.exists()
+
+
+def test_a_bearing_rating_header_is_read_as_the_tilting_moment():
+    """A maker's 'Permissible dynamic tilting moment M [Nm]' (Harmonic Drive's units) and
+    Nabtesco's 'Allowable moment [kNm]' are the output bearing's rating (1.2 kNm: 1200 N*m)."""
+    from motorsel.importer.convert import guess_columns
+    from motorsel.importer.maps import ImportMap
+
+    cols, left = guess_columns(
+        "gear", ["Permissible dynamic tilting moment [Nm]", "Allowable moment [kNm]"], ImportMap()
+    )
+    assert not left
+    assert [(c.column, c.unit) for c in cols] == [
+        ("max_tilting_moment_Nm", "Nm"),
+        ("max_tilting_moment_Nm", "kNm"),
+    ]
+    from motorsel.catalog.schema import columns
+    from motorsel.importer.convert import _convert
+
+    col = columns("gear")["max_tilting_moment_Nm"]
+    assert _convert(col, cols[0], "187")[0] == pytest.approx(187.0)
+    assert _convert(col, cols[1], "1.2")[0] == pytest.approx(1200.0)

@@ -249,8 +249,9 @@ class Catalog:
         for one gear, is an error."""
         if not settings:
             return self
-        what = FROM_TASK[column].removeprefix("gear_").replace("efficiency_back",
-                                                              "backdriving efficiency")
+        what = FROM_TASK[column].removeprefix("gear_").replace(
+            "efficiency_back", "backdriving efficiency"
+        ).replace("tilting_moment", "output bearing's tilting moment")
         open_ = sorted(g for g, part in self.gears.items() if part.values.get(column) is None)
         chosen: dict[str, tuple[str, float]] = {}
         for pattern, x in settings.items():

@@ -120,6 +120,11 @@ SCHEMA: dict[str, list[Column]] = {
             check="positive",
             doc="strain-wave/cycloidal: the emergency limit, never an operating range (shown)",
         ),
+        Column(
+            "max_tilting_moment_Nm",
+            check="positive",
+            doc="the output bearing's permissible (dynamic) tilting moment, where it has one",
+        ),
         Column("efficiency", required=True, check="fraction", doc="max. efficiency, fraction"),
         Column(
             "efficiency_back",
@@ -298,7 +303,8 @@ def check_row(kind: str, values: Mapping[str, Value]) -> list[tuple[str, str]]:
 # (docs/task-files.md): the gear column -> the task table that sets it
 FROM_TASK_TYPES = ("strain_wave", "cycloidal")
 FROM_TASK = {"efficiency": "gear_efficiency", "mass_g": "gear_mass",
-             "efficiency_back": "gear_efficiency_back"}  # fmt: skip
+             "efficiency_back": "gear_efficiency_back",
+             "max_tilting_moment_Nm": "gear_tilting_moment"}  # fmt: skip
 
 
 def _may_be_empty(kind: str, name: str, values: Mapping[str, Value]) -> bool:

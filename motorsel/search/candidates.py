@@ -810,7 +810,7 @@ def unchecked_ratings(
 
 
 # motion_arrays[5:]
-PROCEDURE = ("wave", "n_av_limit", "life_base", "rated", "n_rated", "peak_cap")
+PROCEDURE = ("wave", "n_av_limit", "life_base", "rated", "n_rated", "peak_cap", "tilt_cap")
 
 
 def _procedure_arrays(cs: CandidateSet) -> tuple[np.ndarray, ...]:
@@ -823,24 +823,27 @@ def gear_procedure(cs: CandidateSet) -> dict[str, np.ndarray]:
     (`motion.motion_checks`): `wave` (a strain-wave gear: its average torque is the speed-
     weighted cubic mean, not the RMS), `n_av_limit` (its limit for average input speed [rpm],
     nan where none), the strain-wave life basis `life_base` [h], `rated` [N*m], `n_rated`
-    [rpm] (nan where not known), and `peak_cap`, its limit for a rare peak (an emergency
-    stop: `load_cases.gear_peak_limit`) [N*m] (nan: no gearhead or no rating)."""
+    [rpm] (nan where not known), `peak_cap`, its limit for a rare peak (an emergency
+    stop: `load_cases.gear_peak_limit`) [N*m] (nan: no gearhead or no rating), and `tilt_cap`,
+    its output bearing's permissible tilting moment [N*m] (nan where the row gives none)."""
     from ..load_cases import gear_peak_limit
     from ..motion import wave_basis
 
     def of(g) -> tuple:
         if g is None:
-            return (False, np.nan, np.nan, np.nan, np.nan, np.nan)
+            return (False, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan)
         lim = g.values.get("max_continuous_input_speed_rpm")
         lim = float(lim) if lim else np.nan
         cap = gear_peak_limit(g)[0]
         cap = np.nan if cap is None else cap
+        tilt = g.values.get("max_tilting_moment_Nm")
+        tilt = float(tilt) if tilt else np.nan
         if g.values.get("type") != "strain_wave":
-            return (False, lim, np.nan, np.nan, np.nan, cap)
+            return (False, lim, np.nan, np.nan, np.nan, cap, tilt)
         base, rated, n_rated, missing = wave_basis(g)
         if missing:
-            return (True, lim, np.nan, np.nan, np.nan, cap)
-        return (True, lim, base, rated, n_rated, cap)
+            return (True, lim, np.nan, np.nan, np.nan, cap, tilt)
+        return (True, lim, base, rated, n_rated, cap, tilt)
 
     def gear_of(drive_id: str, catalog):
         return catalog.gears[drive_id.split("+", 1)[1].strip()] if "+" in drive_id else None

@@ -95,6 +95,8 @@ def target_free_screens(p: Problem, rejected: list[Counter]) -> None:
         load_case_screen(p, rejected)
     if p.task.motion is not None and not p.coupled:
         motion_screen(p, rejected)
+    if (p.task.motion is not None or cases) and not p.task.drive_masses:
+        bearing_screen(p, rejected)
 
 
 @dataclass
@@ -326,6 +328,39 @@ def _rated_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
             rejected[i][f"fails {case.name} ({case.what}) whatever the other drives weigh"] += (
                 int(bad.sum()))
             p.cands[i] = cs.take(~bad)
+
+
+BEARING_REASON = "the output bearing's tilting moment above the gearhead's rating"
+
+
+def bearing_screen(p: Problem, rejected: list[Counter]) -> None:
+    """Drop the candidates whose gearhead's output bearing is rated below the largest tilting
+    moment the motion and the load cases put on it (with the drives' masses not counted the
+    same whatever the drives; `motion.tilting_along`, `load_cases.stop_tilts`). With them
+    counted the exact check decides (`assess`: a failing set is cut)."""
+    from ..load_cases import stop_tilts, stop_torques
+    from ..motion import tilting_along
+    from .candidates import PROCEDURE, motion_arrays
+
+    caps = []
+    for i, cs in enumerate(p.cands):
+        rest = motion_arrays(cs, p.catalog, p.filters[i], p.objective)[5:]
+        caps.append(dict(zip(PROCEDURE, rest, strict=True))["tilt_cap"])
+    if all(np.isnan(c).all() for c in caps):
+        return  # no row gives a rating: nothing to compute
+    need = np.zeros(p.n)
+    if p.task.motion is not None:
+        need = np.maximum(need, tilting_along(p.task, None).max(axis=0))
+    for case in p.task.load_cases:
+        q, qd, qdd, _ = stop_torques(p.task, case, None)
+        if len(q):
+            need = np.maximum(need, stop_tilts(p.task, case, None, q, qd, qdd).max(axis=0))
+    for i, cs in enumerate(p.cands):
+        bad = ~np.isnan(caps[i]) & (need[i] > caps[i] * (1 + _TOL) + _TOL)
+        if bad.any():
+            rejected[i][BEARING_REASON] += int(bad.sum())
+            p.cands[i] = cs.take(~bad)
+    update_mass_range(p)
 
 
 GEAR_REASON = "fails the motion (the joint torque above the gearhead's rating)"

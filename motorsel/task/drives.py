@@ -149,16 +149,30 @@ def read_gear_mass(spec) -> dict[str, float]:
     }
 
 
+def read_gear_tilting_moment(spec) -> dict[str, float]:
+    """[gear_tilting_moment]: gear id or fnmatch pattern -> its output bearing's permissible
+    tilting moment [N*m], for gearheads whose rows give none (a strain-wave unit's cross roller
+    bearing: its maker's table per size)."""
+    return {
+        str(key): number(v, f"gear_tilting_moment.{key}", positive=True)
+        for key, v in table(spec, "gear_tilting_moment").items()
+    }
+
+
 def with_gear_settings(
     catalog: Catalog, efficiency: dict[str, float], mass_kg: dict[str, float],
     efficiency_back: dict[str, float] | None = None,
+    tilting_moment: dict[str, float] | None = None,
 ) -> Catalog:  # fmt: skip
-    """The catalogue with the efficiencies and masses a task's [gear_efficiency], [gear_mass]
-    and [gear_efficiency_back] set (for the gearheads whose rows leave them to the task)."""
+    """The catalogue with the efficiencies, masses and bearing ratings a task's
+    [gear_efficiency], [gear_mass], [gear_efficiency_back] and [gear_tilting_moment] set (for
+    the gearheads whose rows leave them to the task)."""
     try:
         out = catalog.with_gear_values("efficiency", efficiency, "gear_efficiency")
         out = out.with_gear_values("efficiency_back", efficiency_back or {},
                                    "gear_efficiency_back")  # fmt: skip
+        out = out.with_gear_values("max_tilting_moment_Nm", tilting_moment or {},
+                                   "gear_tilting_moment")  # fmt: skip
         return out.with_gear_values("mass_g", mass_kg, "gear_mass", scale=1e3)
     except MotorselError as e:
         raise TaskError(str(e)) from None
@@ -168,10 +182,11 @@ def catalog_for(task, catalog: Catalog) -> Catalog:
     """The catalogue as a task (a `Task` or a `GraspTask`) sees it: with the efficiencies and
     masses its [gear_efficiency] and [gear_mass] set."""
     back = getattr(task, "gear_efficiency_back", {})  # (arms only: a hand has no motion)
-    if not task.gear_efficiency and not task.gear_mass and not back:
+    tilt = getattr(task, "gear_tilting_moment", {})
+    if not task.gear_efficiency and not task.gear_mass and not back and not tilt:
         return catalog
     try:
-        return with_gear_settings(catalog, task.gear_efficiency, task.gear_mass, back)
+        return with_gear_settings(catalog, task.gear_efficiency, task.gear_mass, back, tilt)
     except TaskError as e:
         raise TaskError(f"{task.path}: {e}") from None
 

@@ -18,6 +18,7 @@ from .drives import (
     load_joint_drive,
     read_gear_efficiency,
     read_gear_mass,
+    read_gear_tilting_moment,
     with_gear_settings,
 )
 from .extras import read_drive_extras
@@ -70,6 +71,7 @@ TOP_KEYS = frozenset(
         "gear_efficiency",
         "gear_efficiency_back",
         "gear_mass",
+        "gear_tilting_moment",
         "limits",
         "load_case",
         "drive_extras",
@@ -116,6 +118,9 @@ class Task:
     gear_mass: dict[str, float] = field(default_factory=dict)  # [gear_mass], kg, likewise
     # [gear_efficiency_back]: likewise, the efficiency where the load drives the motor
     gear_efficiency_back: dict[str, float] = field(default_factory=dict)
+    # [gear_tilting_moment]: the output bearing's permissible tilting moment [N*m] per gear id
+    # or pattern, for rows that give none (a maker's table of its units' bearings)
+    gear_tilting_moment: dict[str, float] = field(default_factory=dict)
     # `[targets] along_motion`: configurations from n_static on are samples of the motion,
     # with the torque the motion needs there (inverse dynamics) instead of statics
     n_static: int | None = None
@@ -327,6 +332,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
     gear_eff = read_gear_efficiency(data.get("gear_efficiency", {}))
     gear_mass = read_gear_mass(data.get("gear_mass", {}))
     gear_back = read_gear_efficiency(data.get("gear_efficiency_back", {}), "gear_efficiency_back")
+    gear_tilt = read_gear_tilting_moment(data.get("gear_tilting_moment", {}))
     extras = read_drive_extras(data.get("drive_extras"), robot.joints)
     supply = read_supply(data.get("supply"), robot.joints)
     if search is not None and (extras or supply is not None):
@@ -361,7 +367,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
 
             catalog = load_catalog()  # once for every joint
         if catalog is not None:
-            catalog = with_gear_settings(catalog, gear_eff, gear_mass, gear_back)
+            catalog = with_gear_settings(catalog, gear_eff, gear_mass, gear_back, gear_tilt)
         drives = {
             j: load_joint_drive(
                 j, apply_to_drive(table(drives_table[j], f"drives.{j}"), j, supply, f"drives.{j}"),
@@ -376,9 +382,9 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
             }
         for j, (kg, _) in extras.items():  # the drive's mass with its extras
             drives[j] = dataclasses.replace(drives[j], mass_kg=drives[j].mass_kg + kg)
-    elif (gear_eff or gear_mass or gear_back) and catalog is not None:
+    elif (gear_eff or gear_mass or gear_back or gear_tilt) and catalog is not None:
         # (the patterns checked now, not at the search)
-        with_gear_settings(catalog, gear_eff, gear_mass, gear_back)
+        with_gear_settings(catalog, gear_eff, gear_mass, gear_back, gear_tilt)
     motion = _motion(data, robot, space, t, configs, limits)
     motion = _with_life(with_time_scale(motion, data.get("motion")), data)
     if search is not None and motion is not None:  # the thermal checks' conditions
@@ -415,6 +421,7 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
         gear_efficiency=gear_eff,
         gear_mass=gear_mass,
         gear_efficiency_back=gear_back,
+        gear_tilting_moment=gear_tilt,
     )
     for k, case in enumerate(task.load_cases):  # given poses within the model's joint limits
         if getattr(case, "poses", None) is not None and "poses" in (data["load_case"][k] or {}):

@@ -1,0 +1,152 @@
+"""The output bearing's tilting moment (docs/method.md 7.2): the moment the joint passes on to the
+links beyond it, less its component along the axis, against the gearhead row's (or the task's
+[gear_tilting_moment]) permissible tilting moment, along the motion and in the load cases; by
+hand on planar arms, in evaluate and in the search."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from test_gear_torque import ESTOP, SHG17, STOP
+
+from motorsel.cli import main
+from motorsel.evaluate import evaluate
+from motorsel.task import load_task
+
+G = 9.81
+HORIZONTAL = """
+[robot.planar]
+lengths_m = [0.4, 0.3]
+masses_kg = [2.0, 1.5]
+com_fraction = [0.5, 0.4]
+[robot]
+gravity = [0.0, 0.0, -9.81]
+[task]
+space = "translation"
+payload_kg = 3.0
+configurations = [[0.0, 0.0]]
+"""
+
+
+def test_a_horizontal_arm_tilts_its_bearings_by_the_weight_beyond_them(tmp_path):
+    """Gravity along the joint axes: every force in the plane of motion (inertia, centrifugal)
+    has its moment along the axes, so a bearing's tilting moment is g |sum m_k p_k| over the
+    masses beyond it (p_k from the joint, in the plane), whatever the speeds and
+    accelerations: links 2 kg at 0.2 m and 1.5 kg at 0.12 m past joint 2, 3 kg at the tip, and
+    a drive of 0.7 kg at joint 2 (on link 1: joint 1 carries it, joint 2 does not)."""
+    p = tmp_path / "t.toml"
+    p.write_text(HORIZONTAL)
+    robot = load_task(p, need_drives=False).robot
+    loaded = robot.loaded_model(3.0, [0.0, 0.7])
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        q, qd, qdd = rng.uniform(-2, 2, 2), rng.uniform(-3, 3, 2), rng.uniform(-9, 9, 2)
+        p2 = 0.4 * np.array([np.cos(q[0]), np.sin(q[0])])
+        u2 = np.array([np.cos(q[0] + q[1]), np.sin(q[0] + q[1])])
+        c1, c2, tip = 0.2 * p2 / 0.4, p2 + 0.12 * u2, p2 + 0.3 * u2
+        first = 2.0 * c1 + 0.7 * p2 + 1.5 * c2 + 3.0 * tip  # about joint 1
+        second = 1.5 * (c2 - p2) + 3.0 * (tip - p2)  # about joint 2
+        m = np.linalg.norm(robot.tilting_moments(loaded, q, qd, qdd), axis=1)
+        assert m == pytest.approx(
+            [G * np.linalg.norm(first), G * np.linalg.norm(second)], rel=1e-12
+        )
+
+
+def test_a_payload_off_the_plane_tilts_the_bearing_by_its_offset(tmp_path):
+    """A vertical arm (gravity in the plane) of one 0.5 m link with 2 kg at h = 0.08 m off the
+    plane at the tip: the link's forces lie in the plane (no tilting), the payload's force
+    m (a - g) acts at height h, so the tilting moment is h m |a - g| with a the tip's
+    acceleration, L (-sin q qdd - cos q qd^2, cos q qdd - sin q qd^2)."""
+    p = tmp_path / "t.toml"
+    p.write_text(
+        "[robot.planar]\nlengths_m = [0.5]\nmasses_kg = [1.2]\ncom_fraction = [0.5]\n"
+        "[robot]\ngravity = [0.0, -9.81, 0.0]\n[task]\nspace = \"translation\"\n"
+        "payload_kg = 2.0\npayload_offset_m = [0.0, 0.0, 0.08]\nconfigurations = [[0.0]]\n"
+    )
+    task = load_task(p, need_drives=False)
+    loaded = task.robot.loaded_model(2.0)
+    for q, qd, qdd in ((0.3, 1.5, -4.0), (-1.1, 0.0, 0.0), (2.0, -2.5, 7.0)):
+        a = 0.5 * np.array([-np.sin(q) * qdd - np.cos(q) * qd**2,
+                            np.cos(q) * qdd - np.sin(q) * qd**2])  # fmt: skip
+        want = 0.08 * 2.0 * np.linalg.norm(a - np.array([0.0, -G]))
+        got = np.linalg.norm(task.robot.tilting_moments(loaded, [q], [qd], [qdd]), axis=1)
+        assert got == pytest.approx([want], rel=1e-12)
+
+
+def _estop_task(tmp_path, rating: str | None, *, case: bool = True, tail: str = "") -> object:
+    text = ESTOP.format(masses="false", case=STOP.format(count=1000) if case else "")
+    text += f'[drives.j1]\ndrive = "{SHG17}"\nmode = "intermittent"\n' + tail
+    if rating is not None:
+        text += f'[gear_tilting_moment]\n"harmonicdrive-SHG-17-*" = {rating}\n'
+    p = tmp_path / f"t-{rating}-{case}.toml"
+    p.write_text(text)
+    return p
+
+
+def test_evaluate_checks_the_bearing_where_a_rating_is_given(tmp_path, capsys):
+    """25 kg at 1 m on a horizontal arm (and its 1 g link at 0.5 m): 9.81 x (25 + 0.0005) =
+    245.25 N*m on the bearing, along the motion and in the stop; against 200 N*m: failed (123
+    %), against 300 N*m: met (82 %); without a rating, an SHG unit's (its own cross roller
+    bearing) is not checked, the value said."""
+    want = G * (25.0 + 0.001 * 0.5)
+    res = evaluate(load_task(_estop_task(tmp_path, "200"))).to_dict()
+    j = res["motion"]["joints"]["j1"]
+    assert j["bearing_tilting_moment_Nm"] == pytest.approx(want, rel=1e-12)
+    assert "output bearing tilting moment 245.3 N*m > 200 N*m" in j["failed"]
+    assert j["status"] == "failed"
+    stop = res["load_cases"][0]["joints"]["j1"]
+    assert stop["bearing_tilting_moment_Nm"] == pytest.approx(want, rel=1e-12)
+    assert "load case 1: output bearing tilting moment 245.3 N*m > 200 N*m" in stop["failed"]
+    res = evaluate(load_task(_estop_task(tmp_path, "300"))).to_dict()
+    (chk,) = [c for c in res["motion"]["joints"]["j1"]["checks"] if "tilting" in c["check"]]
+    assert chk["status"] == "met" and chk["limit"] == 300.0
+    res = evaluate(load_task(_estop_task(tmp_path, None))).to_dict()
+    j = res["motion"]["joints"]["j1"]
+    assert ("output bearing tilting moment 245.3 N*m (no max_tilting_moment_Nm in the "
+            "gearhead's row)") in j["not_checked"]  # fmt: skip
+    assert main(["evaluate", str(_estop_task(tmp_path, "200")), "--checks"]) == 0
+    out = capsys.readouterr().out
+    assert "failed:       123 %  output bearing tilting moment 245.3 N*m > 200 N*m" in out
+
+
+def test_a_bearing_rating_pattern_must_match_a_gearhead(tmp_path, capsys):
+    p = _estop_task(tmp_path, "200", tail='[gear_tilting_moment]\n"nobody-*" = 5\n')
+    p.write_text(p.read_text().replace('[gear_tilting_moment]\n"harmonicdrive', '"harmonicdrive'))
+    assert main(["evaluate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "gear_tilting_moment.'nobody-*': matches no gearhead" in err
+    q = tmp_path / "neg.toml"
+    q.write_text(_estop_task(tmp_path, "-3").read_text())
+    assert main(["evaluate", str(q)]) == 2
+    assert "gear_tilting_moment" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("masses", [False, True])
+def test_the_search_leaves_out_a_drive_whose_bearing_is_rated_too_low(tmp_path, masses):
+    """Three candidates on the same motor, SHG-17, -20 and -25 (1.0, 1.38, 2.1 kg): rated
+    200 N*m (below the motion's 245.25 N*m), 250 N*m and not rated. Without ratings the
+    SHG-17 drive is the lightest; with them the SHG-20 drive is (by hand: the lightest rated
+    at least 245.25 N*m or not rated), by the screen (drive masses not counted) or by the
+    exact check's cut (counted)."""
+    from motorsel import load_catalog
+    from motorsel.search import search
+
+    cat = load_catalog()
+    motor = "alliedmotion-MF0060008_300V"
+    ids = [f"{motor}+harmonicdrive-SHG-{s}-120-2UH" for s in (17, 20, 25)]
+    text = ESTOP.format(masses=str(masses).lower(), case="")
+    text += '[search]\nobjective = "mass"\nmode = "intermittent"\ntop = 1\n'
+    text += f"[search.joints.j1]\ncandidates = {json.dumps(ids)}\n"
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    r = search(load_task(p, cat), cat)
+    assert r.ranking[0].drives["j1"].drive == ids[0]
+    p.write_text(text + '[gear_tilting_moment]\n"harmonicdrive-SHG-17-120-2UH" = 200\n'
+                 '"harmonicdrive-SHG-20-120-2UH" = 250\n')  # fmt: skip
+    r = search(load_task(p, cat), cat)
+    assert r.optimal and r.ranking[0].drives["j1"].drive == ids[1]
+    why = " ".join(r.rejected.get("j1", {}))
+    if not masses:
+        assert "output bearing's tilting moment above the gearhead's rating" in why
