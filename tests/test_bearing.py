@@ -150,3 +150,45 @@ def test_the_search_leaves_out_a_drive_whose_bearing_is_rated_too_low(tmp_path, 
     why = " ".join(r.rejected.get("j1", {}))
     if not masses:
         assert "output bearing's tilting moment above the gearhead's rating" in why
+
+
+def test_the_ur5s_bearings_at_rest_by_the_weights_beyond_them():
+    """At rest the wrench a joint passes on holds the weight of everything beyond it: about the
+    joint's origin o_j, M = sum_k (c_k - o_j) x m_k g over the bodies beyond it (their centres
+    of mass c_k from Pinocchio's placements and inertias, not from RNEA's force pass), and the
+    tilting moment is its part across the joint's axis; on the UR5 with 5 kg at the flange, at
+    seeded poses, to 1e-9."""
+    pytest.importorskip("example_robot_data")
+    from conftest import REPO
+
+    task = load_task(REPO / "examples" / "search-ur5" / "cycle.toml", need_drives=False)
+    robot = task.robot
+    lm, ld = loaded = robot.loaded_model(5.0)
+    pin = robot._pin
+    rng = np.random.default_rng(11)
+    for _ in range(4):
+        q = rng.uniform(-3, 3, robot.n)
+        got = np.linalg.norm(robot.tilting_moments(loaded, q, np.zeros(6), np.zeros(6)), axis=1)
+        pin.forwardKinematics(lm, ld, robot.full_q(q))
+        g = np.asarray(lm.gravity.linear, float)
+        for k, name in enumerate(robot.joints):
+            jid = lm.getJointId(name)
+            beyond = [b for b in range(1, lm.njoints) if jid in _chain(lm, b)]
+            o = ld.oMi[jid].translation
+            M = np.zeros(3)
+            for b in beyond:
+                inertia = lm.inertias[b]
+                c = ld.oMi[b].act(np.asarray(inertia.lever, float))
+                M += np.cross(c - o, inertia.mass * g)
+            axis = ld.oMi[jid].rotation @ np.asarray(ld.joints[jid].S, float).reshape(6, -1)[3:, 0]
+            want = np.linalg.norm(M - (M @ axis) * axis)
+            assert got[k] == pytest.approx(want, rel=1e-9, abs=1e-9), (name, q)
+
+
+def _chain(model, b: int) -> list[int]:
+    """The joints from body b's joint back to the root."""
+    out = []
+    while b:
+        out.append(b)
+        b = model.parents[b]
+    return out
