@@ -97,18 +97,18 @@ def gear_peak_limit(g) -> tuple[float | None, str]:
     return None, ""
 
 
-def stop_checks(task, drives, case) -> dict:
+def stop_checks(task, drives, case, unrated_tilt: bool = True) -> dict:
     """The emergency stop's checks per joint (JSON-ready): the joint torque's peak against the
     gearhead's momentary peak, the motor side's points (output-equivalent torque with the
     rotor's inertia and the gear's losses in the direction the power flows) inside its
     short-term range, and for a strain-wave gear the allowed number of such stops against the
-    case's `count`."""
+    case's `count`; and the output bearing's tilting moment (`motion.wants_tilt`)."""
     from .motion import bearing_check, drive_limits, drive_torque, inside_envelope, wants_tilt
 
     masses = np.array([d.mass_kg for d in drives]) if task.drive_masses else None
     q, qd, qdd, tau = stop_torques(task, case, masses)
     tilt = None  # the output bearings' tilting moments, where a drive's is checked or said
-    if len(q) and any(wants_tilt(d) for d in drives):
+    if len(q) and any(wants_tilt(d, unrated_tilt) for d in drives):
         tilt = stop_tilts(task, case, masses, q, qd, qdd)
     rated = case.kind == "rated_payload"
     keep, with_margin = margin_terms(task.torque_margin)  # the margin holds for these too
@@ -145,7 +145,7 @@ def stop_checks(task, drives, case) -> dict:
                 checks.append(Check.at_least(f"{case.name}: allowed momentary peaks", allowed,
                                              float(case.count), "stops"))  # fmt: skip
         peak_tilt = None
-        if tilt is not None and wants_tilt(d):
+        if tilt is not None and wants_tilt(d, unrated_tilt):
             peak_tilt = float(tilt[:, i].max())
             checks.append(bearing_check(f"{case.name}: output bearing tilting moment", d,
                                         peak_tilt)[0])  # fmt: skip

@@ -279,13 +279,14 @@ def tilt_rating(d) -> float | None:
     return None if gear is None else gear.si("max_tilting_moment_Nm")
 
 
-def wants_tilt(d) -> bool:
+def wants_tilt(d, unrated: bool = True) -> bool:
     """A drive whose output bearing's tilting moment is checked (its gearhead's row gives the
-    rating) or said to be not checked (a strain-wave unit, which has an output bearing of its
-    own, whose row does not)."""
+    rating) or, `unrated`, said to be not checked (a strain-wave unit, which has an output
+    bearing of its own, whose row does not; the search's exact check, which cannot fail on
+    it, leaves it out)."""
     gear = getattr(getattr(d, "drive", None), "gear", None)
     return gear is not None and (
-        tilt_rating(d) is not None or gear.values.get("type") == "strain_wave"
+        tilt_rating(d) is not None or (unrated and gear.values.get("type") == "strain_wave")
     )
 
 
@@ -732,7 +733,7 @@ def _side_checks(side: dict) -> list[Check]:
     return out
 
 
-def motion_checks(task: Task, drives=None, loads=None) -> dict:
+def motion_checks(task: Task, drives=None, loads=None, unrated_tilt: bool = True) -> dict:
     """The motion's demands on the drives (default: the task's), per joint, with the checks
     (JSON-ready), each met, failed or not checked (`checks`). The motor side's output-equivalent
     torque i eta tau_m is checked against the motor side's envelope and its RMS against the
@@ -740,7 +741,8 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
     way the power flows, against the gearhead's peak and continuous limits (docs/method.md
     7.2). Per joint `envelope_status`: those checks together (what the search requires);
     `status`: those and the drive side's; `envelope_ok` and `ok` are True only where met.
-    `loads`: `motion_loads` for these drives, where already computed."""
+    `loads`: `motion_loads` for these drives, where already computed; `unrated_tilt`: the
+    tilting moment of a bearing without a rating reported too (`wants_tilt`)."""
     mo = task.motion
     robot = task.robot
     drives = [task.drives[j] for j in robot.joints] if drives is None else list(drives)
@@ -765,7 +767,7 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
     rms_eq = rms(mo.times, tau_eq, mo.dwell_s, hold)
     rms_out = rms(mo.times, tau, mo.dwell_s, hold)
     tilt = None  # the output bearings' tilting moments, where a drive's is checked or said
-    if any(wants_tilt(d) for d in drives):
+    if any(wants_tilt(d, unrated_tilt) for d in drives):
         tilt = tilting_along(task, np.array([d.mass_kg for d in drives])
                              if task.drive_masses else None)  # fmt: skip
     keep, with_margin = margin_terms(task.torque_margin)  # the margin holds for the peaks too
@@ -827,7 +829,7 @@ def motion_checks(task: Task, drives=None, loads=None) -> dict:
                         Check.at_least("gearhead life L10", wave_life, need, "h", missing)
                     )
         peak_tilt = None
-        if tilt is not None and wants_tilt(d):
+        if tilt is not None and wants_tilt(d, unrated_tilt):
             peak_tilt = float(tilt[:, i].max())
             chk, made = bearing_check(BEARING, d, peak_tilt)
             (checks if made else unchecked_later).append(chk)

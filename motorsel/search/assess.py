@@ -79,14 +79,14 @@ def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
     failing: dict[str, list[dict]] = {}
     if p.task.motion is not None:
         masses = np.array([d.mass_kg for d in drives])
-        res = motion_checks(p.task, drives, p.motion_loads_for(masses))
+        res = motion_checks(p.task, drives, p.motion_loads_for(masses), unrated_tilt=False)
         for j, m in res["joints"].items():
             if m["envelope_status"] == FAILED:
                 failing.setdefault(j, []).extend(m["checks"])
     for case in p.task.load_cases:  # an emergency stop, ...: every check counts
         from ..load_cases import stop_checks
 
-        for j, m in stop_checks(p.task, drives, case)["joints"].items():
+        for j, m in stop_checks(p.task, drives, case, unrated_tilt=False)["joints"].items():
             if m["status"] == FAILED:
                 failing.setdefault(j, []).extend(m["checks"])
     out = []
