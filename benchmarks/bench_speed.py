@@ -21,6 +21,9 @@ from the pieces that remain (so a ratio is measured, never remembered), same ans
    velocity set and an isotropic force target, and its answer (rank 1 evaluated, as the CLI
    prints it): against the exact checks one configuration at a time and the configurations
    prepared again for the answer (the path before).
+6. A 3-link planar pick-and-place (S-curve tip way-points, pauses, a payload per segment, the
+   targets at every sample, about 400 configurations) with drive_masses = true, against the
+   same search with drive_masses = false.
 """
 
 from __future__ import annotations
@@ -122,12 +125,19 @@ def panda_static(tmp: Path, cat) -> None:
           f"same optimum {new.ranking[0].objective:.4f} kg")  # fmt: skip
 
 
+def _both(tmp: Path, name: str, text: str) -> tuple[Path, Path]:
+    """The task with drive_masses = false and = true, whichever it says."""
+    paths = []
+    for flag in ("false", "true"):
+        p = tmp / f"{name.replace('/', '-')}-{flag}.toml"
+        p.write_text(re.sub(r"(?m)^drive_masses = (true|false)", f"drive_masses = {flag}", text))
+        paths.append(p)
+    return paths[0], paths[1]
+
+
 def motion_examples(tmp: Path, cat) -> None:
-    for name in ("search-ur5", "search-panda-motion"):
-        given = REPO / "examples" / name / "task.toml"
-        coupled = tmp / f"{name}-dm.toml"
-        coupled.write_text(re.sub(r"(?m)^drive_masses = false.*$", "drive_masses = true",
-                                  given.read_text()))  # fmt: skip
+    for name in ("search-ur5/cycle.toml", "search-panda-motion/task.toml"):
+        given, coupled = _both(tmp, name, (REPO / "examples" / name).read_text())
         t_dec, dec = timed(lambda p=given: search(load_task(p, cat), cat, top=3))
         t_cou, cou = timed(lambda p=coupled: search(load_task(p, cat), cat, top=3))
         print(f"2. {name}, top 3: drive_masses = false {t_dec:.1f} s "
@@ -231,6 +241,53 @@ def ur5_many(tmp: Path, cat) -> None:
           f"same optimum {new.ranking[0].objective:.4f} kg")  # fmt: skip
 
 
+PICK_AND_PLACE = """
+[robot.planar]
+lengths_m = [0.3, 0.25, 0.1]
+masses_kg = [0.4, 0.3, 0.1]
+com_fraction = [0.5, 0.5, 0.5]
+[robot]
+drive_masses = true
+gravity = [0.0, -9.81, 0.0]
+[task]
+space = "translation"
+payload_kg = 0.5
+configurations = [[0.6, -1.2, 0.3], [1.2, -1.5, 0.4]]
+[motion]
+tip_waypoints = [[0.45, 0.15], [0.45, 0.02], [0.45, 0.15], [0.2, 0.35], [0.2, 0.22],
+                 [0.2, 0.35], [0.45, 0.15]]
+profile = "s-curve"
+max_tip_speed_m_s = 0.6
+max_tip_accel_m_s2 = 3.0
+max_tip_jerk_m_s3 = 30.0
+sample_s = 0.01
+pause_s = [0.3, 0.0, 0.0, 0.3, 0.0]
+segment_payload_kg = [0.0, 0.5, 0.5, 0.5, 0.0, 0.0]
+dwell_s = 0.5
+ik_initial = [0.6, -1.2, 0.3]
+[targets]
+velocity_isotropic = 0.2
+along_motion = true
+along_motion_every = 1
+[search]
+objective = "mass"
+mode = "intermittent"
+top = 1
+actuators = false
+"""
+
+
+def pick_and_place(tmp: Path, cat) -> None:
+    dec, cou = _both(tmp, "pick-and-place", PICK_AND_PLACE)
+    t_dec, a = timed(lambda: search(load_task(dec, cat), cat))
+    t_cou, b = timed(lambda: search(load_task(cou, cat), cat))
+    n = len(load_task(cou, cat).configurations)
+    print(f"6. 3-link planar pick-and-place, S-curve tip way-points, pauses, payload per "
+          f"segment, targets at every sample ({n} configurations): drive_masses = false "
+          f"{t_dec:.1f} s ({a.ranking[0].total_mass_kg:.4f} kg); true {t_cou:.1f} s "
+          f"({b.ranking[0].total_mass_kg:.4f} kg): {t_cou / t_dec:.1f}x the decoupled search")
+
+
 def main() -> None:
     cat = load_catalog()
     with tempfile.TemporaryDirectory() as d:
@@ -240,6 +297,7 @@ def main() -> None:
         report(tmp, cat)
         grasp(cat)
         ur5_many(tmp, cat)
+        pick_and_place(tmp, cat)
 
 
 if __name__ == "__main__":
