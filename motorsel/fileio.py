@@ -676,3 +676,32 @@ def finite(x):
 
 def to_json(obj, indent: int | None = None) -> str:
     return json.dumps(finite(obj), allow_nan=False, indent=indent)
+
+
+ZIP_MAGIC = b"PK\x03\x04"  # an .xlsx workbook is a zip archive
+XLS_MAGIC = b"\xd0\xcf\x11\xe0"  # an old .xls workbook (OLE2)
+
+
+def not_csv(path: Path) -> str | None:
+    """Why a file named .csv is not CSV text (an Excel workbook renamed), or None."""
+    try:
+        with open(path, "rb") as fh:
+            block = fh.read(4096)
+    except OSError:
+        return None
+    head = block[:4]
+    if head == ZIP_MAGIC:
+        return "an Excel workbook (.xlsx, a zip archive), not CSV text; rename it to .xlsx"
+    if head == XLS_MAGIC:
+        return "an old Excel workbook (.xls), not CSV text; save it as .xlsx or .csv"
+    if block[:2] in (b"\xff\xfe", b"\xfe\xff") or (
+        len(block) >= 8 and block[1::2].count(0) > len(block) // 4
+    ):  # (Excel's "Unicode Text" and other UTF-16 exports: every other byte a NUL)
+        return "UTF-16 text, not UTF-8 CSV; save it as CSV UTF-8 (comma delimited)"
+    control = [k for k, b in enumerate(block) if b < 32 and b not in (9, 10, 13)]
+    if control and (control[0] == 0 or len(control) > max(2, len(block) // 100)):
+        # (text has tabs and line ends; control bytes from its start, or many, are binary
+        # data; a stray one in a cell is named with its row and column where it is read)
+        k = control[0]
+        return f"binary data (byte 0x{block[k]:02x} at offset {k}), not CSV text"
+    return None

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import CatalogError, IncompatibleParts, MotorselError, UnknownPart
+from ..fileio import not_csv
 from .cache import cached, cached_table
 from .identity import series_matches
 from .parts import PART_CLASS, Actuator, Gearhead, Motor, Part
@@ -397,8 +398,6 @@ def _validate(files: list[Path], shipped: tuple[Path, ...] = ()) -> tuple[list[s
             problems.append(f"{path}:-:-: no such file or directory, expected a catalogue CSV")
             continue
         shown = _display(path)
-        from ..importer.sheets import not_csv
-
         why = not_csv(path)
         if why:
             hint = " (catalog import reads workbooks)" if "Excel" in why else ""

@@ -12,6 +12,7 @@ from ..catalog import Catalog
 from ..errors import TaskError
 from ..limits import DEFAULT as DEFAULT_LIMITS
 from ..limits import Limits, read_limits
+from ..motion import with_motion_samples
 from ..robot import COMPONENTS, Robot
 from .drives import (
     JointDrive,
@@ -429,8 +430,6 @@ def _load(path: Path, catalog: Catalog | None, need_drives: bool, data: dict | N
     if targets.along_motion:
         if task.motion is None:
             raise TaskError(f"{path}: targets.along_motion: the task has no [motion]")
-        from ..motion import with_motion_samples
-
         task = with_motion_samples(task)
     return task
 
