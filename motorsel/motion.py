@@ -589,7 +589,28 @@ def inside_envelope(env, torques, speeds) -> np.ndarray:
     )
 
 
+_LIMITS: dict[tuple, tuple[object, dict]] = {}  # drive_limits of catalogue drives, by settings
+
+
 def drive_limits(d, ambient_C: float = 25.0, winding_max_C: float | None = None) -> dict:
+    """`_drive_limits`, kept per catalogue drive and settings (a search's exact checks ask
+    for the same drives' limits again and again: one joint's drive changes between two sets)."""
+    drive = getattr(d, "drive", None)
+    if drive is None:
+        return _drive_limits(d, ambient_C, winding_max_C)
+    key = (id(drive), d.mode, d.voltage_V, d.current_limit_A, ambient_C, winding_max_C)
+    hit = _LIMITS.get(key)
+    if hit is None or hit[0] is not drive:  # (an id reused by another drive: computed anew)
+        if len(_LIMITS) >= 20_000:
+            _LIMITS.clear()
+        hit = _LIMITS[key] = (drive, _drive_limits(d, ambient_C, winding_max_C))
+    out = dict(hit[1])
+    if not out["gear"]:  # (a motor alone or an actuator: the joint's own envelope)
+        out["envelope"] = d.envelope
+    return out
+
+
+def _drive_limits(d, ambient_C: float = 25.0, winding_max_C: float | None = None) -> dict:
     """What a motion is checked against at a joint with the task's drive `d`: the envelope of
     the motor side (for a motor on a gearhead: without the gearhead's torque limit, which holds
     the joint torque instead), the continuous torque for the RMS (a motor's derated for an

@@ -192,3 +192,36 @@ def _chain(model, b: int) -> list[int]:
         out.append(b)
         b = model.parents[b]
     return out
+
+
+def test_drive_limits_kept_per_drive_and_settings_equal_the_computed_ones():
+    """`motion.drive_limits` keeps what `_drive_limits` computes per catalogue drive and
+    settings: the same values for every setting asked, a motor alone keeps the joint's own
+    envelope, and a drive of another catalogue (another gear efficiency) is its own."""
+    from motorsel import drive_from_id, load_catalog
+    from motorsel.motion import _drive_limits, drive_limits
+    from motorsel.task import JointDrive
+
+    base = load_catalog()
+    cat = base.with_gear_values("efficiency", {"harmonicdrive-SHG-17-*": 0.7}, "test")
+    for did in (SHG17, "maxon-110064+maxon-110324", "maxon-110064"):
+        drive = drive_from_id(cat, did)
+        for mode, ambient in (("intermittent", 25.0), ("continuous", 60.0), ("intermittent", 60.0)):
+            d = JointDrive("j1", drive.envelope(mode), drive.mass_kg, did, mode, None, drive)
+            for _ in range(2):
+                got, want = drive_limits(d, ambient, None), _drive_limits(d, ambient, None)
+                assert got.keys() == want.keys()
+                for k, v in want.items():
+                    if k == "envelope":
+                        assert np.array_equal(got[k].vertices, v.vertices)
+                    else:
+                        assert got[k] == v, (did, mode, k)
+            if drive.gear is None:  # another envelope at the joint: its own
+                other = JointDrive("j1", drive.envelope("line"), drive.mass_kg, did, mode, None,
+                                   drive)  # fmt: skip
+                assert drive_limits(other, ambient, None)["envelope"] is other.envelope
+    slow = base.with_gear_values("efficiency", {"harmonicdrive-SHG-17-*": 0.5}, "test")
+    a, b = (drive_limits(JointDrive("j1", None, 1.0, SHG17, "intermittent", None,
+                                    drive_from_id(c, SHG17)))
+            for c in (slow, cat))  # fmt: skip
+    assert a["continuous"] == pytest.approx(b["continuous"] * 0.5 / 0.7)
