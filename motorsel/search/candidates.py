@@ -856,8 +856,15 @@ def gear_procedure(cs: CandidateSet) -> dict[str, np.ndarray]:
 
     if cs.columns is not None:  # once per columns, for every drive of the catalogue
         cols = cs.columns
-        if getattr(cols, "_procedure", None) is None:
-            cols._procedure = arrays([of(gear_of(did, cols.catalog)) for did in cols.ids])
+        if getattr(cols, "_procedure", None) is None:  # (once per gearhead, then per drive)
+            per_gear: dict[str | None, tuple] = {}
+            rows = []
+            for did in cols.ids:
+                gid = did.split("+", 1)[1].strip() if "+" in did else None
+                if gid not in per_gear:
+                    per_gear[gid] = of(gear_of(did, cols.catalog))
+                rows.append(per_gear[gid])
+            cols._procedure = arrays(rows)
         return {n: v[cs.idx] for n, v in cols._procedure.items()}
     return arrays([of(cs[k].drive.gear) for k in range(len(cs))])
 
