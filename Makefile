@@ -51,3 +51,4 @@ bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_grasp.py
 	$(BIN)/python benchmarks/bench_speed.py
 	$(BIN)/python benchmarks/bench_explore.py
+	$(BIN)/python benchmarks/bench_growth.py
