@@ -583,7 +583,8 @@ def cmd_evaluate(args) -> int:
     )
     if force:
         head += f" {'F vol':>10s} {'F iso [N]':>10s} {'F peak [N]':>10s}"
-    targets = bool(result["targets"])
+    # (a torque margin alone is a target of no configuration: no column for it)
+    targets = bool(result["targets"]) and any("targets" in c for c in result["configurations"])
     if targets:
         head += "  targets"
     print(head)

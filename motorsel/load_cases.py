@@ -72,14 +72,64 @@ def stop_torques(task, case, masses: np.ndarray | None) -> tuple[np.ndarray, ...
     return q, qd, qdd, tau.reshape(len(q), robot.n)
 
 
-def stop_tilts(task, case, masses, q, qd, qdd) -> np.ndarray:
-    """(E, n): the output bearings' tilting moments [N*m] in a load case's states (as
-    `stop_torques` loads the model)."""
+def stop_tilt_vectors(task, case, masses) -> np.ndarray:
+    """(E, n, 3): an emergency stop's tilting moments as vectors, at its states (which do not
+    depend on the drives: affine in their masses, `motion.affine_in_masses`)."""
+    from .motion import affine_in_masses
+
+    return affine_in_masses(("stop", id(task), id(case)), task,
+                            lambda m: _stop_tilt_vectors(task, case, m), masses)  # fmt: skip
+
+
+def _stop_tilt_vectors(task, case, masses) -> np.ndarray:
     robot = task.robot
     pay = task.payload_kg if case.payload_kg is None else case.payload_kg
     loaded = robot.loaded_model(pay, masses)
-    vec = np.array([robot.tilting_moments(loaded, *s) for s in zip(q, qd, qdd, strict=True)])
-    return np.linalg.norm(vec, axis=2)
+    q, qd, qdd = stop_states(task, case)
+    vec = [robot.tilting_moments(loaded, *s) for s in zip(q, qd, qdd, strict=True)]
+    return np.array(vec).reshape(len(q), robot.n, 3)
+
+
+def case_tilts(task, case, masses) -> np.ndarray:
+    """(rows, n): the output bearings' tilting moments [N*m] in a load case: an emergency
+    stop's at each of its states; a rated payload's at each pose the largest over every
+    combination of the accelerations +-a_k from rest (at rest the wrench is affine in them,
+    so its norm is largest at a corner of the box: each joint's own worst, which need not be
+    its torque's worst)."""
+    if case.kind != "rated_payload":
+        return np.linalg.norm(stop_tilt_vectors(task, case, masses), axis=2)
+    from .motion import affine_in_masses
+
+    robot = task.robot
+    pay = task.payload_kg if case.payload_kg is None else case.payload_kg
+    n = robot.n
+    corners = corner_accelerations(case, n)
+    b, per = affine_in_masses(
+        ("rated", id(task), id(case)), task,
+        lambda m: rated_tilt_parts(robot, robot.loaded_model(pay, m), case), masses,
+    )  # fmt: skip
+    m = b[:, None] + np.einsum("ck,pkjx->pcjx", corners, per)  # (pose, corner, joint, 3)
+    return np.linalg.norm(m, axis=3).max(axis=1).reshape(len(case.poses), n)
+
+
+def corner_accelerations(case, n: int) -> np.ndarray:
+    """(2^n, n): every combination of +-a_k of a rated-payload case."""
+    acc = np.asarray(case.accel_rad_s2, float) * np.ones(n)
+    return np.array(np.meshgrid(*[[-1.0, 1.0]] * n, indexing="ij")).reshape(n, -1).T * acc
+
+
+def rated_tilt_parts(robot, loaded, case) -> tuple[np.ndarray, np.ndarray]:
+    """At each pose of a rated-payload case, from rest: the tilting moments at zero
+    acceleration (pose, joint, 3) and per unit acceleration of each joint (pose, k, joint, 3);
+    the moments are affine in the accelerations there (and in the drives' masses)."""
+    n = robot.n
+    rest = np.zeros(n)
+    bs, pers = [], []
+    for q in case.poses:
+        b = robot.tilting_moments(loaded, q, rest, rest)
+        bs.append(b)
+        pers.append([robot.tilting_moments(loaded, q, rest, np.eye(n)[k]) - b for k in range(n)])
+    return np.array(bs).reshape(-1, n, 3), np.array(pers).reshape(-1, n, n, 3)
 
 
 def gear_peak_limit(g) -> tuple[float | None, str]:
@@ -109,7 +159,7 @@ def stop_checks(task, drives, case, unrated_tilt: bool = True) -> dict:
     q, qd, qdd, tau = stop_torques(task, case, masses)
     tilt = None  # the output bearings' tilting moments, where a drive's is checked or said
     if len(q) and any(wants_tilt(d, unrated_tilt) for d in drives):
-        tilt = stop_tilts(task, case, masses, q, qd, qdd)
+        tilt = case_tilts(task, case, masses)
     rated = case.kind == "rated_payload"
     keep, with_margin = margin_terms(task.torque_margin)  # the margin holds for these too
     joints = {}
@@ -148,7 +198,7 @@ def stop_checks(task, drives, case, unrated_tilt: bool = True) -> dict:
         if tilt is not None and wants_tilt(d, unrated_tilt):
             peak_tilt = float(tilt[:, i].max())
             checks.append(bearing_check(f"{case.name}: output bearing tilting moment", d,
-                                        peak_tilt)[0])  # fmt: skip
+                                        peak_tilt, task.torque_margin)[0])  # fmt: skip
         joints[j] = {
             "peak_torque_Nm": peak,
             "peak_motor_side_torque_Nm": float(np.abs(eq).max()) if len(eq) else 0.0,

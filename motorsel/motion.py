@@ -290,17 +290,65 @@ def wants_tilt(d, unrated: bool = True) -> bool:
     )
 
 
-def bearing_check(name: str, d, peak: float) -> tuple[Check, bool]:
+def bearing_check(name: str, d, peak: float, margin: float = 0.0) -> tuple[Check, bool]:
     """The check of a joint's peak tilting moment `peak` [N*m] against its gearhead's output
-    bearing (`tilt_rating`), and whether the search makes it (the row gives the rating)."""
+    bearing (`tilt_rating`, less the task's torque `margin`, as every peak's limit), and
+    whether the search makes it (the row gives the rating)."""
+    keep, with_margin = margin_terms(margin)
     limit = tilt_rating(d)
-    return Check.of(name, peak, limit, "N*m", NO_TILT_RATING), limit is not None
+    if limit is None:  # (not checked: no margin to name)
+        return Check.of(name, peak, None, "N*m", NO_TILT_RATING), False
+    return Check.of(name + with_margin, peak, keep * limit, "N*m", NO_TILT_RATING), True
 
 
 def tilting_along(task: Task, masses: np.ndarray | None) -> np.ndarray:
     """(N, n), or (N + 1, n) with the holding point where the motion dwells: the output
     bearings' tilting moments [N*m] along the motion (`Robot.tilting_moments`; a payload per
     segment combined as the torques are, before the norm)."""
+    return np.linalg.norm(tilting_vectors(task, masses), axis=2)
+
+
+_AFFINE: dict[tuple, tuple] = {}  # (what, ids) -> (the task, f(0), f(e_k) - f(0) per k)
+
+
+def affine_in_masses(key: tuple, task, f, masses: np.ndarray | None):
+    """f(masses) for an f affine in the drives' masses (a point mass at each joint: the
+    inverse dynamics is linear in them), as f(0) + sum_k m_k (f(e_k) - f(0)), the n + 1
+    evaluations made once per `key` and task; `f` may return a tuple of arrays. None: f(None)
+    (the masses not counted), evaluated directly."""
+    if masses is None:
+        return f(None)
+    hit = _AFFINE.get(key)
+    if hit is None or hit[0] is not task:
+        n = task.robot.n
+        base = f(np.zeros(n))
+        single = not isinstance(base, tuple)
+        base = (base,) if single else base
+        units = []
+        for k in range(n):
+            e = np.zeros(n)
+            e[k] = 1.0
+            fk = f(e)
+            fk = (fk,) if single else fk
+            units.append([a - b for a, b in zip(fk, base, strict=True)])
+        per = [np.array([u[j] for u in units]) for j in range(len(base))]
+        if len(_AFFINE) >= 16:
+            _AFFINE.clear()
+        hit = _AFFINE[key] = (task, base, per, single)
+    _, base, per, single = hit
+    m = np.asarray(masses, float)
+    out = tuple(b + np.tensordot(m, u, axes=1) for b, u in zip(base, per, strict=True))
+    return out[0] if single else out
+
+
+def tilting_vectors(task: Task, masses: np.ndarray | None) -> np.ndarray:
+    """(rows, n, 3): `tilting_along`'s moments as vectors (affine in the drives' masses:
+    `affine_in_masses`)."""
+    return affine_in_masses(("motion", id(task)), task,
+                            lambda m: _tilting_vectors(task, m), masses)  # fmt: skip
+
+
+def _tilting_vectors(task: Task, masses: np.ndarray | None) -> np.ndarray:
     mo, robot = task.motion, task.robot
     rest = np.zeros(robot.n)
 
@@ -320,7 +368,7 @@ def tilting_along(task: Task, masses: np.ndarray | None) -> np.ndarray:
         if mo.dwell_s > 0:
             pay = np.r_[pay, pay[-1]]
         vec = v0 + pay[:, None, None] * (v1 - v0)
-    return np.linalg.norm(vec, axis=2)
+    return vec
 
 
 def drive_torque(tau, qd, qdd, ratio, eta, J, eta_back=None):
@@ -852,7 +900,7 @@ def motion_checks(task: Task, drives=None, loads=None, unrated_tilt: bool = True
         peak_tilt = None
         if tilt is not None and wants_tilt(d, unrated_tilt):
             peak_tilt = float(tilt[:, i].max())
-            chk, made = bearing_check(BEARING, d, peak_tilt)
+            chk, made = bearing_check(BEARING, d, peak_tilt, task.torque_margin)
             (checks if made else unchecked_later).append(chk)
         side = sides[i]
         side_list = _side_checks(side) if side is not None else []

@@ -16,6 +16,7 @@ from motorsel.evaluate import evaluate
 from motorsel.task import load_task
 
 G = 9.81
+MARGIN = "payload_kg = 25.0\ntorque_margin = 0.1"
 HORIZONTAL = """
 [robot.planar]
 lengths_m = [0.4, 0.3]
@@ -225,3 +226,95 @@ def test_drive_limits_kept_per_drive_and_settings_equal_the_computed_ones():
                                     drive_from_id(c, SHG17)))
             for c in (slow, cat))  # fmt: skip
     assert a["continuous"] == pytest.approx(b["continuous"] * 0.5 / 0.7)
+
+
+def test_the_torque_margin_holds_for_the_bearing_too(tmp_path):
+    """[task] torque_margin = 0.1 keeps 0.9 of the rating, as for every peak: 245.25 N*m
+    against 0.9 x 260 = 234 N*m fails (along the motion and in the stop); without the margin
+    it is met (94 %)."""
+    p = _estop_task(tmp_path, "260")
+    res = evaluate(load_task(p)).to_dict()
+    (chk,) = [c for c in res["motion"]["joints"]["j1"]["checks"] if "tilting" in c["check"]]
+    assert chk["status"] == "met" and chk["limit"] == 260.0
+    p.write_text(p.read_text().replace("payload_kg = 25.0", MARGIN))
+    res = evaluate(load_task(p)).to_dict()
+    for joints in (res["motion"]["joints"], res["load_cases"][0]["joints"]):
+        (chk,) = [c for c in joints["j1"]["checks"] if "tilting" in c["check"]]
+        assert chk["status"] == "failed" and chk["limit"] == pytest.approx(234.0)
+        assert chk["check"].endswith("output bearing tilting moment (with the 10 % torque margin)")
+
+
+def test_a_rated_payloads_tilting_moment_is_the_worst_over_every_acceleration_corner():
+    """At each pose of a rated-payload case the tilting moment is the largest over all 2^n
+    combinations of +-a_k (each by Pinocchio's RNEA directly here), not the one at the
+    accelerations that make the joint's torque largest: the UR5's rated case, 10 poses."""
+    import dataclasses
+    import itertools
+
+    pytest.importorskip("example_robot_data")
+    from conftest import REPO
+
+    from motorsel.load_cases import case_tilts
+
+    task = load_task(REPO / "examples" / "search-ur5" / "task.toml", need_drives=False)
+    case = next(c for c in task.load_cases if c.kind == "rated_payload")
+    case = dataclasses.replace(case, poses=case.poses[:10])
+    robot = task.robot
+    loaded = robot.loaded_model(case.payload_kg)
+    a = np.asarray(case.accel_rad_s2, float) * np.ones(robot.n)
+    want = np.zeros((10, robot.n))
+    for k, q in enumerate(case.poses):
+        for s in itertools.product([-1.0, 1.0], repeat=robot.n):
+            m = robot.tilting_moments(loaded, q, np.zeros(robot.n), np.array(s) * a)
+            want[k] = np.maximum(want[k], np.linalg.norm(m, axis=1))
+    got = case_tilts(task, case, None)
+    assert got == pytest.approx(want, rel=1e-9, abs=1e-9)
+    from motorsel.load_cases import stop_torques
+
+    q, qd, qdd, _ = stop_torques(task, case, None)  # the torques' worst states: no more
+    at = np.array([np.linalg.norm(robot.tilting_moments(loaded, *s), axis=1)
+                   for s in zip(q, qd, qdd, strict=True)])  # fmt: skip
+    assert (at.max(axis=0) <= want.max(axis=0) + 1e-9).all()
+
+
+def test_evaluate_prints_a_task_whose_only_target_is_the_torque_margin(tmp_path, capsys):
+    """[task] torque_margin without a velocity or force target: the table has no targets
+    column (it raised KeyError 'targets', exit 3)."""
+    p = _estop_task(tmp_path, "260")
+    p.write_text(p.read_text().replace("payload_kg = 25.0", MARGIN))
+    assert main(["evaluate", str(p), "--checks"]) == 0
+    out = capsys.readouterr().out
+    assert "internal error" not in out and "targets" not in out.splitlines()[1]
+
+
+def test_the_least_tilting_moment_over_the_masses_is_a_lower_bound(tmp_path):
+    """The coupled screen's bound (`prune._least_tilt`): for seeded drive masses within the
+    candidates' ranges, the largest tilting moment along a motion (by Pinocchio directly,
+    not through the affine decomposition) is never below it, and with the range shrunk to a
+    point the bound is that moment; the affine decomposition equals the direct computation."""
+    import importlib
+    import types
+
+    from motorsel.motion import _tilting_vectors, tilting_vectors
+
+    prune = importlib.import_module("motorsel.search.prune")
+    text = HORIZONTAL.replace("[task]", "[task]\npayload_offset_m = [0.0, 0.0, 0.05]")
+    text += ("[motion]\nwaypoints = [[0.0, 0.0], [1.0, -1.2]]\nmax_speed_rad_s = 2.0\n"
+             "max_accel_rad_s2 = 8.0\nsample_s = 0.02\n")  # fmt: skip
+    text = text.replace("[robot]\n", "[robot]\ndrive_masses = true\n").replace(
+        "gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -9.81, 0.0]")
+    p = tmp_path / "t.toml"
+    p.write_text(text)
+    task = load_task(p, need_drives=False)
+    lo, hi = np.array([0.1, 0.2]), np.array([0.8, 1.5])
+    prob = types.SimpleNamespace(n=2, mass_lo=lo, mass_hi=hi)
+    bound = prune._least_tilt(prob, lambda m: tilting_vectors(task, m))
+    rng = np.random.default_rng(2)
+    for m in [lo, hi, *rng.uniform(lo, hi, (6, 2))]:
+        direct = _tilting_vectors(task, m)
+        assert tilting_vectors(task, m) == pytest.approx(direct, rel=1e-9, abs=1e-9)
+        assert (np.linalg.norm(direct, axis=2).max(axis=0) >= bound - 1e-9).all()
+    point = types.SimpleNamespace(n=2, mass_lo=lo, mass_hi=lo)
+    exact = np.linalg.norm(_tilting_vectors(task, lo), axis=2).max(axis=0)
+    assert prune._least_tilt(point, lambda m: tilting_vectors(task, m)) == pytest.approx(exact)
+    assert bound[0] > 0

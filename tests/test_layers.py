@@ -23,8 +23,9 @@ def _modules() -> dict[str, Path]:
 def _imports(tree: ast.AST):
     """Every import node, but those under `if TYPE_CHECKING:`."""
     for node in ast.iter_child_nodes(tree):
-        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
-            yield from (n for b in node.orelse for n in _imports_in(b))
+        if isinstance(node, ast.If) and ast.unparse(node.test) in ("TYPE_CHECKING",
+                                                                  "typing.TYPE_CHECKING"):
+            yield from (n for b in node.orelse for n in _imports_in(b))  # fmt: skip
             continue
         yield from _imports_in(node)
 

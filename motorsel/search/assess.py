@@ -43,8 +43,9 @@ def assess(p: Problem, choice: list[int]) -> dict:
             if by > 0:
                 violations.append((k, r.name, by))
     failing = []  # the joints (indices) whose drive fails the motion or a load case
+    bearing: dict[int, float] = {}  # joint index -> the tilting moment its bearing failed on
     if p.task.motion is not None or p.task.load_cases:
-        for j, by in motion_shortfalls(p, cands):
+        for j, by in motion_shortfalls(p, cands, bearing):
             violations.append((-1, f"motion at {j}", by))
             failing.append(p.task.robot.joints.index(j))
     return {
@@ -56,11 +57,12 @@ def assess(p: Problem, choice: list[int]) -> dict:
         "force_isotropic": f_iso,
         "violations": violations,
         "motion_failing": failing,
+        "bearing_failing": bearing,
         "feasible": not violations,
     }
 
 
-def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
+def motion_shortfalls(p: Problem, cands, bearing: dict | None = None) -> list[tuple[str, float]]:
     """Joints whose drive fails the task's motion in this assignment (a check the search makes
     failed: a point outside the motor side's envelope, the joint torque above the gearhead's
     limit, an RMS torque above its continuous limit; `motion.motion_checks`), with how far: the
@@ -93,6 +95,10 @@ def motion_shortfalls(p: Problem, cands) -> list[tuple[str, float]]:
     for j in p.task.robot.joints:
         if j not in failing:
             continue
+        for c in failing[j]:  # the largest tilting moment a bearing failed on (`bearing`)
+            if bearing is not None and c["status"] == FAILED and "bearing tilting" in c["check"]:
+                i = p.task.robot.joints.index(j)
+                bearing[i] = max(bearing.get(i, 0.0), float(c["value"]))
         by = 0.0
         for c in failing[j]:
             if c["status"] != FAILED:

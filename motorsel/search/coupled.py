@@ -308,6 +308,28 @@ def no_good(p, choice: list[int], i: int) -> list[list[int]]:
     return cut
 
 
+def bearing_cut(p, choice: list[int], i: int, need: float) -> list[list[int]]:
+    """A cut for joint i's output bearing failing on a tilting moment `need` [N*m]: not any
+    drive at joint i rated below it (less the torque margin, as the exact check), together
+    with drives of the same masses at every joint beyond i (the moment depends on nothing else:
+    the drives at i and before it sit on the links before the joint); the others free."""
+    from .candidates import PROCEDURE, motion_arrays
+
+    cs = p.cands[i]
+    cap = dict(zip(PROCEDURE, motion_arrays(cs, p.catalog, p.filters[i], p.objective)[5:],
+                   strict=True))["tilt_cap"]  # fmt: skip
+    keep = 1.0 - p.margin
+    with np.errstate(invalid="ignore"):
+        weak = np.flatnonzero(~np.isnan(cap) & (need > keep * cap * (1 + 1e-9) + 1e-12))
+    cut: list[list[int]] = [[] for _ in range(p.n)]
+    cut[i] = sorted({int(choice[i]), *(int(c) for c in weak)})
+    if p.task.drive_masses:
+        for k in range(i + 1, p.n):
+            mk = p.cands[k].mass
+            cut[k] = [int(c) for c in np.flatnonzero(mk == mk[choice[k]])]
+    return cut
+
+
 def greedy(p) -> list[int] | None:
     """A feasible assignment found quickly, or None: from the last joint to the first (a
     joint's motion depends only on the drives beyond it), the lightest candidate that passes

@@ -31,6 +31,8 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None,
     masses_load = bool(cases) and bool(p.task.drive_masses)  # the cases' torques: the masses'
     if p.coupled:  # the motion's torques depend on the drives' masses: after the static
         _static_screens(p, rejected)  # (first: they narrow the masses' ranges at little cost)
+        if all(len(c) for c in p.cands):  # the bearings again, on the narrower ranges
+            bearing_screen(p, rejected)
         if masses_load and all(len(c) for c in p.cands):
             load_case_interval_screen(p, rejected)
         if cap is not None and incumbent is not None and all(len(c) for c in p.cands):
@@ -95,7 +97,7 @@ def target_free_screens(p: Problem, rejected: list[Counter]) -> None:
         load_case_screen(p, rejected)
     if p.task.motion is not None and not p.coupled:
         motion_screen(p, rejected)
-    if (p.task.motion is not None or cases) and not p.task.drive_masses:
+    if p.task.motion is not None or cases:
         bearing_screen(p, rejected)
 
 
@@ -335,12 +337,17 @@ BEARING_REASON = "the output bearing's tilting moment above the gearhead's ratin
 
 def bearing_screen(p: Problem, rejected: list[Counter]) -> None:
     """Drop the candidates whose gearhead's output bearing is rated below the largest tilting
-    moment the motion and the load cases put on it (with the drives' masses not counted the
-    same whatever the drives; `motion.tilting_along`, `load_cases.stop_tilts`). With them
-    counted the exact check decides (`assess`: a failing set is cut)."""
-    from ..load_cases import stop_tilts, stop_torques
+    moment the motion and the load cases put on it: with the drives' masses not counted the
+    same whatever the drives (`motion.tilting_along`, `load_cases.case_tilts`); with them
+    counted, the least it can be over the candidates' masses (`_least_tilt`: the motion and
+    the emergency stops, whose states do not depend on the drives), the exact check deciding
+    the rest (`assess`: a failing set is cut)."""
+    from ..load_cases import case_tilts
     from ..motion import tilting_along
     from .candidates import PROCEDURE, motion_arrays
+
+    if p.task.drive_masses:
+        return _coupled_bearing_screen(p, rejected)
 
     caps = []
     for i, cs in enumerate(p.cands):
@@ -352,15 +359,103 @@ def bearing_screen(p: Problem, rejected: list[Counter]) -> None:
     if p.task.motion is not None:
         need = np.maximum(need, tilting_along(p.task, None).max(axis=0))
     for case in p.task.load_cases:
-        q, qd, qdd, _ = stop_torques(p.task, case, None)
-        if len(q):
-            need = np.maximum(need, stop_tilts(p.task, case, None, q, qd, qdd).max(axis=0))
+        tilts = case_tilts(p.task, case, None)
+        if len(tilts):
+            need = np.maximum(need, tilts.max(axis=0))
+    keep = 1.0 - p.margin  # the torque margin holds for the bearing's rating too
     for i, cs in enumerate(p.cands):
-        bad = ~np.isnan(caps[i]) & (need[i] > caps[i] * (1 + _TOL) + _TOL)
+        bad = ~np.isnan(caps[i]) & (need[i] > keep * caps[i] * (1 + _TOL) + _TOL)
         if bad.any():
             rejected[i][BEARING_REASON] += int(bad.sum())
             p.cands[i] = cs.take(~bad)
     update_mass_range(p)
+
+
+def _least_tilt(p: Problem, vectors) -> np.ndarray:
+    """Per joint, the least its largest tilting moment can be over the candidates' masses
+    (each drive's between p.mass_lo and p.mass_hi): `vectors(masses)` (rows, n, 3) is affine in
+    the masses, M(m) = M(mid) + sum_k (m_k - mid_k) U_k, so with u the direction of M(mid),
+    |M(m)| >= u . M(m) >= |M(mid)| - sum_k rad_k |u . U_k| at every row, and the largest over
+    rows is at least the largest of these bounds."""
+    n = p.n
+    mid, rad = (p.mass_lo + p.mass_hi) / 2, (p.mass_hi - p.mass_lo) / 2
+    zero = vectors(np.zeros(n))
+    at_mid = vectors(mid)
+    size = np.linalg.norm(at_mid, axis=2)
+    u = at_mid / np.where(size > 0, size, 1.0)[:, :, None]
+    spread = np.zeros(size.shape)
+    for k in range(n):
+        if rad[k] > 0:
+            unit = np.zeros(n)
+            unit[k] = 1.0
+            spread += rad[k] * np.abs(np.einsum("rjx,rjx->rj", u, vectors(unit) - zero))
+    bound = size - spread
+    return bound.max(axis=0) if len(bound) else np.zeros(n)
+
+
+def _rated_vectors(p: Problem, case):
+    """A rated-payload case's tilting moments as an affine function of the drives' masses:
+    at each pose and joint the corner of the accelerations that is worst at the masses' mid
+    range, kept (its moment is a lower bound of the worst over the corners at any masses)."""
+    from ..load_cases import corner_accelerations, rated_tilt_parts
+
+    robot, n = p.task.robot, p.n
+    pay = p.task.payload_kg if case.payload_kg is None else case.payload_kg
+    corners = corner_accelerations(case, n)
+
+    def parts(masses):
+        from ..motion import affine_in_masses
+
+        return affine_in_masses(
+            ("rated", id(p.task), id(case)), p.task,
+            lambda m: rated_tilt_parts(robot, robot.loaded_model(pay, m), case), masses,
+        )  # fmt: skip
+
+    b, per = parts((p.mass_lo + p.mass_hi) / 2)
+    m = b[:, None] + np.einsum("ck,pkjx->pcjx", corners, per)
+    worst = corners[np.linalg.norm(m, axis=3).argmax(axis=1)]  # (pose, joint, k)
+
+    def vectors(masses):
+        b, per = parts(masses)
+        return b + np.einsum("pjk,pkjx->pjx", worst, per)
+
+    return vectors
+
+
+def _coupled_bearing_screen(p: Problem, rejected: list[Counter]) -> None:
+    from ..load_cases import stop_tilt_vectors
+    from ..motion import tilting_vectors
+    from .candidates import PROCEDURE, motion_arrays
+
+    caps = []
+    for i, cs in enumerate(p.cands):
+        rest = motion_arrays(cs, p.catalog, p.filters[i], p.objective)[5:]
+        caps.append(dict(zip(PROCEDURE, rest, strict=True))["tilt_cap"])
+    if all(np.isnan(c).all() for c in caps):
+        return
+    keep = 1.0 - p.margin
+    for _ in range(3):  # the mass ranges tighten as candidates go
+        need = np.zeros(p.n)
+        if p.task.motion is not None:
+            need = np.maximum(need, _least_tilt(p, lambda m: tilting_vectors(p.task, m)))
+        for case in p.task.load_cases:
+            if case.kind != "rated_payload":
+                need = np.maximum(need, _least_tilt(
+                    p, lambda m, c=case: stop_tilt_vectors(p.task, c, m)))  # fmt: skip
+            elif len(case.poses):
+                need = np.maximum(need, _least_tilt(p, _rated_vectors(p, case)))
+        dropped = 0
+        for i, cs in enumerate(p.cands):
+            cap = caps[i]
+            bad = ~np.isnan(cap) & (need[i] > keep * cap * (1 + _TOL) + _TOL)
+            if bad.any():
+                rejected[i][BEARING_REASON + " whatever the other drives weigh"] += int(bad.sum())
+                p.cands[i] = cs.take(~bad)
+                caps[i] = cap[~bad]
+                dropped += int(bad.sum())
+        update_mass_range(p)
+        if not dropped:
+            break
 
 
 GEAR_REASON = "fails the motion (the joint torque above the gearhead's rating)"

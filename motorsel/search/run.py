@@ -175,6 +175,8 @@ class Lazy:
                 self.active = sorted(set(self.active) | set(worst))
                 continue
             failing = a["motion_failing"]
+            for i, need in a.get("bearing_failing", {}).items():  # every drive there rated
+                self.cuts.append(coupled.bearing_cut(p, choice, i, need))  # below it, too
             if failing and p.coupled:  # a point's row where it is missing, else a no-good
                 new = []
                 for i in failing:
