@@ -98,18 +98,24 @@ def case_tilts(task, case, masses) -> np.ndarray:
     its torque's worst)."""
     if case.kind != "rated_payload":
         return np.linalg.norm(stop_tilt_vectors(task, case, masses), axis=2)
+    n = task.robot.n
+    corners = corner_accelerations(case, n)
+    b, per = rated_parts(task, case, masses)
+    m = b[:, None] + np.einsum("ck,pkjx->pcjx", corners, per)  # (pose, corner, joint, 3)
+    return np.linalg.norm(m, axis=3).max(axis=1).reshape(len(case.poses), n)
+
+
+def rated_parts(task, case, masses) -> tuple[np.ndarray, np.ndarray]:
+    """`rated_tilt_parts` of a rated-payload case with the drives' masses (None: not
+    counted), affine in them (`motion.affine_in_masses`)."""
     from .motion import affine_in_masses
 
     robot = task.robot
     pay = task.payload_kg if case.payload_kg is None else case.payload_kg
-    n = robot.n
-    corners = corner_accelerations(case, n)
-    b, per = affine_in_masses(
+    return affine_in_masses(
         ("rated", id(task), id(case)), task,
         lambda m: rated_tilt_parts(robot, robot.loaded_model(pay, m), case), masses,
     )  # fmt: skip
-    m = b[:, None] + np.einsum("ck,pkjx->pcjx", corners, per)  # (pose, corner, joint, 3)
-    return np.linalg.norm(m, axis=3).max(axis=1).reshape(len(case.poses), n)
 
 
 def corner_accelerations(case, n: int) -> np.ndarray:

@@ -302,14 +302,19 @@ class Robot:
         """Joint torques [N*m] (actuated joints) to move along q, qd [rad/s], qdd [rad/s^2] with
         the loaded model of `loaded_model` (recursive Newton-Euler, Pinocchio's rnea): inertia,
         Coriolis and centrifugal terms and gravity of links, payload and drive masses."""
-        pin = self._pin
+        tau = self._rnea(loaded, q, qd, qdd)
+        return np.atleast_1d(np.asarray(tau, float))[self._iv].copy()
+
+    def _rnea(self, loaded, q, qd, qdd):
+        """Pinocchio's rnea on the loaded model with the actuated joints' speeds and
+        accelerations (the others at rest): the full torque vector; the data keeps the
+        joints' wrenches (`tilting_moments`)."""
         lm, ld = loaded
         vf = np.zeros(lm.nv)
         af = np.zeros(lm.nv)
         vf[self._iv] = np.asarray(qd, float)
         af[self._iv] = np.asarray(qdd, float)
-        tau = pin.rnea(lm, ld, self.full_q(q), vf, af)
-        return np.atleast_1d(np.asarray(tau, float))[self._iv].copy()
+        return self._pin.rnea(lm, ld, self.full_q(q), vf, af)
 
     def tilting_moments(self, loaded, q, qd, qdd) -> np.ndarray:
         """(n, 3): per actuated joint, the moment [N*m] its output bearing carries besides the
@@ -317,13 +322,8 @@ class Robot:
         (Pinocchio's rnea, links, payload and drive masses, inertia and gravity), about the
         joint frame's origin, less its component along the joint's axis, in the joint's frame.
         (Linear in the masses beyond it, as the torques; its norm is the tilting moment.)"""
-        pin = self._pin
-        lm, ld = loaded
-        vf = np.zeros(lm.nv)
-        af = np.zeros(lm.nv)
-        vf[self._iv] = np.asarray(qd, float)
-        af[self._iv] = np.asarray(qdd, float)
-        pin.rnea(lm, ld, self.full_q(q), vf, af)
+        ld = loaded[1]
+        self._rnea(loaded, q, qd, qdd)
         out = np.zeros((len(self._jids), 3))
         for k, jid in enumerate(self._jids):
             moment = np.asarray(ld.f[jid].angular, float)
