@@ -1,7 +1,8 @@
 """Dominance where a drive's mass may help another joint (statics with the drives' masses
-counted): only a drive of the same mass may take a weaker one's place, never a lighter one.
-By hand on a counterweight case, and against brute force on catalogues whose motors come in
-windings and gearheads in ratios of one mass each (as real ranges do)."""
+counted): a drive of the same mass takes a weaker one's place outright, a lighter one only
+carrying the other's mass into the MILP (`search/slack.py`, tests/test_mass_slack.py). By hand
+on a counterweight case, and against brute force on catalogues whose motors come in windings
+and gearheads in ratios of one mass each (as real ranges do)."""
 
 from __future__ import annotations
 
@@ -46,8 +47,10 @@ def test_a_heavier_drive_that_counterbalances_is_kept_and_a_same_mass_twin_is_no
     torque. Joint 1 holds g (0.05 (-0.1) + 0.05 (0.05) + 0.5 (0.3) - 0.2 m_2) =
     9.81 (0.1475 - 0.2 m_2): 1.2508 N*m with the 100 g light2, 1.1527 N*m with the 150 g heavy2;
     small1 gives 1.2 N*m. So the lightest set is small1 + heavy2 (0.2 kg), though light2 is
-    lighter and stronger than heavy2 (a plain dominance would drop heavy2 and answer 0.6 kg).
-    heavy2b, as heavy2 with less torque and the same mass, is dominated and left out."""
+    lighter and stronger than heavy2 (a plain dominance would drop heavy2 and answer 0.6 kg:
+    light2 takes heavy2's place only carrying its mass, and heavy2 comes back when the MILP
+    needs that mass). heavy2b, as heavy2 with less torque and the same mass, is dominated and
+    left out."""
     d = tmp_path / "cat"
     d.mkdir()
     # direct-drive motors whose continuous torque is their nominal torque; the j2 motors share

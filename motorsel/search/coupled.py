@@ -231,7 +231,8 @@ def safe(p, i: int, which: np.ndarray | None = None, chunk: int = 4096) -> np.nd
         out = np.zeros(len(cs), bool)
         for s in range(0, len(which), chunk):
             k = which[s : s + chunk]
-            sub = dataclasses.replace(p, cands=[*p.cands[:i], cs.take(k), *p.cands[i + 1 :]])
+            sub = dataclasses.replace(p, cands=[*p.cands[:i], cs.take(k), *p.cands[i + 1 :]],
+                                      held=None)
             out[k] = safe(sub, i, chunk=chunk)
         return out
     a, b = loads.box(p.mass_lo, p.mass_hi, i)

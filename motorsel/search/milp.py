@@ -78,6 +78,15 @@ class Milp:
         # joint's chosen drive): a row that depends on the masses takes one coefficient per
         # joint, not one per candidate of every joint that loads it (the same program, sparse)
         self.m0 = self.nx
+        # where a drive carries the mass of drives it took out (`slack`): n slack columns after
+        # the mass columns, s_i <= sum_c u_c x_c, in the mass column and priced per kg
+        self.carry = None
+        if p.held is not None:
+            self.carry = [np.zeros(len(cs)) if h is None else h.u
+                          for cs, h in zip(p.cands, p.held, strict=True)]  # fmt: skip
+        self.s0 = self.m0 + p.n
+        self.t0 = self.s0 + (p.n if self.carry is not None else 0)
+        self.slack_values = np.zeros(p.n)
         self.terms = None  # the motion's torque intervals per candidate, where they depend on x
         if p.coupled:
             from .coupled import terms_of
@@ -98,9 +107,9 @@ class Milp:
         point) inside the chosen drive's interval (`coupled`). `start`: an assignment (candidate
         index per joint) believed feasible, for HiGHS to start from (it checks it)."""
         p, n, nx, off = self.p, self.p.n, self.nx, self.offsets
-        nv = self.m0 + n + 2 * n * len(active)
+        nv = self.t0 + 2 * n * len(active)
         rows = Rows()
-        t0 = self.m0 + n
+        t0 = self.t0
         for a, k in enumerate(active):
             cfg = p.cfgs[k]
             slot = _Slot(self, rows, cfg, t0=t0 + 2 * n * a, u0=t0 + 2 * n * a + n)
@@ -137,18 +146,31 @@ class Milp:
         for cut in cuts:  # no-good: not this assignment, nor one of variants at every joint
             used = sum(1 for cis in cut if len(cis))
             rows.add([off[i] + ci for i, cis in enumerate(cut) for ci in cis], 1.0, used - 1)
+        upper = np.full(nv, np.inf)
+        upper[:nx] = 1.0
+        if self.carry is not None:  # s_i <= sum_c u_c x_c (`slack`)
+            for i in range(n):
+                if self.carry[i].any():
+                    rows.add(np.r_[self.s0 + i, np.arange(off[i], off[i + 1])],
+                             np.r_[1.0, -self.carry[i]], 0.0)  # fmt: skip
+                else:
+                    upper[self.s0 + i] = 0.0
         A_ub, b_ub = rows.matrix(nv)
         eq = Rows()
         for i in range(n):
             eq.add(np.arange(off[i], off[i + 1]), 1.0, 1.0)
-        for i in range(n):  # m_i = sum_c mass_c x_c: joint i's drive mass [kg], one column
-            eq.add(np.r_[self.m0 + i, np.arange(off[i], off[i + 1])],
-                   np.r_[1.0, -self.mass[off[i] : off[i + 1]]], 0.0)  # fmt: skip
+        for i in range(n):  # m_i = sum_c mass_c x_c (+ s_i): joint i's drive mass [kg]
+            carried = [self.s0 + i] if self.carry is not None else []
+            eq.add(np.r_[self.m0 + i, np.arange(off[i], off[i + 1]), carried],
+                   np.r_[1.0, -self.mass[off[i] : off[i + 1]], -np.ones(len(carried))],
+                   0.0)  # fmt: skip
         A_eq, b_eq = eq.matrix(nv)
         cost = np.zeros(nv)
         cost[:nx] = self.cost
-        upper = np.full(nv, np.inf)
-        upper[:nx] = 1.0
+        if self.carry is not None:
+            from .slack import rate
+
+            cost[self.s0 : self.s0 + n] = rate(p.objective)
         integer = np.zeros(nv, bool)
         integer[:nx] = True
         res = solve(
@@ -171,15 +193,24 @@ class Milp:
         )
         if not res.ok:
             return res.status, None
+        if self.carry is not None:  # the mass each chosen drive carries for others [kg]
+            self.slack_values = np.asarray(res.x[self.s0 : self.s0 + n], float).copy()
         return "optimal", [int(np.argmax(res.x[off[i] : off[i + 1]])) for i in range(n)]
 
-    def _start(self, choice: list[int]) -> tuple[np.ndarray, np.ndarray]:
-        """The binaries and mass columns of an assignment (HiGHS completes the rest)."""
+    def _start(self, choice) -> tuple[np.ndarray, np.ndarray]:
+        """The binaries, mass and slack columns of an assignment (HiGHS completes the rest):
+        a list of candidate positions, or (positions, the mass each carries [kg])."""
+        choice, carried = choice if isinstance(choice, tuple) else (choice, None)
+        n = self.p.n
+        carried = np.zeros(n) if carried is None else np.asarray(carried, float)
         x = np.zeros(self.nx)
         x[self.offsets[:-1] + np.asarray(choice)] = 1.0
-        m = np.array([self.mass[self.offsets[i] + c] for i, c in enumerate(choice)])
-        cols = np.r_[np.arange(self.nx), self.m0 + np.arange(self.p.n)]
-        return cols, np.r_[x, m]
+        m = np.array([self.mass[self.offsets[i] + c] for i, c in enumerate(choice)]) + carried
+        cols = np.r_[np.arange(self.nx), self.m0 + np.arange(n)]
+        vals = np.r_[x, m]
+        if self.carry is not None:
+            cols, vals = np.r_[cols, self.s0 + np.arange(n)], np.r_[vals, carried]
+        return cols, vals
 
     def _fixed_holding(self, rows: Rows, i: int, u: int, t: float) -> None:
         """Joint i's rows where its holding torque b_i is a constant: the required torque is then

@@ -37,6 +37,9 @@ class Problem:
     _loads_by_masses: dict = field(default_factory=dict)
     # a feasible set found quickly, if any: per joint (drive id, mass, max torque, max speed)
     incumbent: list[tuple[str, float, float, float]] | None = None
+    # per joint, the drives the dominance filter took out for one that carries their mass
+    # (`slack.Held`; None: none), set by the pruning's last step
+    held: list | None = None
 
     @property
     def coupled(self) -> bool:
@@ -124,8 +127,15 @@ def torques_at_speed(cs: CandidateSet, speed: float) -> np.ndarray:
 
 
 def update_mass_range(p: Problem) -> None:
+    """The range of the mass each joint's drive may have: over its candidates, and up to the
+    most a candidate may carry for the drives it took out (`slack`)."""
     p.mass_lo = np.array([cs.mass.min() if len(cs) else 0.0 for cs in p.cands])
     p.mass_hi = np.array([cs.mass.max() if len(cs) else 0.0 for cs in p.cands])
+    for i, h in enumerate(p.held or ()):
+        if h is not None and len(p.cands[i]):
+            if len(h.u) != len(p.cands[i]):
+                raise RuntimeError("a joint's candidates changed without their held drives")
+            p.mass_hi[i] = max(p.mass_hi[i], float((p.cands[i].mass + h.u).max()))
 
 
 def make_problem(

@@ -1,5 +1,6 @@
 """Pruning: candidates that cannot be in any feasible or optimal assignment are removed
-before the MILP (infeasible ones, and dominated ones where more mass never helps)."""
+before the MILP (infeasible ones, and dominated ones: where more mass may help another joint,
+the dominating drive carries their mass into the MILP, `slack`)."""
 
 from __future__ import annotations
 
@@ -11,9 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import tolerances
-from . import coupled
+from . import coupled, slack
 from .candidates import CandidateSet, back_efficiencies
 from .problem import Problem, torque_bounds, update_mass_range
+
+DOMINATED = "dominated (heavier and weaker than another)"
 
 
 def prune(p: Problem, rejected: list[Counter], cap: float | None = None,
@@ -50,51 +53,95 @@ def prune(p: Problem, rejected: list[Counter], cap: float | None = None,
         load_case_interval_screen(p, rejected)
     if any(not c for c in p.cands):
         return bound
-    # 2. dominance: d lighter (or equal), cheaper (or equal), envelope containing c's -> c out,
-    #    where a heavier drive at this joint never lowers another joint's required torque
-    #    (after the motion screen every candidate left passes the motion on its own). With the
-    #    motion's torques depending on the masses: only a drive that passes the motion at every
-    #    mass in range may take another's place, and only one of the same mass, unless this
-    #    joint's mass loads no joint.
-    #    Statics with the drives' masses counted: where more mass at a joint may lower another
-    #    joint's torque, only a drive of the same mass may take its place (it loads every other
-    #    joint exactly as the one it replaces).
+    # 2. dominance: d lighter (or equal), cheaper (or equal), envelope containing c's -> c out.
+    #    Where the drives' masses count, d must pass every check of its joint that is not a row
+    #    of the MILP whatever the other drives weigh (the motion: `coupled.safe`; the load
+    #    cases: `load_cases_safe`; the output bearing: `bearing_safe`), and where more mass at
+    #    this joint may lower another joint's torque d carries the mass of those it took out
+    #    into the MILP (`slack`), which decides whether that mass is needed.
     joints = [i for i in range(n) if len(p.cands[i]) > 1]
-    if cases and p.task.drive_masses:  # no screen made the survivors pass the load cases
-        joints = []
-    prepared = {i: dominance_arrays(p.cands[i]) for i in joints}
-    kept = {}
+    masses = bool(p.task.drive_masses)
+    case_ok = load_cases_safe(p) if masses and cases else None
+    most = most_tilts(p) if masses and _any_tilt_rating(p) else None
+    held: list = [None] * n
     for i in joints:
-        order, _, arrays = prepared[i]
         if p.coupled:
-            lighter = coupled.mass_is_inert(p, i) and mass_never_helps(p, i)
-            mass = p.cands[i].mass
-            # of the same mass only: a drive whose mass no other has dominates none, and
-            # whether it is safe need not be known
-            _, back, count = np.unique(mass, return_inverse=True, return_counts=True)
-            may = np.ones(len(mass), bool) if lighter else count[back] > 1
-            tilt_ok = bearing_safe(p, i)
-
-            def can(d: np.ndarray, i=i, may=may, tilt_ok=tilt_ok, order=order) -> np.ndarray:
-                """Whether the candidates at sorted positions d may take another's place:
-                `coupled.safe` (the motion whatever the masses) asked only for these."""
-                pos = order[d]
-                out = may[pos] & tilt_ok[pos]
-                if out.any():
-                    out[out] = coupled.safe(p, i, pos[out])[pos[out]]
-                return out
-
-            kept[i] = undominated_indices(*arrays, can_dominate=can, same_mass=not lighter)
+            lighter = not cases and coupled.mass_is_inert(p, i) and mass_never_helps(p, i)
         else:
-            kept[i] = undominated_indices(*arrays, same_mass=not mass_never_helps(p, i))
-    for i in joints:
-        order, other, _ = prepared[i]
-        p.cands[i] = p.cands[i].take(np.concatenate([order[kept[i]], other]))
-        dropped = len(order) - len(kept[i])
+            lighter = not cases and mass_never_helps(p, i)
+        ok = None if case_ok is None else case_ok[i]
+        pos, owner = dominance_keep(p, i, ok, most)
+        dropped = len(p.cands[i]) - len(pos)
+        if masses and not lighter and dropped:
+            held[i] = slack.Held.of(p.cands[i], pos, owner)
+        p.cands[i] = p.cands[i].take(pos)
         if dropped:
-            rejected[i]["dominated (heavier and weaker than another)"] += dropped
+            rejected[i][DOMINATED] += dropped
+    if any(h is not None for h in held):
+        p.held = held
     update_mass_range(p)
     return bound
+
+
+def dominance_keep(p: Problem, i: int, ok: np.ndarray | None = None,
+                   most: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The positions of joint i's candidates the dominance filter keeps (those it compares
+    first, then the others) and, per candidate, the position of the kept one that dominated it
+    (-1: kept). Where the drives' masses count, only a candidate that passes what the MILP does
+    not hold whatever the other drives weigh may take another's place: the load cases (`ok`,
+    from `load_cases_safe`, where there are any), the output bearing (`bearing_safe`, over
+    `most`, where a rating is given) and the motion (`coupled.safe`, asked lazily)."""
+    cs = p.cands[i]
+    order, other, arrays = dominance_arrays(cs)
+    owner = np.full(len(cs), -1, np.int64)
+    by = np.full(len(order), -1, np.int64)
+    if not p.task.drive_masses:
+        kept = undominated_indices(*arrays, by=by)
+    else:
+        allow = np.ones(len(cs), bool) if ok is None else np.asarray(ok, bool)
+        if most is not None:
+            allow = allow & bearing_safe(p, i, most)
+
+        def can(d: np.ndarray) -> np.ndarray:
+            """Whether the candidates at sorted positions d may take another's place:
+            `coupled.safe` (the motion whatever the masses) asked only for these."""
+            at = order[d]
+            out = allow[at].copy()
+            if p.coupled and out.any():
+                out[out] = coupled.safe(p, i, at[out])[at[out]]
+            return out
+
+        kept = undominated_indices(*arrays, can_dominate=can, by=by)
+    out = np.flatnonzero(by >= 0)
+    owner[order[out]] = order[by[out]]
+    return np.concatenate([order[kept], other]), owner
+
+
+def expand_held(p: Problem, i: int, c: int) -> int:
+    """Joint i's candidate c carries no other drive's mass any more: the drives it took out
+    come back as candidates (appended; the others keep their positions), filtered among
+    themselves as the pruning filtered them (`dominance_keep`: the ones a returned drive
+    dominates stay out, carried by it). How many came back."""
+    h = p.held[i]
+    back = h.release(c)
+    if not len(back):
+        return 0
+    sub = dataclasses.replace(p, cands=[*p.cands[:i], h.full.take(back), *p.cands[i + 1 :]],
+                              held=None)  # (the same ranges of the masses)
+    case_ok = load_cases_safe(sub, only=i)[i] if p.task.load_cases else None
+    most = most_tilts(p) if _any_tilt_rating(sub) else None
+    pos, owner = dominance_keep(sub, i, case_ok, most)
+    out = np.flatnonzero(owner >= 0)
+    h.admit(back[pos], back[out], back[owner[out]])
+    p.cands[i] = h.full.take(h.pos)
+    return len(pos)
+
+
+def _any_tilt_rating(p: Problem) -> bool:
+    from .candidates import gear_procedure
+
+    return any(len(cs) and not np.isnan(gear_procedure(cs)["tilt_cap"].astype(float)).all()
+               for cs in p.cands)  # fmt: skip
 
 
 def target_free_screens(p: Problem, rejected: list[Counter]) -> None:
@@ -343,6 +390,105 @@ def _rated_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
             p.cands[i] = cs.take(~bad)
 
 
+def load_cases_safe(p: Problem, only: int | None = None) -> list[np.ndarray]:
+    """Per joint, which candidates pass every load case whatever the other drives weigh (each
+    drive's mass anywhere in [p.mass_lo, p.mass_hi]): the mirror of
+    `load_case_interval_screen`, at the unfavourable end of each interval and with the
+    screens' tolerance against the candidate (a safe candidate passes the exact check). An
+    emergency stop: the largest |joint torque| of each state's interval within the gearhead's
+    rare-peak limit, the largest |output-equivalent torque| (increasing in the joint torque)
+    within its motor side's range, the speed within reach, and a strain-wave gear's allowed
+    peaks at least the case's count. A rated payload: max over poses of |g_i| + sum_k |M_ik|
+    a_k at most the largest |g_i| and |M_ik| over the box, within the gearhead's rating, and
+    with the rotor's share added within the motor side's short-term torque. Candidates of
+    more than one sloped edge are never safe here (the screens do not model them). The
+    output bearing: `bearing_safe`. `only`: of that joint's candidates only (the others read
+    True)."""
+    out = [np.ones(len(cs), bool) for cs in p.cands]
+    joints = range(p.n) if only is None else [only]
+    for case in p.task.load_cases:
+        if case.kind == "emergency_stop":
+            _stop_safe(p, case, out, joints)
+        else:
+            _rated_safe(p, case, out, joints)
+    for i, cs in enumerate(p.cands):
+        out[i] &= cs.n_edges <= 1
+    return out
+
+
+def _stop_safe(p: Problem, case, out: list[np.ndarray], joints) -> None:
+    from ..load_cases import allowed_peaks, stop_states
+    from ..motion import drive_torque
+    from .candidates import PROCEDURE, motion_arrays
+
+    robot = p.task.robot
+    q, qd, qdd = stop_states(p.task, case)
+    if not len(q):
+        return
+    base, units = _unit_mass_models(p, case)
+    t0 = np.array([robot.inverse_dynamics(base, *s) for s in zip(q, qd, qdd, strict=True)])
+    D = np.array([[robot.inverse_dynamics(u, *s) for s in zip(q, qd, qdd, strict=True)]
+                  for u in units]) - t0[None]  # fmt: skip
+    mid_m, rad_m = (p.mass_lo + p.mass_hi) / 2, (p.mass_hi - p.mass_lo) / 2
+    mid = t0 + np.einsum("k,ksi->si", mid_m, D)
+    rad = np.einsum("k,ksi->si", rad_m, np.abs(D))
+    keep, tight = 1.0 - p.margin, 1.0 - _TOL
+    for i in joints:
+        cs = p.cands[i]
+        if not len(cs):
+            continue
+        ratio, eta, J, _, _, *rest = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
+        proc = dict(zip(PROCEDURE, rest, strict=True))
+        cap = np.where(np.isnan(proc["peak_cap"]), np.inf, proc["peak_cap"])
+        lo, hi = mid[:, i] - rad[:, i], mid[:, i] + rad[:, i]
+        w, a = qd[:, i][None, :], qdd[:, i][None, :]
+        col = (lambda x: np.asarray(x, float)[:, None])  # noqa: E731
+        back = col(back_efficiencies(cs))
+        eq_lo = drive_torque(lo[None, :], w, a, col(ratio), col(eta), col(J), back)
+        eq_hi = drive_torque(hi[None, :], w, a, col(ratio), col(eta), col(J), back)
+        most_eq = np.maximum(np.abs(eq_lo), np.abs(eq_hi)) / keep
+        most_t = np.maximum(np.abs(lo), np.abs(hi))[None, :]
+        ok = (most_eq <= col(cs.T_motor) * tight).all(axis=1)
+        ok &= (col(cs.alpha) * most_eq + np.abs(w) <= col(cs.beta) * tight).all(axis=1)
+        ok &= (np.abs(w) <= col(cs.W) * tight).all(axis=1)
+        ok &= (most_t <= keep * col(cap) * tight).all(axis=1)
+        if case.count is not None:
+            n_in = np.abs(qd[:, i]).max() * ratio * 60 / (2 * np.pi)
+            ok &= ~((proc["wave"] > 0) & (allowed_peaks(n_in, case.stop_time_s) < case.count))
+        out[i] &= ok
+
+
+def _rated_safe(p: Problem, case, out: list[np.ndarray], joints) -> None:
+    from .candidates import motion_arrays
+
+    robot = p.task.robot
+    n = robot.n
+    base, units = _unit_mass_models(p, case)
+    rest = np.zeros(n)
+    mid_m, rad_m = (p.mass_lo + p.mass_hi) / 2, (p.mass_hi - p.mass_lo) / 2
+    acc = np.asarray(case.accel_rad_s2, float) * np.ones(n)
+    most = np.zeros(n)  # per joint: the most its peak can be, over the poses' worst
+    for q in case.poses:
+        g0, M0 = robot.inverse_dynamics(base, q, rest, rest), robot.mass_matrix(base, q)
+        dg = np.array([robot.inverse_dynamics(u, q, rest, rest) for u in units]) - g0
+        dM = np.array([robot.mass_matrix(u, q) for u in units]) - M0
+        g_most = np.abs(g0 + mid_m @ dg) + rad_m @ np.abs(dg)
+        M_most = (np.abs(M0 + np.einsum("k,kij->ij", mid_m, dM))
+                  + np.einsum("k,kij->ij", rad_m, np.abs(dM)))  # fmt: skip
+        most = np.maximum(most, g_most + M_most @ acc)
+    keep, tight = 1.0 - p.margin, 1.0 - _TOL
+    for i in joints:
+        cs = p.cands[i]
+        if not len(cs):
+            continue
+        ratio, eta, J, *_ = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
+        ok = most[i] <= keep * cs.T_gear * tight
+        eq = (most[i] + ratio**2 * eta * J * acc[i]) / keep  # (the rotor's share: either sign)
+        limit = np.where(cs.alpha > 0, np.minimum(cs.T_motor, cs.beta / np.where(
+            cs.alpha > 0, cs.alpha, 1.0)), cs.T_motor)  # fmt: skip
+        out[i] &= ok & (eq <= limit * tight)
+
+
 BEARING_REASON = "the output bearing's tilting moment above the gearhead's rating"
 
 
@@ -419,19 +565,45 @@ def _most_tilt(p: Problem, vectors) -> np.ndarray:
     return bound.max(axis=0) if len(bound) else np.zeros(p.n)
 
 
-def bearing_safe(p: Problem, i: int) -> np.ndarray:
-    """Which of joint i's candidates pass the output bearing's check along the motion whatever
-    the other drives weigh (no rating: the search does not fail it; else rated at least the
-    most the moment can be, `_most_tilt`), for a coupled motion without load cases: with
-    `coupled.safe`, those that may take another's place in the dominance filter."""
-    from ..motion import tilting_vectors
+def bearing_safe(p: Problem, i: int, most: np.ndarray | None = None) -> np.ndarray:
+    """Which of joint i's candidates pass the output bearing's check whatever the other drives
+    weigh (no rating: the search does not fail it; else rated at least the most the moment can
+    be along the motion and in every load case, `most_tilts`, or `most` where given): with
+    `coupled.safe` and `load_cases_safe`, those that may take another's place in the dominance
+    filter where the drives' masses count."""
     from .candidates import gear_procedure
 
     cap = gear_procedure(p.cands[i])["tilt_cap"].astype(float)
     if np.isnan(cap).all():
         return np.ones(len(cap), bool)
-    most = _most_tilt(p, lambda m: tilting_vectors(p.task, m))[i]
-    return np.isnan(cap) | (most <= (1.0 - p.margin) * cap * (1 - _TOL))
+    most = most_tilts(p) if most is None else most
+    return np.isnan(cap) | (most[i] <= (1.0 - p.margin) * cap * (1 - _TOL))
+
+
+def most_tilts(p: Problem) -> np.ndarray:
+    """Per joint, the most its output bearing's largest tilting moment can be over the drives'
+    masses (`_most_tilt`): along the motion, at an emergency stop's states, and at a rated
+    payload's poses over every corner of the accelerations (each corner's moments affine in
+    the masses)."""
+    from ..load_cases import corner_accelerations, rated_parts, stop_tilt_vectors
+    from ..motion import tilting_vectors
+
+    most = np.zeros(p.n)
+    if p.task.motion is not None:
+        most = np.maximum(most, _most_tilt(p, lambda m: tilting_vectors(p.task, m)))
+    for case in p.task.load_cases:
+        if case.kind != "rated_payload":
+            most = np.maximum(most, _most_tilt(
+                p, lambda m, c=case: stop_tilt_vectors(p.task, c, m)))  # fmt: skip
+        elif len(case.poses):
+            for corner in corner_accelerations(case, p.n):
+
+                def vectors(m, c=case, a=corner):
+                    b, per = rated_parts(p.task, c, m)
+                    return b + np.einsum("k,pkjx->pjx", a, per)
+
+                most = np.maximum(most, _most_tilt(p, vectors))
+    return most
 
 
 def _rated_vectors(p: Problem, case):
@@ -619,7 +791,7 @@ def _motion_screen_joint(p: Problem, i: int, tau: np.ndarray, hold: float,
           ~proc_bad & (~fp | checked & ~inside))  # fmt: skip
     count("fails the motion (RMS torque above its continuous torque)",
           checked & inside & ~rms_ok)  # fmt: skip
-    count("dominated (heavier and weaker than another)", may & ~checked | ok & ~chosen)
+    count(DOMINATED, may & ~checked | ok & ~chosen)
     return cs.take(chosen)
 
 
@@ -671,6 +843,7 @@ def undominated(cs: CandidateSet) -> CandidateSet:
 def undominated_indices(
     T, W, alpha, beta, mass, obj, block: int = 256, champions: int = 32, *, eps: float = 1e-12,
     can_dominate=None, same_mass: bool = False, check=None, check_block: int | None = None,
+    by: np.ndarray | None = None,
 ) -> list[int]:  # fmt: skip
     """Indices (into arrays sorted by objective) of the candidates no earlier kept one dominates:
     d dominates k where d is no heavier, no costlier, and its speed limit is at least k's at every
@@ -692,7 +865,9 @@ def undominated_indices(
     dominates is dominated by a kept one (dominance is transitive and follows the order).
     `check_block`: a block's candidates are checked in parts of this many, each after those
     kept from the parts before it (fewer checks; the block stays large for the comparisons
-    with the kept ones)."""
+    with the kept ones). `by`: an array of len(T), filled where given with the index of the
+    kept candidate that dominated each one left out (untouched for the kept ones and for those
+    `check` failed)."""
     with np.errstate(invalid="ignore", divide="ignore"):
         brk = np.where(alpha > 0, (beta - W) / alpha, 0.0)  # where the line meets the speed cap
     known = np.zeros(len(T), bool)  # `can_dominate` decided so far (a callable: once each)
@@ -766,11 +941,16 @@ def undominated_indices(
             hit = line(kept[first], ks[j])
             by_kept[j[hit]] = True
             np.add.at(wins, first[hit], 1)
+            if by is not None:
+                by[ks[j[hit]]] = kept[first[hit]]
             open_ = np.flatnonzero(~by_kept)
             if len(open_):
                 hit = dominates(kept, ks[open_])
                 by_kept[open_] = hit.any(axis=0)
                 wins += hit.sum(axis=1)
+                if by is not None:
+                    some = hit.any(axis=0)
+                    by[ks[open_[some]]] = kept[hit[:, some].argmax(axis=0)]
         ks = ks[~by_kept]  # the block's members no kept one dominates, in order
         base = len(kept)
         for a in range(0, len(ks), check_block or block):
@@ -778,6 +958,9 @@ def undominated_indices(
             if len(kept) > base:  # against those kept since the block began
                 hit = dominates(kept[base:], sub)
                 wins[base:] += hit.sum(axis=1)
+                if by is not None:
+                    some = hit.any(axis=0)
+                    by[sub[some]] = kept[base:][hit[:, some].argmax(axis=0)]
                 sub = sub[~hit.any(axis=0)]
             if check is not None and len(sub):
                 sub = sub[np.asarray(check(sub), bool)]
@@ -785,6 +968,8 @@ def undominated_indices(
             chosen: list[int] = []
             for j in range(len(sub)):
                 if chosen and inside[chosen, j].any():
+                    if by is not None:
+                        by[sub[j]] = sub[chosen[int(inside[chosen, j].argmax())]]
                     continue
                 chosen.append(j)
             kept = np.concatenate([kept, sub[chosen]])

@@ -12,14 +12,14 @@ import numpy as np
 from ..catalog import Catalog
 from ..task import Task, search_settings
 from ..task.search_settings import distinct_of
-from . import coupled
+from . import coupled, slack
 from .assess import assess
 from .candidates import VARIANT_TOLERANCE, family_of
 from .diagnosis import diagnose
 from .milp import Milp
 from .problem import Problem, make_problem, torque_bounds, update_mass_range
 from .progress import Progress, quiet
-from .prune import Reuse, prune, target_free_screens, unchecked_found
+from .prune import DOMINATED, Reuse, expand_held, prune, target_free_screens, unchecked_found
 from .result import ChosenDrive, RankedSet, SearchResult
 
 
@@ -80,10 +80,9 @@ def search(
     }
     if task.supply is not None:  # [supply]: the bus and the controllers
         settings["bus"] = task.supply.to_dict()
-    rej = {j: dict(rejected[i]) for i, j in enumerate(task.robot.joints)}
-
     def result(optimal: bool, ranking: list, diag: list[str], stats: dict) -> SearchResult:
         stats = {**counts, **stats, "time_s": time.perf_counter() - t0}
+        rej = {j: dict(rejected[i]) for i, j in enumerate(task.robot.joints)}
         return SearchResult(
             optimal,
             bool(ranking),
@@ -132,12 +131,20 @@ def search(
         again.stats["time_s"] = time.perf_counter() - t0
         return again
     progress("done", 1.0)
+    for i, back in enumerate(st.returned):  # candidates again: no longer out
+        if back:
+            rejected[i][DOMINATED] -= back
+            if not rejected[i][DOMINATED]:
+                del rejected[i][DOMINATED]
+    counts["after_pruning"] = [len(cs) for cs in p.cands]
     feasible = bool(ranking)
     optimal = status in ("optimal", "infeasible") and (feasible or status == "infeasible")
     diag = [] if feasible else diagnose(p)
     stats = {"rounds": st.rounds, "active_configurations": len(st.active), "solver_status": status}
     if st.tolerance_cuts:
         stats["tolerance_cuts"] = st.tolerance_cuts
+    if p.held is not None:  # drives that carried others' masses (`slack`), brought back
+        stats["mass_carried_expansions"] = st.expansions
     if p.task.motion is not None:
         stats["motion_cuts"] = st.motion_cuts
     if p.coupled:
@@ -156,20 +163,29 @@ class Lazy:
         if p.coupled:
             self.points = coupled.initial_points(p, milp.terms)
         self.cuts: list = []
-        self.rounds = self.motion_cuts = self.tolerance_cuts = 0
+        self.rounds = self.motion_cuts = self.tolerance_cuts = self.expansions = 0
+        self.returned = [0] * p.n  # per joint: drives dominated in the pruning, brought back
 
     def best(self, time_limit_s, round_done=lambda r: None, start: list[int] | None = None):
         """(solver status, the best assignment not cut that passes every exact check or None,
         its exact assessment). `start`: an assignment that passes every exact check and no cut
         excludes, for the solver to start from (it stays feasible as rows are added)."""
-        p, milp = self.p, self.milp
+        p, every = self.p, range(self.p.n)
         while True:
             self.rounds += 1
-            status, choice = milp.solve(self.active, self.cuts, time_limit_s, self.points, start)
+            status, choice = self.milp.solve(self.active, self.cuts, time_limit_s, self.points,
+                                             start)  # fmt: skip
             round_done(self.rounds)
             if choice is None:
                 return status, None, None
             a = assess(p, choice)
+            carried = [i for i in every if self.milp.slack_values[i] > slack.TOL_KG]
+            if carried:  # a chosen drive carries another's mass: not a real set (`slack`)
+                if a.feasible:  # the real one meets the MILP's bound: the optimum
+                    return status, choice, a
+                self._expand(choice, carried)
+                start = None
+                continue
             at_cfgs = [v for v in a.violations if v.config is not None]
             worst = _worst_violations(at_cfgs, self.active)
             if worst:
@@ -177,17 +193,24 @@ class Lazy:
                 continue
             failing = a.motion_failing
             for i, need in a.bearing_failing.items():  # every drive there rated
+                if self._expand(choice, range(i + 1, p.n)):  # (the masses beyond i load it)
+                    start = None
                 self.cuts.append(coupled.bearing_cut(p, choice, i, need))  # below it, too
             if failing and p.coupled:  # a point's row where it is missing, else a no-good
                 new = []
                 for i in failing:
-                    s, by = coupled.worst_point(p, milp.terms, choice, i)
+                    s, by = coupled.worst_point(p, self.milp.terms, choice, i)
                     if by > 0 and (i, s) not in self.points:
                         new.append((i, s))
                 if new:
                     self.points = sorted(set(self.points) | set(new))
                 else:
-                    self.cuts.extend(coupled.no_good(p, choice, i) for i in failing)
+                    for i in failing:
+                        loads = every if p.task.load_cases else {
+                            i, *coupled_loads_of(p, i)}
+                        if self._expand(choice, loads):
+                            start = None
+                        self.cuts.append(coupled.no_good(p, choice, i))
                     self.motion_cuts += len(failing)
                 continue
             if failing:  # fails the motion: not this set again
@@ -197,10 +220,36 @@ class Lazy:
             if not a.feasible:
                 # violated only at configurations the MILP already holds: the solver's
                 # tolerances accepted what the exact check does not; not this set again
+                if self._expand(choice, every):
+                    start = None
                 self.cuts.append([[ci] for ci in choice])
                 self.tolerance_cuts += 1
                 continue
             return status, choice, a
+
+    def _expand(self, choice: list[int], joints) -> bool:
+        """Bring back, at these joints, the drives the chosen one carries the mass of
+        (`prune.expand_held`), before a cut that depends on the masses (or where the MILP's
+        answer carries one): the MILP is built again. Whether any came back."""
+        p = self.p
+        if p.held is None:
+            return False
+        grown = False
+        for i in joints:
+            h = p.held[i]
+            if h is not None and h.u[choice[i]] > 0:
+                self.returned[i] += expand_held(p, i, choice[i])
+                grown = True
+        if grown:
+            update_mass_range(p)
+            self.milp = Milp(p, self.milp.threads)
+            self.expansions += 1
+        return grown
+
+
+def coupled_loads_of(p: Problem, i: int) -> list[int]:
+    """The joints whose drives' masses load joint i along the motion."""
+    return [int(k) for k in p.coupled_loads().loaded_by(i)]
 
 
 def _cut(choice: list[int], cuts: list) -> bool:
@@ -356,17 +405,25 @@ def _incumbent_positions(p: Problem) -> list[int] | None:
     holds its own; None where there is none, or where that set fails the exact check."""
     if p.incumbent is None:
         return None
-    out = []
-    for cs, (drive, mass, T, W) in zip(p.cands, p.incumbent, strict=True):
+    out, carried = [], np.zeros(p.n)
+    for i, (cs, (drive, mass, T, W)) in enumerate(zip(p.cands, p.incumbent, strict=True)):
         ids = cs.ids
         if drive in ids:
             out.append(ids.index(drive))
+            continue
+        h = p.held[i] if p.held is not None else None
+        at = h.locate(drive) if h is not None else None
+        if at is not None:  # taken out by a drive that carries its mass (`slack`)
+            out.append(at[0])
+            carried[i] = at[1]
             continue
         near = np.flatnonzero((cs.mass == mass) & (cs.T >= T * (1 - 1e-12))
                               & (cs.W >= W * (1 - 1e-12)))  # fmt: skip
         if not len(near):
             return None
         out.append(int(near[0]))
+    if carried.any():  # the MILP's point of the quick set (its masses, stronger drives)
+        return out, carried
     return out if assess(p, out).feasible else None
 
 
@@ -379,7 +436,8 @@ def incumbent(p: Problem, time_limit_s: float | None = 20.0) -> list[int] | None
     if quick is not None:
         return quick
     picks = [coupled.ladder(cs) for cs in p.cands]
-    sub = dataclasses.replace(p, cands=[cs.take(k) for cs, k in zip(p.cands, picks, strict=True)])
+    sub = dataclasses.replace(p, cands=[cs.take(k) for cs, k in zip(p.cands, picks, strict=True)],
+                              held=None)
     update_mass_range(sub)
     coupled.screen(sub, [Counter() for _ in sub.cands])  # over these candidates' masses
     if not all(len(cs) for cs in sub.cands):

@@ -1,0 +1,177 @@
+"""Dominance across masses where the drives' masses count (`search/slack.py`): a lighter drive
+that passes its joint's checks whatever the other drives weigh takes a heavier one's place and
+carries its mass into the MILP, which decides whether that mass is needed; the drives come back
+where it is. Against brute force (with load cases, where nothing was dominated before), by hand
+on a counterweight, and the pieces on their own: which kept drive dominated each one left out,
+which candidates pass the load cases at every mass, the held drives' bookkeeping."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from reference import brute_force
+from test_gear_torque import _INTERVAL_CASES, GP16A, THREE_LINK
+from test_search import _undominated_reference
+
+from motorsel import load_catalog
+from motorsel.loading import load_task
+from motorsel.search import make_problem, search, search_settings
+from motorsel.search.prune import DOMINATED, load_cases_safe, undominated_indices
+
+
+@pytest.fixture(scope="module")
+def cat():
+    return load_catalog()
+
+
+def _problem(task, cat):
+    obj, _, filters = search_settings(task)
+    prob, _, _ = make_problem(task, cat, objective=obj, filters=filters, targets=task.targets)
+    return prob
+
+
+def _dominates(arrays, d: int, k: int, eps: float = 1e-12) -> bool:
+    """d dominates k, one pair (the per-candidate reference's test)."""
+    T, W, alpha, beta, mass, obj = arrays
+    if not (mass[d] <= mass[k] and obj[d] <= obj[k] and T[d] >= T[k] * (1 - eps)
+            and W[d] >= W[k] * (1 - eps)):  # fmt: skip
+        return False
+    with np.errstate(invalid="ignore", divide="ignore"):
+        brk = np.where(alpha > 0, (beta - W) / alpha, 0.0)
+    pts = np.array([np.clip(brk[k], 0, T[k]), T[k], np.clip(brk[d], 0, T[k])])
+    xi_k = np.minimum(W[k], beta[k] - alpha[k] * pts)
+    xi_d = np.minimum(W[d], beta[d] - alpha[d] * pts)
+    return bool(np.all(xi_d >= xi_k - eps * max(W[k], 1e-300)))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_each_candidate_left_out_names_a_kept_one_that_dominates_it(seed):
+    """`undominated_indices(by=...)`: the same kept candidates as without it, and for every one
+    left out the index of a kept candidate that dominates it (checked pair by pair), whatever
+    the blocks and champions; the kept ones untouched (-1)."""
+    rng = np.random.default_rng(100 + seed)
+    n = int(rng.integers(50, 1200))
+    T = rng.choice([0.5, 1.0, 2.0], n) * rng.uniform(0.5, 1.5, n).round(1)
+    W = rng.choice([1.0, 2.0, 4.0], n) * rng.uniform(0.5, 1.5, n).round(1)
+    has_line = rng.random(n) < 0.7
+    alpha = np.where(has_line, rng.uniform(0.5, 3.0, n).round(2), 0.0)
+    beta = np.where(has_line, W + alpha * T * rng.uniform(0.1, 1.0, n), np.inf)
+    mass = rng.choice([0.1, 0.2, 0.3, 0.5], n) * (1 + 0.01 * rng.integers(0, 3, n))
+    obj = mass.copy()
+    order = np.lexsort((-W, -T, mass, obj))
+    arrays = [a[order] for a in (T, W, alpha, beta, mass, obj)]
+    expected = _undominated_reference(*arrays)
+    for block, champions in ((256, 32), (7, 32), (64, 1)):
+        by = np.full(n, -1, np.int64)
+        kept = undominated_indices(*arrays, block=block, champions=champions, by=by)
+        assert kept == expected
+        out = sorted(set(range(n)) - set(kept))
+        assert (by[kept] == -1).all() and (by[out] >= 0).all()
+        assert set(by[out].tolist()) <= set(kept)
+        assert all(_dominates(arrays, int(by[k]), k) for k in out)
+    assert 0 < len(expected) < n
+
+
+def _case_failures(prob, picked) -> set[str]:
+    """The joints whose drive fails a load case in the exact check (`load_cases.stop_checks`),
+    the motion's own checks aside."""
+    from motorsel.checks import FAILED
+    from motorsel.load_cases import stop_checks
+    from motorsel.task import JointDrive
+
+    drives = [JointDrive(j, c.envelope, c.mass_kg, c.id, f.mode, f.voltage_V, c.drive,
+                         f.current_limit_A, f.continuous_current_A)
+              for j, c, f in zip(prob.task.robot.joints, picked, prob.filters, strict=True)]
+    out = set()
+    for case in prob.task.load_cases:
+        res = stop_checks(prob.task, drives, case, unrated_tilt=False)
+        out |= {j for j, m in res["joints"].items() if m["status"] == FAILED}
+    return out
+
+
+@pytest.mark.parametrize("kind", list(_INTERVAL_CASES))
+def test_a_candidate_safe_in_the_load_cases_passes_them_at_every_mass(tmp_path, cat, kind):
+    """`load_cases_safe`: a candidate it calls safe passes the load case in the exact check
+    whatever the other joints' drives are (every assignment of a small pool, the masses as
+    they are); and it is not vacuous: some candidates are safe, and some that are not fail."""
+    case, motion = _INTERVAL_CASES[kind]
+    pool = sorted({f"{m}+{g}" for m, g in cat.pairs()
+                   if m.startswith(("maxon-DCX1", "maxon-DCX2"))})  # fmt: skip
+    cands = [str(x) for x in np.random.default_rng(7).choice(pool, 5, replace=False)] + [GP16A]
+    p = tmp_path / "t.toml"
+    p.write_text(THREE_LINK.format(motion=motion, case=case)
+                 + f"candidates = {json.dumps(cands)}\n")  # fmt: skip
+    prob = _problem(load_task(p, cat), cat)
+    safe = load_cases_safe(prob)
+    joints = prob.task.robot.joints
+    checked, unsafe_failed = 0, 0
+    for choice in np.ndindex(*[len(cs) for cs in prob.cands]):
+        picked = [cs[c] for cs, c in zip(prob.cands, choice, strict=True)]
+        failing = _case_failures(prob, picked)
+        for i, c in enumerate(choice):
+            if safe[i][c]:
+                checked += 1
+                assert joints[i] not in failing, (joints[i], picked[i].id)
+            elif joints[i] in failing:
+                unsafe_failed += 1
+    assert checked and unsafe_failed
+
+
+def test_a_lighter_drive_carries_the_mass_that_counterbalances(tmp_path):
+    """The counterweight of test_same_mass_dominance (joint 2's drive behind joint 1 lowers its
+    torque: 100 g light2 leaves joint 1 at 1.2508 N*m, above small1's 1.2 N*m; 150 g heavy2 at
+    1.1527 N*m): light2 dominates heavy2 and heavy2b and carries their 50 g; the MILP's first
+    answer is small1 with light2 carrying it, which is no real set (small1 + light2 fails), so
+    light2's drives come back (heavy2b, dominated by heavy2 of the same mass, stays out) and
+    the answer is small1 + heavy2, 0.2 kg, as brute force."""
+    from test_same_mass_dominance import COUNTERWEIGHT, MOTOR_COLS, write_csv
+
+    d = tmp_path / "cat"
+    d.mkdir()
+    row = [24, 3000, None, 0.2, 76.4, 4000, None, "s"]
+
+    def motor(i, torque_mNm, mass_g):
+        r = [i, "T", i.removeprefix("t-"), *row]
+        r[5], r[9] = torque_mNm, mass_g
+        return r
+
+    write_csv(d / "t-motors.csv", MOTOR_COLS, [
+        motor("t-small1", 1200, 50), motor("t-big1", 3000, 500), motor("t-light2", 3000, 100),
+        motor("t-heavy2", 2700, 150), motor("t-heavy2b", 2650, 150)])  # fmt: skip
+    cat = load_catalog([d])
+    (tmp_path / "task.toml").write_text(COUNTERWEIGHT.replace("top = 3", "top = 1"))
+    task = load_task(tmp_path / "task.toml", cat)
+    r = search(task, cat)
+    assert [r.ranking[0].drives[j].drive for j in ("j1", "j2")] == ["t-small1", "t-heavy2"]
+    assert r.ranking[0].total_mass_kg == pytest.approx(0.2)
+    assert r.stats["mass_carried_expansions"] == 1
+    assert r.rejected["j2"] == {DOMINATED: 1}  # heavy2b; heavy2 came back
+    assert r.stats["after_pruning"] == [2, 2]  # small1, big1; light2, heavy2 (back)
+    # by hand: joint 1 holds g (0.1475 - 0.2 m_2)
+    assert 9.81 * (0.1475 - 0.2 * 0.10) > 1.2 > 9.81 * (0.1475 - 0.2 * 0.15)
+
+
+def test_with_load_cases_and_drive_masses_the_search_equals_brute_force(tmp_path, cat):
+    """Seeded three-link arms with the drives' masses counted and a rated payload or an
+    emergency stop (before, no dominance ran there): the search's optimum is brute force's,
+    and the dominance filter took drives out (the test is not vacuous)."""
+    dominated = 0
+    for seed in range(3):
+        case, motion = _INTERVAL_CASES[list(_INTERVAL_CASES)[seed % 2]]
+        rng = np.random.default_rng(40 + seed)
+        pool = sorted({f"{m}+{g}" for m, g in cat.pairs()
+                       if m.startswith(("maxon-DCX1", "maxon-DCX2"))})  # fmt: skip
+        cands = [str(x) for x in rng.choice(pool, 5, replace=False)] + [GP16A]
+        p = tmp_path / f"t{seed}.toml"
+        p.write_text(THREE_LINK.format(motion=motion, case=case)
+                     + f"candidates = {json.dumps(cands)}\n")  # fmt: skip
+        task = load_task(p, cat)
+        brute = brute_force(_problem(task, cat))
+        r = search(task, cat, top=1)
+        assert r.optimal and r.feasible == bool(brute), seed
+        if brute:
+            assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12), seed
+        dominated += sum(v.get(DOMINATED, 0) for v in r.rejected.values())
+    assert dominated
