@@ -10,8 +10,9 @@ shipped catalogue and on the tenfold one, each in a process of its own: the sear
 The aim (issue 28): 10x the catalogue at most 5x the time and 3x the memory. About a minute
 (the tenfold catalogue is validated once, then cached). `--rated` also searches the rated UR5
 (examples/search-ur5/task.toml: the drives' masses counted, load cases) on both catalogues:
-about 15 minutes, most of it the tenfold search, which keeps every near copy (no dominance
-with load cases and the drives' masses: docs/benchmarks.md).
+about a minute more. The copies are twins of their motors (alike in every value but the mass
+and the name), which the dominance filter takes out where the drives' masses count
+(`Columns.twin_key`); ten times as many genuinely different drives would leave more to check.
 """
 
 from __future__ import annotations

@@ -175,3 +175,68 @@ def test_with_load_cases_and_drive_masses_the_search_equals_brute_force(tmp_path
             assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12), seed
         dominated += sum(v.get(DOMINATED, 0) for v in r.rejected.values())
     assert dominated
+
+
+def test_held_drives_bookkeeping_by_hand():
+    """`slack.Held` on five candidates of masses 1, 2, 3, 4, 5 kg where the first (kept) took out
+    the second and third and the fourth (kept) the fifth: the kept carry 2 kg and 1 kg; a drive
+    taken out is found as its taker carrying the difference; released, the first carries
+    nothing and the second and third come back after the kept ones, the third now carried by
+    the second (1 kg)."""
+    from motorsel.search.candidates import Candidate, CandidateSet
+    from motorsel.search.slack import Held
+
+    none = np.zeros((0, 3))  # (no sloped edge)
+    full = CandidateSet.of([Candidate(f"d{k}", float(k + 1), float(k + 1), 1.0, 1.0, none)
+                            for k in range(5)])  # fmt: skip
+    h = Held.of(full, [0, 3], np.array([-1, 0, 0, -1, 3]))
+    assert h.u.tolist() == [2.0, 1.0]
+    assert h.locate("d2") == (0, 2.0) and h.locate("d3") == (1, 0.0) and h.locate("x") is None
+    back = h.release(0)
+    assert back.tolist() == [1, 2] and h.u.tolist() == [0.0, 1.0]
+    h.admit(np.array([1]), np.array([2]), np.array([1]))
+    assert h.pos.tolist() == [0, 3, 1] and h.u.tolist() == [0.0, 1.0, 1.0]
+    assert [c.id for c in full.take(h.pos)] == ["d0", "d3", "d1"]
+    assert h.locate("d2") == (2, 1.0)
+
+
+def test_a_twin_takes_its_heavier_copys_place_though_not_safe(tmp_path):
+    """Twins (`Columns.twin_key`): small1c is small1 copied 1 g heavier under another id. With a
+    rated-payload case at the counterweight's pose, small1 is not safe (it holds joint 1 only
+    with heavy2 behind the axis), so only the twin rule lets it take small1c's place: small1c
+    is left out as dominated, and the answer is still brute force's (small1 + heavy2, 0.2 kg).
+    The twin classes by hand: small1 and small1c alike; light2, heavy2 not."""
+    from test_same_mass_dominance import COUNTERWEIGHT, MOTOR_COLS, write_csv
+
+    d = tmp_path / "cat"
+    d.mkdir()
+    row = [24, 3000, None, 0.2, 76.4, 4000, None, "s"]
+
+    def motor(i, torque_mNm, mass_g, part=None):
+        r = [i, "T", part or i.removeprefix("t-"), *row]
+        r[5], r[9] = torque_mNm, mass_g
+        return r
+
+    write_csv(d / "t-motors.csv", MOTOR_COLS, [
+        motor("t-small1", 1200, 50), motor("t-small1c", 1200, 51, "small1-copy"),
+        motor("t-big1", 3000, 500), motor("t-light2", 3000, 100), motor("t-heavy2", 2700, 150),
+        motor("t-heavy2b", 2650, 150)])  # fmt: skip
+    cat = load_catalog([d])
+    text = COUNTERWEIGHT.replace("top = 3", "top = 1").replace(
+        '["t-small1", "t-big1"]', '["t-small1", "t-small1c", "t-big1"]')
+    text = text.replace("[targets]", '[[load_case]]\nkind = "rated_payload"\naccel_rad_s2 = 0.0\n'
+                        "poses = [[3.141592653589793, 3.141592653589793]]\n[targets]")
+    (tmp_path / "task.toml").write_text(text)
+    task = load_task(tmp_path / "task.toml", cat)
+    prob = _problem(task, cat)
+    ids = prob.cands[0].ids
+    key = dict(zip(ids, prob.cands[0].twin_key.tolist(), strict=True))
+    assert key["t-small1"] == key["t-small1c"] != key["t-big1"]
+    key2 = dict(zip(prob.cands[1].ids, prob.cands[1].twin_key.tolist(), strict=True))
+    assert len(set(key2.values())) == 3
+    assert not load_cases_safe(prob)[0][ids.index("t-small1")]
+    brute = brute_force(prob)
+    r = search(task, cat)
+    assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
+    assert [r.ranking[0].drives[j].drive for j in ("j1", "j2")] == ["t-small1", "t-heavy2"]
+    assert r.rejected["j1"].get(DOMINATED) == 1  # small1c, by its twin

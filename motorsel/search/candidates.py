@@ -288,6 +288,21 @@ class Columns:
     def diameter(self) -> list[np.ndarray]:
         return [self._per_part(k, _diameter_of, np.nan, float) for k in (0, 1)]
 
+    @functools.cached_property
+    def twin_key(self) -> np.ndarray:
+        """Per drive, a class of twins: drives of the same gearhead whose motor rows agree in
+        every value but the identity and the mass (`TWIN_IGNORED`), so that every check of the
+        drive's own joint reads the same numbers for both (-1 - position: an actuator, no
+        twin)."""
+        lay, cat = self.layout, self.catalog
+        classes: dict = {}
+        motor_class = np.array([classes.setdefault(_twin_values(cat.motors[m]), len(classes))
+                                for m in lay.motor_ids], np.int64)  # fmt: skip
+        out = -1 - np.arange(lay.n, dtype=np.int64)
+        gears = np.asarray(lay.gear_index, np.int64) + 1  # (0: no gearhead)
+        out[lay.motored] = motor_class[lay.motor_index] * (len(lay.gear_ids) + 1) + gears
+        return out
+
     def _per_part(self, slot: int, value, fill, dtype) -> np.ndarray:
         """Per drive, `value` of its part in `slot` (`fill` where it has none)."""
         lay, cat = self.layout, self.catalog
@@ -382,6 +397,13 @@ class CandidateSet(Sequence):
         if self._items is not None:
             return CandidateSet.of([self._items[int(self.idx[k])] for k in which])
         return CandidateSet(self.columns, self.idx[which])
+
+    @property
+    def twin_key(self) -> np.ndarray:
+        """`Columns.twin_key` of these candidates (a plain list's: each its own)."""
+        if self._items is not None:
+            return -1 - np.arange(len(self), dtype=np.int64)
+        return self.columns.twin_key[self.idx]
 
     @property
     def ids(self) -> list[str]:
@@ -614,6 +636,15 @@ def family_of(c: Candidate) -> tuple:
     the series is not given. Ranked sets differ in a family at some joint (search.distinct =
     "family", the default); the other ratios and windings of a family are its variants."""
     return tuple((q.manufacturer, _series_of(q) or q.id.strip().lower()) for q in c.drive.parts)
+
+
+# the motor row's values a twin may differ in: what names it and what it weighs (its price
+# too: the dominance filter compares the objective itself)
+TWIN_IGNORED = frozenset({"id", "part_number", "description", "notes", "source", "mass_g"})
+
+
+def _twin_values(m) -> tuple:
+    return tuple(sorted((k, str(v)) for k, v in m.values.items() if k not in TWIN_IGNORED))
 
 
 def _series_of(p) -> str | None:

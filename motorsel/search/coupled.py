@@ -384,11 +384,14 @@ def mass_cap(p, bound: float, rejected: list[Counter]) -> None:
 
 
 def ladder(cs: CandidateSet, lightest: int = 32) -> np.ndarray:
-    """Positions of a few candidates spanning a joint's range: the `lightest` ones and, in
-    order of the objective, every one with more torque, or more speed, than all before it."""
+    """Positions of a few candidates spanning a joint's range: the `lightest` ones (the
+    lightest of each class of twins, `Columns.twin_key`) and, in order of the objective, every
+    one with more torque, or more speed, than all before it."""
     order = np.argsort(cs.objective, kind="stable")
     more_t = cs.T[order] > np.maximum.accumulate(np.r_[-np.inf, cs.T[order][:-1]])
     more_w = cs.W[order] > np.maximum.accumulate(np.r_[-np.inf, cs.W[order][:-1]])
     keep = more_t | more_w
-    keep[:lightest] = True
+    _, first = np.unique(cs.twin_key[order], return_index=True)
+    first = np.sort(first)[:lightest]  # (positions in `order` of each class's lightest)
+    keep[first] = True
     return np.sort(order[keep])

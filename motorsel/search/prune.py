@@ -90,7 +90,10 @@ def dominance_keep(p: Problem, i: int, ok: np.ndarray | None = None,
     (-1: kept). Where the drives' masses count, only a candidate that passes what the MILP does
     not hold whatever the other drives weigh may take another's place: the load cases (`ok`,
     from `load_cases_safe`, where there are any), the output bearing (`bearing_safe`, over
-    `most`, where a rating is given) and the motion (`coupled.safe`, asked lazily)."""
+    `most`, where a rating is given) and the motion (`coupled.safe`, asked lazily); or one of
+    its twins (`Columns.twin_key`: the same gearhead and a motor alike in every value but its
+    mass), which passes every check of the joint exactly where its twin does, as a drive's own
+    mass loads only the joints before it (`_own_mass_inert`)."""
     cs = p.cands[i]
     order, other, arrays = dominance_arrays(cs)
     owner = np.full(len(cs), -1, np.int64)
@@ -111,10 +114,20 @@ def dominance_keep(p: Problem, i: int, ok: np.ndarray | None = None,
                 out[out] = coupled.safe(p, i, at[out])[at[out]]
             return out
 
-        kept = undominated_indices(*arrays, can_dominate=can, by=by)
+        twins = cs.twin_key[order] if _own_mass_inert(p, i) else None
+        kept = undominated_indices(*arrays, can_dominate=can, by=by, twins=twins)
     out = np.flatnonzero(by >= 0)
     owner[order[out]] = order[by[out]]
     return np.concatenate([order[kept], other]), owner
+
+
+def _own_mass_inert(p: Problem, i: int) -> bool:
+    """Joint i's drive's own mass loads joint i nowhere: at no configuration, and nowhere along
+    the motion where its torques depend on the masses (a drive sits on the link before its
+    joint; the load cases use the same model)."""
+    if any(cfg.per_kg[i, i] != 0 for cfg in p.cfgs):
+        return False
+    return not p.coupled or not np.any(p.coupled_loads().D[:, i, i])
 
 
 def expand_held(p: Problem, i: int, c: int) -> int:
@@ -315,7 +328,6 @@ _TOL = tolerances.SCREEN  # the screens' relative tolerance
 
 def _stop_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
     from ..load_cases import stop_states
-    from ..motion import drive_torque
     from .candidates import PROCEDURE, motion_arrays
 
     robot = p.task.robot
@@ -335,24 +347,45 @@ def _stop_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
         proc = dict(zip(PROCEDURE, rest, strict=True))
         cap = np.where(np.isnan(proc["peak_cap"]), np.inf, proc["peak_cap"])
         lo, hi = mid[:, i] - rad[:, i], mid[:, i] + rad[:, i]
-        w, a = qd[:, i][None, :], qdd[:, i][None, :]
-        col = (lambda x: np.asarray(x, float)[:, None])  # noqa: E731
-        back = col(back_efficiencies(cs))
-        eq_lo = drive_torque(lo[None, :], w, a, col(ratio), col(eta), col(J), back)
-        eq_hi = drive_torque(hi[None, :], w, a, col(ratio), col(eta), col(J), back)
-        least_eq = np.where((eq_lo <= 0) & (eq_hi >= 0), 0.0,
-                            np.minimum(np.abs(eq_lo), np.abs(eq_hi))) / keep  # fmt: skip
-        least_t = _least_abs(mid[:, i], rad[:, i])[None, :]
-        simple = (cs.n_edges <= 1)[:, None]
-        sloped = col(cs.alpha) * least_eq + np.abs(w) > col(cs.beta) * (1 + _TOL) + _TOL
-        motor = simple & ((least_eq > col(cs.T_motor) * (1 + _TOL) + _TOL) | sloped)
-        speed = np.abs(w) > col(cs.W) * (1 + _TOL) + _TOL
-        gear = least_t > keep * col(cap) * (1 + _TOL) + _TOL
-        bad = (motor | speed | gear).any(axis=1) | _too_few_peaks(case, qd[:, i], ratio, proc)
+        w = qd[:, i]
+        # the gearhead, the speed and the peaks' count per candidate first (a number each);
+        # the motor side's points only for those left, in blocks (candidates x states)
+        bad = _least_abs(mid[:, i], rad[:, i]).max() > keep * cap * (1 + _TOL) + _TOL
+        bad |= np.abs(w).max() > cs.W * (1 + _TOL) + _TOL
+        bad |= _too_few_peaks(case, w, ratio, proc)
+        back = back_efficiencies(cs)
+        todo = np.flatnonzero(~bad & (cs.n_edges <= 1))
+        for k in np.array_split(todo, max(1, -(-len(todo) // _BLOCK))):
+            if not len(k):
+                continue
+            least_eq = _eq_extremes(lo, hi, w, qdd[:, i], ratio[k], eta[k], J[k], back[k])[0]
+            least_eq /= keep
+            col = (lambda x, k=k: np.asarray(x, float)[k, None])  # noqa: E731
+            sloped = col(cs.alpha) * least_eq + np.abs(w) > col(cs.beta) * (1 + _TOL) + _TOL
+            bad[k] |= ((least_eq > col(cs.T_motor) * (1 + _TOL) + _TOL) | sloped).any(axis=1)
         if bad.any():
             rejected[i][f"fails {case.name} ({case.what}) whatever the other drives weigh"] += (
                 int(bad.sum()))
             p.cands[i] = cs.take(~bad)
+
+
+_BLOCK = 4096  # candidates at a time where an array holds one value per state of a load case
+
+
+def _eq_extremes(lo, hi, w, a, ratio, eta, J, back) -> tuple[np.ndarray, np.ndarray]:
+    """The least and the largest |output-equivalent torque| per candidate and state for a
+    joint torque anywhere in [lo, hi] at each state (speeds w, accelerations a): as
+    `motion.drive_torque`, tau + i^2 eta J a where the motor drives and eta eta_b tau + i^2 eta
+    J a where the load drives it, increasing in tau, so its extremes over the interval are at
+    the ends."""
+    r = (ratio**2 * eta * J)[:, None] * a[None, :]
+    brake = (eta * back)[:, None]
+    ends = []
+    for t in (lo, hi):
+        ends.append(np.where((t * w >= 0)[None, :], t[None, :], brake * t[None, :]) + r)
+    eq_lo, eq_hi = ends
+    least = np.where((eq_lo <= 0) & (eq_hi >= 0), 0.0, np.minimum(np.abs(eq_lo), np.abs(eq_hi)))
+    return least, np.maximum(np.abs(eq_lo), np.abs(eq_hi))
 
 
 def _rated_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
@@ -418,7 +451,6 @@ def load_cases_safe(p: Problem, only: int | None = None) -> list[np.ndarray]:
 
 def _stop_safe(p: Problem, case, out: list[np.ndarray], joints) -> None:
     from ..load_cases import allowed_peaks, stop_states
-    from ..motion import drive_torque
     from .candidates import PROCEDURE, motion_arrays
 
     robot = p.task.robot
@@ -441,20 +473,22 @@ def _stop_safe(p: Problem, case, out: list[np.ndarray], joints) -> None:
         proc = dict(zip(PROCEDURE, rest, strict=True))
         cap = np.where(np.isnan(proc["peak_cap"]), np.inf, proc["peak_cap"])
         lo, hi = mid[:, i] - rad[:, i], mid[:, i] + rad[:, i]
-        w, a = qd[:, i][None, :], qdd[:, i][None, :]
-        col = (lambda x: np.asarray(x, float)[:, None])  # noqa: E731
-        back = col(back_efficiencies(cs))
-        eq_lo = drive_torque(lo[None, :], w, a, col(ratio), col(eta), col(J), back)
-        eq_hi = drive_torque(hi[None, :], w, a, col(ratio), col(eta), col(J), back)
-        most_eq = np.maximum(np.abs(eq_lo), np.abs(eq_hi)) / keep
-        most_t = np.maximum(np.abs(lo), np.abs(hi))[None, :]
-        ok = (most_eq <= col(cs.T_motor) * tight).all(axis=1)
-        ok &= (col(cs.alpha) * most_eq + np.abs(w) <= col(cs.beta) * tight).all(axis=1)
-        ok &= (np.abs(w) <= col(cs.W) * tight).all(axis=1)
-        ok &= (most_t <= keep * col(cap) * tight).all(axis=1)
+        w = qd[:, i]
+        ok = np.maximum(np.abs(lo), np.abs(hi)).max() <= keep * cap * tight
+        ok &= np.abs(w).max() <= cs.W * tight
         if case.count is not None:
-            n_in = np.abs(qd[:, i]).max() * ratio * 60 / (2 * np.pi)
+            n_in = np.abs(w).max() * ratio * 60 / (2 * np.pi)
             ok &= ~((proc["wave"] > 0) & (allowed_peaks(n_in, case.stop_time_s) < case.count))
+        back = back_efficiencies(cs)
+        todo = np.flatnonzero(ok & (cs.n_edges <= 1))
+        for k in np.array_split(todo, max(1, -(-len(todo) // _BLOCK))):
+            if not len(k):
+                continue
+            most_eq = _eq_extremes(lo, hi, w, qdd[:, i], ratio[k], eta[k], J[k], back[k])[1]
+            most_eq /= keep
+            col = (lambda x, k=k: np.asarray(x, float)[k, None])  # noqa: E731
+            ok[k] &= (most_eq <= col(cs.T_motor) * tight).all(axis=1)
+            ok[k] &= (col(cs.alpha) * most_eq + np.abs(w) <= col(cs.beta) * tight).all(axis=1)
         out[i] &= ok
 
 
@@ -843,7 +877,7 @@ def undominated(cs: CandidateSet) -> CandidateSet:
 def undominated_indices(
     T, W, alpha, beta, mass, obj, block: int = 256, champions: int = 32, *, eps: float = 1e-12,
     can_dominate=None, same_mass: bool = False, check=None, check_block: int | None = None,
-    by: np.ndarray | None = None,
+    by: np.ndarray | None = None, twins: np.ndarray | None = None,
 ) -> list[int]:  # fmt: skip
     """Indices (into arrays sorted by objective) of the candidates no earlier kept one dominates:
     d dominates k where d is no heavier, no costlier, and its speed limit is at least k's at every
@@ -867,7 +901,8 @@ def undominated_indices(
     kept from the parts before it (fewer checks; the block stays large for the comparisons
     with the kept ones). `by`: an array of len(T), filled where given with the index of the
     kept candidate that dominated each one left out (untouched for the kept ones and for those
-    `check` failed)."""
+    `check` failed). `twins`: a class per candidate; where `can_dominate` refuses a candidate,
+    it may still take the place of one of its own class."""
     with np.errstate(invalid="ignore", divide="ignore"):
         brk = np.where(alpha > 0, (beta - W) / alpha, 0.0)  # where the line meets the speed cap
     known = np.zeros(len(T), bool)  # `can_dominate` decided so far (a callable: once each)
@@ -898,7 +933,10 @@ def undominated_indices(
         if can_dominate is not None:
             rows = np.flatnonzero(ok.any(axis=1))
             if len(rows):  # (asked only of those whose caps would let them dominate)
-                ok[rows] &= allowed(d[rows])[:, None]
+                may = allowed(d[rows])[:, None]
+                if twins is not None:
+                    may = may | (twins[d[rows]][:, None] == twins[k][None, :])
+                ok[rows] &= may
         return ok
 
     def line(dd: np.ndarray, kk: np.ndarray) -> np.ndarray:
