@@ -95,12 +95,12 @@ def panda_static(tmp: Path, cat) -> None:
     path.write_text(PANDA.format(q=q))
     task = load_task(path, cat)
     t_new, new = timed(lambda: search(task, cat, top=1))
-    inner = prune.undominated_indices
+    inner = prune.dominance_keep
 
-    def before(*arrays, same_mass=False, can_dominate=None, **kw):  # no dominance there
-        if same_mass and can_dominate is None:
-            return list(range(len(arrays[0])))
-        return inner(*arrays, same_mass=same_mass, can_dominate=can_dominate, **kw)
+    def before(p, i, ok=None, most=None):  # no dominance where more mass may help
+        if p.task.drive_masses and not prune.mass_never_helps(p, i):
+            return np.arange(len(p.cands[i])), np.full(len(p.cands[i]), -1)
+        return inner(p, i, ok, most)
 
     milp = importlib.import_module("motorsel.search.milp")
 
@@ -111,15 +111,16 @@ def panda_static(tmp: Path, cat) -> None:
         vals = np.concatenate([G[i, m] * mass[off[m] : off[m + 1]] for m in ms] or [np.zeros(0)])
         return cols, vals, float(self.cfg.base_torque[i])
 
-    with patched(prune, "undominated_indices", before), patched(milp, "PRESOLVE_ROWS", 10**12):
+    with patched(prune, "dominance_keep", before), patched(milp, "PRESOLVE_ROWS", 10**12):
         t_mid, mid = timed(lambda: search(load_task(path, cat), cat, top=1))
         with patched(milp._Slot, "holding", dense_holding):
             t_old, old = timed(lambda: search(load_task(path, cat), cat, top=1))
     assert ranking(mid) == ranking(old)
     assert ranking(new) == ranking(old), (ranking(new), ranking(old))
     print(f"1. Panda static, drive masses, {n} configurations: {t_new:.1f} s "
-          f"(after pruning {new.stats['after_pruning']}); without same-mass dominance "
-          f"and presolve {t_mid:.1f} s (after pruning {old.stats['after_pruning']}), and with the "
+          f"(after pruning {new.stats['after_pruning']}); without dominance where more mass "
+          f"may help and presolve {t_mid:.1f} s (after pruning {mid.stats['after_pruning']}), "
+          f"and with the "
           f"masses over every candidate's binary (the path before) {t_old:.1f} s: "
           f"{t_old / t_new:.1f}x; "
           f"same optimum {new.ranking[0].objective:.4f} kg")  # fmt: skip

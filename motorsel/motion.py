@@ -1058,16 +1058,37 @@ class MassLoads:
     def torques(self, masses: np.ndarray) -> np.ndarray:
         return self.tau0 + self.D @ np.asarray(masses, float)
 
-    def box(self, lo: np.ndarray, hi: np.ndarray, i: int) -> tuple[np.ndarray, np.ndarray]:
-        """The range of joint i's torque at every point over masses in [lo, hi]."""
+    def box(self, lo: np.ndarray, hi: np.ndarray, i: int,
+            budget: float | None = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+        """The range of joint i's torque at every point over masses in [lo, hi] and, where a
+        `budget` [kg] is given, of total at most that: beyond the lightest masses, the budget
+        left goes first to the drives that add the most torque per kg (a fractional knapsack,
+        exact for a linear function over the box cut by the budget)."""
         D = self.D[:, i, :]
-        mid = self.tau0[:, i] + D @ ((lo + hi) / 2)
-        rad = np.abs(D) @ ((hi - lo) / 2)
-        return mid - rad, mid + rad
+        room = hi - lo
+        base = self.tau0[:, i] + D @ lo
+        up, down = np.maximum(D, 0.0), np.maximum(-D, 0.0)
+        top, bottom = base + up @ room, base - down @ room
+        if budget is not None:
+            left = max(budget * (1 + 1e-12) - float(lo.sum()), 0.0)
+            if left < room.sum():
+                top = np.minimum(top, base + _fill(up, room, left))
+                bottom = np.maximum(bottom, base - _fill(down, room, left))
+        return bottom, top
 
     def loaded_by(self, i: int) -> np.ndarray:
         """The joints whose drives' masses change joint i's torque somewhere."""
         return np.flatnonzero(np.abs(self.D[:, i, :]).max(axis=0) > 0)
+
+
+def _fill(per_kg: np.ndarray, room: np.ndarray, left: float) -> np.ndarray:
+    """Per row of `per_kg` (>= 0, one column per drive), the most sum_k per_kg[k] x_k with
+    0 <= x_k <= room[k] and sum_k x_k <= left: the largest coefficients filled first."""
+    order = np.argsort(-per_kg, axis=1, kind="stable")
+    c = np.take_along_axis(per_kg, order, axis=1)
+    r = room[order]
+    before = np.cumsum(r, axis=1) - r
+    return (c * np.clip(left - before, 0.0, r)).sum(axis=1)
 
 
 def mass_loads(task) -> MassLoads:

@@ -319,7 +319,7 @@ def test_grasp_search_equals_brute_force_on_a_small_candidate_set():
 
     from motorsel.search.candidates import family_of
 
-    prune = importlib.import_module("motorsel.search.prune")
+    prune = importlib.import_module("motorsel.search.dominance")
     order, other, arrays = prune.dominance_arrays(cands)
     kept = {cands[int(k)].id for k in [*order[prune.undominated_indices(*arrays)], *other]}
     assert kept == {c.id for c in prune.undominated(cands)}

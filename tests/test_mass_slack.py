@@ -8,6 +8,7 @@ which candidates pass the load cases at every mass, the held drives' bookkeeping
 from __future__ import annotations
 
 import json
+from collections import Counter
 
 import numpy as np
 import pytest
@@ -240,3 +241,73 @@ def test_a_twin_takes_its_heavier_copys_place_though_not_safe(tmp_path):
     assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-12)
     assert [r.ranking[0].drives[j].drive for j in ("j1", "j2")] == ["t-small1", "t-heavy2"]
     assert r.rejected["j1"].get(DOMINATED) == 1  # small1c, by its twin
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_torque_range_under_a_mass_budget_is_the_linear_programs(seed):
+    """`MassLoads.box` with a budget: at every point the least and the largest of
+    tau0 + D m over lo <= m <= hi, sum m <= budget, as scipy's LP solver finds them (an
+    independent computation); without a budget the plain interval, and never wider."""
+    from scipy.optimize import linprog
+
+    from motorsel.motion import MassLoads
+
+    rng = np.random.default_rng(seed)
+    P, n, i = 12, 5, 1
+    D = rng.normal(size=(P, n, n))
+    D[:, i, i] = 0.0
+    zero = np.zeros((P, n))
+    loads = MassLoads(rng.normal(size=(P, n)), D, zero, zero, P)
+    lo = rng.uniform(0.0, 0.5, n)
+    hi = lo + rng.uniform(0.0, 1.5, n)
+    budget = float(lo.sum() + rng.uniform(0.1, 0.6) * (hi - lo).sum())
+    a0, b0 = loads.box(lo, hi, i)
+    a, b = loads.box(lo, hi, i, budget)
+    for s in range(P):
+        c = D[s, i, :]
+        kw = dict(A_ub=np.ones((1, n)), b_ub=[budget], bounds=list(zip(lo, hi, strict=True)))
+        least = linprog(c, **kw).fun + loads.tau0[s, i]
+        most = -linprog(-c, **kw).fun + loads.tau0[s, i]
+        assert a[s] == pytest.approx(least, abs=1e-9) and b[s] == pytest.approx(most, abs=1e-9)
+        free = linprog(c, bounds=list(zip(lo, hi, strict=True))).fun + loads.tau0[s, i]
+        assert a0[s] == pytest.approx(free, abs=1e-9)
+    assert (a >= a0 - 1e-12).all() and (b <= b0 + 1e-12).all() and ((b - a) < (b0 - a0)).any()
+
+
+def test_the_coupled_screen_in_order_leaves_what_screening_all_leaves(monkeypatch):
+    """`coupled._screen_in_order` skips the candidates that a safe (or twin) candidate already
+    found to pass dominates: on the shipped planar motion example (the drives' masses counted,
+    the whole catalogue) the pruned candidates are the same as with every candidate screened,
+    and fewer were screened."""
+    import importlib
+
+    from motorsel.search.run import MASS_CAP, incumbent
+
+    coupled = importlib.import_module("motorsel.search.coupled")
+    prune = importlib.import_module("motorsel.search.prune")
+    cat = load_catalog()
+    task = load_task("examples/search-planar2-motion/task.toml", cat)
+
+    def pruned(screen_all: bool):
+        p = _problem(task, cat)
+        checked = [0]
+        inner = coupled._screen_in_order
+
+        def counting(p_, i, check, is_safe):
+            def c(k):
+                checked[0] += len(k)
+                return check(k)
+
+            if screen_all:
+                c(np.arange(len(p_.cands[i])))
+            else:
+                inner(p_, i, c, is_safe)
+
+        monkeypatch.setattr(coupled, "_screen_in_order", counting)
+        prune.prune(p, [Counter() for _ in p.cands], cap=MASS_CAP, incumbent=incumbent)
+        return [sorted(cs.ids) for cs in p.cands], checked[0]
+
+    ordered, n_ordered = pruned(False)
+    every, n_every = pruned(True)
+    assert ordered == every
+    assert n_ordered < n_every

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..envelope import four_quadrant
 from ..search.candidates import VARIANT_TOLERANCE, Candidate, build_candidates, family_of
-from ..search.prune import undominated
+from ..search.dominance import undominated
 from .lp import GraspLP
 from .measures import tvmmp
 from .model import grasp_matrices

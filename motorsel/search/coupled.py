@@ -141,11 +141,13 @@ def cool(t: JointTerms, g_abs: np.ndarray, tau_abs: np.ndarray, mo, speed: np.nd
     for fails in procedure_fails(t.proc, t.ratio, t.T_cont_gear, t_av, n_out,
                                  mo.life_h, tol):  # fmt: skip
         ok &= ~fails
-    if side is not None:  # the drive side's checks, on bounds of the current (`upper`: largest)
-        from ..motion import side_bound_fails
+    if side is not None and ok.any():  # the drive side's checks, on bounds of the current
+        from ..motion import side_bound_fails  # (`upper`: the largest), for those left
 
-        ok &= ~side_bound_fails(side, g_abs, t.ratio, t.eta, speed, mo.times,
-                                mo.dwell_s, samples, mo.ambient_C, upper, tol)  # fmt: skip
+        k = np.flatnonzero(ok)
+        ok[k] = ~side_bound_fails({key: v[k] for key, v in side.items()}, g_abs[k], t.ratio[k],
+                                  t.eta[k], speed, mo.times, mo.dwell_s, samples, mo.ambient_C,
+                                  upper, tol)  # fmt: skip
     return ok
 
 
@@ -180,34 +182,59 @@ def screen(p, rejected: list[Counter], chunk: int = 2048) -> None:
         for i, cs in enumerate(p.cands):
             if not len(cs):
                 continue
-            a, b = loads.box(p.mass_lo, p.mass_hi, i)
+            a, b = loads.box(p.mass_lo, p.mass_hi, i, p.mass_budget)
             if i in boxes and np.array_equal(boxes[i][0], a) and np.array_equal(boxes[i][1], b):
                 continue  # the same torque range as in the last pass: the same survivors
             boxes[i] = (a, b)
             hard = hard_points(loads, i, a, b)
-            keep, hot = np.zeros(len(cs), bool), np.zeros(len(cs), bool)
+            keep, hot = np.ones(len(cs), bool), np.zeros(len(cs), bool)
             fast = np.abs(loads.speed[:, i]).max() <= cs.W * (1 + TOL) + TOL
+            # the gearhead's limit first, a number per candidate: where the least |torque| over
+            # the masses at some point is above it, no interval can meet the range (`_meets`)
+            cap = (1.0 - p.margin) * cs.T_gear
+            fast &= tau_range(a, b)[0].max() <= cap + TOL * (1 + cap)
             arrays = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
             side = side_arrays(cs, p.filters[i])
-            for s in range(0, len(cs), chunk):
-                k = np.arange(s, min(len(cs), s + chunk))
-                k = k[fast[k]]
-                if len(k):  # first at the few hardest points, the whole motion for the rest
-                    t = joint_terms(
-                        cs.take(k), [x[k] for x in arrays], loads, i, hard, margin=p.margin
-                    )
-                    k = k[_meets(t, a[hard], b[hard])]
-                if not len(k):
-                    continue
-                t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, margin=p.margin)
-                meets = _meets(t, a, b)
-                k, t = k[meets], t.take(meets)
-                least, _ = g_range(t, loads, i, a, b)
-                least_tau, _ = tau_range(a, b)
-                ok = cool(t, least, least_tau, mo, loads.speed[:, i], loads.samples, loose=True,
-                          side={key: v[k] for key, v in side.items()})  # fmt: skip
-                keep[k[ok]] = True
-                hot[k[~ok]] = True
+
+            is_safe = np.zeros(len(cs), bool)
+
+            def check(k: np.ndarray, i=i, cs=cs, a=a, b=b, hard=hard, fast=fast, arrays=arrays,
+                      side=side, keep=keep, hot=hot, is_safe=is_safe) -> np.ndarray:  # fmt: skip
+                """Which of the candidates at positions k pass the screen (the others marked
+                out: `keep`, and `hot` where the cycle's checks fail them), and of those which
+                pass whatever the masses (`is_safe`, as `safe` decides it, on the same terms)."""
+                k = np.asarray(k)
+                passed = np.zeros(len(cs), bool)
+                for s in range(0, len(k), chunk):
+                    c = k[s : s + chunk]
+                    c = c[fast[c]]
+                    if len(c):  # first at the few hardest points, the whole motion for the rest
+                        t = joint_terms(
+                            cs.take(c), [x[c] for x in arrays], loads, i, hard, margin=p.margin
+                        )
+                        c = c[_meets(t, a[hard], b[hard])]
+                    if not len(c):
+                        continue
+                    t = joint_terms(cs.take(c), [x[c] for x in arrays], loads, i, margin=p.margin)
+                    meets = _meets(t, a, b)
+                    c, t = c[meets], t.take(meets)
+                    least, most = g_range(t, loads, i, a, b)
+                    least_tau, most_tau = tau_range(a, b)
+                    ok = cool(t, least, least_tau, mo, loads.speed[:, i], loads.samples,
+                              loose=True, side={key: v[c] for key, v in side.items()})  # fmt: skip
+                    passed[c[ok]] = True
+                    hot[c[~ok]] = True
+                    whole = ok & ((t.lo <= a) & (t.hi >= b)).all(axis=1)  # (`safe`'s test)
+                    if whole.any():
+                        w = np.flatnonzero(whole)
+                        sure = cool(t.take(w), most[w], most_tau, mo, loads.speed[:, i],
+                                    loads.samples, side={key: v[c[w]] for key, v in side.items()},
+                                    upper=True)  # fmt: skip
+                        is_safe[c[w[sure]]] = True
+                keep[k[~passed[k]]] = False
+                return passed[k]
+
+            _screen_in_order(p, i, check, is_safe)
             out = ~keep & ~hot
             if out.any():
                 rejected[i]["fails the motion (a point outside its envelope)"] += int(out.sum())
@@ -215,6 +242,24 @@ def screen(p, rejected: list[Counter], chunk: int = 2048) -> None:
                 rejected[i][CYCLE_REASON] += int(hot.sum())
             p.cands[i] = cs.take(keep)
         update_mass_range(p)
+
+
+def _screen_in_order(p, i: int, check, is_safe: np.ndarray) -> None:
+    """Screen joint i's candidates (`check`: positions -> which pass, setting `is_safe` of
+    those that pass whatever the masses) in the dominance filter's order, and not those that
+    a candidate already found to pass dominates and may take the place of (it is safe, or it
+    is their twin, whose verdict is theirs): they stay candidates, unscreened, and the
+    dominance filter takes them out after the screens (a screen only ever removes; what it
+    leaves, the exact checks decide)."""
+    from .dominance import dominance_arrays, own_mass_inert, undominated_indices
+
+    cs = p.cands[i]
+    order, other, arrays = dominance_arrays(cs)
+    twins = cs.twin_key[order] if own_mass_inert(p, i) else None
+    undominated_indices(*arrays, check=lambda d: check(order[d]), block=4096, check_block=1024,
+                        can_dominate=lambda d: is_safe[order[d]], twins=twins)  # fmt: skip
+    if len(other):
+        check(other)
 
 
 def safe(p, i: int, which: np.ndarray | None = None, chunk: int = 4096) -> np.ndarray:
@@ -235,7 +280,7 @@ def safe(p, i: int, which: np.ndarray | None = None, chunk: int = 4096) -> np.nd
                                       held=None)
             out[k] = safe(sub, i, chunk=chunk)
         return out
-    a, b = loads.box(p.mass_lo, p.mass_hi, i)
+    a, b = loads.box(p.mass_lo, p.mass_hi, i, p.mass_budget)
     arrays = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
     hard = hard_points(loads, i, a, b)
     t = joint_terms(cs, arrays, loads, i, hard, margin=p.margin)
@@ -348,15 +393,24 @@ def greedy(p) -> list[int] | None:
         arrays = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
         side_all = side_arrays(cs, p.filters[i])
         found = None
+        order = np.argsort(cs.objective, kind="stable")
+        hard = hard_points(loads, i, tau, tau)
         for s in range(0, len(cs), 512):
-            k = np.argsort(cs.objective, kind="stable")[s : s + 512]
+            k = order[s : s + 512]  # (first at the few hardest points, in the objective's order)
+            t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, hard, margin=p.margin)
+            k = k[((t.lo <= tau[hard]) & (t.hi >= tau[hard])).all(axis=1)]
+            if not len(k):
+                continue
             t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, margin=p.margin)
             inside = ((t.lo <= tau) & (t.hi >= tau)).all(axis=1)
+            k, t = k[inside], t.take(inside)
+            if not len(k):
+                continue
             least, _ = g_range(t, loads, i, tau, tau)
             exact, _ = tau_range(tau, tau)
             side = {key: v[k] for key, v in side_all.items()}
-            ok = inside & cool(t, least, exact, mo, loads.speed[:, i], loads.samples, side=side,
-                               upper=True)  # fmt: skip
+            ok = cool(t, least, exact, mo, loads.speed[:, i], loads.samples, side=side,
+                      upper=True)  # fmt: skip
             if ok.any():
                 found = int(k[np.argmax(ok)])
                 break
@@ -372,6 +426,7 @@ def mass_cap(p, bound: float, rejected: list[Counter]) -> None:
     answers lie below the bound, and searches again without it where not."""
     from .problem import update_mass_range
 
+    p.mass_budget = bound
     for i, cs in enumerate(p.cands):
         room = bound - (p.mass_lo.sum() - p.mass_lo[i])
         heavy = cs.mass > room * (1 + 1e-12)

@@ -40,6 +40,9 @@ class Problem:
     # per joint, the drives the dominance filter took out for one that carries their mass
     # (`slack.Held`; None: none), set by the pruning's last step
     held: list | None = None
+    # the most the drives of a set may weigh together [kg] where the search is bounded by mass
+    # (`coupled.mass_cap`; None: no bound): the masses' ranges are cut by it
+    mass_budget: float | None = None
 
     @property
     def coupled(self) -> bool:
