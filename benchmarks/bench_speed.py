@@ -11,12 +11,13 @@ from the pieces that remain (so a ratio is measured, never remembered), same ans
 2. The UR5 and Panda motion examples (examples/search-ur5, search-panda-motion) with
    drive_masses = true: each against the same search with drive_masses = false (the decoupled
    path, which the coupled one aims at).
-3. The UR5 demo's report (`motorsel report` of its record, in-process): figures as SVG with a
-   fixed layout, against PNG with tight_layout (the path before); and the report's time as a
-   share of the search's.
+3. The UR5 demo's report (`make demo`'s rated UR5, and the cycle alone; `motorsel report` of
+   its record, in-process): figures as SVG with a fixed layout, against PNG with tight_layout
+   (the path before); and the report's time as a share of the search's.
 4. The grasp search with one drive per finger (examples/search-grasp/task-per-finger.toml),
-   top 10: against every failed set tested pair by pair and a new LP per check (the path
-   before, but for the LP's faster build, which stays: the ratio understates).
+   top 10: against every failed set tested pair by pair, a new LP per check and no
+   finger-by-finger screen (the path before, but for the LP's faster build, which stays: the
+   ratio understates).
 5. The UR5 static search at 5,000 random configurations (--quick: 500) with a required
    velocity set and an isotropic force target, and its answer (rank 1 evaluated, as the CLI
    prints it): against the exact checks one configuration at a time and the configurations
@@ -154,12 +155,6 @@ def report(tmp: Path, cat) -> None:
     from motorsel.report.writer import write_report
     from motorsel.results import search_record
 
-    task = load_task(REPO / "examples" / "search-ur5" / "cycle.toml", cat)
-    t_search, r = timed(lambda: search(task, cat, top=3))
-    record = search_record(task, cat, r)
-    write_report(record, tmp / "warm", force=True)  # (fonts and templates loaded once)
-    t_new, _ = timed(lambda: write_report(record, tmp / "new", force=True))
-
     def tight(fig, **kw):
         fig.tight_layout()
         return fig
@@ -167,11 +162,18 @@ def report(tmp: Path, cat) -> None:
     def png_uri(fig):
         return "data:image/png;base64," + base64.b64encode(plots.figure_png(fig)).decode()
 
-    with patched(plots, "_margins", tight), patched(html, "image_uri", png_uri):
-        t_old, _ = timed(lambda: write_report(record, tmp / "old", force=True))
-    print(f"3. UR5 demo report (record given): {t_new:.2f} s; PNG with tight_layout "
-          f"{t_old:.2f} s: {t_old / t_new:.1f}x; the report is {100 * t_new / t_search:.0f} % "
-          f"of its search's {t_search:.1f} s")  # fmt: skip
+    for name, what in (("task.toml", "UR5 demo (make demo's: rated, load cases, drive masses)"),
+                       ("cycle.toml", "UR5 cycle")):  # fmt: skip
+        task = load_task(REPO / "examples" / "search-ur5" / name, cat)
+        t_search, r = timed(lambda task=task: search(task, cat, top=3))
+        record = search_record(task, cat, r)
+        write_report(record, tmp / "warm", force=True)  # (fonts and templates loaded once)
+        t_new, _ = timed(lambda record=record: write_report(record, tmp / "new", force=True))
+        with patched(plots, "_margins", tight), patched(html, "image_uri", png_uri):
+            t_old, _ = timed(lambda record=record: write_report(record, tmp / "old", force=True))
+        print(f"3. {what} report, top 3 (record given): {t_new:.2f} s; PNG with tight_layout "
+              f"{t_old:.2f} s: {t_old / t_new:.1f}x; the report is {100 * t_new / t_search:.0f} "
+              f"% of its search's {t_search:.1f} s")  # fmt: skip
 
 
 def grasp(cat) -> None:
@@ -189,12 +191,19 @@ def grasp(cat) -> None:
                                                                                 strict=True))
                    for g in rows)  # fmt: skip
 
+    inner = gs._by_finger
+
+    def unscreened(*a, **k):  # no finger-by-finger screen
+        return inner(*a, **{**k, "screen": False})
+
     with (patched(gs._Covered, "__call__", pairwise),
-          patched(grasp_lp.GraspLP, "set_tvs", lambda self, tvs: False)):  # fmt: skip
+          patched(grasp_lp.GraspLP, "set_tvs", lambda self, tvs: False),
+          patched(gs, "_by_finger", unscreened)):  # fmt: skip
         t_old, old = timed(lambda: gs.search_grasp(task, cat, top=top))
     assert [c.objective for c in new.ranked] == [c.objective for c in old.ranked]
-    print(f"4. grasp search per finger, top {top}: {t_new:.1f} s; pairwise tests and an LP "
-          f"per check {t_old:.1f} s: {t_old / t_new:.1f}x; same {len(new.ranked)} sets")
+    print(f"4. grasp search per finger, top {top}: {t_new:.1f} s; pairwise tests, an LP per "
+          f"check and no finger-by-finger screen (the path before) {t_old:.1f} s: "
+          f"{t_old / t_new:.1f}x; same {len(new.ranked)} sets")
 
 
 def ur5_many(tmp: Path, cat) -> None:

@@ -311,3 +311,132 @@ def test_the_coupled_screen_in_order_leaves_what_screening_all_leaves(monkeypatc
     every, n_every = pruned(True)
     assert ordered == every
     assert n_ordered < n_every
+
+
+def _counterweight_catalog(d, rows):
+    from test_same_mass_dominance import MOTOR_COLS, write_csv
+
+    d.mkdir()
+    base = [24, 3000, None, 0.2, 76.4, 4000, None, "s"]
+    out = []
+    for i, torque_mNm, mass_g, *more in rows:
+        r = [i, "T", i.removeprefix("t-"), *base]
+        r[5], r[9] = torque_mNm, mass_g
+        if more:  # no-load speed [rpm], resistance, diameter [mm]
+            nl, R, dia = more
+            r[4], r[6] = nl, R
+            r[7] = round(24 / (nl * np.pi / 30) * 1000, 3)  # the torque constant [mN*m/A]
+            r.append(dia)
+        out.append(r)
+    write_csv(d / "t-motors.csv", MOTOR_COLS + (["diameter_mm"] if len(out[0]) > 11 else []),
+              out)  # fmt: skip
+    return load_catalog([d])
+
+
+def test_a_load_case_cut_without_a_motion_brings_the_carried_drives_back(tmp_path):
+    """Found by review: the drives' masses counted, a rated payload at the counterweight's
+    pose and no motion (the configuration straight up holds no torque). light2 carries heavy2;
+    small1 + light2 fails the case, and the cut of that set must not remove the sets light2's
+    carried mass stands for: the answer is small1 + heavy2, 0.2 kg, as brute force (0.6 kg
+    before the fix)."""
+    from test_same_mass_dominance import COUNTERWEIGHT
+
+    cat = _counterweight_catalog(tmp_path / "cat", [
+        ("t-small1", 1200, 50), ("t-big1", 3000, 500), ("t-light2", 3000, 100),
+        ("t-heavy2", 2700, 150), ("t-heavy2b", 2650, 150)])  # fmt: skip
+    text = COUNTERWEIGHT.replace("top = 3", "top = 1").replace(
+        "configurations = [[3.141592653589793, 3.141592653589793]]",
+        "configurations = [[1.5707963267948966, 0.0]]")
+    text = text.replace("[targets]", '[[load_case]]\nkind = "rated_payload"\naccel_rad_s2 = 0.0\n'
+                        "poses = [[3.141592653589793, 3.141592653589793]]\n[targets]")
+    (tmp_path / "task.toml").write_text(text)
+    task = load_task(tmp_path / "task.toml", cat)
+    brute = brute_force(_problem(task, cat))
+    r = search(task, cat)
+    assert r.optimal and r.ranking[0].objective == pytest.approx(brute[0][0]) == 0.2
+    assert r.stats["mass_carried_expansions"] >= 1
+
+
+def test_a_no_good_leaves_a_same_mass_drive_that_carries_another(tmp_path):
+    """Found by review: a coupled counterweight motion whose objective is the diameter, so the
+    MILP prefers light2b (10 mm) to light2 (20 mm), both 100 g, light2 carrying heavy2's 50 g.
+    The no-good of small1 + light2b lists the drives of light2b's mass at joint 2, but not
+    light2, whose points stand for heavy2 too: the answer is small1 + heavy2 (30 mm), as brute
+    force (60 mm before the fix)."""
+    from test_same_mass_dominance import COUNTERWEIGHT
+
+    cat = _counterweight_catalog(tmp_path / "cat", [
+        ("t-small1", 1200, 50, 3000, 0.2, 10), ("t-big1", 3000, 500, 3000, 0.2, 50),
+        ("t-light2", 3000, 100, 3000, 0.2, 20), ("t-light2b", 2800, 100, 3500, 0.2, 10),
+        ("t-heavy2", 2700, 150, 3000, 0.22, 20)])  # fmt: skip
+    text = COUNTERWEIGHT.replace("top = 3", "top = 1").replace(
+        '["t-light2", "t-heavy2", "t-heavy2b"]', '["t-light2", "t-light2b", "t-heavy2"]')
+    text = text.replace("[targets]", "[motion]\nwaypoints = [[3.141592653589793, "
+                        "3.141592653589793], [3.1615926535897933, 3.141592653589793]]\n"
+                        "max_speed_rad_s = 0.1\nmax_accel_rad_s2 = 1.0\nsample_s = 0.02\n"
+                        "[targets]").replace("direct_drive = true", 'direct_drive = true\n'
+                                             'mode = "intermittent"\nobjective = "diameter_mm"')
+    (tmp_path / "task.toml").write_text(text)
+    task = load_task(tmp_path / "task.toml", cat)
+    brute = brute_force(_problem(task, cat))
+    r = search(task, cat)
+    assert r.optimal and r.ranking[0].objective == pytest.approx(brute[0][0]) == 30.0
+    assert [r.ranking[0].drives[j].drive for j in ("j1", "j2")] == ["t-small1", "t-heavy2"]
+
+
+UNSCREENED = """
+[robot.planar]
+lengths_m = [0.2, 0.5]
+masses_kg = [0.05, 0.05]
+[robot]
+drive_masses = true
+[task]
+payload_kg = 0.2
+configurations = [[1.5707963267948966, 0.0]]
+[motion]
+waypoints = [[-0.8, 0.0], [0.8, 0.0]]
+max_speed_rad_s = 2.0
+max_accel_rad_s2 = 5.0
+sample_s = 0.01
+[[load_case]]
+kind = "emergency_stop"
+payload_kg = 1.0
+stop_time_s = 0.5
+poses = [[0.0, 0.0]]
+speed_rad_s = [0.1, 0.1]
+[targets]
+velocity_isotropic = 0.0
+[search]
+direct_drive = true
+actuators = false
+top = 1
+[search.joints.j1]
+candidates = {j1}
+[search.joints.j2]
+candidates = ["t-light2", "t-heavy2"]
+"""
+
+
+@pytest.mark.parametrize("fillers", [2, 1023])
+def test_a_candidate_the_ordered_screen_skipped_never_breaks_the_milp(tmp_path, fillers):
+    """Found by review: the coupled screen skips k1 (too slow for the motion) as dominated by
+    d1, which passes the motion whatever the masses but not the emergency stop at the heavier
+    joint-2 drive, so the dominance filter keeps k1 (d1 may not take its place) and k1 reaches
+    the MILP unscreened, without a torque interval at some point; it must simply never be
+    chosen. With 1,023 slow fillers before them d1 and k1 fall in another of the screen's
+    blocks (the skip), with 2 in the same (no skip): the same answer, d1 + light2, 0.15 kg,
+    brute force's where it is small enough to run."""
+    rows = [(f"t-f{k}", 7520, 40 + 9.9 * k / fillers, 15, 0.2, None) for k in range(fillers)]
+    rows += [("t-d1", 7540, 50, 3000, 0.2, None), ("t-k1", 7520, 60, 15, 0.2, None),
+             ("t-big1", 9000, 500, 3000, 0.2, None), ("t-light2", 6000, 100, 3000, 0.2, None),
+             ("t-heavy2", 6500, 130, 3000, 0.2, None)]  # fmt: skip
+    cat = _counterweight_catalog(tmp_path / "cat", [r[:5] + (10,) for r in rows])
+    j1 = json.dumps(["t-d1", "t-k1", "t-big1", *(f"t-f{k}" for k in range(fillers))])
+    (tmp_path / "task.toml").write_text(UNSCREENED.format(j1=j1))
+    task = load_task(tmp_path / "task.toml", cat)
+    r = search(task, cat)
+    assert r.optimal and [r.ranking[0].drives[j].drive for j in ("j1", "j2")] == [
+        "t-d1", "t-light2"]
+    assert r.ranking[0].objective == pytest.approx(0.15)
+    if fillers < 5:
+        assert brute_force(_problem(task, cat))[0][0] == pytest.approx(0.15)

@@ -638,13 +638,18 @@ def family_of(c: Candidate) -> tuple:
     return tuple((q.manufacturer, _series_of(q) or q.id.strip().lower()) for q in c.drive.parts)
 
 
-# the motor row's values a twin may differ in: what names it and what it weighs (its price
-# too: the dominance filter compares the objective itself)
+# the motor row's values a twin may differ in: what names it and what it weighs (of the name,
+# a check reads only what a maxon motor's brushes give: `_twin_values` keeps that)
 TWIN_IGNORED = frozenset({"id", "part_number", "description", "notes", "source", "mass_g"})
 
 
 def _twin_values(m) -> tuple:
-    return tuple(sorted((k, str(v)) for k, v in m.values.items() if k not in TWIN_IGNORED))
+    """A motor row's values but `TWIN_IGNORED`, and what a check reads from those: the winding
+    limit a maxon motor's brushes give (named in its description or part number)."""
+    from ..electrical import winding_limit
+
+    own = tuple(sorted((k, str(v)) for k, v in m.values.items() if k not in TWIN_IGNORED))
+    return (*own, ("winding limit", winding_limit(m)[0]))
 
 
 def _series_of(p) -> str | None:

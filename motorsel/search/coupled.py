@@ -349,10 +349,20 @@ def no_good(p, choice: list[int], i: int) -> list[list[int]]:
     for k in p.coupled_loads().loaded_by(i):
         if k == i:
             continue
-        cs = p.cands[k]
-        same = np.flatnonzero(cs.mass == cs.mass[choice[k]])
+        same = _same_mass(p, k, choice[k])
         cut[k] = [choice[k], *[int(c) for c in same if c != choice[k]]]
     return cut
+
+
+def _same_mass(p, k: int, c: int) -> np.ndarray:
+    """Joint k's candidates of candidate c's mass that carry no other drive's mass (`slack`:
+    one that does stands for sets of other masses too, which a cut must not remove)."""
+    cs = p.cands[k]
+    same = cs.mass == cs.mass[c]
+    h = p.held[k] if p.held is not None else None
+    if h is not None:
+        same &= h.u == 0
+    return np.flatnonzero(same)
 
 
 def bearing_cut(p, choice: list[int], i: int, need: float) -> list[list[int]]:
@@ -372,8 +382,7 @@ def bearing_cut(p, choice: list[int], i: int, need: float) -> list[list[int]]:
     cut[i] = sorted({int(choice[i]), *(int(c) for c in weak)})
     if p.task.drive_masses:
         for k in range(i + 1, p.n):
-            mk = p.cands[k].mass
-            cut[k] = [int(c) for c in np.flatnonzero(mk == mk[choice[k]])]
+            cut[k] = sorted({int(choice[k]), *(int(c) for c in _same_mass(p, k, choice[k]))})
     return cut
 
 

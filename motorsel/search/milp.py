@@ -88,10 +88,15 @@ class Milp:
         self.t0 = self.s0 + (p.n if self.carry is not None else 0)
         self.slack_values = np.zeros(p.n)
         self.terms = None  # the motion's torque intervals per candidate, where they depend on x
+        self.dead = np.zeros(self.nx, bool)  # candidates that can meet no torque somewhere
         if p.coupled:
             from .coupled import terms_of
 
             self.terms = terms_of(p)
+            # (a candidate the screens left unscreened, `coupled._screen_in_order`, may have no
+            # interval at some point: it fails the motion whatever the masses, never chosen)
+            self.dead = np.concatenate([~(np.isfinite(t.lo).all(axis=1) & np.isfinite(t.hi)
+                                          .all(axis=1)) for t in self.terms])  # fmt: skip
 
     def solve(
         self,
@@ -147,7 +152,7 @@ class Milp:
             used = sum(1 for cis in cut if len(cis))
             rows.add([off[i] + ci for i, cis in enumerate(cut) for ci in cis], 1.0, used - 1)
         upper = np.full(nv, np.inf)
-        upper[:nx] = 1.0
+        upper[:nx] = np.where(self.dead, 0.0, 1.0)
         if self.carry is not None:  # s_i <= sum_c u_c x_c (`slack`)
             for i in range(n):
                 if self.carry[i].any():
@@ -243,10 +248,10 @@ class Milp:
             cols = [np.array([self.m0 + k]) for k in ks]
             vals = [np.array([d[k]]) for k in ks]
             own = np.arange(off[i], off[i + 1])
-            if not (np.isfinite(t.hi[:, s]).all() and np.isfinite(t.lo[:, s]).all()):
-                raise ValueError("a candidate without a torque interval reached the MILP")
-            hi = t.hi[:, s] + TOL * (1 + np.abs(t.hi[:, s]))
-            lo = t.lo[:, s] - TOL * (1 + np.abs(t.lo[:, s]))
+            dead = self.dead[own]  # (never chosen: any finite coefficient)
+            with np.errstate(invalid="ignore"):
+                hi = np.where(dead, 0.0, t.hi[:, s] + TOL * (1 + np.abs(t.hi[:, s])))
+                lo = np.where(dead, 0.0, t.lo[:, s] - TOL * (1 + np.abs(t.lo[:, s])))
             c = np.concatenate([*cols, own])
             tau0 = float(loads.tau0[s, i])
             rows.add(c, np.concatenate([*vals, -hi]), -tau0)

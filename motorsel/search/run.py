@@ -213,7 +213,9 @@ class Lazy:
                         self.cuts.append(coupled.no_good(p, choice, i))
                     self.motion_cuts += len(failing)
                 continue
-            if failing:  # fails the motion: not this set again
+            if failing:  # fails the motion or a load case: not this set again
+                if self._expand(choice, every):
+                    start = None
                 self.cuts.append([[ci] for ci in choice])
                 self.motion_cuts += 1
                 continue
