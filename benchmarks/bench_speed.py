@@ -176,12 +176,18 @@ def report(tmp: Path, cat) -> None:
               f"% of its search's {t_search:.1f} s")  # fmt: skip
 
 
-def grasp(cat) -> None:
+def grasp(tmp: Path, cat) -> None:
     from motorsel.grasp import lp as grasp_lp
     from motorsel.grasp import search as gs
     from motorsel.task.grasp import load_grasp_task
 
-    task = load_grasp_task(REPO / "examples" / "search-grasp" / "task-per-finger.toml", cat)
+    # with distinct = "variant", as the issue measured its 68.5 s (ranks may then differ by a
+    # ratio or a winding only; the default, "family", checks far more sets)
+    src = REPO / "examples" / "search-grasp" / "task-per-finger.toml"
+    path = tmp / "task-per-finger-variant.toml"
+    path.write_text(src.read_text().replace('assign = "finger"', 'assign = "finger"\n'
+                                            'distinct = "variant"'))
+    task = load_grasp_task(path, cat)
     top = 3 if QUICK else 10
     t_new, new = timed(lambda: gs.search_grasp(task, cat, top=top))
 
@@ -305,7 +311,7 @@ def main() -> None:
         panda_static(tmp, cat)
         motion_examples(tmp, cat)
         report(tmp, cat)
-        grasp(cat)
+        grasp(tmp, cat)
         ur5_many(tmp, cat)
         pick_and_place(tmp, cat)
 

@@ -440,3 +440,68 @@ def test_a_candidate_the_ordered_screen_skipped_never_breaks_the_milp(tmp_path, 
     assert r.ranking[0].objective == pytest.approx(0.15)
     if fillers < 5:
         assert brute_force(_problem(task, cat))[0][0] == pytest.approx(0.15)
+
+
+RANKS_MOTORS = (
+    "id,manufacturer,part_number,nominal_voltage_V,no_load_speed_rpm,nominal_torque_mNm,"
+    "terminal_resistance_ohm,torque_constant_mNm_per_A,max_speed_rpm,mass_g,source,diameter_mm\n"
+) + """t-a0,T,a0,24,4000.0,1288.6962904458671,0.5,57.296,5320.0,80.0,s,10.0
+t-a1,T,a1,24,3000.0,1059.1423444536874,0.2,76.394,3990.0,500.0,s,20.0
+t-a2,T,a2,24,4000.0,1478.822663443848,0.5,57.296,5320.0,500.0,s,30.0
+t-b0,T,b0,24,4000.0,2925.5947962630885,0.5,57.296,5320.0,100.0,s,30.0
+t-b1,T,b1,24,4000.0,2696.1894766936216,0.2,57.296,5320.0,180.0,s,30.0
+t-b1t,T,b1t,24,4000.0,2696.1894766936216,0.2,57.296,5320.0,100.0,s,20.0
+t-b2,T,b2,24,3000.0,3004.161621791561,0.2,76.394,3990.0,180.0,s,30.0
+t-b3,T,b3,24,4000.0,2626.863384225802,0.2,57.296,5320.0,80.0,s,10.0
+t-b3t,T,b3t,24,4000.0,2626.863384225802,0.2,57.296,5320.0,220.0,s,20.0
+t-b4,T,b4,24,3000.0,2620.449012484354,0.5,76.394,3990.0,150.0,s,30.0
+"""
+RANKS_TASK = """[robot.planar]
+lengths_m = [0.2, 0.5]
+masses_kg = [0.05, 0.05]
+[robot]
+drive_masses = true
+[task]
+payload_kg = 0.481
+configurations = [[3.1701, 3.2214]]
+[motion]
+waypoints = [[3.1701, 3.2214], [3.2024, 3.1878]]
+max_speed_rad_s = 0.1
+max_accel_rad_s2 = 1.45
+sample_s = 0.02
+[[load_case]]
+kind = "emergency_stop"
+stop_time_s = 0.13
+[targets]
+velocity_isotropic = 0.0
+[search]
+direct_drive = true
+actuators = false
+mode = "intermittent"
+objective = "mass"
+top = 3
+[search.joints.j1]
+candidates = ["t-a0", "t-a1", "t-a2"]
+[search.joints.j2]
+candidates = ["t-b0", "t-b1", "t-b1t", "t-b2", "t-b3", "t-b3t", "t-b4"]
+"""
+
+
+def test_ranks_stay_in_order_when_carried_drives_come_back(tmp_path):
+    """Found by review (a seeded counterweight with a motion and an emergency stop, top 3):
+    rank 1's cut also excludes the sets its drives carry the masses of; when a later rank's
+    search brought those drives back, a set of rank 1's with a drive it had carried came back
+    as rank 3, lighter than rank 2 (0.16, 0.26, 0.18 kg). The cuts of ranked sets now extend to
+    the drives that come back: the ranks are in order, rank 1 is brute force's, and no rank
+    holds a drive that another ranked set's drive at that joint took out."""
+    d = tmp_path / "cat"
+    d.mkdir()
+    (d / "t-motors.csv").write_text(RANKS_MOTORS)
+    (tmp_path / "task.toml").write_text(RANKS_TASK)
+    cat = load_catalog([d])
+    task = load_task(tmp_path / "task.toml", cat)
+    brute = brute_force(_problem(task, cat))
+    r = search(task, cat, top=3)
+    got = [e.objective for e in r.ranking]
+    assert r.optimal and got == sorted(got) and got[0] == pytest.approx(brute[0][0])
+    assert len(got) == 3 and got[1] > got[0]

@@ -122,24 +122,25 @@ def dominance_keep(p: Problem, i: int, ok: np.ndarray | None = None,
     return np.concatenate([order[kept], other]), owner
 
 
-def expand_held(p: Problem, i: int, c: int) -> int:
+def expand_held(p: Problem, i: int, c: int) -> np.ndarray:
     """Joint i's candidate c carries no other drive's mass any more: the drives it took out
     come back as candidates (appended; the others keep their positions), filtered among
     themselves as the pruning filtered them (`dominance_keep`: the ones a returned drive
-    dominates stay out, carried by it). How many came back."""
+    dominates stay out, carried by it). The positions of those that came back."""
     h = p.held[i]
     back = h.release(c)
     if not len(back):
-        return 0
+        return np.zeros(0, np.int64)
     sub = dataclasses.replace(p, cands=[*p.cands[:i], h.full.take(back), *p.cands[i + 1 :]],
                               held=None)  # (the same ranges of the masses)
     case_ok = load_cases_safe(sub, only=i)[i] if p.task.load_cases else None
     most = most_tilts(p) if _any_tilt_rating(sub) else None
     pos, owner = dominance_keep(sub, i, case_ok, most)
     out = np.flatnonzero(owner >= 0)
+    before = len(h.pos)
     h.admit(back[pos], back[out], back[owner[out]])
     p.cands[i] = h.full.take(h.pos)
-    return len(pos)
+    return np.arange(before, len(h.pos))
 
 
 def _any_tilt_rating(p: Problem) -> bool:

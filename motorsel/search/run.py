@@ -118,11 +118,12 @@ def search(
             break
         groups = _variants(p, choice, distinct_of(task))
         ranking.append(_entry(p, choice, a, len(ranking) + 1, [ok for ok, _ in groups]))
+        st.rank_cuts.append(len(st.cuts))
         st.cuts.append([[ci, *cut] for (_, cut), ci in zip(groups, choice, strict=True)])
         if p.coupled and len(ranking) < top:
             start = _neighbour(p, choice, st.cuts)
     if bound is not None and (
-        len(ranking) < top or ranking[-1].objective > bound * (1 + 1e-12)
+        len(ranking) < top or max(e.objective for e in ranking) > bound * (1 + 1e-12)
     ):  # an answer might lie above the bound: search again without it
         progress("searching again without the mass bound", None)
         again = search(task, catalog, top=top, progress=progress, time_limit_s=time_limit_s,
@@ -163,6 +164,7 @@ class Lazy:
         if p.coupled:
             self.points = coupled.initial_points(p, milp.terms)
         self.cuts: list = []
+        self.rank_cuts: list[int] = []  # which of the cuts are a ranked set's (`search`)
         self.rounds = self.motion_cuts = self.tolerance_cuts = self.expansions = 0
         self.returned = [0] * p.n  # per joint: drives dominated in the pruning, brought back
 
@@ -179,7 +181,8 @@ class Lazy:
             if choice is None:
                 return status, None, None
             a = assess(p, choice)
-            carried = [i for i in every if self.milp.slack_values[i] > slack.TOL_KG]
+            carried = [i for i in every if self.milp.slack_values[i] > slack.TOL_KG
+                       and p.held[i] is not None and p.held[i].u[choice[i]] > 0]  # (else noise)
             if carried:  # a chosen drive carries another's mass: not a real set (`slack`)
                 if a.feasible:  # the real one meets the MILP's bound: the optimum
                     return status, choice, a
@@ -240,7 +243,12 @@ class Lazy:
         for i in joints:
             h = p.held[i]
             if h is not None and h.u[choice[i]] > 0:
-                self.returned[i] += expand_held(p, i, choice[i])
+                back = expand_held(p, i, choice[i])
+                self.returned[i] += len(back)
+                for r in self.rank_cuts:  # a ranked set's cut excluded the sets the chosen
+                    cut = self.cuts[r][i]  # drive carried; the drives back stay excluded
+                    if choice[i] in cut:  # with it (ranks after the first: undominated sets)
+                        cut.extend(int(k) for k in back)
                 grown = True
         if grown:
             update_mass_range(p)
