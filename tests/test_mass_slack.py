@@ -505,3 +505,83 @@ def test_ranks_stay_in_order_when_carried_drives_come_back(tmp_path):
     got = [e.objective for e in r.ranking]
     assert r.optimal and got == sorted(got) and got[0] == pytest.approx(brute[0][0])
     assert len(got) == 3 and got[1] > got[0]
+
+
+def _seeded_counterweight(root, seed: int):
+    """A seeded two-link counterweight (near q = (pi, pi): joint 2's drive behind joint 1's
+    axis, the payload in front), direct-drive motors with twins (alike but for mass and
+    name), a short motion or none, a rated payload or an emergency stop or none, the objective
+    the mass or the diameter: the cases where a carried mass matters."""
+    from test_search import MOTOR_COLS, write_csv
+
+    rng = np.random.default_rng(seed)
+    d = root / f"c{seed}"
+    d.mkdir(parents=True)
+    rows, per = [], [[], []]
+
+    def motor(name, torque, mass, nl, R, dia):
+        kt = round(24 / (nl * np.pi / 30) * 1000, 3)
+        return [name, "T", name[2:], 24, nl, torque, R, kt, nl * 1.33, mass, "s", dia]
+
+    for j, (lo, hi, masses) in enumerate(((1000, 1500, [30, 50, 80, 150, 300, 500]),
+                                          (2600, 3200, [80, 100, 120, 150, 180, 220]))):
+        for k in range(int(rng.integers(2 + j, 5 + j))):
+            r = motor(f"t-{'ab'[j]}{k}", float(rng.uniform(lo, hi)), float(rng.choice(masses)),
+                      float(rng.choice([3000, 4000])), float(rng.choice([0.2, 0.5])),
+                      float(rng.choice([10, 20, 30])))  # fmt: skip
+            rows.append(r)
+            per[j].append(r[0])
+            if rng.random() < 0.35:  # a twin
+                t = [r[0] + "t", *r[1:2], r[2] + "t", *r[3:9], float(rng.choice(masses)), "s",
+                     float(rng.choice([10, 20, 30]))]  # fmt: skip
+                rows.append(t)
+                per[j].append(t[0])
+    write_csv(d / "t-motors.csv", MOTOR_COLS + ["diameter_mm"], rows)
+    q = [round(np.pi + float(rng.normal(0, 0.05)), 4) for _ in range(2)]
+    text = ("[robot.planar]\nlengths_m = [0.2, 0.5]\nmasses_kg = [0.05, 0.05]\n[robot]\n"
+            f"drive_masses = true\n[task]\npayload_kg = {rng.uniform(0.45, 0.55):.3f}\n"
+            f"configurations = [{q}]\n")  # fmt: skip
+    motion = rng.random() < 0.5
+    if motion:
+        q1 = [round(x + float(rng.uniform(-0.05, 0.05)), 4) for x in q]
+        text += (f"[motion]\nwaypoints = [{q}, {q1}]\nmax_speed_rad_s = 0.1\n"
+                 f"max_accel_rad_s2 = {rng.uniform(0.5, 3):.2f}\nsample_s = 0.02\n")
+    u = rng.random()
+    if u < 0.3:
+        pose = [round(np.pi + float(rng.normal(0, 0.05)), 4) for _ in range(2)]
+        text += ('[[load_case]]\nkind = "rated_payload"\n'
+                 f"accel_rad_s2 = {rng.uniform(0, 0.5):.2f}\nposes = [{pose}]\n")
+    elif u < 0.5 and motion:
+        stop = rng.uniform(0.05, 0.3)
+        text += f'[[load_case]]\nkind = "emergency_stop"\nstop_time_s = {stop:.2f}\n'
+    objective = "mass" if rng.random() < 0.75 else "diameter_mm"
+    text += ('[targets]\nvelocity_isotropic = 0.0\n[search]\ndirect_drive = true\n'
+             f'actuators = false\nmode = "intermittent"\nobjective = "{objective}"\ntop = 3\n'
+             f"[search.joints.j1]\ncandidates = {json.dumps(per[0])}\n"
+             f"[search.joints.j2]\ncandidates = {json.dumps(per[1])}\n")
+    (d / "task.toml").write_text(text)
+    cat = load_catalog([d])
+    return load_task(d / "task.toml", cat), cat
+
+
+def test_seeded_counterweights_with_twins_equal_brute_force(tmp_path):
+    """Seeded counterweights (`_seeded_counterweight`), top 3: rank 1 is brute force's, every
+    ranked set is feasible (brute force has it), the ranks are in order; and not vacuous: in
+    some of them drives came back from a carried mass, and twins were taken out."""
+    returned = 0
+    for seed in range(30):
+        task, cat = _seeded_counterweight(tmp_path, seed)
+        p = _problem(task, cat)
+        brute = brute_force(p)
+        r = search(task, cat, top=3)
+        assert r.optimal and r.feasible == bool(brute), seed
+        if not brute:
+            continue
+        assert r.ranking[0].objective == pytest.approx(brute[0][0], abs=1e-9), seed
+        feasible = {tuple(p.cands[i][c].id for i, c in enumerate(ch)) for _, ch in brute}
+        for e in r.ranking:
+            assert tuple(e.drives[j].drive for j in task.robot.joints) in feasible, seed
+        got = [e.objective for e in r.ranking]
+        assert all(b >= a - 1e-9 for a, b in zip(got, got[1:])), (seed, got)
+        returned += bool(r.stats.get("mass_carried_expansions"))
+    assert returned >= 3
