@@ -582,6 +582,6 @@ def test_seeded_counterweights_with_twins_equal_brute_force(tmp_path):
         for e in r.ranking:
             assert tuple(e.drives[j].drive for j in task.robot.joints) in feasible, seed
         got = [e.objective for e in r.ranking]
-        assert all(b >= a - 1e-9 for a, b in zip(got, got[1:])), (seed, got)
+        assert all(b >= a - 1e-9 for a, b in zip(got[:-1], got[1:], strict=True)), (seed, got)
         returned += bool(r.stats.get("mass_carried_expansions"))
     assert returned >= 3
