@@ -871,6 +871,19 @@ _INTERVAL_CASES = {
 }  # fmt: skip
 
 
+def interval_case_task(path, cat, kind: str, seed: int):
+    """THREE_LINK with the load case `kind` of `_INTERVAL_CASES` (and its motion), the drives'
+    masses counted, over 5 maxon DCX drives drawn by `seed` and the GP 16 A drive."""
+    case, motion = _INTERVAL_CASES[kind]
+    pool = sorted({f"{m}+{g}" for m, g in cat.pairs()
+                   if m.startswith(("maxon-DCX1", "maxon-DCX2"))})  # fmt: skip
+    rng = np.random.default_rng(seed)
+    cands = [str(x) for x in rng.choice(pool, 5, replace=False)] + [GP16A]
+    path.write_text(THREE_LINK.format(motion=motion, case=case)
+                    + f"candidates = {json.dumps(cands)}\n")  # fmt: skip
+    return load_task(path, cat)
+
+
 @pytest.mark.parametrize("kind", list(_INTERVAL_CASES))
 def test_the_load_case_screen_with_drive_masses_drops_only_what_fails_at_every_mass(
     tmp_path, cat, kind
@@ -884,14 +897,7 @@ def test_the_load_case_screen_with_drive_masses_drops_only_what_fails_at_every_m
 
     from motorsel.search.prune import load_case_interval_screen
 
-    case, motion = _INTERVAL_CASES[kind]
-    pool = sorted({f"{m}+{g}" for m, g in cat.pairs()
-                   if m.startswith(("maxon-DCX1", "maxon-DCX2"))})  # fmt: skip
-    cands = [str(x) for x in np.random.default_rng(7).choice(pool, 5, replace=False)] + [GP16A]
-    p = tmp_path / "t.toml"
-    p.write_text(THREE_LINK.format(motion=motion, case=case)
-                 + f"candidates = {json.dumps(cands)}\n")  # fmt: skip
-    task = load_task(p, cat)
+    task = interval_case_task(tmp_path / "t.toml", cat, kind, seed=7)
     prob, brute = _brute(task, cat)
     assert brute, "no feasible set: the case is too hard to test anything"
     in_feasible = [{prob.cands[i][c[i]].id for _, c in brute} for i in range(prob.n)]

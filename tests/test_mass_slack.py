@@ -13,7 +13,8 @@ from collections import Counter
 import numpy as np
 import pytest
 from reference import brute_force
-from test_gear_torque import _INTERVAL_CASES, GP16A, THREE_LINK
+from test_gear_torque import _INTERVAL_CASES, interval_case_task
+from test_same_mass_dominance import COUNTERWEIGHT, counterweight_catalog
 from test_search import _undominated_reference
 
 from motorsel import load_catalog
@@ -97,14 +98,7 @@ def test_a_candidate_safe_in_the_load_cases_passes_them_at_every_mass(tmp_path, 
     """`load_cases_safe`: a candidate it calls safe passes the load case in the exact check
     whatever the other joints' drives are (every assignment of a small pool, the masses as
     they are); and it is not vacuous: some candidates are safe, and some that are not fail."""
-    case, motion = _INTERVAL_CASES[kind]
-    pool = sorted({f"{m}+{g}" for m, g in cat.pairs()
-                   if m.startswith(("maxon-DCX1", "maxon-DCX2"))})  # fmt: skip
-    cands = [str(x) for x in np.random.default_rng(7).choice(pool, 5, replace=False)] + [GP16A]
-    p = tmp_path / "t.toml"
-    p.write_text(THREE_LINK.format(motion=motion, case=case)
-                 + f"candidates = {json.dumps(cands)}\n")  # fmt: skip
-    prob = _problem(load_task(p, cat), cat)
+    prob = _problem(interval_case_task(tmp_path / "t.toml", cat, kind, seed=7), cat)
     safe = load_cases_safe(prob)
     joints = prob.task.robot.joints
     checked, unsafe_failed = 0, 0
@@ -127,21 +121,9 @@ def test_a_lighter_drive_carries_the_mass_that_counterbalances(tmp_path):
     answer is small1 with light2 carrying it, which is no real set (small1 + light2 fails), so
     light2's drives come back (heavy2b, dominated by heavy2 of the same mass, stays out) and
     the answer is small1 + heavy2, 0.2 kg, as brute force."""
-    from test_same_mass_dominance import COUNTERWEIGHT, MOTOR_COLS, write_csv
-
-    d = tmp_path / "cat"
-    d.mkdir()
-    row = [24, 3000, None, 0.2, 76.4, 4000, None, "s"]
-
-    def motor(i, torque_mNm, mass_g):
-        r = [i, "T", i.removeprefix("t-"), *row]
-        r[5], r[9] = torque_mNm, mass_g
-        return r
-
-    write_csv(d / "t-motors.csv", MOTOR_COLS, [
-        motor("t-small1", 1200, 50), motor("t-big1", 3000, 500), motor("t-light2", 3000, 100),
-        motor("t-heavy2", 2700, 150), motor("t-heavy2b", 2650, 150)])  # fmt: skip
-    cat = load_catalog([d])
+    cat = counterweight_catalog(tmp_path / "cat", [
+        ("t-small1", 1200, 50), ("t-big1", 3000, 500), ("t-light2", 3000, 100),
+        ("t-heavy2", 2700, 150), ("t-heavy2b", 2650, 150)])  # fmt: skip
     (tmp_path / "task.toml").write_text(COUNTERWEIGHT.replace("top = 3", "top = 1"))
     task = load_task(tmp_path / "task.toml", cat)
     r = search(task, cat)
@@ -160,15 +142,8 @@ def test_with_load_cases_and_drive_masses_the_search_equals_brute_force(tmp_path
     and the dominance filter took drives out (the test is not vacuous)."""
     dominated = 0
     for seed in range(3):
-        case, motion = _INTERVAL_CASES[list(_INTERVAL_CASES)[seed % 2]]
-        rng = np.random.default_rng(40 + seed)
-        pool = sorted({f"{m}+{g}" for m, g in cat.pairs()
-                       if m.startswith(("maxon-DCX1", "maxon-DCX2"))})  # fmt: skip
-        cands = [str(x) for x in rng.choice(pool, 5, replace=False)] + [GP16A]
-        p = tmp_path / f"t{seed}.toml"
-        p.write_text(THREE_LINK.format(motion=motion, case=case)
-                     + f"candidates = {json.dumps(cands)}\n")  # fmt: skip
-        task = load_task(p, cat)
+        task = interval_case_task(tmp_path / f"t{seed}.toml", cat,
+                                  list(_INTERVAL_CASES)[seed % 2], seed=40 + seed)
         brute = brute_force(_problem(task, cat))
         r = search(task, cat, top=1)
         assert r.optimal and r.feasible == bool(brute), seed
@@ -207,22 +182,9 @@ def test_a_twin_takes_its_heavier_copys_place_though_not_safe(tmp_path):
     with heavy2 behind the axis), so only the twin rule lets it take small1c's place: small1c
     is left out as dominated, and the answer is still brute force's (small1 + heavy2, 0.2 kg).
     The twin classes by hand: small1 and small1c alike; light2, heavy2 not."""
-    from test_same_mass_dominance import COUNTERWEIGHT, MOTOR_COLS, write_csv
-
-    d = tmp_path / "cat"
-    d.mkdir()
-    row = [24, 3000, None, 0.2, 76.4, 4000, None, "s"]
-
-    def motor(i, torque_mNm, mass_g, part=None):
-        r = [i, "T", part or i.removeprefix("t-"), *row]
-        r[5], r[9] = torque_mNm, mass_g
-        return r
-
-    write_csv(d / "t-motors.csv", MOTOR_COLS, [
-        motor("t-small1", 1200, 50), motor("t-small1c", 1200, 51, "small1-copy"),
-        motor("t-big1", 3000, 500), motor("t-light2", 3000, 100), motor("t-heavy2", 2700, 150),
-        motor("t-heavy2b", 2650, 150)])  # fmt: skip
-    cat = load_catalog([d])
+    cat = counterweight_catalog(tmp_path / "cat", [
+        ("t-small1", 1200, 50), ("t-small1c", 1200, 51), ("t-big1", 3000, 500),
+        ("t-light2", 3000, 100), ("t-heavy2", 2700, 150), ("t-heavy2b", 2650, 150)])  # fmt: skip
     text = COUNTERWEIGHT.replace("top = 3", "top = 1").replace(
         '["t-small1", "t-big1"]', '["t-small1", "t-small1c", "t-big1"]')
     text = text.replace("[targets]", '[[load_case]]\nkind = "rated_payload"\naccel_rad_s2 = 0.0\n'
@@ -313,35 +275,13 @@ def test_the_coupled_screen_in_order_leaves_what_screening_all_leaves(monkeypatc
     assert n_ordered < n_every
 
 
-def _counterweight_catalog(d, rows):
-    from test_same_mass_dominance import MOTOR_COLS, write_csv
-
-    d.mkdir()
-    base = [24, 3000, None, 0.2, 76.4, 4000, None, "s"]
-    out = []
-    for i, torque_mNm, mass_g, *more in rows:
-        r = [i, "T", i.removeprefix("t-"), *base]
-        r[5], r[9] = torque_mNm, mass_g
-        if more:  # no-load speed [rpm], resistance, diameter [mm]
-            nl, R, dia = more
-            r[4], r[6] = nl, R
-            r[7] = round(24 / (nl * np.pi / 30) * 1000, 3)  # the torque constant [mN*m/A]
-            r.append(dia)
-        out.append(r)
-    write_csv(d / "t-motors.csv", MOTOR_COLS + (["diameter_mm"] if len(out[0]) > 11 else []),
-              out)  # fmt: skip
-    return load_catalog([d])
-
-
 def test_a_load_case_cut_without_a_motion_brings_the_carried_drives_back(tmp_path):
     """Found by review: the drives' masses counted, a rated payload at the counterweight's
     pose and no motion (the configuration straight up holds no torque). light2 carries heavy2;
     small1 + light2 fails the case, and the cut of that set must not remove the sets light2's
     carried mass stands for: the answer is small1 + heavy2, 0.2 kg, as brute force (0.6 kg
     before the fix)."""
-    from test_same_mass_dominance import COUNTERWEIGHT
-
-    cat = _counterweight_catalog(tmp_path / "cat", [
+    cat = counterweight_catalog(tmp_path / "cat", [
         ("t-small1", 1200, 50), ("t-big1", 3000, 500), ("t-light2", 3000, 100),
         ("t-heavy2", 2700, 150), ("t-heavy2b", 2650, 150)])  # fmt: skip
     text = COUNTERWEIGHT.replace("top = 3", "top = 1").replace(
@@ -363,9 +303,7 @@ def test_a_no_good_leaves_a_same_mass_drive_that_carries_another(tmp_path):
     The no-good of small1 + light2b lists the drives of light2b's mass at joint 2, but not
     light2, whose points stand for heavy2 too: the answer is small1 + heavy2 (30 mm), as brute
     force (60 mm before the fix)."""
-    from test_same_mass_dominance import COUNTERWEIGHT
-
-    cat = _counterweight_catalog(tmp_path / "cat", [
+    cat = counterweight_catalog(tmp_path / "cat", [
         ("t-small1", 1200, 50, 3000, 0.2, 10), ("t-big1", 3000, 500, 3000, 0.2, 50),
         ("t-light2", 3000, 100, 3000, 0.2, 20), ("t-light2b", 2800, 100, 3500, 0.2, 10),
         ("t-heavy2", 2700, 150, 3000, 0.22, 20)])  # fmt: skip
@@ -430,7 +368,7 @@ def test_a_candidate_the_ordered_screen_skipped_never_breaks_the_milp(tmp_path, 
     rows += [("t-d1", 7540, 50, 3000, 0.2, None), ("t-k1", 7520, 60, 15, 0.2, None),
              ("t-big1", 9000, 500, 3000, 0.2, None), ("t-light2", 6000, 100, 3000, 0.2, None),
              ("t-heavy2", 6500, 130, 3000, 0.2, None)]  # fmt: skip
-    cat = _counterweight_catalog(tmp_path / "cat", [r[:5] + (10,) for r in rows])
+    cat = counterweight_catalog(tmp_path / "cat", [r[:5] + (10,) for r in rows])
     j1 = json.dumps(["t-d1", "t-k1", "t-big1", *(f"t-f{k}" for k in range(fillers))])
     (tmp_path / "task.toml").write_text(UNSCREENED.format(j1=j1))
     task = load_task(tmp_path / "task.toml", cat)

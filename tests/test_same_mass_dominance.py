@@ -41,6 +41,28 @@ candidates = ["t-light2", "t-heavy2", "t-heavy2b"]
 """
 
 
+def counterweight_catalog(d, rows):
+    """A catalogue of direct-drive motors (directory d) whose continuous torque is their
+    nominal torque, alike in voltage, speeds, resistance and torque constant: rows of (id,
+    nominal torque [mN*m], mass [g]), or with (no-load speed [rpm], resistance [ohm], diameter
+    [mm]) after them, the torque constant then following the speed."""
+    d.mkdir()
+    base = [24, 3000, None, 0.2, 76.4, 4000, None, "s"]
+    out = []
+    for i, torque_mNm, mass_g, *more in rows:
+        r = [i, "T", i.removeprefix("t-"), *base]
+        r[5], r[9] = torque_mNm, mass_g
+        if more:
+            nl, R, dia = more
+            r[4], r[6] = nl, R
+            r[7] = round(24 / (nl * np.pi / 30) * 1000, 3)  # the torque constant [mN*m/A]
+            r.append(dia)
+        out.append(r)
+    write_csv(d / "t-motors.csv", MOTOR_COLS + (["diameter_mm"] if len(out[0]) > 11 else []),
+              out)  # fmt: skip
+    return load_catalog([d])
+
+
 def test_a_heavier_drive_that_counterbalances_is_kept_and_a_same_mass_twin_is_not(tmp_path):
     """Link 1 points back (q1 = pi), link 2 forward (q2 = pi): joint 2's drive sits at
     x = -0.2 m, on the other side of joint 1 from the payload, so its mass lowers joint 1's
@@ -51,26 +73,9 @@ def test_a_heavier_drive_that_counterbalances_is_kept_and_a_same_mass_twin_is_no
     light2 takes heavy2's place only carrying its mass, and heavy2 comes back when the MILP
     needs that mass). heavy2b, as heavy2 with less torque and the same mass, is dominated and
     left out."""
-    d = tmp_path / "cat"
-    d.mkdir()
-    # direct-drive motors whose continuous torque is their nominal torque; the j2 motors share
-    # voltage, speeds, resistance and torque constant: only nominal torque and mass differ
-    row = [24, 3000, None, 0.2, 76.4, 4000, None, "s"]
-
-    def motor(i, torque_mNm, mass_g):
-        r = [i, "T", i.removeprefix("t-"), *row]
-        r[5], r[9] = torque_mNm, mass_g
-        return r
-
-    rows = [
-        motor("t-small1", 1200, 50),
-        motor("t-big1", 3000, 500),
-        motor("t-light2", 3000, 100),
-        motor("t-heavy2", 2700, 150),
-        motor("t-heavy2b", 2650, 150),
-    ]
-    write_csv(d / "t-motors.csv", MOTOR_COLS, rows)
-    cat = load_catalog([d])
+    cat = counterweight_catalog(tmp_path / "cat", [
+        ("t-small1", 1200, 50), ("t-big1", 3000, 500), ("t-light2", 3000, 100),
+        ("t-heavy2", 2700, 150), ("t-heavy2b", 2650, 150)])  # fmt: skip
     (tmp_path / "task.toml").write_text(COUNTERWEIGHT)
     task = load_task(tmp_path / "task.toml", cat)
     objective, _, filters = search_settings(task)

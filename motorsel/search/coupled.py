@@ -219,18 +219,14 @@ def screen(p, rejected: list[Counter], chunk: int = 2048) -> None:
                     meets = _meets(t, a, b)
                     c, t = c[meets], t.take(meets)
                     least, most = g_range(t, loads, i, a, b)
-                    least_tau, most_tau = tau_range(a, b)
-                    ok = cool(t, least, least_tau, mo, loads.speed[:, i], loads.samples,
-                              loose=True, side={key: v[c] for key, v in side.items()})  # fmt: skip
+                    side_c = {key: v[c] for key, v in side.items()}
+                    ok = cool(t, least, tau_range(a, b)[0], mo, loads.speed[:, i], loads.samples,
+                              loose=True, side=side_c)  # fmt: skip
                     passed[c[ok]] = True
                     hot[c[~ok]] = True
-                    whole = ok & ((t.lo <= a) & (t.hi >= b)).all(axis=1)  # (`safe`'s test)
-                    if whole.any():
-                        w = np.flatnonzero(whole)
-                        sure = cool(t.take(w), most[w], most_tau, mo, loads.speed[:, i],
-                                    loads.samples, side={key: v[c[w]] for key, v in side.items()},
-                                    upper=True)  # fmt: skip
-                        is_safe[c[w[sure]]] = True
+                    w = np.flatnonzero(ok)  # (of those, which pass whatever the masses)
+                    is_safe[c[w[_holds(t.take(w), most[w], a, b, loads, i, mo,
+                                       {key: v[w] for key, v in side_c.items()})]]] = True
                 keep[k[~passed[k]]] = False
                 return passed[k]
 
@@ -287,13 +283,23 @@ def safe(p, i: int, which: np.ndarray | None = None, chunk: int = 4096) -> np.nd
     k = np.flatnonzero(((t.lo <= a[hard]) & (t.hi >= b[hard])).all(axis=1))
     t = joint_terms(cs.take(k), [x[k] for x in arrays], loads, i, margin=p.margin)
     _, most = g_range(t, loads, i, a, b)
-    _, most_tau = tau_range(a, b)
-    ok = ((t.lo <= a) & (t.hi >= b)).all(axis=1)
     side = {key: v[k] for key, v in side_arrays(cs, p.filters[i]).items()}
-    ok &= cool(t, most, most_tau, mo, loads.speed[:, i], loads.samples, side=side, upper=True)
     out = np.zeros(len(cs), bool)
-    out[k[ok]] = True
+    out[k[_holds(t, most, a, b, loads, i, mo, side)]] = True
     return out
+
+
+def _holds(t: JointTerms, most: np.ndarray, a: np.ndarray, b: np.ndarray, loads, i: int, mo,
+           side: dict) -> np.ndarray:  # fmt: skip
+    """Per candidate of `t`, whether it passes the motion whatever the masses in range: its
+    interval holds the joint's whole torque range [a, b] at every point, and the cycle's
+    checks pass at the largest |g| per point (`most`, from `g_range`) and |tau|."""
+    ok = ((t.lo <= a) & (t.hi >= b)).all(axis=1)
+    if ok.any():
+        w = np.flatnonzero(ok)
+        ok[w] = cool(t.take(w), most[w], tau_range(a, b)[1], mo, loads.speed[:, i],
+                     loads.samples, side={key: v[w] for key, v in side.items()}, upper=True)
+    return ok
 
 
 def mass_is_inert(p, i: int) -> bool:

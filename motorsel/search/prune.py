@@ -290,15 +290,18 @@ def load_case_interval_screen(p: Problem, rejected: list[Counter], rounds: int =
             return
 
 
-def _too_few_peaks(case, qd_i: np.ndarray, ratio: np.ndarray, proc: dict) -> np.ndarray:
+def _too_few_peaks(case, qd_i: np.ndarray, ratio: np.ndarray, proc: dict,
+                   tol: float | None = None) -> np.ndarray:  # fmt: skip
     """Per candidate, a strain-wave gear whose allowed number of momentary peaks at this stop's
-    input speed is below the case's count (none where the case gives no count)."""
+    input speed is below the case's count (none where the case gives no count), by `tol`
+    (default the screens')."""
     from ..load_cases import allowed_peaks
 
     if case.count is None:
         return np.zeros(len(ratio), bool)
+    tol = _TOL if tol is None else tol
     n_in = np.abs(qd_i).max() * ratio * 60 / (2 * np.pi)
-    return (proc["wave"] > 0) & (allowed_peaks(n_in, case.stop_time_s) < case.count * (1 - _TOL))
+    return (proc["wave"] > 0) & (allowed_peaks(n_in, case.stop_time_s) < case.count * (1 - tol))
 
 
 def _least_abs(mid: np.ndarray, rad: np.ndarray) -> np.ndarray:
@@ -319,14 +322,17 @@ def _unit_mass_models(p: Problem, case):
 _TOL = tolerances.SCREEN  # the screens' relative tolerance
 
 
-def _stop_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
+def _stop_intervals(p: Problem, case):
+    """An emergency stop's states (speeds qd, accelerations qdd; they do not depend on the
+    drives) and the joint torques' intervals there over the masses' box, as mid and radius
+    (S, n): tau(m) = tau(0) + sum_k m_k D_k, by inverse dynamics with one unit mass at a time;
+    None where the case has no state."""
     from ..load_cases import stop_states
-    from .candidates import PROCEDURE, motion_arrays
 
     robot = p.task.robot
     q, qd, qdd = stop_states(p.task, case)
     if not len(q):
-        return
+        return None
     base, units = _unit_mass_models(p, case)
     t0 = np.array([robot.inverse_dynamics(base, *s) for s in zip(q, qd, qdd, strict=True)])
     D = np.array([[robot.inverse_dynamics(u, *s) for s in zip(q, qd, qdd, strict=True)]
@@ -334,6 +340,46 @@ def _stop_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
     mid_m, rad_m = (p.mass_lo + p.mass_hi) / 2, (p.mass_hi - p.mass_lo) / 2
     mid = t0 + np.einsum("k,ksi->si", mid_m, D)
     rad = np.einsum("k,ksi->si", rad_m, np.abs(D))
+    return qd, qdd, mid, rad
+
+
+def _rated_peaks(p: Problem, case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A rated-payload case's peak per joint, max over poses of |g_i| + sum_k |M_ik| a_k with g
+    and M affine in the masses: its least and its most over the masses' box (each term's least
+    and most), and the accelerations a [rad/s^2] (n,)."""
+    robot = p.task.robot
+    n = robot.n
+    base, units = _unit_mass_models(p, case)
+    rest = np.zeros(n)
+    mid_m, rad_m = (p.mass_lo + p.mass_hi) / 2, (p.mass_hi - p.mass_lo) / 2
+    acc = np.asarray(case.accel_rad_s2, float) * np.ones(n)
+    least, most = np.zeros(n), np.zeros(n)
+    for q in case.poses:
+        g0, M0 = robot.inverse_dynamics(base, q, rest, rest), robot.mass_matrix(base, q)
+        dg = np.array([robot.inverse_dynamics(u, q, rest, rest) for u in units]) - g0
+        dM = np.array([robot.mass_matrix(u, q) for u in units]) - M0
+        g_mid, g_rad = g0 + mid_m @ dg, rad_m @ np.abs(dg)
+        M_mid = M0 + np.einsum("k,kij->ij", mid_m, dM)
+        M_rad = np.einsum("k,kij->ij", rad_m, np.abs(dM))
+        least = np.maximum(least, _least_abs(g_mid, g_rad) + _least_abs(M_mid, M_rad) @ acc)
+        most = np.maximum(most, np.abs(g_mid) + g_rad + (np.abs(M_mid) + M_rad) @ acc)
+    return least, most, acc
+
+
+def _short_term_torque(cs: CandidateSet) -> np.ndarray:
+    """Each candidate's motor side's torque at rest: its torque cap, or the sloped edge's at
+    zero speed where that is lower."""
+    line = cs.beta / np.where(cs.alpha > 0, cs.alpha, 1.0)
+    return np.where(cs.alpha > 0, np.minimum(cs.T_motor, line), cs.T_motor)
+
+
+def _stop_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
+    from .candidates import PROCEDURE, motion_arrays
+
+    states = _stop_intervals(p, case)
+    if states is None:
+        return
+    qd, qdd, mid, rad = states
     keep = 1.0 - p.margin
     for i, cs in enumerate(p.cands):
         ratio, eta, J, _, _, *rest = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
@@ -384,21 +430,7 @@ def _eq_extremes(lo, hi, w, a, ratio, eta, J, back) -> tuple[np.ndarray, np.ndar
 def _rated_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
     from .candidates import motion_arrays
 
-    robot = p.task.robot
-    n = robot.n
-    base, units = _unit_mass_models(p, case)
-    rest = np.zeros(n)
-    mid_m, rad_m = (p.mass_lo + p.mass_hi) / 2, (p.mass_hi - p.mass_lo) / 2
-    acc = np.asarray(case.accel_rad_s2, float) * np.ones(n)
-    least = np.zeros(n)  # per joint: the least its peak can be, over the poses' worst
-    for q in case.poses:
-        g0, M0 = robot.inverse_dynamics(base, q, rest, rest), robot.mass_matrix(base, q)
-        dg = np.array([robot.inverse_dynamics(u, q, rest, rest) for u in units]) - g0
-        dM = np.array([robot.mass_matrix(u, q) for u in units]) - M0
-        g_least = _least_abs(g0 + mid_m @ dg, rad_m @ np.abs(dg))
-        M_least = _least_abs(M0 + np.einsum("k,kij->ij", mid_m, dM),
-                             np.einsum("k,kij->ij", rad_m, np.abs(dM)))  # fmt: skip
-        least = np.maximum(least, g_least + M_least @ acc)
+    least, _, acc = _rated_peaks(p, case)  # per joint: the least its peak can be
     keep = 1.0 - p.margin
     for i, cs in enumerate(p.cands):
         ratio, eta, J, *_ = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
@@ -406,9 +438,7 @@ def _rated_interval_screen(p: Problem, case, rejected: list[Counter]) -> None:
         # the motor side at rest: i eta tau_m = tau + i^2 eta J qdd_i, at least |tau| less the
         # rotor's share, within the short-term torque (the sloped edge's at zero speed)
         eq = np.maximum(least[i] - ratio**2 * eta * J * acc[i], 0.0) / keep
-        limit = np.where(cs.alpha > 0, np.minimum(cs.T_motor, cs.beta / np.where(
-            cs.alpha > 0, cs.alpha, 1.0)), cs.T_motor)  # fmt: skip
-        motor = (cs.n_edges <= 1) & (eq > limit * (1 + _TOL) + _TOL)
+        motor = (cs.n_edges <= 1) & (eq > _short_term_torque(cs) * (1 + _TOL) + _TOL)
         bad = gear | motor
         if bad.any():
             rejected[i][f"fails {case.name} ({case.what}) whatever the other drives weigh"] += (
@@ -443,20 +473,12 @@ def load_cases_safe(p: Problem, only: int | None = None) -> list[np.ndarray]:
 
 
 def _stop_safe(p: Problem, case, out: list[np.ndarray], joints) -> None:
-    from ..load_cases import allowed_peaks, stop_states
     from .candidates import PROCEDURE, motion_arrays
 
-    robot = p.task.robot
-    q, qd, qdd = stop_states(p.task, case)
-    if not len(q):
+    states = _stop_intervals(p, case)
+    if states is None:
         return
-    base, units = _unit_mass_models(p, case)
-    t0 = np.array([robot.inverse_dynamics(base, *s) for s in zip(q, qd, qdd, strict=True)])
-    D = np.array([[robot.inverse_dynamics(u, *s) for s in zip(q, qd, qdd, strict=True)]
-                  for u in units]) - t0[None]  # fmt: skip
-    mid_m, rad_m = (p.mass_lo + p.mass_hi) / 2, (p.mass_hi - p.mass_lo) / 2
-    mid = t0 + np.einsum("k,ksi->si", mid_m, D)
-    rad = np.einsum("k,ksi->si", rad_m, np.abs(D))
+    qd, qdd, mid, rad = states
     keep, tight = 1.0 - p.margin, 1.0 - _TOL
     for i in joints:
         cs = p.cands[i]
@@ -469,9 +491,7 @@ def _stop_safe(p: Problem, case, out: list[np.ndarray], joints) -> None:
         w = qd[:, i]
         ok = np.maximum(np.abs(lo), np.abs(hi)).max() <= keep * cap * tight
         ok &= np.abs(w).max() <= cs.W * tight
-        if case.count is not None:
-            n_in = np.abs(w).max() * ratio * 60 / (2 * np.pi)
-            ok &= ~((proc["wave"] > 0) & (allowed_peaks(n_in, case.stop_time_s) < case.count))
+        ok &= ~_too_few_peaks(case, w, ratio, proc, tol=0.0)
         back = back_efficiencies(cs)
         todo = np.flatnonzero(ok & (cs.n_edges <= 1))
         for k in np.array_split(todo, max(1, -(-len(todo) // _BLOCK))):
@@ -488,21 +508,7 @@ def _stop_safe(p: Problem, case, out: list[np.ndarray], joints) -> None:
 def _rated_safe(p: Problem, case, out: list[np.ndarray], joints) -> None:
     from .candidates import motion_arrays
 
-    robot = p.task.robot
-    n = robot.n
-    base, units = _unit_mass_models(p, case)
-    rest = np.zeros(n)
-    mid_m, rad_m = (p.mass_lo + p.mass_hi) / 2, (p.mass_hi - p.mass_lo) / 2
-    acc = np.asarray(case.accel_rad_s2, float) * np.ones(n)
-    most = np.zeros(n)  # per joint: the most its peak can be, over the poses' worst
-    for q in case.poses:
-        g0, M0 = robot.inverse_dynamics(base, q, rest, rest), robot.mass_matrix(base, q)
-        dg = np.array([robot.inverse_dynamics(u, q, rest, rest) for u in units]) - g0
-        dM = np.array([robot.mass_matrix(u, q) for u in units]) - M0
-        g_most = np.abs(g0 + mid_m @ dg) + rad_m @ np.abs(dg)
-        M_most = (np.abs(M0 + np.einsum("k,kij->ij", mid_m, dM))
-                  + np.einsum("k,kij->ij", rad_m, np.abs(dM)))  # fmt: skip
-        most = np.maximum(most, g_most + M_most @ acc)
+    _, most, acc = _rated_peaks(p, case)  # per joint: the most its peak can be
     keep, tight = 1.0 - p.margin, 1.0 - _TOL
     for i in joints:
         cs = p.cands[i]
@@ -511,9 +517,7 @@ def _rated_safe(p: Problem, case, out: list[np.ndarray], joints) -> None:
         ratio, eta, J, *_ = motion_arrays(cs, p.catalog, p.filters[i], p.objective)
         ok = most[i] <= keep * cs.T_gear * tight
         eq = (most[i] + ratio**2 * eta * J * acc[i]) / keep  # (the rotor's share: either sign)
-        limit = np.where(cs.alpha > 0, np.minimum(cs.T_motor, cs.beta / np.where(
-            cs.alpha > 0, cs.alpha, 1.0)), cs.T_motor)  # fmt: skip
-        out[i] &= ok & (eq <= limit * tight)
+        out[i] &= ok & (eq <= _short_term_torque(cs) * tight)
 
 
 BEARING_REASON = "the output bearing's tilting moment above the gearhead's rating"

@@ -165,6 +165,7 @@ class Lazy:
             self.points = coupled.initial_points(p, milp.terms)
         self.cuts: list = []
         self.rank_cuts: list[int] = []  # which of the cuts are a ranked set's (`search`)
+        self.start = None  # the solver's start (`best`)
         self.rounds = self.motion_cuts = self.tolerance_cuts = self.expansions = 0
         self.returned = [0] * p.n  # per joint: drives dominated in the pruning, brought back
 
@@ -173,10 +174,11 @@ class Lazy:
         its exact assessment). `start`: an assignment that passes every exact check and no cut
         excludes, for the solver to start from (it stays feasible as rows are added)."""
         p, every = self.p, range(self.p.n)
+        self.start = start  # (dropped where drives come back: `_expand`)
         while True:
             self.rounds += 1
             status, choice = self.milp.solve(self.active, self.cuts, time_limit_s, self.points,
-                                             start)  # fmt: skip
+                                             self.start)  # fmt: skip
             round_done(self.rounds)
             if choice is None:
                 return status, None, None
@@ -187,7 +189,6 @@ class Lazy:
                 if a.feasible:  # the real one meets the MILP's bound: the optimum
                     return status, choice, a
                 self._expand(choice, carried)
-                start = None
                 continue
             at_cfgs = [v for v in a.violations if v.config is not None]
             worst = _worst_violations(at_cfgs, self.active)
@@ -196,8 +197,7 @@ class Lazy:
                 continue
             failing = a.motion_failing
             for i, need in a.bearing_failing.items():  # every drive there rated
-                if self._expand(choice, range(i + 1, p.n)):  # (the masses beyond i load it)
-                    start = None
+                self._expand(choice, range(i + 1, p.n))  # (the masses beyond i load it)
                 self.cuts.append(coupled.bearing_cut(p, choice, i, need))  # below it, too
             if failing and p.coupled:  # a point's row where it is missing, else a no-good
                 new = []
@@ -210,35 +210,33 @@ class Lazy:
                 else:
                     for i in failing:
                         loads = every if p.task.load_cases else {
-                            i, *coupled_loads_of(p, i)}
-                        if self._expand(choice, loads):
-                            start = None
+                            i, *(int(k) for k in p.coupled_loads().loaded_by(i))}
+                        self._expand(choice, loads)
                         self.cuts.append(coupled.no_good(p, choice, i))
                     self.motion_cuts += len(failing)
                 continue
             if failing:  # fails the motion or a load case: not this set again
-                if self._expand(choice, every):
-                    start = None
+                self._expand(choice, every)
                 self.cuts.append([[ci] for ci in choice])
                 self.motion_cuts += 1
                 continue
             if not a.feasible:
                 # violated only at configurations the MILP already holds: the solver's
                 # tolerances accepted what the exact check does not; not this set again
-                if self._expand(choice, every):
-                    start = None
+                self._expand(choice, every)
                 self.cuts.append([[ci] for ci in choice])
                 self.tolerance_cuts += 1
                 continue
             return status, choice, a
 
-    def _expand(self, choice: list[int], joints) -> bool:
+    def _expand(self, choice: list[int], joints) -> None:
         """Bring back, at these joints, the drives the chosen one carries the mass of
         (`prune.expand_held`), before a cut that depends on the masses (or where the MILP's
-        answer carries one): the MILP is built again. Whether any came back."""
+        answer carries one): the MILP is built again, without the start (whose carried mass
+        may no longer be allowed)."""
         p = self.p
         if p.held is None:
-            return False
+            return
         grown = False
         for i in joints:
             h = p.held[i]
@@ -253,13 +251,8 @@ class Lazy:
         if grown:
             update_mass_range(p)
             self.milp = Milp(p, self.milp.threads)
+            self.start = None
             self.expansions += 1
-        return grown
-
-
-def coupled_loads_of(p: Problem, i: int) -> list[int]:
-    """The joints whose drives' masses load joint i along the motion."""
-    return [int(k) for k in p.coupled_loads().loaded_by(i)]
 
 
 def _cut(choice: list[int], cuts: list) -> bool:
